@@ -39,6 +39,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/breed.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/survive.smk"
+include: "workflow/rules/confirm.smk"
 include: "workflow/rules/report.smk"
 
 

@@ -1,12 +1,30 @@
-# The paper's full study (Table IV) on the CFD evaluator: 50 generations x 36
-# bottles = 1800 interFoam runs of about 95 s each on the `study` mesh, two at a
-# time on 2 cores (about a day). The one-minute first try on the surrogate:
-#   snakemake --cores 2 --config evaluator=surrogate generations=5 population=12 study=first
+# The default study: CFD in the loop on a budget.  Each generation breeds a pool of
+# 128 children with the paper's operators; a model fitted to the study's own CFD
+# results picks 16 of them for interFoam (the `smoke` mesh); the final Pareto set
+# and the modified sine are confirmed on the `study` mesh and the optimum is chosen
+# from the confirmed values.  CFD budget, known before it starts:
+#   16 standard curves + 8 generations x 16 = 144 runs in the loop (smoke, ~20 s each)
+#   + 6 Pareto curves + the modified sine = 7 confirmation runs (study, ~95 s each),
+# about 45 min on 2 cores.
+# The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
+#   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}'
+# The one-minute first try on the surrogate:
+#   snakemake --cores 2 --config evaluator=surrogate mode=plain generations=5 population=12 study=first 'confirm={mesh: none}'
 # Every field, its unit and allowed range: workflow/schemas/config.schema.yaml.
-study: paper
+study: cfd-screened
 evaluator: cfd
-generations: 50
-population: 36
+mode: screened
+generations: 9
+population: 16
+screening:
+  evaluations: 16
+  pool: 128
+  explore: 0.125
+  kappa: 1.0
+  min_results: 8
+confirm:
+  mesh: study
+  count: 6
 seed: 1
 sigma_c: 1.0
 sigma_m: 0.1
@@ -24,7 +42,7 @@ c_m: 0.05
 reading: physical
 # the CFD evaluator: mesh preset and bottle (README, "The CFD evaluator")
 cfd:
-  mesh: study
+  mesh: smoke
 resources:
   threads: 1
   mem_mb: 2000

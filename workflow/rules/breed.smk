@@ -30,19 +30,63 @@ rule initial_population:
         study.seed_step(SETTINGS, input.seeds, output.npz, output.csv, log[0])
 
 
-rule breed:
-    input:
-        survivors=lambda w: gen_path(int(w.gen) - 1, "survivors.npz"),
-        seeds=rules.seeds.output.npz,
-    output:
-        npz=f"{RESULTS}/gen{{gen}}/population.npz",
-        csv=f"{RESULTS}/gen{{gen}}/population.csv",
-    wildcard_constraints:
-        gen=r"(?!000)\d{3}",
-    params:
-        breeding=BREEDING,
-    log:
-        f"{RESULTS}/gen{{gen}}/breed.log",
-    localrule: True
-    run:
-        study.breed_step(SETTINGS, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+if SETTINGS.mode == "plain":
+
+    rule breed:
+        input:
+            survivors=lambda w: gen_path(int(w.gen) - 1, "survivors.npz"),
+            seeds=rules.seeds.output.npz,
+        output:
+            npz=f"{RESULTS}/gen{{gen}}/population.npz",
+            csv=f"{RESULTS}/gen{{gen}}/population.csv",
+        wildcard_constraints:
+            gen=r"(?!000)\d{3}",
+        params:
+            breeding=BREEDING,
+        log:
+            f"{RESULTS}/gen{{gen}}/breed.log",
+        localrule: True
+        run:
+            study.breed_step(SETTINGS, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+
+else:
+    # Screened: breed a pool, then the model fitted to every earlier result picks
+    # which of its candidates become the generation's population (and get evaluated).
+
+    rule breed_pool:
+        input:
+            survivors=lambda w: gen_path(int(w.gen) - 1, "survivors.npz"),
+            seeds=rules.seeds.output.npz,
+        output:
+            npz=f"{RESULTS}/gen{{gen}}/pool.npz",
+            csv=f"{RESULTS}/gen{{gen}}/pool.csv",
+        wildcard_constraints:
+            gen=r"(?!000)\d{3}",
+        params:
+            breeding=BREEDING,
+        log:
+            f"{RESULTS}/gen{{gen}}/breed.log",
+        localrule: True
+        run:
+            study.breed_step(SETTINGS, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+
+    rule screen:
+        input:
+            pool=f"{RESULTS}/gen{{gen}}/pool.npz",
+            survivors=lambda w: gen_path(int(w.gen) - 1, "survivors.npz"),
+            populations=lambda w: [gen_path(g, "population.npz") for g in range(int(w.gen))],
+            verdicts=lambda w: [gen_path(g, "verdicts.csv") for g in range(int(w.gen))],
+        output:
+            npz=f"{RESULTS}/gen{{gen}}/population.npz",
+            csv=f"{RESULTS}/gen{{gen}}/population.csv",
+            predictions=f"{RESULTS}/gen{{gen}}/predictions.csv",
+        wildcard_constraints:
+            gen=r"(?!000)\d{3}",
+        params:
+            screening=SETTINGS.screening,
+        log:
+            f"{RESULTS}/gen{{gen}}/screen.log",
+        localrule: True
+        run:
+            study.screen_step(SETTINGS, int(wildcards.gen), input.pool, input.populations, input.verdicts, input.survivors,
+                              output.npz, output.csv, output.predictions, log[0])

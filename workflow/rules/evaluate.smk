@@ -52,7 +52,7 @@ else:
 
     rule gather_verdicts:
         input:
-            lambda w: [gen_path(w.gen, f"eval/{i}.json") for i in study.individual_ids(int(w.gen), SETTINGS.population)],
+            lambda w: [gen_path(w.gen, f"eval/{i}.json") for i in study.individual_ids(int(w.gen), SETTINGS.generation_size(int(w.gen)))],
         output:
             verdicts=f"{RESULTS}/gen{{gen}}/verdicts.csv",
         log:

@@ -21,7 +21,7 @@ report: "../report/workflow.rst"
 
 rule report_optimum:
     input:
-        pareto=rules.pareto.output.pareto,
+        pareto=rules.confirm_table.output.csv if SETTINGS.confirming else rules.pareto.output.pareto,
         history=rules.pareto.output.history,
     output:
         json=f"{REPORT}/optimum.json",

@@ -6,6 +6,7 @@ rule survive:
         population=f"{RESULTS}/gen{{gen}}/population.npz",
         verdicts=f"{RESULTS}/gen{{gen}}/verdicts.csv",
         previous=lambda w: [gen_path(int(w.gen) - 1, "survivors.npz")] if int(w.gen) > 0 else [],
+        predictions=lambda w: [gen_path(w.gen, "predictions.csv")] if SETTINGS.mode == "screened" and int(w.gen) > 0 else [],
     output:
         npz=f"{RESULTS}/gen{{gen}}/survivors.npz",
         csv=f"{RESULTS}/gen{{gen}}/survivors.csv",
@@ -14,10 +15,12 @@ rule survive:
         f"{RESULTS}/gen{{gen}}/survive.log",
     params:
         breeding=BREEDING,
-        previous=lambda w, input: input.previous[0] if input.previous else None,
     localrule: True
     run:
-        study.survive_step(SETTINGS, int(wildcards.gen), *input[:2], params.previous, *output, log[0])
+        study.survive_step(SETTINGS, int(wildcards.gen), input.population, input.verdicts,
+                           input.previous[0] if input.previous else None,
+                           input.predictions[0] if input.predictions else None,
+                           output.npz, output.csv, output.summary, log[0])
 
 
 rule pareto:

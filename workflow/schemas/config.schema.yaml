@@ -132,6 +132,33 @@ properties:
     maximum: 0.01
     default: 0.003
     description: RK4 step of the surrogate, s
+  mode:
+    enum: [screened, plain]
+    default: plain
+    description: >
+      plain: NSGA-II with an evaluation of every child (the paper); screened:
+      each generation breeds a pool of candidates and evaluates only the most
+      promising by a model fitted to the study's own results (README, "Screened studies")
+  screening:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the pre-screening of mode screened
+    properties:
+      evaluations: {type: integer, minimum: 1, maximum: 1000, default: 16, description: "evaluations per generation after the first (CFD runs)"}
+      pool: {type: integer, minimum: 2, maximum: 100000, default: 128, description: "children bred per generation, of which `evaluations` are evaluated (>= evaluations)"}
+      explore: {type: number, minimum: 0, maximum: 1, default: 0.125, description: "share of each generation's evaluations picked at random from the pool"}
+      kappa: {type: number, minimum: 0, maximum: 10, default: 1.0, description: "optimism of the exploitation picks: prediction minus kappa standard deviations (log units)"}
+      min_results: {type: integer, minimum: 3, maximum: 10000, default: 8, description: "usable results below which the fallback rule picks instead of the model"}
+      zeta: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02, description: "damping ratio of the modes and tuned pendulum in the model's features"}
+  confirm:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: re-evaluation of the final Pareto set on a finer CFD mesh (evaluator cfd; ignored by the surrogate); the optimum is chosen from the confirmed values
+    properties:
+      mesh: {enum: [none, smoke, study, fine], default: none, description: "mesh preset of the confirmation runs; none: no confirmation"}
+      count: {type: integer, minimum: 1, maximum: 100, default: 6, description: "Pareto curves confirmed (spread along the front; filled up by rank), plus the modified sine"}
   cfd:
     type: object
     default: {}

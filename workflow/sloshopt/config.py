@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -63,6 +64,18 @@ def _fill_defaults(config: dict, schema: dict) -> dict:
     return out
 
 
+def _check_finite(value, path: str = "") -> None:
+    """Reject NaN and infinite numbers anywhere in the config, naming the field."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_finite(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, list):
+        for k, item in enumerate(value):
+            _check_finite(item, f"{path}[{k}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"config field '{path}': got {value!r}, allowed: a finite number")
+
+
 def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     """Return ``config`` with defaults filled in, or raise ConfigError on the first bad field."""
     import jsonschema
@@ -83,6 +96,13 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
         for part in err.absolute_path:
             spec = spec.get("properties", {}).get(part, spec.get("items", {}))
         raise ConfigError(f"config field '{path}': got {err.instance!r}, allowed: {_allowed(spec)}")
+    _check_finite(full)
+    if full["mode"] == "screened" and full["screening"]["pool"] < full["screening"]["evaluations"]:
+        raise ConfigError(f"config field 'screening.pool': got {full['screening']['pool']!r}, "
+                          f"allowed: integer >= screening.evaluations = {full['screening']['evaluations']}")
+    if full["evaluator"] == "cfd" and full["confirm"]["mesh"] != "none" and full["confirm"]["count"] > full["population"]:
+        raise ConfigError(f"config field 'confirm.count': got {full['confirm']['count']!r}, "
+                          f"allowed: integer <= population = {full['population']}")
     if full["t_c"] < full["t_f"]:
         raise ConfigError(f"config field 't_c': got {full['t_c']!r}, allowed: number >= t_f = {full['t_f']}")
     if full["t_r"] > full["t_c"]:
@@ -111,6 +131,9 @@ class StudySettings:
     cfd: dict = field(default_factory=dict)
     resources: dict = field(default_factory=dict)
     optimum: dict = field(default_factory=dict)
+    mode: str = "plain"
+    screening: dict = field(default_factory=dict)
+    confirm: dict = field(default_factory=dict)
 
     @classmethod
     def from_config(cls, config: dict) -> "StudySettings":
@@ -122,8 +145,42 @@ class StudySettings:
             motion=MotionParams(R_w=c["R_w"], theta_f=c["theta_f"], t_f=c["t_f"], t_c=c["t_c"], tau=c["tau"]),
             pendulum=PendulumParams(l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]),
             extra_seeds=tuple(c["extra_seeds"]), cfd=dict(c["cfd"]), resources=dict(c["resources"]),
-            optimum=dict(c["optimum"]),
+            optimum=dict(c["optimum"]), mode=c["mode"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
         )
+
+    def generation_size(self, generation: int) -> int:
+        """Evaluations of one generation: the population at first, then ``screening.evaluations`` when screened."""
+        return self.population if generation == 0 or self.mode == "plain" else self.screening["evaluations"]
+
+    @property
+    def confirming(self) -> bool:
+        """Whether the final Pareto set is re-evaluated on the ``confirm.mesh`` (CFD studies only)."""
+        return self.evaluator == "cfd" and self.confirm.get("mesh", "none") != "none"
+
+    @property
+    def loop_budget(self) -> int:
+        """Evaluations of all generations, known before the study starts."""
+        return sum(self.generation_size(g) for g in range(self.generations))
+
+    @property
+    def confirm_budget(self) -> int:
+        """Confirmation runs: ``confirm.count`` Pareto curves plus the modified sine (0 without confirmation)."""
+        return self.confirm["count"] + 1 if self.confirming else 0
+
+    def bottle(self):
+        """The bottle of the ``cfd`` section (``foam.geometry.BottleGeometry``; the default bottle if none is given)."""
+        from .foam.geometry import DEFAULT_BOTTLE, BottleGeometry
+
+        data = self.cfd.get("geometry")
+        return BottleGeometry.from_dict(data) if isinstance(data, dict) else DEFAULT_BOTTLE
+
+    def feature_settings(self):
+        """Inputs of the learning model's features: machine, liquid of the bottle, t_r, zeta."""
+        from .features import FeatureSettings
+
+        bottle = self.bottle()
+        return FeatureSettings(self.motion, float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.t_r,
+                               self.screening["zeta"], self.pendulum.g)
 
     def rng(self, generation: int, step: int):
         """Independent generator for one step of one generation (order of execution is irrelevant)."""

@@ -139,9 +139,9 @@ DESCRIPTIONS = {
 
 
 def optimum_step(settings, pareto_csv, history_csv, out_json, log=None) -> dict:
-    """Read pareto.csv, apply the configured rule, write the optimum as JSON."""
+    """Read pareto.csv (or a confirmation's confirmed.csv), apply the configured rule, write the optimum as JSON."""
     with open(pareto_csv, newline="") as fh:
-        rows = list(csv.DictReader(fh))
+        rows = [r for r in csv.DictReader(fh) if r["curve_csv"]]  # a confirmation's reference row has none
     with open(history_csv, newline="") as fh:
         units = list(csv.DictReader(fh))[-1]["units"]
     if not rows:
@@ -151,7 +151,8 @@ def optimum_step(settings, pareto_csv, history_csv, out_json, log=None) -> dict:
     k = choose_optimum(F, rule, bound)
     out = {"id": rows[k]["id"], "H1": float(F[k, 0]), "H2": float(F[k, 1]), "units": units, "rule": rule,
            "H1_bound": bound, "description": DESCRIPTIONS[rule].format(bound=bound or 0.0, units=units),
-           "pareto_size": len(rows), "pareto_row": k, "curve_csv": rows[k]["curve_csv"]}
+           "pareto_size": len(rows), "pareto_row": k, "curve_csv": rows[k]["curve_csv"],
+           "result_json": rows[k].get("result_json", ""), "slot": rows[k].get("slot", "")}
     Path(out_json).write_text(json.dumps(out, indent=2) + "\n")
     if log is not None:
         Path(log).write_text(f"optimum ({rule}): {out['id']}  H1 {out['H1']:.6g} {units}  H2 {out['H2']:.6g} {units}\n")

@@ -477,9 +477,12 @@ def series_step(settings, optimum_json, seeds_npz, population_csv, out_png, log=
             results = make_evaluator(settings).evaluate([curve, ms])
     else:
         root = Path(optimum_json).parents[1]
-        ms_ids = [p["id"] for p in _read_csv(population_csv) if p["parent1"] == "modified-sine"]
-        ids = [opt["id"]] + ms_ids[:1]
-        results = [read_result(root / f"gen{int(i[1:4]):03d}" / "eval" / f"{i}.json") for i in ids]
+        if opt.get("result_json"):  # chosen from a confirmation: both runs on the confirmation mesh
+            paths = [root / opt["result_json"], root / "confirm" / "eval" / "modified-sine.json"]
+        else:
+            ms_ids = [p["id"] for p in _read_csv(population_csv) if p["parent1"] == "modified-sine"]
+            paths = [root / f"gen{int(i[1:4]):03d}" / "eval" / f"{i}.json" for i in [opt["id"]] + ms_ids[:1]]
+        results = [read_result(p) for p in paths]
         labels = labels[: len(results)]
     kept = [(lab, r) for lab, r in zip(labels, results) if r.series.size]
     units = results[0].units if results else opt["units"]

@@ -38,7 +38,7 @@ __all__ = [
     "evaluate_one_step", "gather_step", "survive_step", "finalize_step",
 ]
 
-STEP_SEED, STEP_BREED, STEP_SURVIVE = 0, 1, 2
+STEP_SEED, STEP_BREED, STEP_SURVIVE, STEP_SCREEN = 0, 1, 2, 3
 _NUMBA_LOCK = threading.Lock()  # jobs may share one process; numba's default threading layer is not re-entrant
 
 
@@ -50,9 +50,10 @@ def _report(log_path, line: str, echo: bool = False) -> None:
         print(line, flush=True)
 
 
-def individual_ids(generation: int, population: int) -> list[str]:
-    """Ids of generation ``generation``'s individuals, known before it is bred."""
-    return [f"g{generation:03d}-i{k:03d}" for k in range(population)]
+def individual_ids(generation: int, count: int, kind: str = "i") -> list[str]:
+    """Ids of generation ``generation``'s ``count`` individuals (kind ``i``) or pool candidates (``p``),
+    known before it is bred."""
+    return [f"g{generation:03d}-{kind}{k:03d}" for k in range(count)]
 
 
 def _save_npz(path, **arrays) -> None:
@@ -135,26 +136,125 @@ def seed_step(settings: StudySettings, seeds_npz, out_npz, out_csv, log=None) ->
 
 
 def breed_step(settings: StudySettings, generation: int, survivors_npz, seeds_npz, out_npz, out_csv, log=None) -> None:
-    """Generation g >= 1: crowded tournament on the survivors, crossover, mutation."""
+    """Generation g >= 1: crowded tournament on the survivors, crossover, mutation.
+
+    Plain studies breed the population; screened ones the pool (``screening.pool``
+    candidates, ids ``gNNN-pKKK``) that ``screen_step`` picks from.
+    """
     surv = read_population(survivors_npz)
     _, seeds = _read_seeds(seeds_npz)
     rng = settings.rng(generation, STEP_BREED)
-    pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], settings.population, rng)
+    size, kind = (settings.population, "i") if settings.mode == "plain" else (settings.screening["pool"], "p")
+    pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], size, rng)
     children, draws = breed(surv["samples"][pairs[:, 0]], surv["samples"][pairs[:, 1]], seeds,
                             settings.sigma_c, settings.sigma_m, rng, settings.redraws, settings.max_end_A)
     parents = [(str(surv["ids"][a]), str(surv["ids"][b])) for a, b in pairs]
-    _write_population(out_npz, out_csv, individual_ids(generation, settings.population), children, parents, draws)
+    _write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
     infeasible = int(np.sum(np.any(shape_violations(children, settings.max_end_A) > 0, axis=1)))
     _report(log, f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, {infeasible} still violating eq 4 or 24")
 
 
+# -- pre-screening -------------------------------------------------------------------
+
+PREDICTION_HEADER = ["id", "candidate", "reason", "model", "n_train", "pred_H1", "pred_H2", "std_log_H1", "std_log_H2"]
+
+
+def _training_data(settings: StudySettings, population_npzs, verdicts_csvs):
+    """Samples (N, 4, n), objectives F (N, 2) (+inf where not ok) and ids of every result so far."""
+    samples, F, ids = [], [], []
+    for pop_path, ver_path in zip(population_npzs, verdicts_csvs):
+        pop = read_population(pop_path)
+        results = read_verdicts(ver_path)
+        samples.append(pop["samples"])
+        F.append(objectives_and_constraints(results, pop["samples"], settings.max_end_A)[0])
+        ids += [str(i) for i in pop["ids"]]
+    return np.concatenate(samples), np.concatenate(F), ids
+
+
+def screen_step(settings: StudySettings, generation: int, pool_npz, population_npzs, verdicts_csvs, survivors_npz,
+                out_npz, out_csv, out_predictions, log=None) -> None:
+    """Pick ``screening.evaluations`` of the pool for evaluation (see ``sloshopt.screening``).
+
+    The model is fitted to every earlier result of the study (``population_npzs``,
+    ``verdicts_csvs``: generations 0 .. g-1); with fewer than
+    ``screening.min_results`` usable results the fallback rule picks, and the log says so.
+    """
+    from .features import FEATURE_NAMES, curve_features
+    from .model import fit_model
+    from .screening import select_by_features, select_by_model
+
+    sc = settings.screening
+    pool = read_population(pool_npz)
+    train_samples, train_F, _ = _training_data(settings, population_npzs, verdicts_csvs)
+    fs = settings.feature_settings()
+    with _NUMBA_LOCK:
+        X_pool = curve_features(pool["samples"], fs)
+        X_train = curve_features(train_samples, fs)
+    eligible = np.isfinite(X_pool).all(axis=1) & ~np.any(shape_violations(pool["samples"], settings.max_end_A) > 0, axis=1)
+    if not eligible.any():
+        eligible = np.isfinite(X_pool).all(axis=1)
+    rng = settings.rng(generation, STEP_SCREEN)
+    usable = int((np.isfinite(X_train).all(axis=1) & np.isfinite(train_F).all(axis=1)).sum())
+    n, n_explore = sc["evaluations"], int(round(sc["explore"] * sc["evaluations"]))
+    model, why = None, ""
+    if usable < sc["min_results"]:
+        why = f"{usable} usable results < screening.min_results = {sc['min_results']}"
+    else:
+        try:
+            model = fit_model(X_train, train_F, settings.seed + generation)
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            why = f"model fit failed: {exc}"
+    if model is None:
+        cols = (FEATURE_NAMES.index("pendulum_H1"), FEATURE_NAMES.index("pendulum_H2"))
+        sel = select_by_features(X_pool, cols, n, eligible, rng)
+        mean = std = np.full((len(X_pool), 2), np.nan)
+        line = f"generation {generation}: fallback rule (rank and crowding of the tuned pendulum's H1, H2): {why}"
+    else:
+        pred = model.predict(X_pool)
+        mean, std = pred.mean, pred.std
+        eligible &= np.isfinite(mean).all(axis=1)
+        surv = read_population(survivors_npz)
+        sel = select_by_model(mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng)
+        line = (f"generation {generation}: model of {model.n_train} results picked {sel.reason.count('exploit')} "
+                f"+ {sel.reason.count('explore')} explore of {len(X_pool)} candidates; kernels: {'; '.join(model.kernels())}")
+    k = sel.index
+    ids = individual_ids(generation, len(k))
+    parents = [(str(a), str(b)) for a, b in pool["parents"][k]]
+    _write_population(out_npz, out_csv, ids, pool["samples"][k], parents, pool["draws"][k])
+    rows = ([i, str(pool["ids"][j]), r, "fallback" if model is None else "gp", 0 if model is None else model.n_train,
+             _num(np.exp(mean[j, 0])), _num(np.exp(mean[j, 1])), _num(std[j, 0]), _num(std[j, 1])]
+            for i, j, r in zip(ids, k, sel.reason))
+    _write_csv(out_predictions, PREDICTION_HEADER, rows)
+    _report(log, line)
+
+
+def read_predictions(path) -> dict[str, dict]:
+    """The rows of a predictions.csv by individual id, numbers as floats."""
+    with open(path, newline="") as fh:
+        return {r["id"]: {**r, **{k: float(r[k]) for k in PREDICTION_HEADER[5:]}} for r in csv.DictReader(fh)}
+
+
+def _accuracy(predicted: np.ndarray, actual: np.ndarray) -> dict:
+    """Spearman rank correlation and median relative error of predicted vs actual (B, 2), ok rows only."""
+    from scipy.stats import spearmanr
+
+    out = {}
+    for j, name in enumerate(("H1", "H2")):
+        use = np.isfinite(predicted[:, j]) & np.isfinite(actual[:, j])
+        rho = spearmanr(predicted[use, j], actual[use, j]).statistic if use.sum() >= 3 else np.nan
+        out[f"rho_{name}"] = None if not np.isfinite(rho) else float(rho)
+        out[f"rel_err_{name}"] = (float(np.median(np.abs(predicted[use, j] / actual[use, j] - 1))) if use.any() else None)
+    return out
+
+
 # -- evaluation ----------------------------------------------------------------------
 
-def make_evaluator(settings: StudySettings):
+def make_evaluator(settings: StudySettings, mesh: str | None = None):
     """The configured evaluator.
 
     CFD settings come from the config's ``cfd`` section (default mesh
-    ``study``); the motion, t_r, the ranks per run (``resources.threads``) and,
+    ``study``; ``mesh`` overrides it, as the confirmation runs do); the motion,
+    t_r, the ranks per run (``resources.threads``) and,
     unless ``cfd.wall_limit_s`` is set, a wall limit of 90 % of
     ``resources.runtime`` come from the study.
     """
@@ -165,7 +265,7 @@ def make_evaluator(settings: StudySettings):
     from .evaluators.cfd import CFDEvaluator, CFDSettings
 
     res = settings.resources
-    data = {"mesh": "study", "wall_limit_s": 0.9 * 60 * res["runtime"], **settings.cfd,
+    data = {"mesh": "study", "wall_limit_s": 0.9 * 60 * res["runtime"], **settings.cfd, **({"mesh": mesh} if mesh else {}),
             "motion": settings.motion, "t_r": settings.t_r, "threads": res["threads"]}
     return CFDEvaluator(CFDSettings.from_dict(data))
 
@@ -187,14 +287,14 @@ def evaluate_step(settings: StudySettings, population_npz, out_csv, log=None) ->
     _report(log, f"{len(results)} evaluations ({settings.evaluator}): " + ", ".join(f"{n} {s}" for s, n in counts.items()))
 
 
-def evaluate_one_step(settings: StudySettings, population_npz, ident: str, out_json) -> None:
-    """Evaluate one individual (the CFD path: one job per individual)."""
+def evaluate_one_step(settings: StudySettings, population_npz, ident: str, out_json, mesh: str | None = None) -> None:
+    """Evaluate one individual (the CFD path: one job per individual), on ``mesh`` if given."""
     from .evaluators.base import write_result
 
     pop = read_population(population_npz)
     k = list(pop["ids"]).index(ident)
     case_dir = Path(out_json).with_suffix(".case")
-    result = make_evaluator(settings).evaluate_one(Curve(pop["samples"][k], ident), case_dir=case_dir)
+    result = make_evaluator(settings, mesh).evaluate_one(Curve(pop["samples"][k], ident), case_dir=case_dir)
     write_result(result, out_json)
 
 
@@ -214,9 +314,14 @@ def read_verdicts(path) -> list[Result]:
 # -- survival ------------------------------------------------------------------------
 
 def survive_step(
-    settings: StudySettings, generation: int, population_npz, verdicts_csv, previous_npz, out_npz, out_csv, out_summary, log=None
+    settings: StudySettings, generation: int, population_npz, verdicts_csv, previous_npz, predictions_csv,
+    out_npz, out_csv, out_summary, log=None
 ) -> dict:
-    """NSGA-II survival over the previous survivors and this generation; reports the progress line."""
+    """NSGA-II survival over the previous survivors and this generation; reports the progress line.
+
+    ``previous_npz`` is None for generation 0; ``predictions_csv`` (screened
+    studies, g >= 1, else None) gives the model's held-out accuracy on this generation.
+    """
     pop = read_population(population_npz)
     results = read_verdicts(verdicts_csv)
     ids = [r.info["id"] for r in results]
@@ -252,18 +357,45 @@ def survive_step(
         "feasible_survivors": int(feasible.sum()),
         "failed_this_generation": int(sum(not r.ok for r in results)),
         "units": results[0].units if results else "",
+        "budget": settings.loop_budget,
+        **_generation_accuracy(settings, pop, results, predictions_csv),
     }
     Path(out_summary).write_text(json.dumps(summary, indent=2) + "\n")
     _report(log, progress_line(summary), echo=True)
     return summary
 
 
+def _generation_accuracy(settings: StudySettings, pop: dict, results: list[Result], predictions_csv) -> dict:
+    """Held-out accuracy of the model (its predictions made before this generation was evaluated)
+    and, on the same curves, of the study's pendulum surrogate; None where not available."""
+    from .evaluators import SurrogateEvaluator
+
+    actual = np.array([[r.H1, r.H2] if r.ok else [np.nan, np.nan] for r in results], dtype=float).reshape(-1, 2)
+    out = {f"model_{k}": None for k in ("rho_H1", "rho_H2", "rel_err_H1", "rel_err_H2")}
+    if predictions_csv is not None:
+        pred = read_predictions(predictions_csv)
+        rows = [pred[str(i)] for i in pop["ids"]]
+        if all(r["model"] == "gp" for r in rows):
+            predicted = np.array([[r["pred_H1"], r["pred_H2"]] for r in rows])
+            out = {f"model_{k}": v for k, v in _accuracy(predicted, actual).items()}
+    with _NUMBA_LOCK:
+        pend = SurrogateEvaluator(settings.motion, settings.pendulum, settings.t_r).evaluate(
+            [Curve(x) for x in pop["samples"]], with_series=False)
+    surrogate = np.array([[r.H1, r.H2] for r in pend], dtype=float)
+    acc = _accuracy(surrogate, actual)
+    return {**out, "surrogate_rho_H1": acc["rho_H1"], "surrogate_rho_H2": acc["rho_H2"]}
+
+
 def progress_line(summary: dict) -> str:
     def f(x):
         return "-" if x is None else f"{x:.6g}"
 
-    return (f"generation {summary['generation']:>3}  evaluations {summary['evaluations']:>5}  best H1 {f(summary['best_H1'])} "
-            f"best H2 {f(summary['best_H2'])} {summary['units']}  hypervolume {summary['hypervolume']:.6g}")
+    line = (f"generation {summary['generation']:>3}  evaluations {summary['evaluations']:>5}/{summary['budget']}  "
+            f"best H1 {f(summary['best_H1'])} best H2 {f(summary['best_H2'])} {summary['units']}  "
+            f"hypervolume {summary['hypervolume']:.6g}")
+    if summary.get("model_rho_H1") is not None or summary.get("model_rho_H2") is not None:
+        line += f"  model rho H1 {f(summary['model_rho_H1'])} H2 {f(summary['model_rho_H2'])}"
+    return line
 
 
 # -- final outputs -------------------------------------------------------------------
@@ -283,6 +415,8 @@ def finalize_step(survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_
         rows.append([ident, _num(surv["F"][k, 0]), _num(surv["F"][k, 1]), f"pareto/{ident}.csv"])
     _write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv"], rows)
     history = [json.loads(Path(p).read_text()) for p in summaries]
-    keys = ["generation", "evaluations", "best_H1", "best_H2", "hypervolume", "feasible_survivors", "failed_this_generation", "units"]
-    _write_csv(out_history_csv, keys, ([h[k] for k in keys] for h in history))
+    keys = ["generation", "evaluations", "budget", "best_H1", "best_H2", "hypervolume", "feasible_survivors",
+            "failed_this_generation", "units", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
+            "surrogate_rho_H1", "surrogate_rho_H2"]
+    _write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
     _report(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)

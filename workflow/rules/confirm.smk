@@ -1,0 +1,70 @@
+# Confirmation (config `confirm`, evaluator cfd only): the final Pareto set and the
+# modified sine again on the finer `confirm.mesh`; the optimum comes from these values.
+# The CFD job settings (resources, attempts) are those of evaluate_individual.
+
+from sloshopt import confirm as confirmation
+
+CONFIRM = f"{RESULTS}/confirm"
+
+if SETTINGS.confirming:
+
+    rule confirm_select:
+        input:
+            survivors=gen_path(LAST, "survivors.npz"),
+            seeds=rules.seeds.output.npz,
+            gen0_population=gen_path(0, "population.csv"),
+            gen0_verdicts=gen_path(0, "verdicts.csv"),
+        output:
+            npz=f"{CONFIRM}/population.npz",
+            csv=f"{CONFIRM}/population.csv",
+            curves=directory(f"{CONFIRM}/curves"),
+        params:
+            confirm=SETTINGS.confirm,
+        log:
+            f"{CONFIRM}/select.log",
+        localrule: True
+        run:
+            confirmation.select_step(SETTINGS, input.survivors, input.seeds, input.gen0_population, input.gen0_verdicts,
+                                     output.npz, output.csv, output.curves, log[0])
+
+    rule confirm_individual:
+        input:
+            population=rules.confirm_select.output.npz,
+        output:
+            result=f"{CONFIRM}/eval/{{ident}}.json",
+        log:
+            f"{CONFIRM}/eval/{{ident}}.log",
+        params:
+            evaluation=EVALUATION,
+            mesh=SETTINGS.confirm["mesh"],
+        threads: RES["threads"]
+        resources:
+            **CFD_RESOURCES,
+            runtime=lambda wildcards, attempt: RES["runtime"] if attempt <= CFD_ATTEMPTS else min(RES["runtime"], 5),
+            attempt=lambda wildcards, attempt: attempt,
+        retries: CFD_ATTEMPTS
+        script:
+            "../scripts/evaluate_individual.py"
+
+    rule confirm_gather:
+        input:
+            [f"{CONFIRM}/eval/{i}.json" for i in confirmation.slot_ids(SETTINGS.confirm["count"])],
+        output:
+            verdicts=f"{CONFIRM}/verdicts.csv",
+        log:
+            f"{CONFIRM}/gather.log",
+        localrule: True
+        run:
+            study.gather_step(input, output.verdicts, log[0])
+
+    rule confirm_table:
+        input:
+            population=rules.confirm_select.output.npz,
+            verdicts=rules.confirm_gather.output.verdicts,
+        output:
+            csv=f"{CONFIRM}/confirmed.csv",
+        log:
+            f"{CONFIRM}/table.log",
+        localrule: True
+        run:
+            confirmation.table_step(SETTINGS, input.population, input.verdicts, output.csv, log[0])

@@ -1,0 +1,108 @@
+"""Confirmation: the final Pareto set re-evaluated on a finer CFD mesh (config ``confirm``).
+
+A study's loop may run on a cheap mesh; ``confirm.count`` curves of the final
+survivors (spread along the front, the loop's own optimum among them, filled up
+by rank when the front is smaller) and the modified sine as the reference are
+evaluated again on ``confirm.mesh``.  The optimum is then chosen from the
+confirmed values.  Slots have fixed ids (``c00`` .. and ``modified-sine``) so
+the workflow's DAG stays static.
+
+Files (under ``results/<study>/confirm/``): ``population.npz``/``.csv`` (the
+slots' curves, ``parent1`` = the study id), ``eval/<slot>.json`` (results),
+``curves/<slot>.csv``, ``verdicts.csv`` and ``confirmed.csv`` (loop and
+confirmed H1, H2 side by side; the reference row has no ``curve_csv`` and is
+never the optimum).
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from .nsga import constraint_violation, non_dominated
+from .optimum import check_optimum_config, choose_optimum
+
+__all__ = ["REFERENCE", "slot_ids", "spread_along_front", "select_step", "table_step"]
+
+REFERENCE = "modified-sine"
+
+
+def slot_ids(count: int) -> list[str]:
+    """Ids of the confirmation runs: ``count`` Pareto slots and the reference curve."""
+    return [f"c{k:02d}" for k in range(count)] + [REFERENCE]
+
+
+def spread_along_front(F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: int, must: int | None = None) -> np.ndarray:
+    """Rows of survivors F (m, 2) to confirm: ``count`` spread evenly by H1 along the feasible front
+    (its two ends and ``must`` included), filled up with the next ranks; shape (min(count, m),)."""
+    front = non_dominated(F, constraint_violation(G) <= 0)
+    front = front[np.argsort(F[front, 0], kind="stable")]
+    if len(front) > count:
+        picks = list(front[np.unique(np.round(np.linspace(0, len(front) - 1, count)).astype(int))])
+        if must is not None and must not in picks:
+            nearest = min(range(1, len(picks) - 1), key=lambda k: abs(F[picks[k], 0] - F[must, 0]), default=None)
+            picks[nearest if nearest is not None else -1] = must
+        return np.array(sorted(picks, key=lambda k: F[k, 0]), dtype=int)
+    rest = [k for k in np.lexsort((F[:, 0], rank)) if k not in set(front)]
+    return np.concatenate([front, np.array(rest[: count - len(front)], dtype=int)]).astype(int)
+
+
+def select_step(settings, survivors_npz, seeds_npz, gen0_population_csv, gen0_verdicts_csv, out_npz, out_csv, out_curves,
+                log=None):
+    """Write the confirmation slots: curves (npz, and one curve CSV each in ``out_curves``), the study ids
+    and their loop values."""
+    from .curves import Curve, write_curve_csv
+    from .study import _read_seeds, _write_population, read_population, read_verdicts
+
+    surv = read_population(survivors_npz)
+    F, G = surv["F"], surv["G"]
+    feasible = constraint_violation(G) <= 0
+    front = non_dominated(F, feasible)
+    rule, bound = check_optimum_config(settings.optimum)
+    try:
+        must = int(front[choose_optimum(F[front], rule, bound)]) if len(front) else None
+    except ValueError:
+        must = None
+    rows = spread_along_front(F, G, surv["rank"], settings.confirm["count"], must)
+    names, seeds = _read_seeds(seeds_npz)
+    with open(gen0_population_csv, newline="") as fh:
+        ms_ids = [r["id"] for r in csv.DictReader(fh) if r["parent1"] == REFERENCE]
+    ms_loop = next((r for r in read_verdicts(gen0_verdicts_csv) if ms_ids and r.info["id"] == ms_ids[0]), None)
+    ids = slot_ids(settings.confirm["count"])[: len(rows)] + [REFERENCE]
+    samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
+    sources = [str(surv["ids"][k]) for k in rows] + [ms_ids[0] if ms_ids else REFERENCE]
+    loop_F = np.vstack([F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]])
+    _write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids))
+    with np.load(out_npz) as z:
+        arrays = {k: z[k] for k in z.files}
+    np.savez(out_npz, **arrays, loop_F=loop_F)
+    Path(out_curves).mkdir(parents=True, exist_ok=True)
+    for ident, x in zip(ids, samples):
+        write_curve_csv(Curve(x, ident), Path(out_curves) / f"{ident}.csv")
+    if log is not None:
+        Path(log).write_text(f"confirming {len(rows)} of {len(front)} Pareto curves and {REFERENCE} "
+                             f"on mesh {settings.confirm['mesh']}: {', '.join(sources)}\n")
+
+
+TABLE_HEADER = ["slot", "id", "status", "loop_H1", "loop_H2", "H1", "H2", "units", "curve_csv", "result_json"]
+
+
+def table_step(settings, population_npz, verdicts_csv, out_csv, log=None) -> list[dict]:
+    """confirmed.csv: per slot the loop's and the confirmation's H1, H2 (the optimum rule reads H1, H2)."""
+    from .study import _num, _write_csv, read_population, read_verdicts
+
+    pop = read_population(population_npz)
+    results = {r.info["id"]: r for r in read_verdicts(verdicts_csv)}
+    rows = []
+    for slot, source, (l1, l2) in zip(pop["ids"], pop["parents"][:, 0], pop["loop_F"]):
+        r = results[str(slot)]
+        curve_csv = "" if slot == REFERENCE else f"confirm/curves/{slot}.csv"
+        rows.append([str(slot), str(source), r.status, _num(l1), _num(l2), _num(r.H1), _num(r.H2), r.units, curve_csv,
+                     f"confirm/eval/{slot}.json"])
+    _write_csv(out_csv, TABLE_HEADER, rows)
+    if log is not None:
+        Path(log).write_text("".join(f"{r[0]} {r[1]}: loop {r[3]} / {r[4]}, confirmed {r[5]} / {r[6]} {r[7]} ({r[2]})\n"
+                                     for r in rows))
+    return [dict(zip(TABLE_HEADER, r)) for r in rows]

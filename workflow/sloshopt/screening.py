@@ -1,0 +1,95 @@
+"""Pre-screening: which children of a generation's pool get a CFD run.
+
+Exploitation picks are made greedily by the hypervolume the candidate's
+optimistic prediction (exp(mean - kappa std) per objective, the lower
+confidence bound) would add to the front of every result evaluated so far;
+after each pick the front takes the pick's predicted value (the "kriging
+believer"), so a batch spreads along the front instead of piling up on one
+spot.  A candidate that would add nothing is ranked by how far it is from the
+front (the additive epsilon: the smallest step, in units of the reference
+point, that makes it non-dominated).  Exploration picks are drawn at random
+from the rest of the pool: they keep the model honest where it is unsure, and
+give the held-out accuracy an unbiased sample.
+
+Without a model (too few usable results) the stated fallback rule applies:
+NSGA-II rank and crowding of the features ``pendulum_H1``, ``pendulum_H2``
+(the pendulum tuned to the bottle's first mode).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .nsga import hypervolume, non_dominated, survive
+from .pymoo_ops import N_CONSTRAINTS
+
+__all__ = ["Selection", "select_by_model", "select_by_features"]
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Indices into the pool (n,) and why each was picked ('exploit' / 'explore' / 'fallback')."""
+
+    index: np.ndarray
+    reason: tuple[str, ...]
+
+
+def _front(F: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Non-dominated rows of finite F (m, 2), scaled by ``ref``."""
+    F = F[np.isfinite(F).all(axis=1)] / ref
+    return F[non_dominated(F, np.ones(len(F), bool))] if len(F) else F.reshape(0, 2)
+
+
+def _epsilon(points: np.ndarray, front: np.ndarray) -> np.ndarray:
+    """Additive epsilon of each point (P, 2) to ``front`` (m, 2): max_j (p_j - f_j), minimised over f."""
+    if not len(front):
+        return np.zeros(len(points))
+    return (points[:, None, :] - front[None, :, :]).max(axis=2).min(axis=1)
+
+
+def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, ref: np.ndarray, n_select: int,
+                    n_explore: int, kappa: float, eligible: np.ndarray, rng: np.random.Generator) -> Selection:
+    """Pick ``n_select`` pool members from log predictions ``mean``, ``std`` (P, 2).
+
+    archive_F: objectives of every result so far (m, 2), +inf for failed runs;
+    ref: hypervolume reference point (2,), objectives' units; eligible: (P,) bool,
+    candidates that may be picked (feasible shape, finite prediction).
+    """
+    ref = np.asarray(ref, float)
+    optimistic = np.exp(mean - kappa * std) / ref
+    believed = np.exp(mean) / ref
+    front = _front(np.asarray(archive_F, float), ref)
+    left = np.flatnonzero(eligible)
+    n_select = min(n_select, len(left))
+    n_explore = min(n_explore, n_select)
+    picks, reasons = [], []
+    unit = np.ones(2)
+    for _ in range(n_select - n_explore):
+        base = hypervolume(front, np.ones(len(front), bool), unit) if len(front) else 0.0
+        gain = np.array([hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), unit) - base
+                         for k in left])
+        if gain.max() > 1e-15:
+            best = left[int(np.argmax(gain))]
+        else:
+            best = left[int(np.argmin(_epsilon(optimistic[left], front)))]
+        picks.append(int(best))
+        reasons.append("exploit")
+        left = left[left != best]
+        front = np.vstack([front, believed[best]])
+    explore = rng.choice(left, size=n_explore, replace=False) if n_explore else np.empty(0, int)
+    picks += [int(k) for k in explore]
+    reasons += ["explore"] * len(explore)
+    return Selection(np.array(picks, dtype=int), tuple(reasons))
+
+
+def select_by_features(X: np.ndarray, columns: tuple[int, int], n_select: int, eligible: np.ndarray,
+                       rng: np.random.Generator) -> Selection:
+    """The fallback rule: NSGA-II rank and crowding of two feature columns of ``X`` (P, d)."""
+    left = np.flatnonzero(eligible)
+    F = X[left][:, list(columns)]
+    G = np.zeros((len(left), N_CONSTRAINTS))
+    idx, _, _ = survive(np.where(np.isfinite(F), F, np.inf), G, min(n_select, len(left)), rng)
+    chosen = left[np.asarray(idx, int)]
+    return Selection(chosen, ("fallback",) * len(chosen))
