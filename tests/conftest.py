@@ -1,6 +1,9 @@
 import csv
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -44,3 +47,66 @@ def run_snakemake(workdir, *args, check=True, timeout=600):
 def read_csv(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
+
+
+# -- the suite leaves no process running -----------------------------------------------
+
+SESSION_MARK = "SLOSHOPT_TEST_SESSION"
+"""Environment variable every process the test session starts inherits (value: pytest's pid)."""
+LEFTOVER_NAMES = ("interFoam", "blockMesh", "topoSet", "subsetMesh", "setFields", "decomposePar",
+                  "reconstructPar", "mpirun", "orted", "snakemake", "slurmstepd", "sbatch", "srun", "setpriv")
+LEFTOVER_GRACE_S = 10.0
+"""How long the session waits for stopping processes (daemons of fixtures) before it fails."""
+
+
+def pytest_sessionstart(session):
+    os.environ[SESSION_MARK] = str(os.getpid())
+
+
+def _ours(pid: int, basetemp: str) -> str | None:
+    """The process's command line when this session started it (marked environment, or cwd
+    or command line under the session's tmp dir) and it is one of LEFTOVER_NAMES."""
+    d = Path("/proc", str(pid))
+    try:
+        cmdline = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace").strip()
+        stat = (d / "stat").read_text()
+        if stat.rsplit(")", 1)[1].split()[0] == "Z":
+            return None
+        name = stat[stat.index("(") + 1:stat.rindex(")")]
+        if name not in LEFTOVER_NAMES and not any(n in cmdline for n in LEFTOVER_NAMES):
+            return None
+        mark = f"{SESSION_MARK}={os.getpid()}".encode() in (d / "environ").read_bytes().split(b"\0")
+        cwd = os.readlink(d / "cwd")
+    except (OSError, ValueError):
+        return None
+    return cmdline if mark or cwd.startswith(basetemp) or basetemp in cmdline else None
+
+
+def _leftovers(basetemp: str) -> dict[int, str]:
+    me = os.getpid()
+    found = {}
+    for d in Path("/proc").glob("[0-9]*"):
+        pid = int(d.name)
+        if pid != me and (cmd := _ours(pid, basetemp)):
+            found[pid] = cmd
+    return found
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Fail the run, loudly, when a test left a solver, a workflow or a job process running
+    (then kill those, so none outlives the run)."""
+    factory = getattr(session.config, "_tmp_path_factory", None)
+    basetemp = str(factory.getbasetemp().resolve()) if factory is not None and factory._basetemp else "\0"
+    deadline = time.monotonic() + LEFTOVER_GRACE_S
+    while (left := _leftovers(basetemp)) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    if not left:
+        return
+    lines = "\n".join(f"  pid {pid}: {cmd[:200]}" for pid, cmd in sorted(left.items()))
+    sys.stderr.write(f"\n\n*** THE TEST SUITE LEFT {len(left)} PROCESS(ES) RUNNING (now killed):\n{lines}\n\n")
+    for pid in left:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    session.exitstatus = pytest.ExitCode.TESTS_FAILED

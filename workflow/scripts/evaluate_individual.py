@@ -4,9 +4,10 @@ Attempts (``retries: resources.retries + 1`` on the rule, attempt number from th
 rule's ``attempt`` resource; Snakemake 9 gives scripts no ``snakemake.attempt``):
 
 * 1 .. retries+1 run the CFD.  A SIGTERM (``scancel``, Slurm's time limit or
-  preemption, a local Snakemake stopping its jobs) or an unexpected error:
+  preemption, a local Snakemake stopping its jobs) or an unexpected error stops
+  the solver (``foam.run`` stops its tools on every way out), then:
 
-  - before the last CFD attempt: note it, stop the solver, exit non-zero, so
+  - before the last CFD attempt: note it, exit non-zero, so
     Snakemake submits the job again;
   - on the last CFD attempt: write a ``failed`` verdict and exit 0.
 
@@ -40,6 +41,7 @@ from pathlib import Path
 
 from sloshopt.config import StudySettings
 from sloshopt.evaluators.base import Result, write_result
+from sloshopt.signals import Interrupted, raising_stop_signals, signal_name
 from sloshopt.study import evaluate_one_step
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
@@ -69,37 +71,15 @@ def write_failed(message: str) -> None:
     write_result(Result("failed", math.nan, math.nan, "m", message=message, info=info), OUT)
 
 
-def stop_children() -> None:
-    """Stop the solver: run_case starts each tool in its own session (pgid = pid)."""
-    me = os.getpid()
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == me:  # ppid
-            pid = int(stat.parent.name)
-            for kill in (os.killpg, os.kill):
-                try:
-                    kill(pid, signal.SIGTERM)
-                    break
-                except OSError:
-                    continue
-
-
-def on_sigterm(signum, frame):
-    # Decide here, before the dying solver makes the evaluator report a "failed" run:
-    # a terminated attempt is never a verdict unless it is the last CFD attempt.
-    note(f"terminated by signal {signum}")
-    stop_children()
+def stopped(signum: int) -> int:
+    """The exit code of an attempt a stop signal ended (the solver is already stopped:
+    ``foam.run`` stops its tools on the way out).  A terminated attempt is never a
+    verdict unless it is the last CFD attempt."""
+    note(f"terminated by {signal_name(signum)}")
     if ATTEMPT >= CFD_ATTEMPTS:
-        write_failed(f"terminated by signal {signum} on the last attempt; attempts: {notes_text()}")
-        code = 0
-    else:
-        code = EXIT_RETRY
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+        write_failed(f"terminated by {signal_name(signum)} on the last attempt; attempts: {notes_text()}")
+        return 0
+    return EXIT_RETRY
 
 
 with open(sm.log[0], "w") as log:
@@ -114,12 +94,17 @@ with open(sm.log[0], "w") as log:
     if os.environ.get("SLURM_JOB_ID") and int(sm.config["resources"]["threads"]) > 1:
         os.environ.setdefault("OMPI_MCA_ras", "^slurm")
         os.environ.setdefault("OMPI_MCA_plm", "^slurm")
-    # SIGTERM only: Ctrl-C of a local run stays a KeyboardInterrupt (a stop, never a verdict).
-    signal.signal(signal.SIGTERM, on_sigterm)
     note("started")
     try:
-        settings = StudySettings.from_config(sm.config)
-        evaluate_one_step(settings, sm.input.population, sm.wildcards.ident, sm.output.result)
+        # SIGTERM/SIGHUP raise Interrupted; Ctrl-C of a local run stays a KeyboardInterrupt
+        # (a stop, never a verdict).  Either way the solver is stopped before this exits.
+        with raising_stop_signals():
+            settings = StudySettings.from_config(sm.config)
+            evaluate_one_step(settings, sm.input.population, sm.wildcards.ident, sm.output.result, mesh=sm.params.get("mesh"))
+    except Interrupted as exc:
+        code = stopped(exc.signum)
+        sys.stdout.flush()
+        sys.exit(code)
     except Exception as exc:
         logging.exception("evaluation raised")
         note(f"raised {type(exc).__name__}: {exc}")

@@ -9,10 +9,12 @@ import argparse
 import json
 import math
 import re
+import signal
 import sys
 from pathlib import Path
 
 from .curves import DEFAULT_POINTS, CurveError
+from .signals import Interrupted, raising_stop_signals, signal_name
 
 __all__ = ["main"]
 
@@ -255,12 +257,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run one command; a stop signal ends it with one line and 128 + the signal's number
+    after the tools it started are stopped (``foam.run``), writing no result."""
     try:
-        args = build_parser().parse_args(argv)
-        return args.func(args)
+        with raising_stop_signals():
+            args = build_parser().parse_args(argv)
+            return args.func(args)
     except (UsageError, CurveError, ValueError) as exc:
         print(f"sloshopt: error: {exc}", file=sys.stderr)
         return 2
+    except (KeyboardInterrupt, Interrupted) as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"sloshopt: interrupted ({signal_name(signum)}); no result written", file=sys.stderr)
+        return 128 + signum
 
 
 if __name__ == "__main__":

@@ -53,17 +53,28 @@ class RunOutcome:
     steps: dict = field(default_factory=dict)  # tool -> wall seconds
 
 
-def _stop(proc: subprocess.Popen):
-    for sig in (signal.SIGTERM, signal.SIGKILL):
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            proc.wait(timeout=10)
-            return
-        except subprocess.TimeoutExpired:
-            continue
+_BLOCKED = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+_PDEATHSIG = ["setpriv", "--pdeathsig", "TERM", "--"] if shutil.which("setpriv") else []
+"""Prefix that gives each tool SIGTERM when sloshopt dies without cleaning up (kill -9)."""
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    """Stop the tool's whole process group: SIGTERM, up to 10 s, then SIGKILL for
+    anything left (MPI ranks included).  Stop signals wait until it is done."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCKED)
+    try:
+        for sig in (signal.SIGTERM, signal.SIGKILL):
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                continue
+        proc.wait()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _run(cmd: list[str], cwd: Path, log: Path, env: dict, timeout: float,
@@ -72,26 +83,33 @@ def _run(cmd: list[str], cwd: Path, log: Path, env: dict, timeout: float,
 
     Returns (returncode, seconds, reason): returncode None when it was stopped,
     reason "" (finished), "timeout" (wall limit) or what ``watch(log)`` returned
-    (polled every ``poll_s`` s) to stop it early.
+    (polled every ``poll_s`` s) to stop it early.  However this returns or raises
+    (an exception, Ctrl-C, a stop signal), the tool is stopped first.
     """
     t0 = time.monotonic()
     deadline = t0 + max(timeout, 1.0)
     with open(log, "w") as out:
-        proc = subprocess.Popen(cmd, cwd=cwd, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                env=env, start_new_session=True)
-        while True:
-            try:
-                rc = proc.wait(timeout=max(min(poll_s, deadline - time.monotonic()), 0.01))
-                return rc, time.monotonic() - t0, ""
-            except subprocess.TimeoutExpired:
-                pass
-            if time.monotonic() >= deadline:
+        proc = subprocess.Popen([*_PDEATHSIG, *cmd], cwd=cwd, stdout=out, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, env=env, start_new_session=True)
+        try:
+            return _watch(proc, t0, deadline, log, watch, poll_s)
+        finally:  # an exception or a stop signal (KeyboardInterrupt, Interrupted) included
+            if proc.poll() is None:
                 _stop(proc)
-                return None, time.monotonic() - t0, "timeout"
-            reason = watch(log) if watch is not None else None
-            if reason:
-                _stop(proc)
-                return None, time.monotonic() - t0, reason
+
+
+def _watch(proc, t0, deadline, log, watch, poll_s) -> tuple[int | None, float, str]:
+    while True:
+        try:
+            rc = proc.wait(timeout=max(min(poll_s, deadline - time.monotonic()), 0.01))
+            return rc, time.monotonic() - t0, ""
+        except subprocess.TimeoutExpired:
+            pass
+        if time.monotonic() >= deadline:
+            return None, time.monotonic() - t0, "timeout"
+        reason = watch(log) if watch is not None else None
+        if reason:
+            return None, time.monotonic() - t0, reason
 
 
 _DELTA_T = re.compile(r"^deltaT = ([0-9.eE+-]+)\s*$", re.MULTILINE)
