@@ -49,11 +49,34 @@ def cmd_curves(args) -> int:
     return 0
 
 
-def _evaluator(args):
-    from .motion import MotionParams
+def _machine(args):
+    """The motion and ``cfd`` section of ``evaluate``: a study config's (``--config``, else the schema's
+    defaults), then the flags given; fills in ``args.evaluator``, ``args.t_r`` and ``args.mesh``."""
+    from .export import motion_from_config
+
+    try:
+        motion, config = motion_from_config(args.config)
+    except ValueError as exc:
+        raise UsageError(f"{args.config}: {exc}" if args.config else str(exc)) from None
+    cfd = dict(config["cfd"]) if args.config else {}
+    args.evaluator = args.evaluator or config["evaluator"]
+    args.t_r = config["t_r"] if args.t_r is None else args.t_r
+    args.mesh = args.mesh or cfd.get("mesh", "study")
+    geometry = dict(cfd.get("geometry", {}))
+    if args.bottle is not None:
+        geometry = {"profile": args.bottle, "rest_level": geometry.get("rest_level", 0.025)}
+    if args.rest_level is not None:
+        geometry["rest_level"] = args.rest_level
+    if geometry:
+        cfd["geometry"] = geometry
+    if (args.bottle is not None or args.rest_level is not None) and args.evaluator != "cfd":
+        raise UsageError("--bottle and --rest-level need --evaluator cfd")
+    return motion, cfd
+
+
+def _evaluator(args, motion, cfd: dict):
     from .pendulum import PendulumParams
 
-    motion = MotionParams()
     if args.evaluator == "surrogate":
         from .evaluators import SurrogateEvaluator
 
@@ -61,11 +84,14 @@ def _evaluator(args):
     from .evaluators.cfd import CFDEvaluator, CFDSettings
     from .foam import FoamNotFound, find_openfoam
 
+    # The settings first: a bad bottle is reported before anything else and before any case is written.
+    settings = CFDSettings.from_dict({**cfd, "mesh": args.mesh, "motion": motion, "t_r": args.t_r,
+                                      "work_dir": args.out})
     try:
         find_openfoam()
     except FoamNotFound as exc:
         raise UsageError(f"--evaluator cfd: {exc}") from None
-    return CFDEvaluator(CFDSettings(mesh=args.mesh, motion=motion, t_r=args.t_r, work_dir=args.out))
+    return CFDEvaluator(settings)
 
 
 def _write_evaluation(curve, result, out_dir, t_f: float, t_r: float) -> Path:
@@ -92,14 +118,13 @@ def cmd_evaluate(args) -> int:
         raise CurveError("; ".join(check.errors))
     for warning in check.warnings:
         print(f"sloshopt: warning: {warning}", file=sys.stderr)
-    from .motion import MotionParams
-
-    t_c, t_f = MotionParams().t_c, MotionParams().t_f
+    motion, cfd = _machine(args)
+    t_c, t_f = motion.t_c, motion.t_f
     if not 0.0 <= args.t_r <= t_c:
         raise UsageError(f"--t-r must be in [0, t_c = {t_c:g}] s, got {args.t_r:g}")
     if args.out is None and args.evaluator == "cfd":
         args.out = "sloshopt-evaluations"
-    result = _evaluator(args).evaluate([curve])[0]
+    result = _evaluator(args, motion, cfd).evaluate([curve])[0]
     summary = {"curve": curve.name, **result.summary(), "min_V": check.min_V}
     if args.out is not None:
         summary["result_json"] = str(_write_evaluation(curve, result, args.out, t_f, args.t_r))
@@ -194,9 +219,17 @@ def cmd_plot(args) -> int:
 
     if Path(args.output).suffix.lower() != ".png":
         raise UsageError(f"-o must name a .png file, got {args.output}")
-    curves = [_checked(spec, args.points) for spec in args.specs]
+    if (args.bottle is None) == (not args.specs):
+        raise UsageError("give curve SPECs or --bottle PATH (not both)")
     try:
-        plot_curves(curves, args.output, title=args.title)
+        if args.bottle is not None:
+            from .bottle_figure import plot_bottle
+            from .foam.geometry import read_profile
+            from .foam.mesh import PRESETS
+
+            plot_bottle(read_profile(args.bottle, args.rest_level), PRESETS[args.mesh], args.output, title=args.title)
+            return 0
+        plot_curves([_checked(spec, args.points) for spec in args.specs], args.output, title=args.title)
     except OSError as exc:
         raise UsageError(f"cannot write {args.output}: {exc.strerror or exc}") from None
     return 0
@@ -213,14 +246,24 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("evaluate", help="evaluate one curve: H1, H2")
     p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
-    p.add_argument("--evaluator", choices=("surrogate", "cfd"), default="surrogate")
+    p.add_argument("--evaluator", choices=("surrogate", "cfd"), default=None,
+                   help="default surrogate, or the --config file's evaluator")
     p.add_argument("--reading", choices=("physical", "paper"), default="physical",
                    help="surrogate model reading (see README)")
-    p.add_argument("--mesh", choices=("smoke", "study", "fine"), default="study", help="CFD mesh preset")
+    p.add_argument("--mesh", choices=("smoke", "study", "fine"), default=None,
+                   help="CFD mesh preset (default study, or the --config file's cfd.mesh)")
+    p.add_argument("--bottle", metavar="PATH", default=None,
+                   help="CFD bottle: a profile CSV z_m,r_m from the cut to the mouth (docs/bottles.md)")
+    p.add_argument("--rest-level", type=float, default=None,
+                   help="CFD rest level, m above the cut (default 0.025, or the --config file's)")
+    p.add_argument("--config", metavar="CONFIGFILE", default=None,
+                   help="study config giving the motion (R_w, theta_f, t_f, t_c, tau), t_r and the cfd section; "
+                        "flags given override it")
     p.add_argument("--out", default=None,
                    help="folder for the result JSON, its series CSV and plot, and CFD cases "
                         "(CFD default ./sloshopt-evaluations; surrogate: none written unless given)")
-    p.add_argument("--t-r", type=float, default=0.6, help="start of the residual-vibration window, s (default 0.6)")
+    p.add_argument("--t-r", type=float, default=None,
+                   help="start of the residual-vibration window, s (default 0.6, or the --config file's)")
     p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"grid points on T in [0, 1] (default {DEFAULT_POINTS})")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_evaluate)
@@ -247,11 +290,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="CONFIGFILE", help="study config giving theta_f, t_f, t_c (default: the schema defaults)")
     p.set_defaults(func=cmd_export)
 
-    p = sub.add_parser("plot", help="draw S, V, A, J of curves on shared axes")
-    p.add_argument("specs", nargs="+", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
+    p = sub.add_parser("plot", help="draw S, V, A, J of curves on shared axes, or a bottle (--bottle)")
+    p.add_argument("specs", nargs="*", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
     p.add_argument("--title", default="", help="title above the legend")
     p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"grid points on T in [0, 1] (default {DEFAULT_POINTS})")
+    p.add_argument("--bottle", metavar="PATH", default=None,
+                   help="instead of curves: a bottle profile CSV, drawn with its mesh cut and rest level")
+    p.add_argument("--rest-level", type=float, default=0.025, help="with --bottle: rest level, m above the cut")
+    p.add_argument("--mesh", choices=("smoke", "study", "fine"), default="study", help="with --bottle: mesh preset")
     p.set_defaults(func=cmd_plot)
     return parser
 

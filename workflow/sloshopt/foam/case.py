@@ -107,7 +107,7 @@ def _write(path: Path, cls: str, obj: str, body: str):
 
 def block_mesh_dict(layout: Layout) -> str:
     g, (nx, ny, nz) = layout.geometry, layout.n
-    R, H = g.body_radius, g.height
+    R, H = g.body_radius, layout.top
     return f"""// Box around the bottle: cubes of {layout.dx:.6g} m; topoSet then keeps the bottle.
 // The box sides are named walls so that subsetMesh adds the exposed faces to it.
 scale   1;
@@ -170,7 +170,7 @@ def topo_set_dict(layout: Layout) -> str:
 def topo_set_rings(layout: Layout) -> str:
     """cellZones ring0..: columns of equal length, for the column-level monitor."""
     acts = []
-    H = layout.geometry.height
+    H = layout.top
     for i, (r0, r1, _n) in enumerate(layout.rings):
         acts.append(f"""    {{
         name    ring{i}Set;

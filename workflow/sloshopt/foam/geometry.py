@@ -6,7 +6,7 @@ the top of the bottle, as in the paper's Fig. 5), z = ``height`` is the mouth.
 The liquid at rest fills the bottle up to ``rest_level``; the freeboard is
 ``height - rest_level``.  All lengths in metres.
 
-Two shapes:
+Three shapes:
 
 * ``bottle`` (default): a straight body of ``body_radius`` up to
   ``shoulder_start``, a shoulder narrowing smoothly (half cosine) to
@@ -14,17 +14,30 @@ Two shapes:
   The defaults are a 50 mm body with a 25 mm bore neck, rest level 15 mm
   below the start of the shoulder and 50 mm below the mouth.
 * ``cylinder``: ``body_radius`` all the way up (shoulder and neck ignored).
+* ``profile``: any axisymmetric bottle, radius against height from a CSV
+  (``read_profile``), linear in z between its rows.  ``body_radius`` is the
+  radius at the cut (the widest point: every mesh column starts at the cut),
+  ``height`` the last row's z (the mouth), ``neck_radius`` the narrowest radius;
+  shoulder fields unused.  Config: ``geometry: {profile: PATH, rest_level: M}``.
+
+A profile CSV has the header ``z_m,r_m`` and one row per height, z from 0 (the
+cut through the liquid) strictly up to the mouth, r > 0 and nowhere above the
+radius at the cut; lines starting with ``#`` are comments.  Example files:
+``cases/profiles/``; ``docs/bottles.md`` says how to make one and how a bottle
+that is not axisymmetric could come in.
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["BottleGeometry", "GeometryError", "DEFAULT_BOTTLE", "cylinder"]
+__all__ = ["BottleGeometry", "GeometryError", "DEFAULT_BOTTLE", "cylinder", "read_profile", "PROFILE_HEADER"]
 
-SHAPES = ("bottle", "cylinder")
+SHAPES = ("bottle", "cylinder", "profile")
+PROFILE_HEADER = "z_m,r_m"
 
 
 class GeometryError(ValueError):
@@ -42,10 +55,15 @@ class BottleGeometry:
     shoulder_start: float = 0.040  # m, bottle only
     shoulder_end: float = 0.060  # m, bottle only
     height: float = 0.075  # m, the mouth (top of the domain)
+    profile: str | None = None  # profile only: the CSV it was read from (for messages and records)
+    profile_points: tuple = ()  # profile only: ((z, r), ...) in m, as read
 
     def __post_init__(self):
         if self.shape not in SHAPES:
             raise GeometryError(f"geometry.shape must be one of {', '.join(SHAPES)}, got {self.shape!r}")
+        if self.shape == "profile":
+            self._check_profile()
+            return
         for name in ("body_radius", "neck_radius", "rest_level", "shoulder_start", "shoulder_end", "height"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not np.isfinite(value):
@@ -69,6 +87,35 @@ class BottleGeometry:
                                     f"height = {self.height:g}] m, got {self.shoulder_end!r}")
 
     @property
+    def source(self) -> str:
+        """What error messages name: the profile's file, else ``geometry``."""
+        return self.profile or "geometry"
+
+    def _check_profile(self):
+        z, r = _profile_arrays(self.profile_points)
+        object.__setattr__(self, "profile_points", tuple((float(a), float(b)) for a, b in zip(z, r)))  # JSON lists
+        where = self.source
+        _check_points(z, r, where)
+        if self.body_radius != r[0] or self.height != z[-1] or self.neck_radius != r.min():
+            raise GeometryError(f"{where}: body_radius, height and neck_radius of a profile come from its points "
+                                f"(use BottleGeometry.from_profile)")
+        if not (isinstance(self.rest_level, (int, float)) and np.isfinite(self.rest_level)):
+            raise GeometryError(f"{where}: rest_level must be a finite number, got {self.rest_level!r}")
+        if not 0.0 < self.rest_level < self.height:
+            raise GeometryError(f"{where}: rest level {self.rest_level:g} m must lie above the cut (z = 0) and below "
+                                f"the mouth (z = {self.height:g} m)")
+
+    @classmethod
+    def from_profile(cls, z, r, rest_level: float, source: str | None = None, rows=None) -> "BottleGeometry":
+        """A ``profile`` bottle from heights ``z`` (m, from 0 up to the mouth) and radii ``r`` (m), shape (n,);
+        ``rows`` labels each point in error messages (default ``point i``)."""
+        z, r = np.asarray(z, dtype=float), np.asarray(r, dtype=float)
+        _check_points(z, r, source or "geometry", rows)
+        return cls(shape="profile", body_radius=float(r[0]), neck_radius=float(r.min()), rest_level=rest_level,
+                   shoulder_start=float(z[-1]), shoulder_end=float(z[-1]), height=float(z[-1]),
+                   profile=source, profile_points=tuple((float(a), float(b)) for a, b in zip(z, r)))
+
+    @property
     def freeboard(self) -> float:
         """Rest level to mouth, m."""
         return self.height - self.rest_level
@@ -77,7 +124,10 @@ class BottleGeometry:
         """Inner radius (m) at height ``z`` (m), any shape; NaN outside [0, height]."""
         z = np.asarray(z, dtype=float)
         r = np.full(z.shape, float(self.body_radius))
-        if self.shape == "bottle":
+        if self.shape == "profile":
+            zp, rp = _profile_arrays(self.profile_points)
+            r = np.interp(z, zp, rp)
+        elif self.shape == "bottle":
             z0, z1 = self.shoulder_start, self.shoulder_end
             if z1 > z0:
                 s = np.clip((z - z0) / (z1 - z0), 0.0, 1.0)
@@ -95,14 +145,106 @@ class BottleGeometry:
 
     @classmethod
     def from_dict(cls, data: dict) -> "BottleGeometry":
+        """A geometry from config data: the built-in shapes' fields, or ``{profile: PATH, rest_level: M}``
+        (PATH a profile CSV, relative to the working directory)."""
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:
             raise GeometryError(f"unknown geometry field(s): {', '.join(sorted(unknown))}")
-        return cls(**data)
+        if data.get("profile") is None or data.get("profile_points"):  # built-in, or a recorded profile (as_dict)
+            return cls(**data)
+        extra = set(data) - {"profile", "rest_level", "shape"}
+        if extra or data.get("shape", "profile") != "profile":
+            raise GeometryError(f"geometry.profile gives the whole shape; drop {', '.join(sorted(extra)) or 'shape'}")
+        if "rest_level" not in data:
+            raise GeometryError(f"geometry.profile {data['profile']}: rest_level (m above the cut) is required")
+        return read_profile(data["profile"], data["rest_level"])
 
 
 DEFAULT_BOTTLE = BottleGeometry()
 """Body R 25 mm, shoulder 40-60 mm to a neck of R 12.5 mm, rest level 25 mm, mouth 75 mm."""
+
+
+def _profile_arrays(points) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise GeometryError(f"profile points must be (z, r) pairs, got shape {pts.shape}")
+    return pts[:, 0], pts[:, 1]
+
+
+def _check_points(z: np.ndarray, r: np.ndarray, where: str, rows=None):
+    """GeometryError naming ``where`` and the row (``rows``: a label per point) of the first bad point."""
+    rows = rows if rows is not None else [f"point {i}" for i in range(1, z.size + 1)]
+    if z.size < 2:
+        raise GeometryError(f"{where}: a profile needs at least 2 rows (cut and mouth), got {z.size}")
+    for name, v in (("z_m", z), ("r_m", r)):
+        bad = ~np.isfinite(v)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise GeometryError(f"{where}: {name} on {rows[i]} is not finite ({v[i]!r})")
+    if z[0] != 0.0:
+        raise GeometryError(f"{where}: z must start at 0 (the cut through the liquid), got {z[0]:g} m on {rows[0]}")
+    step = np.diff(z) <= 0
+    if step.any():
+        i = int(np.argmax(step)) + 1
+        raise GeometryError(f"{where}: z must increase strictly, but z = {z[i]:g} m on {rows[i]} follows "
+                            f"{z[i - 1]:g} m")
+    if np.any(r <= 0):
+        i = int(np.argmax(r <= 0))
+        raise GeometryError(f"{where}: radius must be > 0, got {r[i]:g} m on {rows[i]}")
+    if not 0.002 <= r[0] <= 0.5:
+        raise GeometryError(f"{where}: the radius at the cut must be in [0.002, 0.5] m, got {r[0]:g} m")
+    if np.any(r > r[0]):
+        i = int(np.argmax(r > r[0]))
+        raise GeometryError(f"{where}: radius {r[i]:g} m on {rows[i]} exceeds the body radius at the cut "
+                            f"({r[0]:g} m); every mesh column starts at the cut, so cut the bottle where it is widest")
+    if z[-1] > 2.0:
+        raise GeometryError(f"{where}: the mouth must be at most 2 m above the cut, got {z[-1]:g} m")
+
+
+def read_profile(path: str | Path, rest_level: float) -> BottleGeometry:
+    """A ``profile`` bottle from a CSV ``z_m,r_m`` (see the module docstring); GeometryError naming the file
+    and the problem (the line, for a bad row) otherwise."""
+    where = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise GeometryError(f"{where}: no such profile file") from None
+    except OSError as exc:
+        raise GeometryError(f"{where}: cannot read the profile ({exc.strerror or exc})") from None
+    try:
+        if b"\0" in raw:
+            raise UnicodeDecodeError("utf-8", raw, 0, 1, "NUL byte")
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise GeometryError(f"{where}: not a text CSV (binary content)") from None
+    lines = [(i, ln.strip()) for i, ln in enumerate(text.splitlines(), start=1)
+             if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise GeometryError(f"{where}: empty profile (expected the header {PROFILE_HEADER} and rows)")
+    header = ",".join(h.strip() for h in lines[0][1].split(","))
+    if header != PROFILE_HEADER:
+        raise GeometryError(f"{where}: header must be {PROFILE_HEADER}, got {lines[0][1][:60]!r}")
+    values = []
+    for number, ln in lines[1:]:
+        cells = [c.strip() for c in ln.split(",")]
+        if len(cells) != 2:
+            raise GeometryError(f"{where}: line {number} has {len(cells)} values, expected 2 (z_m,r_m)")
+        try:
+            values.append([float(c) for c in cells])
+        except ValueError:
+            bad = next(c for c in cells if not _is_float(c))
+            raise GeometryError(f"{where}: line {number}: {bad[:30]!r} is not a number") from None
+    pts = np.array(values, dtype=float).reshape(-1, 2)
+    rows = [f"line {n}" for n, _ in lines[1:]]
+    return BottleGeometry.from_profile(pts[:, 0], pts[:, 1], rest_level, where, rows)
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def cylinder(radius: float = 0.025, rest_level: float = 0.025, height: float = 0.06) -> BottleGeometry:

@@ -37,7 +37,7 @@ import numpy as np
 
 from .geometry import BottleGeometry, GeometryError
 
-__all__ = ["MeshPreset", "PRESETS", "preset", "Layout", "castellate"]
+__all__ = ["MeshPreset", "PRESETS", "preset", "Layout", "castellate", "MIN_CELLS_ACROSS"]
 
 
 @dataclass(frozen=True)
@@ -108,6 +108,11 @@ class Layout:
         return int(self.keep.sum())
 
     @property
+    def top(self) -> float:
+        """Height of the mesh's top face (the mouth on the grid), m."""
+        return self.n[2] * self.dx
+
+    @property
     def column_cells(self) -> np.ndarray:
         return self.keep.sum(axis=0)
 
@@ -134,20 +139,46 @@ class Layout:
         return (float(x[nx // 2]), float(y[nx // 2]), float(z[-1]))
 
 
-def _on_grid(value: float, dx: float, name: str):
-    k = value / dx
+MIN_CELLS_ACROSS = 4
+"""Fewest kept cells across the bottle's diameter at any height (a narrower neck is refused)."""
+
+
+def _rest_on_grid(geometry: BottleGeometry, dx: float, mesh: MeshPreset) -> None:
+    k = geometry.rest_level / dx
     if abs(k - round(k)) > 1e-6 or round(k) < 1:
-        raise GeometryError(f"geometry.{name} = {value:g} m must be a positive multiple of the cell size "
-                            f"{dx:g} m (body_radius / cells_per_radius), so that it lies on a cell face")
-    return int(round(k))
+        lo, hi = max(1, int(np.floor(k))) * dx, max(1, int(np.floor(k)) + 1) * dx
+        raise GeometryError(f"{geometry.source}: rest_level = {geometry.rest_level:g} m must lie on a cell face of "
+                            f"mesh {mesh.name!r} (a multiple of the cell size {dx:.6g} m = body radius / "
+                            f"{mesh.cells_per_radius}), e.g. {lo:.6g} or {hi:.6g} m")
+
+
+def _check_cells_across(geometry: BottleGeometry, keep: np.ndarray, z: np.ndarray, dx: float, mesh: MeshPreset):
+    """GeometryError if a layer keeps fewer than MIN_CELLS_ACROSS cells along the diameter next to the axis."""
+    across = keep[:, keep.shape[1] // 2, :].sum(axis=1)  # (nz,)
+    k = int(np.argmin(across))
+    if across[k] < MIN_CELLS_ACROSS:
+        raise GeometryError(f"{geometry.source}: at z = {z[k]:.4g} m (radius {geometry.radius(z[k]):.4g} m) the "
+                            f"mesh {mesh.name!r} keeps {int(across[k])} cells across the bottle, at least "
+                            f"{MIN_CELLS_ACROSS} are needed: a radius >= {2 * dx:.4g} m there, or a finer mesh")
 
 
 def castellate(geometry: BottleGeometry, mesh: MeshPreset) -> Layout:
-    """The kept cells of the bottle on the box grid of ``mesh``."""
+    """The kept cells of the bottle on the box grid of ``mesh``.
+
+    The box spans [0, nz dx] in z with nz = floor(height / dx): a mouth between
+    cell faces is rounded down to the face below it (less than a cell).
+    GeometryError (naming ``geometry.source``) when the rest level is not on a
+    cell face, a neck keeps fewer than MIN_CELLS_ACROSS cells across, a column
+    does not start at the cut, or a cell centre lies on the wall.
+    """
     dx = mesh.cell_size(geometry)
     nr = mesh.cells_per_radius
-    nz = _on_grid(geometry.height, dx, "height")
-    _on_grid(geometry.rest_level, dx, "rest_level")
+    nz = int(np.floor(geometry.height / dx + 1e-6))
+    _rest_on_grid(geometry, dx, mesh)
+    if nz * dx <= geometry.rest_level + 0.5 * dx:
+        raise GeometryError(f"{geometry.source}: the mouth (z = {geometry.height:g} m, on mesh {mesh.name!r} the "
+                            f"face at {nz * dx:.6g} m) leaves no cell of air above the rest level "
+                            f"{geometry.rest_level:g} m")
     nx = ny = 2 * nr
     x = -geometry.body_radius + (np.arange(nx) + 0.5) * dx
     z = (np.arange(nz) + 0.5) * dx
@@ -157,8 +188,9 @@ def castellate(geometry: BottleGeometry, mesh: MeshPreset) -> Layout:
     # A centre within 1e-6 dx of the profile would make topoSet's choice a coin toss.
     margin = np.abs(r_col[None, :, :] - r_layer[:, None, None]).min()
     if margin < 1e-6 * dx:
-        raise GeometryError("geometry puts a cell centre on the bottle wall; change body_radius, neck_radius "
-                            "or the shoulder heights slightly")
+        raise GeometryError(f"{geometry.source}: a cell centre of mesh {mesh.name!r} lies on the bottle wall; change "
+                            f"a radius or height of the shape slightly")
+    _check_cells_across(geometry, keep, z, dx, mesh)
     # topoSet cylinders: runs of consecutive layers with the same radius.
     layers = []
     k = 0
@@ -170,8 +202,8 @@ def castellate(geometry: BottleGeometry, mesh: MeshPreset) -> Layout:
         k = k1 + 1
     ncol = keep.sum(axis=0)
     if np.any((ncol > 0) & ~keep[0]):
-        raise GeometryError("every column of the bottle must start at the bottom cut; the profile must not "
-                            "be wider above z = 0 than at it")
+        raise GeometryError(f"{geometry.source}: every column of mesh {mesh.name!r} must start at the bottom cut; "
+                            f"the bottle must not be wider above z = 0 than just above the cut")
     # Columns of equal length, grouped by centre radius (rings; radii halfway between centres).
     radii = np.unique(np.round(r_col[ncol > 0], 12))
     lengths = {float(r): int(ncol[np.isclose(r_col, r, rtol=0, atol=1e-11)].max()) for r in radii}
