@@ -17,6 +17,7 @@ import re
 import shutil
 import signal
 import subprocess
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -115,20 +116,65 @@ def _watch(proc, t0, deadline, log, watch, poll_s) -> tuple[int | None, float, s
 _DELTA_T = re.compile(r"^deltaT = ([0-9.eE+-]+)\s*$", re.MULTILINE)
 
 
+def _log_tail(log: Path, nbytes: int = 200_000) -> str | None:
+    """The last ``nbytes`` of a growing log, or None when it cannot be read."""
+    try:
+        with open(log, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(fh.tell() - nbytes, 0))
+            return fh.read().decode(errors="replace")
+    except OSError:
+        return None
+
+
 def stall_watch(min_delta_t: float, steps: int = 20) -> Callable[[Path], str | None]:
     """A ``watch`` that stops interFoam once its last ``steps`` time steps were all
     below ``min_delta_t`` (a collapsing time step: the run would only end at the wall limit)."""
     def watch(log: Path) -> str | None:
-        try:
-            with open(log, "rb") as fh:
-                fh.seek(0, os.SEEK_END)
-                fh.seek(max(fh.tell() - 200_000, 0))
-                tail = fh.read().decode(errors="replace")
-        except OSError:
-            return None
-        values = [float(v) for v in _DELTA_T.findall(tail)[-steps:]]
+        tail = _log_tail(log)
+        values = [float(v) for v in _DELTA_T.findall(tail or "")[-steps:]]
         if len(values) == steps and max(values) < min_delta_t:
             return f"time step collapsed: the last {steps} steps were below {min_delta_t:g} s"
+        return None
+    return watch
+
+
+PROGRESS_INTERVAL_S = 5.0
+"""s: at most one progress line of the solver this often."""
+
+
+def _to_stderr(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
+def progress_watch(end_time: float, emit: Callable[[str], None] = _to_stderr,
+                   interval_s: float = PROGRESS_INTERVAL_S) -> Callable[[Path], None]:
+    """A ``watch`` that never stops the run: every ``interval_s`` s it emits the solver's
+    simulated time from its log, ``interFoam: t = 0.84 / 1.50 s (56 %), 12 s elapsed``."""
+    start = last = time.monotonic()
+
+    def watch(log: Path) -> None:
+        nonlocal last
+        now = time.monotonic()
+        if now - last < interval_s:
+            return None
+        last = now
+        times = _TIME.findall(_log_tail(log, 20_000) or "")
+        if times:
+            t = float(times[-1])
+            emit(f"interFoam: t = {t:.2f} / {end_time:.2f} s ({100 * t / end_time:.0f} %), "
+                 f"{now - start:.0f} s elapsed")
+        return None
+    return watch
+
+
+def _watch_all(*watches: Callable[[Path], str | None]) -> Callable[[Path], str | None]:
+    """One ``watch`` from several: the first reason to stop."""
+    def watch(log: Path) -> str | None:
+        for w in watches:
+            reason = w(log)
+            if reason:
+                return reason
         return None
     return watch
 
@@ -172,7 +218,8 @@ MIN_DELTA_T = 1e-6
 
 
 def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0, end_time: float | None = None,
-             env: dict | None = None, min_delta_t: float = MIN_DELTA_T) -> RunOutcome:
+             env: dict | None = None, min_delta_t: float = MIN_DELTA_T,
+             progress: Callable[[str], None] | None = _to_stderr) -> RunOutcome:
     """Mesh and solve ``case_dir`` (written by ``case.write_case``).
 
     Parameters
@@ -181,6 +228,8 @@ def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0
     wall_limit_s : limit for the whole run, meshing included; past it: ``timeout``.
     end_time : the run's endTime (default: read from system/controlDict).
     min_delta_t : interFoam is stopped as ``diverged`` once its time step stays below this.
+    progress : gets a line of the solver's simulated time every PROGRESS_INTERVAL_S s
+        (default: stderr, which a study's job writes to its log); None: no progress.
 
     Returns
     -------
@@ -231,10 +280,14 @@ def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0
             outcome.message = f"decomposePar: {_tail(log.read_text())}"
             outcome.wall_time_s = time.monotonic() - t_start
             return outcome
+    solver_watch = stall_watch(min_delta_t)
+    if progress is not None:
+        solver_watch = _watch_all(solver_watch, progress_watch(end_time, progress))
+    if threads > 1:
         rc, log = step("mpirun", ("--oversubscribe", "-np", str(threads), "interFoam", "-parallel"),
-                       label="interFoam", watch=stall_watch(min_delta_t))
+                       label="interFoam", watch=solver_watch)
     else:
-        rc, log = step("interFoam", (), watch=stall_watch(min_delta_t))
+        rc, log = step("interFoam", (), watch=solver_watch)
     text = log.read_text(errors="replace")
     outcome.last_time = _last_time(text)
     reason = stop_reason[log.name]
