@@ -1,0 +1,152 @@
+"""The linear sloshing model of an upright cylinder (``sloshopt.modal``) against closed-form
+results, and the CFD evaluator against it at small amplitude.
+
+Analytic checks (exact up to the stated discretisation):
+
+* mode frequencies: omega^2 = g k tanh(k h), k = xi / R with the tabulated zeros of J1'
+  1.8412, 5.3314, 8.5363 (4 decimals: rel 1e-4);
+* static gains 2 / (xi^2 - 1): their sum tends to 1 (the tilted plane, wall rise R a / g)
+  with the tail 2 / (pi^2 N) after N modes, since xi_n -> (n + 1/4) pi;
+* a step of acceleration gives q = -c a (1 - cos omega t) undamped and the standard damped
+  step response with zeta; the first-order hold ramps the step in over one sample, so the
+  error is ~ omega dt / 2 (held to 0.6 omega dt);
+* resonant forcing a sin(omega t) gives q = -(c a / 2)(sin omega t - omega t cos omega t);
+* the residual wave after a move is the Duhamel integral c omega |int a(s) e^(i omega s) ds|.
+
+The CFD check (``cfd``, one smoke run of ~25 s): the evaluator on ``foam.geometry.cylinder()``
+(R = h = 25 mm, water and air) under the modified sine at theta_f = 0.01 rad (35 x below the
+paper's 0.35; wall rise ~0.45 mm, 0.2 of a smoke cell) against the linear model with water's
+surface tension.  The case's 90 degree contact angle (zeroGradient alpha) keeps the J1' mode
+shapes; capillarity stiffens each mode, omega^2 = (g k + sigma k^3 / rho) tanh(k h), and lowers
+its static gain by 1 / (1 + B), B = sigma k^2 / (rho g) (0.040, 0.34, 0.86 for the first three
+modes), with the forcing unchanged.  Ten modes.  Measured on smoke (a, theory; deviation):
+
+* residual frequency of h_max (twice mode 1, h_max being the highest level over the
+  azimuth): 8.494 Hz against 8.510 Hz, -0.2 % (without capillarity 8.343 Hz, +1.8 %):
+  held to 1 %, tight enough to tell the capillary shift (2 %) apart;
+* H1 0.4269 mm against 0.4480 mm, -4.7 %; H2 0.2638 mm against 0.2754 mm, -4.2 %.
+  The levels are column averages at column centres (0.7 % below the wall); the rest is
+  the smoke mesh: the deficit is the same fraction at theta_f = 0.005 and 0.02 rad
+  (H1 -5.3 %, -3.2 %), so it is linear, not amplitude resolution, and it is not the decay
+  of the residual wave (that fits zeta ~ 0.01 and costs H1 only ~1 %).  Held to -8 % ... +2 %
+  (the CFD may lose energy, not gain it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import special
+
+from sloshopt.modal import Modes, cylinder_modes, linear_levels, wall_rise
+from sloshopt.motion import MotionParams, bottle_accelerations, wheel_kinematics
+from sloshopt.spectra import cylinder_mode_frequency, dominant_frequency
+from sloshopt.standard import standard_curve
+
+G = 9.81
+R = H = 0.025
+J1P_ZEROS = np.array([1.8412, 5.3314, 8.5363])  # tabulated (Abramowitz & Stegun 9.5)
+
+
+def test_frequencies_are_the_J1_prime_zeros():
+    modes = cylinder_modes(R, H, G, n_modes=3)
+    k = J1P_ZEROS / R
+    np.testing.assert_allclose(modes.omega, np.sqrt(G * k * np.tanh(k * H)), rtol=1e-4)
+    assert modes.frequency[0] == pytest.approx(cylinder_mode_frequency(R, H, G), rel=1e-4)
+    # Deep liquid: tanh -> 1, omega^2 = g k.
+    assert cylinder_modes(R, 10.0, G).omega[0] ** 2 == pytest.approx(G * J1P_ZEROS[0] / R, rel=1e-4)
+
+
+@pytest.mark.parametrize("n", [10, 50, 200])
+def test_static_gains_sum_to_one(n):
+    share = cylinder_modes(R, H, G, n_modes=n).gain * G / R  # static wall rise per R a / g, each mode
+    tail = 1.0 - share.sum()
+    # Measured: 0.976, 0.995, 0.999 of the asymptotic tail.
+    assert 0.97 < tail / (2.0 / (np.pi**2 * n)) <= 1.0
+
+
+def test_constant_acceleration_gives_the_tilted_plane():
+    # Critically damped modes settle on the static response: wall rise R a / g (less the tail).
+    a, dt, n = 0.8, 1e-3, 200
+    modes = cylinder_modes(R, H, G, n_modes=n)
+    steady = np.full(3000, a)
+    rise_t = wall_rise(steady, np.zeros_like(steady), dt, modes, zeta=1.0)
+    assert rise_t[-1] == pytest.approx(a * modes.gain.sum(), rel=1e-9)
+    assert rise_t[-1] == pytest.approx(R * a / G, rel=2.0 / (np.pi**2 * n))
+    # Either lateral direction tilts the surface alike; both at once by sqrt(2).
+    rise_c = wall_rise(np.zeros_like(steady), steady, dt, modes, zeta=1.0)
+    np.testing.assert_allclose(rise_c, rise_t, rtol=1e-12)
+    assert wall_rise(steady, steady, dt, modes, zeta=1.0)[-1] == pytest.approx(np.sqrt(2) * rise_t[-1], rel=1e-12)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05])
+def test_step_of_acceleration_is_the_oscillator_step_response(zeta):
+    omega, gain, a, dt = 26.0, 0.002, 1.5, 1e-4
+    t = np.arange(0.0, 2.0, dt)
+    rise = wall_rise(np.full(t.size, a), np.zeros(t.size), dt, Modes(np.array([omega]), np.array([gain])), zeta)
+    wd = omega * np.sqrt(1 - zeta**2)
+    q = -gain * a * (1 - np.exp(-zeta * omega * t) * (np.cos(wd * t) + zeta / np.sqrt(1 - zeta**2) * np.sin(wd * t)))
+    assert np.max(np.abs(rise - np.abs(q))) < 0.6 * omega * dt * gain * a
+
+
+def test_resonant_forcing_grows_linearly():
+    omega, gain, a, dt = 26.0, 0.002, 1.5, 1e-4
+    t = np.arange(0.0, 2.0, dt)
+    rise = wall_rise(a * np.sin(omega * t), np.zeros(t.size), dt, Modes(np.array([omega]), np.array([gain])))
+    q = -0.5 * gain * a * (np.sin(omega * t) - omega * t * np.cos(omega * t))
+    assert np.max(np.abs(rise - np.abs(q))) < 1e-5 * 0.5 * gain * a * omega * t[-1]
+
+
+def test_residual_wave_is_the_duhamel_integral():
+    # After the move (and the drive lag, e^-7.5 by t_r) mode 1 oscillates freely with the
+    # amplitude c omega |int_0^t_r a(s) e^(i omega s) ds|, per lateral direction.
+    motion, t_r, dt = MotionParams(theta_f=0.01), 0.6, 1e-3
+    curve = standard_curve("modified-sine")
+    levels = linear_levels(curve.samples[None], motion, R, H, t_r, n_modes=1, dt=dt)
+    (omega,), (gain,) = cylinder_modes(R, H, G, n_modes=1).omega, cylinder_modes(R, H, G, n_modes=1).gain
+    kin = wheel_kinematics(curve.samples[None], motion, motion.t_c, int(round(motion.t_c / dt)))
+    early, late = kin.t <= t_r, kin.t >= t_r
+    q = []
+    for a in bottle_accelerations(kin, motion.R_w):
+        amp = gain * omega * np.trapezoid(a[0, early] * np.exp(1j * omega * kin.t[early]), kin.t[early])
+        q.append(np.imag(amp * np.exp(-1j * omega * kin.t[late])))  # = -c w int a(s) sin w(t - s) ds
+    assert levels.H2[0] == pytest.approx(np.hypot(*q).max(), rel=1e-3)
+    # And it is linear in the wheel angle (the centripetal part, ~ theta_f^2, is 1e-4 of it).
+    double = linear_levels(curve.samples[None], MotionParams(theta_f=0.02), R, H, t_r, n_modes=1, dt=dt)
+    assert double.H2[0] == pytest.approx(2 * levels.H2[0], rel=1e-3)
+
+
+def _capillary_rise(curve, motion: MotionParams, sigma: float, rho: float, n_modes: int = 10, dt: float = 1e-3):
+    """Linear wall rise (m) with surface tension: t (m,), rise (m,), and the modes used."""
+    plain = cylinder_modes(R, H, G, n_modes)
+    b = sigma * (special.jnp_zeros(1, n_modes) / R) ** 2 / (rho * G)
+    modes = Modes(plain.omega * np.sqrt(1 + b), plain.gain / (1 + b))
+    kin = wheel_kinematics(curve.samples[None], motion, motion.t_c, int(round(motion.t_c / dt)))
+    a_t, a_c = bottle_accelerations(kin, motion.R_w)
+    return kin.t, wall_rise(a_t, a_c, dt, modes)[0], modes
+
+
+@pytest.mark.cfd
+def test_cfd_follows_linear_theory_at_small_amplitude(tmp_path):
+    from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
+    from sloshopt.foam import INSTALL_HINT, cylinder, have_interfoam
+
+    if not have_interfoam():
+        pytest.skip(f"interFoam is not installed; {INSTALL_HINT}")
+    curve, motion, t_r = standard_curve("modified-sine"), MotionParams(theta_f=0.01), 0.6
+    settings = CFDSettings(mesh="smoke", geometry=cylinder(R, H), motion=motion, t_r=t_r, work_dir=tmp_path)
+    r = CFDEvaluator(settings).evaluate([curve])[0]
+    assert r.status == "ok", r.message
+    t, rise, modes = _capillary_rise(curve, motion, sigma=0.0728, rho=998.2)
+    h1, h2 = rise.max(), rise[t >= t_r].max()
+    f, f_theory, f_plain = dominant_frequency(r.t, r.series, t_r), 2 * modes.frequency[0], 2 * cylinder_mode_frequency(R, H)
+    plain = linear_levels(curve.samples[None], motion, R, H, t_r)
+    print(f"\nCFD smoke vs linear theory with capillarity: H1 {1e3 * r.H1:.4f} / {1e3 * h1:.4f} mm "
+          f"({100 * (r.H1 / h1 - 1):+.1f} %), H2 {1e3 * r.H2:.4f} / {1e3 * h2:.4f} mm ({100 * (r.H2 / h2 - 1):+.1f} %), "
+          f"frequency {f:.3f} / {f_theory:.3f} Hz ({100 * (f / f_theory - 1):+.2f} %); "
+          f"without capillarity (modal.linear_levels) H1 {1e3 * plain.H1[0]:.4f} mm, H2 {1e3 * plain.H2[0]:.4f} mm, "
+          f"{f_plain:.3f} Hz")
+    assert -0.08 < r.H1 / h1 - 1 < 0.02
+    assert -0.08 < r.H2 / h2 - 1 < 0.02
+    assert f == pytest.approx(f_theory, rel=0.01)
+    assert abs(f - f_theory) < abs(f - f_plain)
