@@ -224,6 +224,14 @@ def foam():
         pytest.skip(f"interFoam is not installed; {INSTALL_HINT}")
 
 
+def _subset_cells(result) -> int:
+    """The cells topoSet kept, from the case's log.subsetMesh.gz."""
+    import gzip
+
+    log = gzip.decompress((Path(result.info["case_dir"]) / "log.subsetMesh.gz").read_bytes()).decode()
+    return int(re.search(r"Subset (\d+) of \d+ cells", log).group(1))
+
+
 def _cfd(geometry, work_dir):
     from sloshopt.evaluators.cfd import CFDEvaluator
     from sloshopt.standard import standard_curve
@@ -239,7 +247,7 @@ def test_default_profile_gives_the_built_in_h1_h2_on_smoke(foam, tmp_path):
     print(f"\nbuilt-in H1 {1e3 * built_in.H1:.3f} mm H2 {1e3 * built_in.H2:.3f} mm; "
           f"profile H1 {1e3 * profile.H1:.3f} mm H2 {1e3 * profile.H2:.3f} mm")
     assert built_in.status == profile.status == "ok", (built_in.message, profile.message)
-    assert profile.info["cells"] == built_in.info["cells"]
+    assert profile.info["cells"] == built_in.info["cells"] == _subset_cells(profile)
     assert profile.H1 == pytest.approx(built_in.H1, rel=0.02)
     assert profile.H2 == pytest.approx(built_in.H2, rel=0.02)
 
@@ -250,6 +258,7 @@ def test_tall_neck_bottle_runs(foam, tmp_path):
     r = _cfd(geometry, tmp_path)
     print(f"\ntall neck: {r.status} H1 {1e3 * r.H1:.2f} mm H2 {1e3 * r.H2:.2f} mm, {r.info['cells']} cells")
     assert r.status == "ok", r.message
-    assert r.info["cells"] == castellate(geometry, PRESETS["smoke"]).cells
+    # The mesher's layout is what topoSet kept, cell for cell in number.
+    assert r.info["cells"] == castellate(geometry, PRESETS["smoke"]).cells == _subset_cells(r)
     assert abs(r.info["volume_drift"]) < 1e-4
     assert 0.0 < r.H2 <= r.H1 < geometry.height - geometry.rest_level

@@ -5,8 +5,8 @@ grids, so the bottle is castellated: a blockMesh box of cubes of side
 ``cell_size`` spanning [-R, R]^2 x [0, height], of which topoSet keeps every
 cell whose centre lies inside the profile (r_centre < R(z_centre)), and
 subsetMesh turns the exposed faces into the ``walls`` patch.  The layout
-computed here is exactly what topoSet keeps (the case writer checks the cell
-count), so the column structure needed to turn column averages into levels
+computed here is exactly what topoSet keeps (the tests compare the cell count
+with subsetMesh's), so the column structure needed to turn column averages into levels
 is known without reading the mesh.
 
 Presets (cells across the body radius), measured for the modified sine on the
