@@ -61,53 +61,226 @@ def test_csv_with_only_T_and_S_gets_accurate_derivatives(tmp_path):
     np.testing.assert_allclose(c.J, w * w * np.cos(w * Tg), atol=2e-3)
 
 
-def _bad_csv(tmp_path, name, text):
-    p = tmp_path / name
-    p.write_text(text)
-    return str(p)
-
-
 def _cycloid_rows(T, shift=0.0):
     w = 2 * np.pi
     return "\n".join(f"{t},{t - np.sin(w * t) / w + shift}" for t in T)
 
 
-@pytest.mark.parametrize(
-    "make_spec, words",
-    [
-        (lambda d: "no-such-curve", ["no-such-curve", "modified-sine"]),
-        (lambda d: "universal:0.1,0.2,0.3", ["6 numbers"]),
-        (lambda d: "universal:0.1,x,0.3,0.4,0.5,0.6", ["malformed universal vector"]),
-        (lambda d: "universal:0.5,0.2,0.3,0.4,0.5,0.6", ["ordered", "T1"]),
-        (lambda d: str(d / "missing.csv"), ["no such curve file"]),
-        (lambda d: _bad_csv(d, "nan.csv", "T,S\n" + _cycloid_rows(np.linspace(0, 1, 50)) + "\n" + "1.5,nan"),
-         ["non-finite", "line 52"]),
-        (lambda d: _bad_csv(d, "shift.csv", "T,S\n" + _cycloid_rows(np.linspace(0, 1, 50), shift=0.1)), ["S(0)", "must be 0"]),
-        (lambda d: _bad_csv(d, "header.csv", "time,pos\n0,0\n1,1\n"), ["header must be T,S"]),
-        (lambda d: _bad_csv(d, "bin.csv", "T,S\n0,a\n"), ["non-numeric"]),
-    ],
-)
-def test_bad_input_exits_2_with_one_line(tmp_path, make_spec, words):
-    proc = run("evaluate", make_spec(tmp_path))
-    assert proc.returncode == 2
-    assert proc.stdout == ""
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1, proc.stderr
+T50 = np.linspace(0, 1, 50)
+BAD_FILES = {
+    "nan.csv": "T,S\n" + _cycloid_rows(T50) + "\n1.5,nan",
+    "shift.csv": "T,S\n" + _cycloid_rows(T50, shift=0.1),
+    "header.csv": "time,pos\n0,0\n1,1\n",
+    "letters.csv": "T,S\n0,a\n",
+    "bin.csv": bytes(range(256)) * 8,
+    "latin1.csv": ("# Kurve für die Füllmaschine\nT,S\n" + _cycloid_rows(T50)).encode("latin-1"),
+    "nul.csv": b"T,S\n0,0\x00\n1,1\n",
+    "ragged.csv": "T,S\n" + _cycloid_rows(T50[:10]) + "\n0.95,0.9,7\n1,1",
+    "short.csv": "T,S\n" + _cycloid_rows(np.linspace(0, 1, 5)),
+    "backwards.csv": "T,S\n" + _cycloid_rows(T50[::-1]),
+    "gap.csv": "T,S,A\n" + "\n".join(f"{t},{t},0" for t in T50),
+    "empty.csv": "",
+    "comments.csv": "# only a comment\n\n",
+    "bin.yaml": bytes(range(128, 256)) * 4,
+    "broken.yaml": "generations: [1, 2\n",
+    "theta.yaml": "theta_f: -1\n",
+    "afile": "not a directory\n",
+}
+MS = "modified-sine"
+TWENTY_ONE = ["cycloidal"] * 21
+
+# (command line with {d} for the inputs' folder, words the one line must hold)
+BAD_INPUTS = [
+    # evaluate: the SPEC
+    (["evaluate", "no-such-curve"], ["no-such-curve", "modified-sine"]),
+    (["evaluate", "universal:0.1,0.2,0.3"], ["6 numbers"]),
+    (["evaluate", "universal:0.1,x,0.3,0.4,0.5,0.6"], ["malformed universal vector"]),
+    (["evaluate", "universal:0.5,0.2,0.3,0.4,0.5,0.6"], ["ordered", "T1"]),
+    (["evaluate", "{d}/missing.csv"], ["missing.csv", "no such curve file"]),
+    (["evaluate", "{d}/nan.csv"], ["nan.csv", "non-finite", "line 52"]),
+    (["evaluate", "{d}/shift.csv"], ["S(0)", "must be 0"]),
+    (["evaluate", "{d}/header.csv"], ["header.csv", "header must be T,S"]),
+    (["evaluate", "{d}/letters.csv"], ["letters.csv", "non-numeric"]),
+    (["evaluate", "{d}/bin.csv"], ["bin.csv", "not a text curve CSV", "UTF-8"]),
+    (["evaluate", "{d}/latin1.csv"], ["latin1.csv", "UTF-8"]),
+    (["evaluate", "{d}/nul.csv"], ["nul.csv", "NUL"]),
+    (["evaluate", "{d}/ragged.csv"], ["ragged.csv", "row 11 has 3 values"]),
+    (["evaluate", "{d}/short.csv"], ["short.csv", "at least 6 rows"]),
+    (["evaluate", "{d}/backwards.csv"], ["backwards.csv", "increase strictly"]),
+    (["evaluate", "{d}/gap.csv"], ["gap.csv", "without gaps"]),
+    (["evaluate", "{d}/empty.csv"], ["empty.csv", "empty file"]),
+    (["evaluate", "{d}/comments.csv"], ["comments.csv", "empty file"]),
+    (["evaluate", "{d}"], ["no such curve"]),
+    (["evaluate"], ["SPEC"]),
+    # evaluate: the options
+    (["evaluate", MS, "--points", "3"], ["--points", "[33, 1048577]"]),
+    (["evaluate", MS, "--points", "32"], ["--points", "[33, 1048577]"]),
+    (["evaluate", MS, "--points", "2000000"], ["--points", "[33, 1048577]"]),
+    (["evaluate", MS, "--points", "many"], ["--points", "'many'", "integer"]),
+    (["evaluate", MS, "--points", "100.5"], ["--points", "integer"]),
+    (["evaluate", "{d}/ms.csv", "--points", "3"], ["--points", "[33, 1048577]"]),
+    (["evaluate", MS, "--t-r", "-1"], ["--t-r", ">= 0"]),
+    (["evaluate", MS, "--t-r", "2"], ["--t-r", "[0, t_c = 1.5]"]),
+    (["evaluate", MS, "--t-r", "nan"], ["--t-r", "'nan'"]),
+    (["evaluate", MS, "--t-r", "inf"], ["--t-r", "'inf'"]),
+    (["evaluate", MS, "--t-r", "soon"], ["--t-r", "'soon'"]),
+    (["evaluate", MS, "--evaluator", "fem"], ["--evaluator", "fem"]),
+    (["evaluate", MS, "--reading", "odd"], ["--reading", "odd"]),
+    (["evaluate", MS, "--mesh", "huge"], ["--mesh", "huge"]),
+    (["evaluate", MS, "--bogus"], ["unrecognized", "--bogus"]),
+    (["evaluate", MS, "--config", "{d}/missing.yaml"], ["missing.yaml"]),
+    (["evaluate", MS, "--config", "{d}/bin.yaml"], ["bin.yaml", "UTF-8"]),
+    # curves
+    (["curves", "--points", "0"], ["--points", "[33, 1048577]"]),
+    (["curves", "--points", "lots"], ["--points", "'lots'"]),
+    (["curves", "--jsn"], ["unrecognized", "--jsn"]),
+    # paper-section4
+    (["paper-section4", "--runs", "0"], ["--runs", "[1, 100000]"]),
+    (["paper-section4", "--runs", "1000000000"], ["--runs", "[1, 100000]"]),
+    (["paper-section4", "--seed", "-1"], ["--seed", "[0, 4294967295]"]),
+    (["paper-section4", "--seed", "one"], ["--seed", "'one'"]),
+    (["paper-section4", "--reading", "odd"], ["--reading", "odd"]),
+    # export
+    (["export", MS, "--rate", "1e9"], ["--rate", "[2, 100000] Hz"]),
+    (["export", MS, "--rate", "0"], ["--rate", "[2, 100000] Hz"]),
+    (["export", MS, "--rate", "-5"], ["--rate", "[2, 100000] Hz"]),
+    (["export", MS, "--rate", "nan"], ["--rate", "'nan'"]),
+    (["export", MS, "--rate", "fast"], ["--rate", "'fast'"]),
+    (["export", MS, "--rate", "7.77"], ["rate 7.77 Hz", "whole number"]),
+    (["export", MS, "--format", "xml"], ["--format", "xml"]),
+    (["export", MS, "--table", "wheel"], ["--table", "wheel"]),
+    (["export", MS, "--units", "grad"], ["--units", "grad"]),
+    (["export", MS, "--config", "{d}/missing.yaml"], ["missing.yaml", "cannot read config"]),
+    (["export", MS, "--config", "{d}/bin.yaml"], ["bin.yaml", "UTF-8"]),
+    (["export", MS, "--config", "{d}/broken.yaml"], ["broken.yaml", "not valid YAML"]),
+    (["export", MS, "--config", "{d}/theta.yaml"], ["theta_f"]),
+    (["export", "{d}/bin.csv"], ["bin.csv", "UTF-8"]),
+    (["export", "no-such-curve"], ["no-such-curve"]),
+    (["export", MS, "-o", "{d}/afile/table.csv"], ["cannot write", "afile"]),
+    # plot
+    (["plot", MS, "-o", "{d}/fig.pdf"], ["-o", ".png"]),
+    (["plot", MS], ["-o/--output"]),
+    (["plot", *TWENTY_ONE, "-o", "{d}/fig.png"], ["21 curves", "1 to 20"]),
+    (["plot", MS, "--points", "5", "-o", "{d}/fig.png"], ["--points", "[33, 1048577]"]),
+    (["plot", "{d}/bin.csv", "-o", "{d}/fig.png"], ["bin.csv", "UTF-8"]),
+    (["plot", "{d}/latin1.csv", "-o", "{d}/fig.png"], ["latin1.csv", "UTF-8"]),
+    (["plot", MS, "-o", "{d}/afile/fig.png"], ["cannot write", "afile"]),
+    # the command
+    (["bogus"], ["bogus", "invalid choice"]),
+    (["--bogus", "curves"], ["unrecognized", "--bogus"]),
+]
+
+
+def _files(root: Path) -> dict:
+    return {p: p.stat().st_mtime_ns for p in root.rglob("*")}
+
+
+@pytest.mark.parametrize("argv, words", BAD_INPUTS, ids=[" ".join(a)[:60] for a, _ in BAD_INPUTS])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, monkeypatch, capsys, argv, words):
+    inputs = tmp_path / "inputs"
+    inputs.mkdir()
+    for name, content in BAD_FILES.items():
+        path = inputs / name
+        path.write_bytes(content) if isinstance(content, bytes) else path.write_text(content)
+    write_curve_csv(universal_curve(UNIVERSAL_PRESETS["modified-sine"]), inputs / "ms.csv")
+    monkeypatch.chdir(tmp_path)
+    before = _files(tmp_path)
+    from sloshopt.cli import main
+
+    code = main([a.replace("{d}", str(inputs)) for a in argv])
+    out, err = capsys.readouterr()
+    assert code == 2
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sloshopt: error: "), err
     for word in words:
         assert word in lines[0]
+    assert _files(tmp_path) == before
 
 
-def test_unknown_option_is_one_line_exit_2():
-    proc = run("evaluate", "modified-sine", "--evaluator", "fem")
-    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
-    assert "fem" in proc.stderr
+def test_no_arguments_prints_the_usage_and_exits_2():
+    proc = run()
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.startswith("usage: sloshopt") and "evaluate" in proc.stderr and "--version" in proc.stderr
 
 
-def test_cubic_evaluates_with_a_warning():
+def test_version_comes_from_the_package_metadata():
+    from importlib.metadata import version
+
+    proc = run("--version")
+    assert proc.returncode == 0 and proc.stdout.strip() == f"sloshopt {version('sloshopt')}"
+
+
+def _option_helps():
+    """(command, option, help text as printed) of every option that takes a value and has a
+    default (those without one, such as --out, say in words what happens without them)."""
+    import argparse
+
+    from sloshopt.cli import build_parser
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+    for name, sub in commands.items():
+        formatter = sub._get_formatter()
+        for action in sub._actions:
+            if action.option_strings and action.nargs != 0 and action.default is not None:
+                yield name, action.option_strings[-1], formatter._get_help_string(action) % vars(action)
+
+
+def test_every_option_help_gives_its_default():
+    helps = list(_option_helps())
+    assert len(helps) >= 14
+    for command, option, text in helps:
+        assert "default" in text, f"{command} {option}: {text}"
+    printed = dict(((c, o), t) for c, o, t in helps)
+    assert printed["export", "--rate"].endswith("(default: 1000.0)")
+    assert printed["evaluate", "--points"].endswith("(default: 1025)")
+    assert printed["paper-section4", "--seed"].endswith("(default: 1)")
+
+
+def test_points_are_honoured_for_csv_curves(tmp_path):
+    """A curve CSV is resampled onto --points: on 33 points (a subset of the CSV's 1025) its H1 is
+    the standard curve's on 33 points, which differs from the 1025-point H1 by 4.5e-4 rad."""
+    from sloshopt.standard import standard_curve
+
+    name = "modified-constant-velocity"
+    path = write_curve_csv(standard_curve(name), tmp_path / "mcv.csv")
+
+    def h1(spec, *more):
+        return json.loads(run("evaluate", spec, "--json", *more).stdout)["H1"]
+
+    coarse = h1(str(path), "--points", "33")
+    assert coarse == pytest.approx(h1(name, "--points", "33"), abs=1e-9)
+    assert abs(coarse - h1(name)) > 1e-4
+    assert abs(coarse - h1(name)) < 1e-3  # the bound MIN_POINTS promises
+
+
+def test_cubic_evaluates_marked_infeasible_as_in_a_study():
+    """The cubic's A(0) = 6, A(1) = -6 break eq 4: evaluated, but marked as a study would count it."""
     proc = run("evaluate", "cubic", "--json")
     assert proc.returncode == 0
     assert "not dwell-rise-dwell" in proc.stderr
-    assert json.loads(proc.stdout)["status"] == "ok"
+    out = json.loads(proc.stdout)
+    assert out["status"] == "ok" and out["feasible"] is False
+    assert out["broken_constraints"] == ["eq 4: A(0) = 6, A(1) = -6, allowed |A| <= 1e-06"]
+    text = run("evaluate", "cubic").stdout
+    assert "shape   INFEASIBLE in a study: breaks eq 4: A(0) = 6, A(1) = -6" in text
+    assert "shape   feasible (eqs 4, 24)" in run("evaluate", "modified-sine").stdout
+    assert json.loads(run("evaluate", "modified-sine", "--json").stdout)["feasible"] is True
+
+
+def test_plot_keeps_the_legend_of_twenty_curves_off_the_panels(tmp_path):
+    from sloshopt.plots import MAX_CURVES, plot_curves
+    from sloshopt.standard import STANDARD_CURVES, standard_curve
+
+    curves = [standard_curve(n) for n in STANDARD_CURVES] + [universal_curve(b) for b in UNIVERSAL_PRESETS.values()]
+    assert len(curves) == MAX_CURVES == 20
+    legend, *panels = plot_curves(curves, tmp_path / "twenty.png")["boxes"]
+    for x0, y0, x1, y1 in panels:
+        assert x1 <= legend[0] or legend[2] <= x0 or y1 <= legend[1] or legend[3] <= y0  # disjoint
+        assert y1 - y0 > 1.8  # inches: each panel keeps its height
+    few_legend, *few_panels = plot_curves(curves[:2], tmp_path / "two.png")["boxes"]
+    assert all(y1 <= few_legend[1] for _, _, _, y1 in few_panels)  # a short legend sits above
 
 
 def test_paper_section4_reports_both_algorithms():

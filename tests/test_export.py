@@ -112,8 +112,10 @@ def test_move_ending_between_samples(bred):
 def test_rate_must_fit_the_cycle(modified_sine):
     with pytest.raises(CurveError, match="whole number"):
         motion_table(modified_sine, MOTION, 333.0)
-    with pytest.raises(CurveError, match="> 0 Hz"):
-        motion_table(modified_sine, MOTION, -5.0)
+    for rate in (-5.0, 0.0, math.nan, 1e9):  # 1e9 Hz would allocate 11 GiB
+        with pytest.raises(CurveError, match=r"must be in \(0, 100000\] Hz"):
+            motion_table(modified_sine, MOTION, rate)
+    assert len(motion_table(modified_sine, MOTION, 1e5)["time_s"]) == 150_001
 
 
 def test_cli_export_with_a_study_config(tmp_path):

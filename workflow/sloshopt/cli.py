@@ -13,7 +13,8 @@ import signal
 import sys
 from pathlib import Path
 
-from .curves import DEFAULT_POINTS, CurveError
+from .curves import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
+from .export import MAX_RATE, MIN_RATE
 from .signals import Interrupted, raising_stop_signals, signal_name
 
 __all__ = ["main"]
@@ -23,9 +24,45 @@ class UsageError(Exception):
     """Bad command-line input; reported as one line, exit status 2."""
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Help that shows each option's default, unless its text already says it or there is none."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if not action.option_strings or "default" in text or action.default in (None, False, "", argparse.SUPPRESS):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, not the usage block
         raise UsageError(message)
+
+
+def _bounded(kind: type, lo: float, hi: float, unit: str = ""):
+    """An argparse type: an integer (``kind`` int) or a finite number in [lo, hi], else an
+    error that gives the allowed range."""
+    if kind is int:
+        allowed = f"integer in [{lo}, {hi}]{unit}"
+    else:
+        allowed = f"number >= {lo:g}{unit}" if hi == math.inf else f"number in [{lo:g}, {hi:g}]{unit}"
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            value = None
+        if value is None or not math.isfinite(value) or not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"got {text!r}, allowed: {allowed}")
+        return value
+    return parse
+
+
+POINTS = _bounded(int, MIN_POINTS, MAX_POINTS)
 
 
 def _fmt(x: float, digits: int = 6) -> str:
@@ -109,6 +146,19 @@ def _write_evaluation(curve, result, out_dir, t_f: float, t_r: float) -> Path:
     return path
 
 
+def _broken_constraints(curve) -> list[str]:
+    """The study's shape constraints the curve breaks (a study counts it infeasible, whatever H1, H2)."""
+    from .genetics import DEFAULT_MAX_END_A, shape_violations
+
+    monotone, end_A = shape_violations(curve.samples, DEFAULT_MAX_END_A)[0]
+    broken = []
+    if monotone > 0:
+        broken.append(f"eq 24: min V = {curve.V.min():.4g} < 0")
+    if end_A > 0:
+        broken.append(f"eq 4: A(0) = {curve.A[0]:.4g}, A(1) = {curve.A[-1]:.4g}, allowed |A| <= {DEFAULT_MAX_END_A:g}")
+    return broken
+
+
 def cmd_evaluate(args) -> int:
     from .specs import resolve_spec
 
@@ -125,7 +175,9 @@ def cmd_evaluate(args) -> int:
     if args.out is None and args.evaluator == "cfd":
         args.out = "sloshopt-evaluations"
     result = _evaluator(args, motion, cfd).evaluate([curve])[0]
-    summary = {"curve": curve.name, **result.summary(), "min_V": check.min_V}
+    broken = _broken_constraints(curve)
+    summary = {"curve": curve.name, **result.summary(), "min_V": check.min_V, "feasible": not broken,
+               "broken_constraints": broken}
     if args.out is not None:
         summary["result_json"] = str(_write_evaluation(curve, result, args.out, t_f, args.t_r))
     if args.json:
@@ -136,6 +188,8 @@ def cmd_evaluate(args) -> int:
         print(f"H1      {_fmt(result.H1)} {result.units}   (max over [0, t_c])")
         print(f"H2      {_fmt(result.H2)} {result.units}   (max over [t_r, t_c], t_r = {args.t_r:g} s)")
         print(f"min V   {_fmt(check.min_V)}   (eq 24 wants >= 0)")
+        print("shape   " + ("feasible (eqs 4, 24)" if not broken else
+                            f"INFEASIBLE in a study: breaks {'; '.join(broken)}"))
         for key, label in (("cells", "cells"), ("wall_time_s", "wall s")):
             if key in result.info:
                 print(f"{label:<7} {result.info[key]}")
@@ -152,8 +206,6 @@ def cmd_paper_section4(args) -> int:
     from .paper import PAPER_RESULTS, Section4Settings, run_section4, summarize
     from .pendulum import PendulumParams
 
-    if args.runs < 1:
-        raise UsageError(f"--runs must be >= 1, got {args.runs}")
     settings = Section4Settings(monotone=args.monotone)
 
     def progress(done, total):
@@ -215,7 +267,7 @@ def cmd_export(args) -> int:
 def cmd_plot(args) -> int:
     from pathlib import Path
 
-    from .plots import plot_curves
+    from .plots import check_curve_count, plot_curves
 
     if Path(args.output).suffix.lower() != ".png":
         raise UsageError(f"-o must name a .png file, got {args.output}")
@@ -229,6 +281,7 @@ def cmd_plot(args) -> int:
 
             plot_bottle(read_profile(args.bottle, args.rest_level), PRESETS[args.mesh], args.output, title=args.title)
             return 0
+        check_curve_count(len(args.specs))
         plot_curves([_checked(spec, args.points) for spec in args.specs], args.output, title=args.title)
     except OSError as exc:
         raise UsageError(f"cannot write {args.output}: {exc.strerror or exc}") from None
@@ -236,12 +289,16 @@ def cmd_plot(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from importlib.metadata import version
+
     parser = _Parser(prog="sloshopt", description="Optimize cam curves of bottling machines against liquid sloshing.")
+    parser.add_argument("--version", action="version", version=f"sloshopt {version('sloshopt')}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("curves", help="list the standard cam curves of Table I")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"grid points on T in [0, 1] (default {DEFAULT_POINTS})")
+    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
+                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
     p.set_defaults(func=cmd_curves)
 
     p = sub.add_parser("evaluate", help="evaluate one curve: H1, H2")
@@ -262,19 +319,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None,
                    help="folder for the result JSON, its series CSV and plot, and CFD cases "
                         "(CFD default ./sloshopt-evaluations; surrogate: none written unless given)")
-    p.add_argument("--t-r", type=float, default=None,
+    p.add_argument("--t-r", type=_bounded(float, 0.0, math.inf, " s, and at most t_c"), default=None,
                    help="start of the residual-vibration window, s (default 0.6, or the --config file's)")
-    p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"grid points on T in [0, 1] (default {DEFAULT_POINTS})")
+    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
+                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("paper-section4", help="rerun the paper's Section IV comparison (Table III)")
-    p.add_argument("--runs", type=int, default=1000, help="runs of each algorithm (default 1000)")
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--runs", type=_bounded(int, 1, 100_000), default=1000, help="runs of each algorithm")
+    p.add_argument("--seed", type=_bounded(int, 0, 2**32 - 1), default=1, help="seed of the random draws")
     p.add_argument("--reading", choices=("physical", "paper"), default="paper",
                    help="surrogate reading (default paper: the one under which Section IV's magnitudes arise)")
     p.add_argument("--monotone", action="store_true", help="also reject proposed children with min V < 0")
-    p.add_argument("--out", help="write each run's best values to this CSV")
+    p.add_argument("--out", help="write each run's best values to this CSV (default: none written)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_paper_section4)
 
@@ -283,7 +341,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("csv", "json"), default="csv", help="csv: one table; json: both tables")
     p.add_argument("--table", choices=("motion", "cam"), default="motion",
                    help="CSV table: motion (time, theta_ref, velocity, acceleration) or cam (master 0..360 deg, theta_ref)")
-    p.add_argument("--rate", type=float, default=1000.0, help="controller sample rate, Hz (default 1000)")
+    p.add_argument("--rate", type=_bounded(float, MIN_RATE, MAX_RATE, " Hz"), default=1000.0,
+                   help="controller sample rate, Hz; rate * t_c must be a whole number")
     p.add_argument("--units", choices=("deg", "rad"), default="deg", help="wheel angle unit (default deg)")
     p.add_argument("--plain", action="store_true", help="CSV without the '#' comment lines (header row only)")
     p.add_argument("-o", "--output", help="output file (default stdout)")
@@ -293,8 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plot", help="draw S, V, A, J of curves on shared axes, or a bottle (--bottle)")
     p.add_argument("specs", nargs="*", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
-    p.add_argument("--title", default="", help="title above the legend")
-    p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"grid points on T in [0, 1] (default {DEFAULT_POINTS})")
+    p.add_argument("--title", default="", help="title above the legend (default: none)")
+    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
+                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
     p.add_argument("--bottle", metavar="PATH", default=None,
                    help="instead of curves: a bottle profile CSV, drawn with its mesh cut and rest level")
     p.add_argument("--rest-level", type=float, default=0.025, help="with --bottle: rest level, m above the cut")
@@ -306,9 +366,14 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Run one command; a stop signal ends it with one line and 128 + the signal's number
     after the tools it started are stopped (``foam.run``), writing no result."""
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
         with raising_stop_signals():
-            args = build_parser().parse_args(argv)
+            parser = build_parser()
+            if not argv:
+                parser.print_help(sys.stderr)
+                return 2
+            args = parser.parse_args(argv)
             return args.func(args)
     except (UsageError, CurveError, ValueError) as exc:
         print(f"sloshopt: error: {exc}", file=sys.stderr)

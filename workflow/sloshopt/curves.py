@@ -28,6 +28,14 @@ DEFAULT_POINTS = 1025
 """Default number of grid points on T in [0, 1]: spacing 1/1024 puts the breakpoints
 of the common universal cams (multiples of 1/16) on the grid."""
 
+MIN_POINTS = 33
+"""Fewest grid points the command line accepts: from 27 points on, H1 and H2 of every standard
+curve are within 1e-3 rad of their values at DEFAULT_POINTS (both surrogate readings; 3 points
+give H1 0.845 instead of 0.726 rad for the modified sine); 33 = 2**5 + 1 keeps the breakpoints
+at multiples of 1/32 on the grid."""
+MAX_POINTS = 2**20 + 1
+"""Most grid points the command line accepts (spacing 2**-20; 32 MiB of samples)."""
+
 END_TOLERANCE = 1e-6
 """Largest |S(0)|, |S(1) - 1|, |V| or |A| at an end still counted as exact."""
 
@@ -158,21 +166,29 @@ def read_curve_csv(path: str | Path, n_points: int = DEFAULT_POINTS) -> Curve:
 
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise CurveError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    except UnicodeDecodeError as exc:
+        raise CurveError(f"{path}: not a text curve CSV (byte {exc.start} is not UTF-8)") from None
+    if "\0" in text:
+        raise CurveError(f"{path}: not a text curve CSV (it holds NUL bytes)")
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
         raise CurveError(f"{path}: empty file")
     header = [h.strip() for h in lines[0].split(",")]
     if header[:2] != ["T", "S"] or any(h not in CSV_COLUMNS for h in header) or len(set(header)) != len(header):
-        raise CurveError(f"{path}: header must be T,S followed by any of V,A,J; got {','.join(header)}")
+        raise CurveError(f"{path}: header must be T,S followed by any of V,A,J; got {','.join(header)[:60]!r}")
+    rows = [ln.split(",") for ln in lines[1:]]
+    for k, row in enumerate(rows):
+        if len(row) != len(header):
+            raise CurveError(f"{path}: data row {k + 1} has {len(row)} values, the header {len(header)}")
     try:
-        data = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+        data = np.array([[float(v) for v in row] for row in rows]).reshape(len(rows), len(header))
     except ValueError as exc:
         raise CurveError(f"{path}: non-numeric value ({exc})") from exc
-    if data.ndim != 2 or data.shape[1] != len(header) or data.shape[0] < 6:
-        raise CurveError(f"{path}: need at least 6 rows of {len(header)} values each")
+    if data.shape[0] < 6:
+        raise CurveError(f"{path}: need at least 6 rows of {len(header)} values each, got {data.shape[0]}")
     if not np.all(np.isfinite(data)):
         row = int(np.argwhere(~np.isfinite(data))[0, 0]) + 2
         raise CurveError(f"{path}: non-finite value (NaN or inf) on line {row}")

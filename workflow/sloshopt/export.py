@@ -40,6 +40,10 @@ UNITS = ("deg", "rad")
 TABLES = ("motion", "cam")
 FORMAT_TAG = "sloshopt-export/1"
 _SAMPLE_TOL = 1e-6
+MIN_RATE = 2.0
+"""Hz: the slowest sample rate the command line accepts."""
+MAX_RATE = 1e5
+"""Hz: the fastest sample rate (100 kHz, beyond any servo controller: 150 001 rows for t_c = 1.5 s)."""
 
 
 def motion_from_config(config_path=None) -> tuple[MotionParams, dict]:
@@ -55,6 +59,8 @@ def motion_from_config(config_path=None) -> tuple[MotionParams, dict]:
             raw = yaml.safe_load(path.read_text()) or {}
         except OSError as exc:
             raise CurveError(f"{path}: cannot read config ({exc.strerror or exc})") from exc
+        except UnicodeDecodeError as exc:
+            raise CurveError(f"{path}: not a text config file (byte {exc.start} is not UTF-8)") from None
         except yaml.YAMLError as exc:
             raise CurveError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from exc
     c = validate_config(raw)
@@ -63,8 +69,8 @@ def motion_from_config(config_path=None) -> tuple[MotionParams, dict]:
 
 def cycle_samples(rate: float, t_c: float) -> int:
     """Number of samples of one cycle, rate * t_c + 1; the cycle must be a whole number of periods."""
-    if not (math.isfinite(rate) and rate > 0):
-        raise CurveError(f"sample rate must be > 0 Hz, got {rate!r}")
+    if not (math.isfinite(rate) and 0 < rate <= MAX_RATE):
+        raise CurveError(f"sample rate must be in (0, {MAX_RATE:g}] Hz, got {rate!r}")
     periods = rate * t_c
     if abs(periods - round(periods)) > _SAMPLE_TOL * max(1.0, periods) or round(periods) < 2:
         raise CurveError(f"rate {rate:g} Hz gives {periods:.6g} sample periods per cycle of t_c = {t_c:g} s; "

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
 from typing import Sequence
 
@@ -57,32 +58,51 @@ def legend_maxima(label: str, curve: Curve) -> str:
 
 # -- figures -------------------------------------------------------------------------
 
+LINE_STYLES = ("-", "--", "-.", ":")
+MAX_CURVES = math.lcm(10, len(LINE_STYLES))
+"""Most curves ``plot_curves`` draws (20): curve k has colour C(k mod 10) and line style k mod 4, a
+pair of its own up to the least common multiple."""
+TOP_LEGEND_CURVES = 4
+"""Up to this many curves the legend sits above the panels, beyond it to their right."""
+
+
+def check_curve_count(n: int) -> None:
+    """ValueError unless 1 <= n <= MAX_CURVES (what ``plot_curves`` draws legibly)."""
+    if not 1 <= n <= MAX_CURVES:
+        raise ValueError(f"plot: {n} curves given, allowed: 1 to {MAX_CURVES} (each its own colour and line style)")
+
+
 def plot_curves(curves: Sequence[Curve], path, labels: Sequence[str] | None = None, title: str = "") -> dict:
     """S, V, A, J of ``curves`` against T on four stacked panels (the paper's Fig. 6).
 
+    At most MAX_CURVES curves (ValueError beyond); the legend is outside the panels.
     Returns ``{"legend": [...], "maxima": [...], "T": [...], "samples": [...]}`` with
-    one entry per curve.
+    one entry per curve, and ``"boxes"``: the legend's and the panels' extents
+    (x0, y0, x1, y1) in inches from the figure's lower left corner.
     """
+    check_curve_count(len(curves))
     labels = list(labels) if labels is not None else [c.name or f"curve {k + 1}" for k, c in enumerate(curves)]
-    fig = _figure(8.0, 9.0)
+    on_top = len(curves) <= TOP_LEGEND_CURVES
+    fig = _figure(8.0 if on_top else 13.0, 9.0 if on_top else 10.0)
     axes = fig.subplots(4, 1, sharex=True)
     legend = [legend_maxima(lab, c) for lab, c in zip(labels, curves)]
-    styles = ["-", "--", "-.", ":"]
     for k, (c, text) in enumerate(zip(curves, legend)):
         for q, ax in enumerate(axes):
-            ax.plot(c.T, c.samples[q], styles[k % len(styles)], lw=1.8 if k == 0 else 1.4, color=f"C{k}",
-                    label=text if q == 0 else None)
+            ax.plot(c.T, c.samples[q], LINE_STYLES[k % len(LINE_STYLES)], lw=1.8 if k == 0 else 1.4,
+                    color=f"C{k % 10}", label=text if q == 0 else None)
     for q, ax in zip(QUANTITIES, axes):
         ax.set_ylabel(f"{QUANTITY_NAMES[q]} (–)")
         ax.grid(True, alpha=0.3)
         ax.axhline(0.0, color="0.5", lw=0.6)
     axes[-1].set_xlabel("dimensionless time T = t / t_f (–)")
     axes[-1].set_xlim(0.0, 1.0)
-    fig.legend(loc="outside upper center", ncols=1, fontsize=9, frameon=False, title=title or None,
-               title_fontsize=10.5)
+    box = fig.legend(loc="outside upper center" if on_top else "outside right upper", ncols=1, fontsize=9,
+                     frameon=False, title=title or None, title_fontsize=10.5)
     _save(fig, path)
+    inches = fig.dpi_scale_trans.inverted()
+    boxes = [tuple(artist.get_window_extent().transformed(inches).extents) for artist in (box, *axes)]
     return {"legend": legend, "maxima": [c.maxima() for c in curves],
-            "T": [c.T for c in curves], "samples": [c.samples for c in curves]}
+            "T": [c.T for c in curves], "samples": [c.samples for c in curves], "boxes": boxes}
 
 
 def plot_series(series: Sequence[tuple[str, np.ndarray, np.ndarray]], units: str, t_f: float, t_r: float, path,
