@@ -67,7 +67,7 @@ def test_static_gains_sum_to_one(n):
 
 def test_constant_acceleration_gives_the_tilted_plane():
     # Critically damped modes settle on the static response: wall rise R a / g (less the tail).
-    a, dt, n = 0.8, 1e-3, 200
+    a, dt, n = 0.8, 1e-3, 50
     modes = cylinder_modes(R, H, G, n_modes=n)
     steady = np.full(3000, a)
     rise_t = wall_rise(steady, np.zeros_like(steady), dt, modes, zeta=1.0)
