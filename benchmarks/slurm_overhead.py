@@ -33,7 +33,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SLURM = ["--workflow-profile", str(REPO / "profiles/slurm"), "--profile", str(REPO / "profiles/slurm-local")]
-CFD = ["evaluator=cfd", "generations=1", "population=4", "study=c", "t_c=0.9", "cfd={mesh: smoke}"]
+CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "generations=1", "population=4", "study=c", "t_c=0.9", "cfd={mesh: smoke}"]
 
 
 def env() -> dict:
@@ -113,7 +113,7 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        surrogate = ["evaluator=surrogate", f"generations={g}", f"population={p}", "study=s"]
+        surrogate = ["evaluator=surrogate", "mode=plain", f"generations={g}", f"population={p}", "study=s"]
         local = study(tmp / "s_local", surrogate, slurm=False)
         slurm = study(tmp / "s_slurm", surrogate, slurm=True, poll=True)
         files = [f"gen{k:03d}/verdicts.csv" for k in range(g)] + ["pareto.csv"]

@@ -30,7 +30,7 @@ def main():
     with tempfile.TemporaryDirectory() as work:
         start = time.perf_counter()
         subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--snakefile", str(REPO / "Snakefile"),
-                        "--directory", work, "--cores", str(args.cores), "--quiet", "--config", "study=bench", "evaluator=surrogate"],
+                        "--directory", work, "--cores", str(args.cores), "--quiet", "--config", "study=bench", "evaluator=surrogate", "mode=plain", "generations=50", "population=36"],
                        check=True, capture_output=True)
         wall = time.perf_counter() - start
         with open(Path(work) / "results/bench/pareto.csv", newline="") as fh:

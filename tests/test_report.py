@@ -11,7 +11,7 @@ from sloshopt.optimum import OptimumError, check_optimum_config, choose_optimum,
 
 from conftest import read_csv, run_snakemake
 
-STUDY = ["evaluator=surrogate", "generations=4", "population=12", "seed=5", "study=rep"]
+STUDY = ["evaluator=surrogate", "mode=plain", "generations=4", "population=12", "seed=5", "study=rep"]
 FIGURES = ["pareto_front.png", "optimum_vs_modified_sine.png", "response_vs_modified_sine.png", "convergence.png"]
 TABLES = ["standards.csv", "optimum_curve.csv"]
 

@@ -42,10 +42,10 @@ pytestmark = pytest.mark.slurm
 REPO = Path(__file__).resolve().parents[1]
 SNAKEFILE = REPO / "Snakefile"
 SLURM_PROFILES = ["--workflow-profile", str(REPO / "profiles" / "slurm"), "--profile", str(REPO / "profiles" / "slurm-local")]
-SURROGATE = ["evaluator=surrogate", "generations=2", "population=4", "study=s"]
+SURROGATE = ["evaluator=surrogate", "mode=plain", "generations=2", "population=4", "study=s"]
 # One generation of four serial CFD smoke evaluations; a shorter cycle (t_c 0.7 s
 # instead of 1.5 s: H2 over [0.6, 0.7] s) keeps each one near 15 s.
-CFD = ["evaluator=cfd", "generations=1", "population=4", "study=c", "t_c=0.7", "cfd={mesh: smoke}"]
+CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "generations=1", "population=4", "study=c", "t_c=0.7", "cfd={mesh: smoke}"]
 TIMEOUT = 400
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from conftest import REPO, SNAKEMAKE, read_csv, run_snakemake
 
-SMALL = ["evaluator=surrogate", "generations=12", "population=12", "seed=3", "study=small"]
+SMALL = ["evaluator=surrogate", "mode=plain", "generations=12", "population=12", "seed=3", "study=small"]
 
 
 def all_verdicts(root):
@@ -142,4 +142,96 @@ def test_cfd_study_without_openfoam_stops_at_once_saying_how_to_install(tmp_path
     assert proc.returncode != 0
     assert "interFoam is not on PATH" in proc.stderr + proc.stdout
     assert "scripts/install-openfoam.sh" in proc.stderr + proc.stdout
+    assert not (tmp_path / "results").exists()
+
+
+# -- screened studies (the model picks which children are evaluated) -----------------------
+
+SCREENED = ["evaluator=surrogate", "mode=screened", "generations=8", "population=12", "seed=4", "study=scr",
+            "screening={evaluations: 6, pool: 48, explore: 0.34}"]
+
+
+def screened_files(root):
+    """Everything a screened generation decides: verdicts, the picks and their predictions."""
+    return {p.relative_to(root).as_posix(): p.read_text()
+            for pattern in ("gen*/verdicts.csv", "gen*/predictions.csv", "gen*/population.csv", "pareto.csv")
+            for p in sorted(Path(root).glob(pattern))}
+
+
+@pytest.fixture(scope="module")
+def screened_study(tmp_path_factory):
+    work = tmp_path_factory.mktemp("screened")
+    proc = run_snakemake(work, "--cores", "2", "--config", *SCREENED)
+    return work / "results" / "scr", proc.stdout + proc.stderr
+
+
+def test_screened_study_spends_its_stated_budget(screened_study):
+    root, output = screened_study
+    history = read_csv(root / "history.csv")
+    budget = 12 + 7 * 6
+    assert [int(h["evaluations"]) for h in history] == [12 + 6 * g for g in range(8)]
+    assert {int(h["budget"]) for h in history} == {budget}
+    assert f"evaluations    {budget}/{budget}" in output
+    for g in range(1, 8):
+        picks = read_csv(root / f"gen{g:03d}/predictions.csv")
+        pool = read_csv(root / f"gen{g:03d}/pool.csv")
+        assert len(picks) == 6 and len(pool) == 48
+        assert [p["reason"] for p in picks].count("explore") == 2
+        assert {p["candidate"] for p in picks} <= {p["id"] for p in pool}
+        assert {p["model"] for p in picks} == {"gp"}
+        assert "model of" in (root / f"gen{g:03d}/screen.log").read_text()
+    # held-out accuracy is recorded for every screened generation
+    assert all(h["model_rho_H1"] not in ("", "None") for h in history[1:])
+    best = [float(h["best_H2"]) for h in history]
+    assert all(b2 <= b1 for b1, b2 in zip(best, best[1:]))
+
+
+def test_screened_study_same_with_one_core(screened_study, tmp_path):
+    root, _ = screened_study
+    run_snakemake(tmp_path, "--cores", "1", "--config", *SCREENED)
+    assert screened_files(tmp_path / "results" / "scr") == screened_files(root)
+
+
+def test_screened_kill_and_resume_gives_the_same_study(screened_study, tmp_path):
+    root, _ = screened_study
+    cmd = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(tmp_path), "--cores", "2",
+           "--config", *SCREENED]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    marker = tmp_path / "results/scr/gen003/predictions.csv"
+    deadline = time.time() + 120
+    while not marker.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert marker.exists(), "the study did not reach generation 3 before the kill"
+    assert not (tmp_path / "results/scr/pareto.csv").exists(), "killed too late to test resume"
+    done = {p: p.stat().st_mtime_ns for p in (tmp_path / "results/scr").glob("gen00[0-2]/verdicts.csv")}
+    run_snakemake(tmp_path, "--unlock", "--cores", "1", "--config", *SCREENED)
+    run_snakemake(tmp_path, "--cores", "2", "--rerun-incomplete", "--config", *SCREENED)
+    assert {p: p.stat().st_mtime_ns for p in done} == done, "finished evaluations were run again"
+    assert screened_files(tmp_path / "results" / "scr") == screened_files(root)
+
+
+def test_too_few_results_fall_back_to_the_stated_rule_and_the_study_goes_on(tmp_path):
+    config = [c for c in SCREENED if not c.startswith(("generations", "screening"))]
+    run_snakemake(tmp_path, "--cores", "2", "--config", *config, "generations=3",
+                  "screening={evaluations: 4, pool: 16, min_results: 20}")
+    root = tmp_path / "results" / "scr"
+    log = (root / "gen001/screen.log").read_text()
+    assert "fallback rule" in log and "12 usable results < screening.min_results = 20" in log
+    assert {p["model"] for p in read_csv(root / "gen001/predictions.csv")} == {"fallback"}
+    assert "fallback rule" in (root / "gen002/screen.log").read_text()  # 16 results: still too few
+    assert read_csv(root / "history.csv")[-1]["evaluations"] == "20"
+
+
+@pytest.mark.parametrize("override, words", [
+    ("screening={pool: 2}", ["screening.pool", ">= screening.evaluations = 16"]),
+    ("mode=clever", ["mode", "one of screened, plain"]),
+    ("confirm={mesh: sm0ke}", ["confirm.mesh", "none, smoke, study, fine"]),
+])
+def test_bad_screening_config_stops_before_any_job(tmp_path, override, words):
+    proc = run_snakemake(tmp_path, "--cores", "1", "--config", "evaluator=surrogate", override, check=False)
+    assert proc.returncode != 0
+    for word in words:
+        assert word in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-2000:]
     assert not (tmp_path / "results").exists()

@@ -5,7 +5,10 @@
 from snakemake.exceptions import WorkflowError
 
 from sloshopt import optimum as optimum_rule
+import shutil
+
 from sloshopt import plots
+from sloshopt import screening_figures
 
 try:
     optimum_rule.check_optimum_config(SETTINGS.optimum)
@@ -114,10 +117,47 @@ rule report_convergence:
         plots.convergence_step(SETTINGS, input.history, output.png, log[0])
 
 
+if SETTINGS.mode == "screened" and SETTINGS.generations > 1:
+
+    rule report_model:
+        input:
+            history=rules.pareto.output.history,
+            predictions=[gen_path(g, "predictions.csv") for g in range(1, SETTINGS.generations)],
+            verdicts=[gen_path(g, "verdicts.csv") for g in range(1, SETTINGS.generations)],
+        output:
+            csv=report(f"{REPORT}/model_accuracy.csv", caption="../report/model_accuracy.rst", category="Tables"),
+            png=report(f"{REPORT}/model_accuracy.png", caption="../report/model_accuracy.rst", category="Figures"),
+        log:
+            f"{REPORT}/logs/model_accuracy.log",
+        localrule: True
+        run:
+            screening_figures.model_accuracy_step(SETTINGS, input.history, input.predictions, input.verdicts,
+                                                  output.csv, output.png, log[0])
+
+
+if SETTINGS.confirming:
+
+    rule report_confirmation:
+        input:
+            confirmed=rules.confirm_table.output.csv,
+            optimum=rules.report_optimum.output.json,
+        output:
+            png=report(f"{REPORT}/confirmation.png", caption="../report/confirmation.rst", category="Figures"),
+            csv=report(f"{REPORT}/confirmed.csv", caption="../report/confirmation.rst", category="Tables"),
+        log:
+            f"{REPORT}/logs/confirmation.log",
+        localrule: True
+        run:
+            screening_figures.confirmation_step(SETTINGS, input.confirmed, input.optimum, output.png, log[0])
+            shutil.copyfile(input.confirmed, output.csv)
+
+
 REPORT_FILES = [
     *rules.report_pareto.output,
     *rules.report_curves.output,
     *rules.report_series.output,
     *rules.report_convergence.output,
     *rules.report_standards.output,
+    *(rules.report_model.output if SETTINGS.mode == "screened" and SETTINGS.generations > 1 else []),
+    *(rules.report_confirmation.output if SETTINGS.confirming else []),
 ]

@@ -97,7 +97,7 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
             spec = spec.get("properties", {}).get(part, spec.get("items", {}))
         raise ConfigError(f"config field '{path}': got {err.instance!r}, allowed: {_allowed(spec)}")
     _check_finite(full)
-    if full["mode"] == "screened" and full["screening"]["pool"] < full["screening"]["evaluations"]:
+    if full["screening"]["pool"] < full["screening"]["evaluations"]:
         raise ConfigError(f"config field 'screening.pool': got {full['screening']['pool']!r}, "
                           f"allowed: integer >= screening.evaluations = {full['screening']['evaluations']}")
     if full["evaluator"] == "cfd" and full["confirm"]["mesh"] != "none" and full["confirm"]["count"] > full["population"]:

@@ -1,0 +1,178 @@
+"""The default CFD study (screened, CFD in the loop) against plain NSGA-II on the same CFD budget.
+
+    .venv/bin/python benchmarks/cfd_study.py [--workdir DIR] [--out benchmarks/results]
+
+Stages (each resumable: the studies are Snakemake workflows, the extra runs are
+skipped when their result exists; each stage's figures are written as soon as it ends):
+
+1. ``screened``: the default ``config/config.yaml`` (loop on the smoke mesh,
+   144 interFoam runs, Pareto set and modified sine confirmed on the study mesh).
+2. ``plain``: plain NSGA-II with the same seed, population (16), generations (9),
+   mesh and so the same 144 runs; its optimum (same rule) then run on the study mesh.
+3. ``pendulum``: the paper's 50 x 36 surrogate study with the pendulum retuned to
+   the bottle's first sloshing mode (l = g / omega_1^2); its optimum on the study mesh.
+
+Writes ``cfd_study.json`` / ``cfd_study.md`` (the comparison table),
+``cfd_study_optimum.csv`` (the screened study's optimum as a curve CSV) and
+``cfd_study/`` (histories, Pareto sets, confirmation table, report figures).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "2"]
+
+
+def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float:
+    """Run (or resume) one study in ``workdir``; returns the wall time of this call, s."""
+    t0 = time.monotonic()
+    cmd = SNAKEMAKE + ["--rerun-incomplete", "--config", f"study={study}", *config]
+    with log.open("a") as fh:
+        fh.write(f"$ {' '.join(cmd)}\n")
+        fh.flush()
+        subprocess.run(cmd, cwd=workdir, stdout=fh, stderr=subprocess.STDOUT, check=True)
+    return time.monotonic() - t0
+
+
+def study_mesh_result(workdir: Path, name: str, curve_csv: Path) -> dict:
+    """H1, H2 (m) of one curve with the CFD evaluator on the study mesh (cached as JSON)."""
+    from sloshopt.curves import read_curve_csv
+    from sloshopt.evaluators.base import read_result, write_result
+    from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
+
+    out = workdir / "extra" / f"{name}.json"
+    if not out.exists():
+        out.parent.mkdir(parents=True, exist_ok=True)
+        t0 = time.monotonic()
+        result = CFDEvaluator(CFDSettings(mesh="study", wall_limit_s=3600, work_dir=out.parent)).evaluate_one(
+            read_curve_csv(curve_csv), case_dir=out.with_suffix(".case"))
+        result.info["wall_s"] = time.monotonic() - t0
+        write_result(result, out)
+    r = read_result(out)
+    return {"status": r.status, "H1": r.H1, "H2": r.H2, "wall_s": r.info.get("wall_s")}
+
+
+def read_csv(path: Path) -> list[dict]:
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def loop_front(results: Path) -> np.ndarray:
+    return np.array([[float(r["H1"]), float(r["H2"])] for r in read_csv(results / "pareto.csv")]).reshape(-1, 2)
+
+
+def hypervolume(F: np.ndarray, ref: np.ndarray) -> float:
+    from pymoo.indicators.hv import HV
+
+    F = F[np.all(F < ref, axis=1)]
+    return float(HV(ref_point=ref)(F)) if len(F) else 0.0
+
+
+def copy_outputs(results: Path, dest: Path, names: list[str]) -> None:
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        src = results / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, dirs_exist_ok=True)
+        elif src.exists():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / name)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workdir", type=Path, default=ROOT, help="where the studies run (a copy of the repository)")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    args = ap.parse_args(argv)
+    from sloshopt.modal import cylinder_modes
+
+    out, work = args.out, args.workdir
+    out.mkdir(parents=True, exist_ok=True)
+    log = out / "cfd_study.log"
+    summary_path = out / "cfd_study.json"
+    summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
+
+    def save():
+        summary_path.write_text(json.dumps(summary, indent=2) + "\n")
+
+    # 1. the default study
+    s_res = work / "results" / "bench-screened"
+    wall = run_study(work, "bench-screened", [], log)
+    summary.setdefault("wall_s", {})["screened"] = summary.get("wall_s", {}).get("screened") or wall
+    copy_outputs(s_res, out / "cfd_study" / "screened", ["history.csv", "pareto.csv", "pareto", "confirm/confirmed.csv", "report"])
+    opt = json.loads((s_res / "report" / "optimum.json").read_text())
+    shutil.copy2(s_res / opt["curve_csv"], out / "cfd_study_optimum.csv")
+    confirmed = {r["slot"]: r for r in read_csv(s_res / "confirm" / "confirmed.csv")}
+    ms = confirmed["modified-sine"]
+    summary["modified_sine_study_mesh"] = {"H1": float(ms["H1"]), "H2": float(ms["H2"])}
+    summary["screened"] = {"optimum": opt, "confirmed": list(confirmed.values()),
+                           "evaluations_loop": int(read_csv(s_res / "history.csv")[-1]["evaluations"]),
+                           "evaluations_confirm": len(confirmed)}
+    save()
+
+    # 2. plain NSGA-II, same budget, mesh and seed
+    p_res = work / "results" / "bench-plain"
+    wall = run_study(work, "bench-plain", ["mode=plain", "confirm={mesh: none}"], log)
+    summary["wall_s"]["plain"] = summary["wall_s"].get("plain") or wall
+    copy_outputs(p_res, out / "cfd_study" / "plain", ["history.csv", "pareto.csv", "report/optimum.json"])
+    p_opt = json.loads((p_res / "report" / "optimum.json").read_text())
+    summary["plain"] = {"optimum": p_opt, "study_mesh": study_mesh_result(work, "plain-optimum", p_res / p_opt["curve_csv"]),
+                        "evaluations_loop": int(read_csv(p_res / "history.csv")[-1]["evaluations"])}
+    save()
+
+    # 3. the retuned-pendulum surrogate study's pick
+    omega1 = float(cylinder_modes(0.025, 0.025).omega[0])
+    l_tuned = 9.81 / omega1**2
+    u_res = work / "results" / "bench-pendulum"
+    run_study(work, "bench-pendulum", ["evaluator=surrogate", "mode=plain", "generations=50", "population=36",
+                                       f"pendulum_l={l_tuned:.6g}", "confirm={mesh: none}"], log)
+    u_opt = json.loads((u_res / "report" / "optimum.json").read_text())
+    summary["pendulum"] = {"pendulum_l": l_tuned, "optimum": u_opt,
+                           "study_mesh": study_mesh_result(work, "pendulum-optimum", u_res / u_opt["curve_csv"])}
+    save()
+
+    # the comparison
+    ref = np.array([float(v) for v in json.loads((s_res / "gen000" / "summary.json").read_text())["hv_ref"]])
+    fs, fp = loop_front(s_res), loop_front(p_res)
+    summary["loop_smoke"] = {
+        "hv_ref": ref.tolist(),
+        "screened": {"best_H1": float(fs[:, 0].min()), "best_H2": float(fs[:, 1].min()), "hypervolume": hypervolume(fs, ref)},
+        "plain": {"best_H1": float(fp[:, 0].min()), "best_H2": float(fp[:, 1].min()), "hypervolume": hypervolume(fp, ref)},
+    }
+    save()
+    write_table(summary, out / "cfd_study.md")
+    return 0
+
+
+def write_table(s: dict, path: Path) -> None:
+    ms = s["modified_sine_study_mesh"]
+    rows = [("modified sine", ms["H1"], ms["H2"]),
+            (f"screened optimum {s['screened']['optimum']['id']}", s["screened"]["optimum"]["H1"], s["screened"]["optimum"]["H2"]),
+            (f"plain NSGA-II optimum {s['plain']['optimum']['id']}", s["plain"]["study_mesh"]["H1"], s["plain"]["study_mesh"]["H2"]),
+            ("retuned-pendulum surrogate pick", s["pendulum"]["study_mesh"]["H1"], s["pendulum"]["study_mesh"]["H2"])]
+    lines = ["| curve (CFD, study mesh) | H1 (mm) | H2 (mm) | H1 vs MS | H2 vs MS |", "|---|---|---|---|---|"]
+    for name, h1, h2 in rows:
+        lines.append(f"| {name} | {1e3 * h1:.2f} | {1e3 * h2:.2f} | {100 * (h1 / ms['H1'] - 1):+.0f} % | {100 * (h2 / ms['H2'] - 1):+.0f} % |")
+    ls = s["loop_smoke"]
+    lines += ["", "| loop (smoke mesh, 144 runs each) | best H1 (mm) | best H2 (mm) | hypervolume (mm²) |", "|---|---|---|---|"]
+    for k in ("screened", "plain"):
+        lines.append(f"| {k} | {1e3 * ls[k]['best_H1']:.2f} | {1e3 * ls[k]['best_H2']:.2f} | {1e6 * ls[k]['hypervolume']:.2f} |")
+    lines.append(f"| screened / plain | {ls['screened']['best_H1'] / ls['plain']['best_H1']:.3f} | "
+                 f"{ls['screened']['best_H2'] / ls['plain']['best_H2']:.3f} | "
+                 f"{ls['screened']['hypervolume'] / max(ls['plain']['hypervolume'], 1e-30):.3f} |")
+    path.write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,65 @@
+"""A small screened CFD study for real: interFoam in the loop, model-picked runs, confirmation."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import read_csv, run_snakemake
+from sloshopt.foam import FoamNotFound, find_openfoam
+
+try:
+    find_openfoam()
+except FoamNotFound as exc:  # pragma: no cover - only where OpenFOAM cannot be installed
+    pytest.skip(f"OpenFOAM is missing, so the CFD study cannot run: {exc}", allow_module_level=True)
+
+pytestmark = pytest.mark.cfd
+
+# A short cycle (t_c 0.7 s) keeps each smoke run near 10 s; the confirmation uses the
+# loop's own mesh here, so confirmed values must equal the loop's (serial interFoam is
+# deterministic), which checks that every slot carries the right curve.
+CONFIG = ["evaluator=cfd", "mode=screened", "generations=2", "population=4", "study=cs", "t_c=0.7",
+          "cfd={mesh: smoke}", "screening={evaluations: 2, pool: 8, min_results: 3}", "confirm={mesh: smoke, count: 2}"]
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    work = tmp_path_factory.mktemp("cfdstudy")
+    proc = run_snakemake(work, "--cores", "2", "--config", *CONFIG, timeout=1200)
+    return work / "results" / "cs", proc.stdout + proc.stderr
+
+
+def test_loop_spends_the_stated_budget_with_model_picks(study):
+    root, output = study
+    history = read_csv(root / "history.csv")
+    assert [int(h["evaluations"]) for h in history] == [4, 6]
+    assert "evaluations     6/6" in output
+    picks = read_csv(root / "gen001/predictions.csv")
+    assert len(picks) == 2 and {p["model"] for p in picks} == {"gp"}
+    assert len(list((root / "gen001/eval").glob("*.json"))) == 2
+    assert history[1]["model_rel_err_H1"] not in ("", "None")
+
+
+def test_confirmation_reproduces_the_loop_on_the_same_mesh(study):
+    root, _ = study
+    rows = {r["slot"]: r for r in read_csv(root / "confirm/confirmed.csv")}
+    assert set(rows) == {"c00", "c01", "modified-sine"}
+    for slot in ("c00", "c01"):
+        r = rows[slot]
+        assert r["status"] == "ok"
+        assert float(r["H1"]) == pytest.approx(float(r["loop_H1"]), rel=1e-9)
+        assert float(r["H2"]) == pytest.approx(float(r["loop_H2"]), rel=1e-9)
+    ms = rows["modified-sine"]
+    assert ms["status"] == "ok" and np.isnan(float(ms["loop_H1"]))  # not among the 4 seeds of this population
+    assert 0.005 < float(ms["H1"]) < 0.05  # a level rise of millimetres to centimetres
+
+
+def test_optimum_comes_from_the_confirmed_values(study):
+    root, _ = study
+    opt = json.loads((root / "report/optimum.json").read_text())
+    rows = {r["slot"]: r for r in read_csv(root / "confirm/confirmed.csv")}
+    assert opt["slot"] in ("c00", "c01")
+    assert opt["H1"] == pytest.approx(float(rows[opt["slot"]]["H1"]))
+    assert (root / opt["result_json"]).exists() and (root / opt["curve_csv"]).exists()
+    for name in ("confirmation.png", "model_accuracy.png", "response_vs_modified_sine.png", "pareto_front.png"):
+        assert (root / "report" / name).stat().st_size > 10_000

@@ -1,0 +1,157 @@
+"""The learning model, its features, the pre-screening and the confirmation's choice of curves."""
+
+import numpy as np
+import pytest
+from scipy.stats import spearmanr
+
+from sloshopt.config import ConfigError, StudySettings, validate_config
+from sloshopt.confirm import slot_ids, spread_along_front
+from sloshopt.features import FEATURE_NAMES, FeatureSettings, curve_features
+from sloshopt.modal import cylinder_modes, linear_levels
+from sloshopt.model import fit_model
+from sloshopt.motion import MotionParams
+from sloshopt.screening import select_by_features, select_by_model
+from sloshopt.standard import standard_curves
+
+R, DEPTH = 0.025, 0.025
+
+
+@pytest.fixture(scope="module")
+def standards():
+    return np.stack([c.samples for c in standard_curves(1025)])
+
+
+def test_features_are_finite_logs_of_the_linear_levels(standards):
+    motion = MotionParams()
+    X = curve_features(standards, FeatureSettings(motion, R, DEPTH, 0.6))
+    assert X.shape == (16, len(FEATURE_NAMES)) and np.isfinite(X).all()
+    lin = linear_levels(standards, motion, R, DEPTH, 0.6, zeta=0.02)
+    assert np.allclose(np.exp(X[:, 0]), lin.H1, rtol=1e-12)
+    assert np.allclose(np.exp(X[:, 1]), lin.H2, rtol=1e-12)
+
+
+def test_tuned_pendulum_is_the_first_mode_at_small_amplitude(standards):
+    # The pendulum of length g / omega_1^2 and c/m = 2 zeta omega_1 obeys, at small
+    # tilt, the first mode's oscillator with a / g as forcing: phi = q_1 / (2R / (xi_1^2 - 1)).
+    # Two independent models (pendulum.simulate, modal.linear_levels) must agree.
+    motion = MotionParams(theta_f=0.002)
+    X = curve_features(standards, FeatureSettings(motion, R, DEPTH, 0.6))
+    one_mode = linear_levels(standards, motion, R, DEPTH, 0.6, zeta=0.02, n_modes=1)
+    gain = cylinder_modes(R, DEPTH, n_modes=1).gain[0] * 9.81  # wall rise per unit tilt, m
+    assert np.allclose(np.exp(X[:, 2]) * gain, one_mode.H1, rtol=5e-3)
+    assert np.allclose(np.exp(X[:, 3]) * gain, one_mode.H2, rtol=2e-2)
+
+
+def test_linear_features_scale_with_the_stroke(standards):
+    fs = [FeatureSettings(MotionParams(theta_f=th), R, DEPTH, 0.6) for th in (0.01, 0.02)]
+    X1, X2 = (curve_features(standards, f) for f in fs)
+    # tangential acceleration ~ theta_f, centripetal ~ theta_f^2: the wall rise is nearly linear
+    assert np.allclose(X2[:, :2] - X1[:, :2], np.log(2.0), atol=0.02)
+
+
+def _synthetic(rng, n, d=5):
+    X = rng.normal(size=(n, d))
+    logH = np.column_stack([0.8 * X[:, 0] - 0.3 * X[:, 2], 0.5 * X[:, 1] + 0.4 * np.sin(X[:, 3])]) - 3.0
+    return X, np.exp(logH + rng.normal(scale=0.02, size=logH.shape))
+
+
+def test_model_ranks_unseen_points_of_a_smooth_law(rng):
+    X, H = _synthetic(rng, 140)
+    model = fit_model(X[:60], H[:60], seed=1)
+    pred = model.predict(X[60:])
+    for j in range(2):
+        assert spearmanr(pred.mean[:, j], np.log(H[60:, j])).statistic > 0.9
+    rel = np.abs(pred.H / H[60:] - 1)
+    assert np.median(rel) < 0.1
+    assert (pred.std > 0).all()
+
+
+def test_model_fit_is_deterministic_and_skips_unusable_rows(rng):
+    X, H = _synthetic(rng, 30)
+    H[3] = np.inf  # a failed run
+    X[5, 1] = np.nan  # a curve without features
+    a, b = fit_model(X, H, seed=7), fit_model(X, H, seed=7)
+    assert a.n_train == 28
+    pa, pb = a.predict(X[:10]), b.predict(X[:10])
+    assert np.array_equal(pa.mean[np.isfinite(pa.mean)], pb.mean[np.isfinite(pb.mean)])
+    assert np.isnan(pa.mean[5]).all()
+    with pytest.raises(ValueError, match="at least 3"):
+        fit_model(X[:2], H[:2], seed=1)
+
+
+def test_exploitation_takes_the_largest_gain_and_spreads_the_batch(rng):
+    archive = np.array([[1.0, 4.0], [2.0, 2.0], [4.0, 1.0]])
+    ref = np.array([5.0, 5.0])
+    # candidate 0 and 1 are the same strong point; 2 improves elsewhere; 3 is dominated
+    pts = np.array([[1.5, 1.5], [1.5, 1.5], [0.8, 3.5], [3.0, 3.0]])
+    mean, std = np.log(pts), np.zeros_like(pts)
+    sel = select_by_model(mean, std, archive, ref, 2, 0, 0.0, np.ones(4, bool), rng)
+    assert list(sel.index) == [0, 2] and sel.reason == ("exploit", "exploit")
+
+
+def test_optimism_prefers_the_uncertain_candidate_of_equal_mean(rng):
+    archive = np.array([[1.0, 1.0]])
+    mean = np.log(np.array([[1.2, 1.2], [1.2, 1.2]]))
+    std = np.array([[0.01, 0.01], [0.5, 0.5]])
+    sel = select_by_model(mean, std, archive, np.array([3.0, 3.0]), 1, 0, 1.0, np.ones(2, bool), rng)
+    assert list(sel.index) == [1]
+
+
+def test_exploration_and_eligibility(rng):
+    mean = np.log(rng.uniform(1, 2, size=(20, 2)))
+    eligible = np.ones(20, bool)
+    eligible[:5] = False
+    sel = select_by_model(mean, np.zeros_like(mean), np.array([[1.5, 1.5]]), np.array([3.0, 3.0]), 8, 2, 1.0, eligible, rng)
+    assert len(sel.index) == 8 and len(set(sel.index)) == 8
+    assert sel.reason.count("explore") == 2 and sel.reason[-2:] == ("explore", "explore")
+    assert min(sel.index) >= 5
+
+
+def test_fallback_rule_takes_the_non_dominated_features_first(rng):
+    X = np.zeros((6, len(FEATURE_NAMES)))
+    X[:, 2] = [1, 2, 3, 1.5, 4, 5]
+    X[:, 3] = [3, 2, 1, 2.5, 4, 5]
+    sel = select_by_features(X, (2, 3), 4, np.ones(6, bool), rng)
+    assert set(sel.index[:4]) == {0, 1, 2, 3} and set(sel.reason) == {"fallback"}
+
+
+def test_confirmation_spreads_along_the_front_and_fills_by_rank():
+    h1 = np.linspace(1, 10, 10)
+    F = np.column_stack([h1, 11 - h1])  # a front of 10
+    G = np.zeros((10, 3))
+    rank = np.zeros(10, int)
+    picks = spread_along_front(F, G, rank, 4, must=4)
+    assert 0 in picks and 9 in picks and 4 in picks and len(picks) == 4
+    F2 = np.array([[1.0, 2.0], [2.0, 1.0], [3.0, 3.0], [4.0, 4.0], [5.0, 5.0]])
+    picks = spread_along_front(F2, np.zeros((5, 3)), np.array([0, 0, 1, 2, 3]), 4)
+    assert list(picks) == [0, 1, 2, 3]
+    assert slot_ids(2) == ["c00", "c01", "modified-sine"]
+
+
+def test_budget_is_known_before_the_study():
+    s = StudySettings.from_config({"evaluator": "cfd", "mode": "screened", "generations": 9, "population": 16,
+                                   "screening": {"evaluations": 16}, "confirm": {"mesh": "study", "count": 6}})
+    assert (s.loop_budget, s.confirm_budget) == (16 + 8 * 16, 7)
+    plain = StudySettings.from_config({"mode": "plain", "generations": 50, "population": 36})
+    assert (plain.loop_budget, plain.confirm_budget) == (1800, 0)
+
+
+@pytest.mark.parametrize("override, words", [
+    ({"mode": "smart"}, ["mode", "screened, plain"]),
+    ({"screening": {"evaluations": 0}}, ["screening.evaluations", ">= 1"]),
+    ({"screening": {"evaluations": 20, "pool": 10}}, ["screening.pool", ">= screening.evaluations = 20"]),
+    ({"screening": {"explore": 1.5}}, ["screening.explore", "<= 1"]),
+    ({"screening": {"kappa": -1}}, ["screening.kappa", ">= 0"]),
+    ({"screening": {"min_results": 1}}, ["screening.min_results", ">= 3"]),
+    ({"screening": {"zeta": 0}}, ["screening.zeta", "> 0"]),
+    ({"screening": {"pools": 3}}, ["pools"]),
+    ({"confirm": {"mesh": "huge"}}, ["confirm.mesh", "none, smoke, study, fine"]),
+    ({"evaluator": "cfd", "population": 8, "confirm": {"mesh": "study", "count": 9}}, ["confirm.count", "population = 8"]),
+    ({"screening": {"kappa": float("nan")}}, ["screening.kappa", "finite"]),
+    ({"sigma_c": float("inf")}, ["sigma_c"]),
+])
+def test_bad_screening_and_confirm_values_name_the_field(override, words):
+    with pytest.raises(ConfigError) as err:
+        validate_config(override)
+    for word in words:
+        assert word in str(err.value)

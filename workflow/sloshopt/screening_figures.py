@@ -1,0 +1,143 @@
+"""Figures of the screened loop and the confirmation, and the report steps that draw them.
+
+``plot_model_accuracy``: the model's held-out accuracy per generation (rank
+correlation and median relative error of the predictions made before the
+generation was evaluated; and the rank correlation over all its predictions so
+far, which spans a wider range of curves than one generation's picks), beside
+the rank correlation of the study's pendulum surrogate on the same curves.  ``plot_confirmation``: each confirmed curve's
+H1, H2 on the loop's mesh and on the confirmation mesh, joined by an arrow.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+from matplotlib.ticker import MaxNLocator
+
+from .plots import _figure, _save
+
+__all__ = ["ACCURACY_HEADER", "plot_model_accuracy", "plot_confirmation", "model_accuracy_step", "confirmation_step"]
+
+
+def _column(rows: list[dict], key: str) -> np.ndarray:
+    return np.array([float(r[key]) if r.get(key) not in (None, "", "None") else np.nan for r in rows])
+
+
+def plot_model_accuracy(history: list[dict], path, title: str = "") -> dict:
+    """Per generation (rows of ``ACCURACY_HEADER``): Spearman rho of the model (that generation, and all its
+    predictions so far) and of the surrogate against the evaluator; the model's median relative error."""
+    g = _column(history, "generation")
+    data = {k: _column(history, k) for k in ("model_rho_H1", "model_rho_H2", "surrogate_rho_H1", "surrogate_rho_H2",
+                                              "model_rel_err_H1", "model_rel_err_H2", "cumulative_rho_H1",
+                                              "cumulative_rho_H2")}
+    fig = _figure(8.0, 6.0)
+    ax_rho, ax_err = fig.subplots(2, 1, sharex=True)
+    for j, (obj, color) in enumerate((("H1", "C0"), ("H2", "C3"))):
+        ax_rho.plot(g, data[f"model_rho_{obj}"], "o-", color=color, label=f"model, {obj}: this generation")
+        ax_rho.plot(g, data[f"cumulative_rho_{obj}"], "^-", color=color, lw=2.2, alpha=0.7,
+                    label=f"model, {obj}: all predictions so far")
+        ax_rho.plot(g, data[f"surrogate_rho_{obj}"], "s--", color=color, alpha=0.5, mfc="none",
+                    label=f"pendulum surrogate, {obj}")
+        ax_err.plot(g, 100 * data[f"model_rel_err_{obj}"], "o-", color=color, label=f"model, {obj}")
+    ax_rho.axhline(0.9, color="0.5", lw=0.8, ls=":")
+    ax_rho.set_ylim(-1.05, 1.05)
+    ax_rho.set_ylabel("rank correlation (Spearman)\nwith the evaluated values")
+    ax_rho.legend(fontsize=8, ncol=2, loc="lower right")
+    ax_err.set_ylabel("median |predicted / evaluated − 1| (%)")
+    ax_err.set_xlabel("generation (predicted before it was evaluated)")
+    ax_err.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax_err.legend(fontsize=8)
+    for ax in (ax_rho, ax_err):
+        ax.grid(True, alpha=0.3)
+    ax_rho.set_title(title or "held-out accuracy of the model", fontsize=11)
+    _save(fig, path)
+    return {"generation": g, **data}
+
+
+def plot_confirmation(rows: list[dict], loop_mesh: str, confirm_mesh: str, path, optimum: str | None = None) -> dict:
+    """Loop (``loop_mesh``) and confirmed (``confirm_mesh``) H1, H2 in mm of each confirmed curve."""
+    fig = _figure(7.5, 5.5)
+    ax = fig.subplots()
+    pairs = []
+    for r in rows:
+        loop = np.array([float(r["loop_H1"]), float(r["loop_H2"])]) * 1e3
+        conf = np.array([float(r["H1"]), float(r["H2"])]) * 1e3
+        ref = r["slot"] == "modified-sine"
+        color = "k" if ref else ("C3" if r["slot"] == optimum else "C0")
+        label = "modified sine" if ref else (f"optimum {r['id']}" if r["slot"] == optimum else None)
+        if np.isfinite(loop).all() and np.isfinite(conf).all():
+            ax.annotate("", conf, loop, arrowprops=dict(arrowstyle="->", color=color, alpha=0.6))
+        ax.plot(*loop, "o", mfc="none", color=color, ms=7)
+        ax.plot(*conf, "o", color=color, ms=7, label=label)
+        if np.isfinite(conf).all():
+            ax.annotate(r["slot"], conf, textcoords="offset points", xytext=(5, 4), fontsize=8, color=color)
+        pairs.append((r["slot"], loop, conf))
+    ax.plot([], [], "o", mfc="none", color="0.4", label=f"loop mesh ({loop_mesh})")
+    ax.plot([], [], "o", color="0.4", label=f"confirmed ({confirm_mesh})")
+    ax.set_xlabel("H1, highest level rise over the cycle (mm)")
+    ax.set_ylabel("H2, highest level rise in the residual window (mm)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"the Pareto set re-evaluated on the {confirm_mesh} mesh", fontsize=11)
+    _save(fig, path)
+    return {"pairs": pairs}
+
+
+def _read_csv(path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+ACCURACY_HEADER = ["generation", "evaluated", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
+                   "cumulative_rho_H1", "cumulative_rho_H2", "cumulative_n", "surrogate_rho_H1", "surrogate_rho_H2"]
+
+
+def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, out_csv, out_png, log=None) -> list[dict]:
+    """The model's held-out accuracy per generation and over all its predictions so far, as a table and a figure.
+
+    ``predictions_csvs``, ``verdicts_csvs``: generations 1 .. last (the screened ones).  A
+    prediction counts when the model (not the fallback rule) made it and the run is ok.
+    """
+    from .study import _accuracy, _num, _write_csv, read_predictions, read_verdicts
+
+    history = {int(r["generation"]): r for r in _read_csv(history_csv)}
+    rows, pred_all, true_all = [], [], []
+    for pred_path, ver_path in zip(predictions_csvs, verdicts_csvs):
+        pred = read_predictions(pred_path)
+        for r in read_verdicts(ver_path):
+            p = pred[r.info["id"]]
+            if p["model"] == "gp":
+                pred_all.append([p["pred_H1"], p["pred_H2"]])
+                true_all.append([r.H1, r.H2] if r.ok else [np.nan, np.nan])
+        g = int(Path(ver_path).parent.name.removeprefix("gen"))
+        cum = _accuracy(np.array(pred_all).reshape(-1, 2), np.array(true_all).reshape(-1, 2))
+        h = history[g]
+        rows.append({"generation": g, "evaluated": len(pred), **{k: h.get(k) for k in ACCURACY_HEADER[2:6]},
+                     "cumulative_rho_H1": cum["rho_H1"], "cumulative_rho_H2": cum["rho_H2"],
+                     "cumulative_n": int(np.isfinite(np.array(true_all).reshape(-1, 2)).all(axis=1).sum()),
+                     "surrogate_rho_H1": h.get("surrogate_rho_H1"), "surrogate_rho_H2": h.get("surrogate_rho_H2")})
+    _write_csv(out_csv, ACCURACY_HEADER, ([r[k] if not isinstance(r[k], float) else _num(r[k]) for k in ACCURACY_HEADER]
+                                          for r in rows))
+    plot_model_accuracy([{k: ("" if v is None else str(v)) for k, v in r.items()} for r in rows], out_png,
+                        title=f"study {settings.study}: held-out accuracy of the model")
+    if log is not None and rows:
+        last = rows[-1]
+        Path(log).write_text(f"last generation: model rho H1 {last['model_rho_H1']} H2 {last['model_rho_H2']}; over all "
+                             f"{last['cumulative_n']} predictions: rho H1 {last['cumulative_rho_H1']} H2 "
+                             f"{last['cumulative_rho_H2']}; surrogate rho H1 {last['surrogate_rho_H1']} "
+                             f"H2 {last['surrogate_rho_H2']}\n")
+    return rows
+
+
+def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) -> dict:
+    """The confirmation figure from confirmed.csv and the chosen optimum."""
+    import json
+
+    opt = json.loads(Path(optimum_json).read_text())
+    data = plot_confirmation(_read_csv(confirmed_csv), str(settings.cfd.get("mesh", "study")), settings.confirm["mesh"],
+                             out_png, optimum=opt.get("slot") or None)
+    if log is not None:
+        Path(log).write_text(f"{len(data['pairs'])} confirmed curves; optimum {opt['id']}\n")
+    return data
