@@ -31,9 +31,11 @@ if [ ! -x .venv/bin/python ]; then
     echo "setup.sh: creating .venv with $($python --version)"
     "$python" -m venv .venv
 fi
-if ! .venv/bin/python -c "import sloshopt, snakemake, pymoo, numba, pyvista" 2>/dev/null \
+# envs/requirements.txt pins the core and every extra of pyproject.toml (workflow: snakemake;
+# fields: pyvista, vtk, meshio; test: pytest): the README's commands use them all.
+if ! .venv/bin/python -c "import sloshopt, snakemake, snakemake_executor_plugin_slurm, pymoo, numba, pyvista, meshio, pytest" 2>/dev/null \
         || [ envs/requirements.txt -nt .venv/.installed ] || [ pyproject.toml -nt .venv/.installed ]; then
-    echo "setup.sh: installing Python packages (envs/requirements.txt) and sloshopt"
+    echo "setup.sh: installing Python packages (envs/requirements.txt: the core and every extra) and sloshopt"
     .venv/bin/python -m pip install --quiet --upgrade pip
     .venv/bin/python -m pip install --quiet -r envs/requirements.txt
     .venv/bin/python -m pip install --quiet --no-deps -e .

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
 import signal
 import sys
@@ -378,6 +379,9 @@ def main(argv=None) -> int:
     except (UsageError, CurveError, ValueError) as exc:
         print(f"sloshopt: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (`sloshopt curves | head`): nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (KeyboardInterrupt, Interrupted) as exc:
         signum = getattr(exc, "signum", signal.SIGINT)
         print(f"sloshopt: interrupted ({signal_name(signum)}); no result written", file=sys.stderr)
