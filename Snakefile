@@ -23,6 +23,7 @@ configfile: Path(workflow.basedir) / "config" / "config.yaml"
 try:
     config.update(validate_config(config))
     SETTINGS = StudySettings.from_config(config)
+    SETTINGS.check_inputs()
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 

@@ -101,6 +101,14 @@ def test_kill_and_resume_finishes_without_rerunning(small_study, tmp_path):
         ("t_r=2.0", ["t_r", "t_c = 1.5"]),
         ("t_c=0.1", ["t_c", "t_f"]),
         ("colour=red", ["colour"]),
+        ("cfd={mesh: smok}", ["config field 'cfd'", "smoke, study, fine"]),
+        ("cfd={treads: 2}", ["config field 'cfd'", "treads", "threads"]),
+        ("sigma_c=nan", ["sigma_c", "finite"]),
+        ("t_f=inf", ["t_f"]),
+        ("resources={runtime: 0}", ["resources.runtime", ">= 1"]),
+        ("extra_seeds=[no-such-seed.csv]", ["extra_seeds", "no-such-seed.csv"]),
+        ("confirm={mesh: fine, count: 40}", ["confirm.count", "population = 16"]),
+        ("cfd={geometry: {profile: no-such-bottle.csv, rest_level: 0.02}}", ["config field 'cfd'", "no-such-bottle.csv"]),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, override, words):
@@ -109,6 +117,15 @@ def test_bad_config_stops_before_any_job(tmp_path, override, words):
     text = proc.stdout + proc.stderr
     for word in words:
         assert word in text, text[-2000:]
+    assert not (tmp_path / "results").exists()
+
+
+def test_binary_seed_file_is_named_before_any_job(tmp_path):
+    seed = tmp_path / "seed.csv"
+    seed.write_bytes(b"\x00\x01\xff\xfe garbage")
+    proc = run_snakemake(tmp_path, "--cores", "1", "--config", "evaluator=surrogate", f"extra_seeds=[{seed}]", check=False)
+    assert proc.returncode != 0
+    assert "extra_seeds" in proc.stderr and str(seed) in proc.stderr and "UTF-8" in proc.stderr
     assert not (tmp_path / "results").exists()
 
 
@@ -123,8 +140,9 @@ def test_lint_of_the_cfd_path_asks_only_for_a_software_definition(tmp_path):
     # container of it can be had here, so the linter's request for one stays.
     proc = run_snakemake(tmp_path, "--lint", "--config", "evaluator=cfd", check=False)
     text = proc.stdout + proc.stderr
-    assert text.count("Lints for") == 1 and "Lints for rule evaluate_individual" in text
-    assert text.count("    * ") == 1 and "Specify a conda environment or container" in text
+    assert text.count("Lints for") == 2, text
+    assert "Lints for rule evaluate_individual" in text and "Lints for rule confirm_individual" in text
+    assert text.count("    * ") == 2 and text.count("Specify a conda environment or container") == 2
 
 
 def test_cfd_study_without_openfoam_stops_at_once_saying_how_to_install(tmp_path):

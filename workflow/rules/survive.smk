@@ -17,10 +17,8 @@ rule survive:
         breeding=BREEDING,
     localrule: True
     run:
-        study.survive_step(SETTINGS, int(wildcards.gen), input.population, input.verdicts,
-                           input.previous[0] if input.previous else None,
-                           input.predictions[0] if input.predictions else None,
-                           output.npz, output.csv, output.summary, log[0])
+        study.survive_step(SETTINGS, int(wildcards.gen), input.population, input.verdicts, input.previous,
+                           input.predictions, output.npz, output.csv, output.summary, log[0])
 
 
 rule pareto:

@@ -148,6 +148,37 @@ class StudySettings:
             optimum=dict(c["optimum"]), mode=c["mode"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
         )
 
+    def cfd_settings(self, mesh: str | None = None):
+        """The typed settings of this study's CFD runs (``evaluators.cfd.CFDSettings``), on ``mesh`` if given.
+
+        From the ``cfd`` section (default mesh ``study``); the motion, t_r, the
+        ranks per run (``resources.threads``) and, unless ``cfd.wall_limit_s`` is
+        set, a wall limit of 90 % of ``resources.runtime`` come from the study.
+        """
+        from .evaluators.cfd import CFDSettings
+
+        res = self.resources
+        data = {"mesh": "study", "wall_limit_s": 0.9 * 60 * res["runtime"], **self.cfd, **({"mesh": mesh} if mesh else {}),
+                "motion": self.motion, "t_r": self.t_r, "threads": res["threads"]}
+        return CFDSettings.from_dict(data)
+
+    def check_inputs(self) -> None:
+        """Build everything a job would build from the config, so a bad value stops the study before its
+        first job: the CFD settings (loop and confirmation mesh) and the extra seed curves.
+        Raises ConfigError naming the field or file."""
+        from .study import load_seeds
+
+        if self.evaluator == "cfd":
+            for mesh, field_name in ((None, "cfd"), (self.confirm["mesh"] if self.confirming else None, "confirm.mesh")):
+                try:
+                    self.cfd_settings(mesh)
+                except ValueError as exc:
+                    raise ConfigError(f"config field '{field_name}': {exc}") from None
+        try:
+            load_seeds(self)
+        except (OSError, ValueError) as exc:
+            raise ConfigError(f"config field 'extra_seeds': {exc}") from None
+
     def generation_size(self, generation: int) -> int:
         """Evaluations of one generation: the population at first, then ``screening.evaluations`` when screened."""
         return self.population if generation == 0 or self.mode == "plain" else self.screening["evaluations"]

@@ -250,24 +250,14 @@ def _accuracy(predicted: np.ndarray, actual: np.ndarray) -> dict:
 # -- evaluation ----------------------------------------------------------------------
 
 def make_evaluator(settings: StudySettings, mesh: str | None = None):
-    """The configured evaluator.
-
-    CFD settings come from the config's ``cfd`` section (default mesh
-    ``study``; ``mesh`` overrides it, as the confirmation runs do); the motion,
-    t_r, the ranks per run (``resources.threads``) and,
-    unless ``cfd.wall_limit_s`` is set, a wall limit of 90 % of
-    ``resources.runtime`` come from the study.
-    """
+    """The configured evaluator (CFD settings: ``StudySettings.cfd_settings``, on ``mesh`` if given)."""
     if settings.evaluator == "surrogate":
         from .evaluators import SurrogateEvaluator
 
         return SurrogateEvaluator(settings.motion, settings.pendulum, settings.t_r)
-    from .evaluators.cfd import CFDEvaluator, CFDSettings
+    from .evaluators.cfd import CFDEvaluator
 
-    res = settings.resources
-    data = {"mesh": "study", "wall_limit_s": 0.9 * 60 * res["runtime"], **settings.cfd, **({"mesh": mesh} if mesh else {}),
-            "motion": settings.motion, "t_r": settings.t_r, "threads": res["threads"]}
-    return CFDEvaluator(CFDSettings.from_dict(data))
+    return CFDEvaluator(settings.cfd_settings(mesh))
 
 
 VERDICT_HEADER = ["id", "status", "H1", "H2", "units", "message"]
@@ -314,14 +304,17 @@ def read_verdicts(path) -> list[Result]:
 # -- survival ------------------------------------------------------------------------
 
 def survive_step(
-    settings: StudySettings, generation: int, population_npz, verdicts_csv, previous_npz, predictions_csv,
+    settings: StudySettings, generation: int, population_npz, verdicts_csv, previous, predictions,
     out_npz, out_csv, out_summary, log=None
 ) -> dict:
     """NSGA-II survival over the previous survivors and this generation; reports the progress line.
 
-    ``previous_npz`` is None for generation 0; ``predictions_csv`` (screened
-    studies, g >= 1, else None) gives the model's held-out accuracy on this generation.
+    ``previous``: the previous generation's survivors.npz (an empty list for
+    generation 0); ``predictions``: this generation's predictions.csv (screened
+    studies, g >= 1; else empty), which gives the model's held-out accuracy.
     """
+    previous_npz = previous[0] if previous else None
+    predictions_csv = predictions[0] if predictions else None
     pop = read_population(population_npz)
     results = read_verdicts(verdicts_csv)
     ids = [r.info["id"] for r in results]
