@@ -24,8 +24,8 @@ UNIVERSAL = {3, 6, 7, 8, 14, 15, 16}  # the paper: expressible by the universal 
 UNSYMMETRICAL = ["unsymmetrical-poly4", "unsymmetrical-poly6", "unsymmetrical-poly7", "unsymmetrical-cycloidal"]
 ASYMMETRIC = set(UNSYMMETRICAL) | {"makino-trapezoid"}
 
-# Characteristic values as printed in the literature (hikari-cam.co.jp table of Makino's values,
-# DESIGN.md sec. 2); the last printed digit sets the tolerance (MCV50's 201.38 is printed 201.3).
+# Characteristic values as printed in the literature (hikari-cam.co.jp table of Makino's
+# values); the last printed digit sets the tolerance (MCV50's 201.38 is printed 201.3).
 PRINTED = {
     "poly5": {"Vm": "1.875", "Am": "5.7735"},
     "cycloidal": {"Vm": "2.000", "Am": "6.283", "Jm": "39.48"},

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from .curves import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
+from .evaluators.base import MEASURED
 from .export import MAX_RATE, MIN_RATE
 from .signals import Interrupted, raising_stop_signals, signal_name
 
@@ -196,7 +197,7 @@ def cmd_evaluate(args) -> int:
                 print(f"{label:<7} {result.info[key]}")
         if "result_json" in summary:
             print(f"written {summary['result_json']} (+ series CSV and plot)")
-    return 0 if result.status in ("ok", "reached_top") else 1
+    return 0 if result.status in MEASURED else 1
 
 
 def cmd_paper_section4(args) -> int:

@@ -96,9 +96,6 @@ class Curve:
     def check(self, tol: float = END_TOLERANCE) -> "CurveCheck":
         return check_curve(self, tol)
 
-    def renamed(self, name: str) -> "Curve":
-        return Curve(self.samples, name, dict(self.meta))
-
 
 @dataclass(frozen=True)
 class CurveCheck:

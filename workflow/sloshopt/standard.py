@@ -292,12 +292,14 @@ _ENTRIES = (
         {"Vm": 2.0, "Am": 4.888, "Jm": 61.43}, breakpoints=UNIVERSAL_PRESETS["modified-trapezoid"]),
     StandardCurve(
         7, "modified-sine", "Modified Sine", "universal cam (1/8, 1/8, 1/2, 1/2, 7/8, 7/8)",
-        "Makino's universal cam curve (1977); Rothbart (2004) sec. 3; values as in DESIGN.md sec. 2", "high",
+        "Makino's universal cam curve (1977); Rothbart (2004) sec. 3; values from the characteristic-value "
+        "table (hikari-cam.co.jp)", "high",
         "Jm = 69.47 is the positive jerk at the ends; the negative jerk is -23.16.",
         {"Vm": 1.7596, "Am": 5.528, "Jm": 69.47}, breakpoints=UNIVERSAL_PRESETS["modified-sine"]),
     StandardCurve(
         8, "modified-constant-velocity", "Modified Constant Velocity", "universal cam (1/16, 1/16, 1/4, 3/4, 15/16, 15/16)",
-        "Makino's universal cam curve (1977); values as in DESIGN.md sec. 2 (MCV50)", "medium",
+        "Makino's universal cam curve (1977); values from the characteristic-value table "
+        "(hikari-cam.co.jp, MCV50)", "medium",
         "The MCV50 variant (constant velocity over the middle half); Table I does not say which "
         "constant-velocity fraction it means.",
         {"Vm": 1.2753, "Am": 8.0127, "Jm": 201.3}, breakpoints=UNIVERSAL_PRESETS["modified-constant-velocity"]),

@@ -1,8 +1,9 @@
-"""The one interface every evaluator implements.
+"""What every evaluator gives back, and the one status type of a verdict.
 
-An evaluator turns curves into ``Result`` objects.  It never raises for a bad
-run: divergence, time-outs and the like come back as a status, so a study
-goes on past one bad individual.
+An evaluator (``SurrogateEvaluator``, ``CFDEvaluator``) has a ``name`` and
+``evaluate(curves) -> list[Result]``, one result per curve in the same order.
+It never raises for a bad run: divergence, time-outs and the like come back as
+a ``Status``, so a study goes on past one bad individual.
 """
 
 from __future__ import annotations
@@ -10,19 +11,29 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
-from typing import Protocol, Sequence
 
 import numpy as np
 
-from ..curves import Curve
+__all__ = ["Status", "STATUSES", "MEASURED", "Result", "read_result", "write_result"]
 
-__all__ = ["STATUSES", "Result", "Evaluator", "read_result", "write_result"]
 
-STATUSES = ("ok", "diverged", "timeout", "reached_top", "invalid", "failed")
-"""ok: H1, H2 valid.  reached_top: the liquid hit the top of the domain (H1 is a
-lower bound).  diverged / timeout / failed: the run did not finish.  invalid:
-the curve was rejected before any run."""
+class Status(StrEnum):
+    """The verdict of one evaluation; a ``str``, so it is written and compared as its value."""
+
+    OK = "ok"                    # H1, H2 valid
+    DIVERGED = "diverged"        # the run blew up (or its time step collapsed)
+    TIMEOUT = "timeout"          # the wall-time limit stopped it
+    REACHED_TOP = "reached_top"  # the liquid hit the top of the domain: H1 is a lower bound
+    INVALID = "invalid"          # the curve was rejected before any run
+    FAILED = "failed"            # a tool, a file or the run itself failed
+
+
+STATUSES = tuple(s.value for s in Status)
+"""Every status value, in the order of ``Status``."""
+MEASURED = (Status.OK, Status.REACHED_TOP)
+"""The statuses whose H1, H2 are known (for reached_top, H1 as a lower bound)."""
 
 
 @dataclass
@@ -35,7 +46,7 @@ class Result:
     ``(m,)``) are the monitored quantity over time: phi(t) or h_max(t).
     """
 
-    status: str
+    status: Status  # or its value, e.g. "ok"
     H1: float
     H2: float
     units: str
@@ -47,10 +58,11 @@ class Result:
     def __post_init__(self):
         if self.status not in STATUSES:
             raise ValueError(f"status must be one of {', '.join(STATUSES)}, got {self.status!r}")
+        self.status = Status(self.status)
 
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status == Status.OK
 
     def summary(self) -> dict:
         """JSON-ready summary without the series."""
@@ -59,14 +71,6 @@ class Result:
 
         return {"status": self.status, "H1": num(self.H1), "H2": num(self.H2), "units": self.units,
                 "message": self.message, **self.info}
-
-
-class Evaluator(Protocol):
-    """Evaluates a batch of curves; ``len(result) == len(curves)``, same order."""
-
-    name: str
-
-    def evaluate(self, curves: Sequence[Curve]) -> list[Result]: ...
 
 
 def write_result(result: Result, path: str | Path) -> Path:

@@ -10,7 +10,7 @@ import numpy as np
 from ..curves import Curve
 from ..motion import MotionParams
 from ..pendulum import PendulumParams, simulate
-from .base import Result
+from .base import Result, Status
 
 __all__ = ["SurrogateEvaluator"]
 
@@ -32,8 +32,8 @@ class SurrogateEvaluator:
         for b, curve in enumerate(curves):
             info = {"evaluator": self.name, "reading": self.pendulum.reading}
             if not sim.finite[b]:
-                results.append(Result("diverged", np.nan, np.nan, "rad", message="pendulum state not finite", info=info))
+                results.append(Result(Status.DIVERGED, np.nan, np.nan, "rad", message="pendulum state not finite", info=info))
                 continue
             t, series = (sim.t, sim.phi[b]) if with_series else (np.empty(0), np.empty(0))
-            results.append(Result("ok", float(sim.H[b, 0]), float(sim.H[b, 1]), "rad", t, series, info=info))
+            results.append(Result(Status.OK, float(sim.H[b, 0]), float(sim.H[b, 1]), "rad", t, series, info=info))
         return results

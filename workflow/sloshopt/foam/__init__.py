@@ -6,7 +6,7 @@ tabulatedAccelerationSource table), ``case`` (write a case), ``run`` (run it,
 verdict), ``levels`` (h_max(t) from the volume fraction).
 """
 
-from .acceleration import AccelerationTable, at_rest, from_curve, lateral, read_table, write_table
+from .acceleration import AccelerationTable, at_rest, from_curve, lateral, write_table
 from .case import TEMPLATE_DIR, CaseSpec, RunControl, read_case_spec, write_case
 from .environment import INSTALL_HINT, FoamInstallation, FoamNotFound, find_openfoam, foam_env, have_interfoam
 from .geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError, cylinder
@@ -19,5 +19,5 @@ __all__ = [
     "FoamNotFound", "GeometryError", "INSTALL_HINT", "Layout", "LevelSeries", "MeshPreset", "MonitorMissing",
     "PRESETS", "RunControl", "SAMPLE_INTERVAL", "TEMPLATE_DIR", "at_rest", "castellate", "column_levels", "cylinder",
     "field_series", "find_openfoam", "foam_env", "from_curve", "have_interfoam", "lateral", "monitor_series",
-    "objectives", "preset", "read_case_spec", "read_table", "resample", "write_case", "write_table",
+    "objectives", "preset", "read_case_spec", "resample", "write_case", "write_table",
 ]

@@ -1,6 +1,6 @@
 """The ``tabulatedAccelerationSource`` table: body acceleration of the bottle.
 
-Frame (one of the two consistent forms measured in DESIGN.md section 4): the
+Frame (one of two consistent forms; the last paragraph says why they must not be mixed): the
 bottle axis is the z axis through the origin, x points away from the wheel
 axis, y along the motion.  The frame turns with the wheel, theta(t) about z.
 The bottle axis moves on a circle of radius R_w, so its acceleration in this
@@ -29,7 +29,7 @@ import numpy as np
 
 from ..motion import MotionParams, bottle_accelerations, wheel_kinematics
 
-__all__ = ["AccelerationTable", "WheelAngleTable", "from_curve", "lateral", "at_rest", "write_table", "read_table",
+__all__ = ["AccelerationTable", "WheelAngleTable", "from_curve", "lateral", "at_rest", "write_table",
            "wheel_angle", "write_motion_table"]
 
 
@@ -133,19 +133,6 @@ def write_table(table: AccelerationTable, path: str | Path) -> Path:
     lines.append(")")
     path.write_text("\n".join(lines) + "\n")
     return path
-
-
-def read_table(path: str | Path) -> AccelerationTable:
-    """Read a table written by ``write_table``."""
-    rows = []
-    for line in Path(path).read_text().splitlines():
-        line = line.strip()
-        if line.startswith("((") or (line.startswith("(") and len(line) > 1 and line[1] not in ")"):
-            nums = line.replace("(", " ").replace(")", " ").split()
-            if len(nums) == 10:
-                rows.append([float(v) for v in nums])
-    arr = np.array(rows)
-    return AccelerationTable(arr[:, 0], arr[:, 1:4], arr[:, 4:7], arr[:, 7:10])
 
 
 @dataclass(frozen=True)

@@ -42,11 +42,6 @@ class FoamInstallation:
 
     project_dir: Path
     bin_dir: Path
-    version: str
-
-    @property
-    def bashrc(self) -> Path:
-        return self.project_dir / "etc" / "bashrc"
 
 
 def _from_dpkg() -> list[Path]:
@@ -70,18 +65,6 @@ def _candidates() -> list[Path]:
     return found
 
 
-def _version(project_dir: Path) -> str:
-    if shutil.which("dpkg-query"):
-        try:
-            out = subprocess.run(["dpkg-query", "-W", "-f=${Version}", "openfoam"], capture_output=True,
-                                 text=True, timeout=30)
-            if out.returncode == 0 and out.stdout.strip():
-                return out.stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            pass
-    return project_dir.name
-
-
 @lru_cache(maxsize=1)
 def find_openfoam() -> FoamInstallation:
     """Locate interFoam and the project tree, or raise ``FoamNotFound`` with an install hint."""
@@ -91,7 +74,7 @@ def find_openfoam() -> FoamInstallation:
     for bashrc in _candidates():
         if bashrc.is_file() and (bashrc.parent / "controlDict").is_file():
             project = bashrc.parent.parent
-            return FoamInstallation(project, Path(interfoam).parent, _version(project))
+            return FoamInstallation(project, Path(interfoam).parent)
     raise FoamNotFound(
         "interFoam found at " + interfoam + " but no OpenFOAM project tree (etc/bashrc next to etc/controlDict) "
         "was found via dpkg, $WM_PROJECT_DIR or " + ", ".join(_SEARCH_GLOBS) + "; set WM_PROJECT_DIR to it")
