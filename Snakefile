@@ -49,3 +49,5 @@ rule all:
     input:
         rules.pareto.output,
         REPORT_FILES,
+        # every generation's record, so a deleted one is rebuilt (Snakemake skips missing intermediates otherwise)
+        [gen_path(g, name) for g in range(SETTINGS.generations) for name in ("verdicts.csv", "survivors.npz", "summary.json")],

@@ -253,3 +253,30 @@ def test_bad_screening_config_stops_before_any_job(tmp_path, override, words):
     for word in words:
         assert word in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-2000:]
     assert not (tmp_path / "results").exists()
+
+
+def test_deleted_intermediates_are_rebuilt_with_the_same_result(tmp_path):
+    config = ["evaluator=surrogate", "mode=plain", "generations=3", "population=6", "study=holes"]
+    run_snakemake(tmp_path, "--cores", "2", "--config", *config)
+    root = tmp_path / "results" / "holes"
+    before = {name: (root / name).read_bytes() for name in ("pareto.csv", "gen001/summary.json", "gen002/verdicts.csv")}
+    (root / "gen001/summary.json").unlink()
+    (root / "gen000/survivors.npz").unlink()
+    run_snakemake(tmp_path, "--cores", "2", "--config", *config)
+    assert (root / "gen000/survivors.npz").is_file()
+    assert {name: (root / name).read_bytes() for name in before} == before
+
+
+def test_a_damaged_intermediate_stops_the_run_naming_the_file_and_the_fix(tmp_path):
+    config = ["evaluator=surrogate", "mode=plain", "generations=3", "population=6", "study=dmg"]
+    run_snakemake(tmp_path, "--cores", "2", "--config", *config)
+    root = tmp_path / "results" / "dmg"
+    bad = root / "gen001/survivors.npz"
+    bad.write_bytes(bad.read_bytes()[:200])
+    (root / "gen002/population.npz").unlink()  # so breed(2) has to read the damaged file
+    proc = run_snakemake(tmp_path, "--cores", "2", "--config", *config, check=False)
+    assert proc.returncode != 0
+    assert "results/dmg/gen001/survivors.npz: cannot be read" in proc.stderr
+    assert "--forcerun results/dmg/gen001/survivors.npz" in proc.stderr
+    run_snakemake(tmp_path, "--cores", "2", "--forcerun", "results/dmg/gen001/survivors.npz", "--config", *config)
+    assert read_csv(root / "history.csv")[-1]["evaluations"] == "18"

@@ -22,6 +22,8 @@ from __future__ import annotations
 import csv
 import json
 import threading
+import zipfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +36,7 @@ from .nsga import constraint_violation, hypervolume, non_dominated, select_paren
 from .pymoo_ops import objectives_and_constraints
 
 __all__ = [
-    "individual_ids", "load_seeds", "write_seeds", "seed_step", "breed_step", "evaluate_step",
+    "StudyFileError", "individual_ids", "load_seeds", "write_seeds", "seed_step", "breed_step", "evaluate_step",
     "evaluate_one_step", "gather_step", "survive_step", "finalize_step",
 ]
 
@@ -56,21 +58,46 @@ def individual_ids(generation: int, count: int, kind: str = "i") -> list[str]:
     return [f"g{generation:03d}-{kind}{k:03d}" for k in range(count)]
 
 
+class StudyFileError(RuntimeError):
+    """A study file cannot be read or written; the message names it and how to recover."""
+
+
+@contextmanager
+def _writing(path: Path):
+    """Write through ``path``'s temporary sibling (yielded), renamed over ``path`` only when complete; on any
+    error (a full disk) the temporary file is removed and one line names the file."""
+    tmp = path.with_name(path.name + (".tmp.npz" if path.suffix == ".npz" else ".tmp"))
+    try:
+        yield tmp
+        tmp.replace(path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise StudyFileError(f"{path}: cannot write ({exc.strerror or exc}); nothing was left behind") from None
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+@contextmanager
+def _reading(path):
+    """Turn any failure to read study file ``path`` into one line that names it and the rebuild command."""
+    try:
+        yield
+    except (OSError, ValueError, KeyError, EOFError, csv.Error, zipfile.BadZipFile) as exc:
+        raise StudyFileError(f"{path}: cannot be read ({type(exc).__name__}: {exc}); rebuild it and what follows "
+                             f"from it with: snakemake --cores 2 --forcerun {path}") from None
+
+
 def _save_npz(path, **arrays) -> None:
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez(tmp, **arrays)
-    tmp.replace(path)
+    with _writing(Path(path)) as tmp:
+        np.savez(tmp, **arrays)
 
 
 def _write_csv(path, header, rows) -> None:
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as fh:
+    with _writing(Path(path)) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(header)
         writer.writerows(rows)
-    tmp.replace(path)
 
 
 def _num(x) -> str:
@@ -107,7 +134,7 @@ def write_seeds(settings: StudySettings, out_npz, out_csv, log=None) -> None:
 
 
 def _read_seeds(path) -> tuple[np.ndarray, np.ndarray]:
-    with np.load(path) as z:
+    with _reading(path), np.load(path) as z:
         return z["names"], z["samples"]
 
 
@@ -120,7 +147,8 @@ def _write_population(out_npz, out_csv, ids, samples, parents, draws) -> None:
 
 
 def read_population(path) -> dict:
-    with np.load(path) as z:
+    """The arrays of a population.npz, pool.npz or survivors.npz."""
+    with _reading(path), np.load(path) as z:
         return {k: z[k] for k in z.files}
 
 
@@ -230,7 +258,7 @@ def screen_step(settings: StudySettings, generation: int, pool_npz, population_n
 
 def read_predictions(path) -> dict[str, dict]:
     """The rows of a predictions.csv by individual id, numbers as floats."""
-    with open(path, newline="") as fh:
+    with _reading(path), open(path, newline="") as fh:
         return {r["id"]: {**r, **{k: float(r[k]) for k in PREDICTION_HEADER[5:]}} for r in csv.DictReader(fh)}
 
 
@@ -296,7 +324,8 @@ def gather_step(result_jsons, out_csv, log=None) -> None:
 
 
 def read_verdicts(path) -> list[Result]:
-    with open(path, newline="") as fh:
+    """The rows of a verdicts.csv as Results (ids in ``info["id"]``)."""
+    with _reading(path), open(path, newline="") as fh:
         return [Result(r["status"], float(r["H1"]), float(r["H2"]), r["units"], message=r["message"], info={"id": r["id"]})
                 for r in csv.DictReader(fh)]
 
