@@ -75,9 +75,10 @@ def stopped(signum: int) -> int:
     """The exit code of an attempt a stop signal ended (the solver is already stopped:
     ``foam.run`` stops its tools on the way out).  A terminated attempt is never a
     verdict unless it is the last CFD attempt."""
-    note(f"terminated by {signal_name(signum)}")
+    note(f"terminated by signal {signum} ({signal_name(signum)})")
     if ATTEMPT >= CFD_ATTEMPTS:
-        write_failed(f"terminated by {signal_name(signum)} on the last attempt; attempts: {notes_text()}")
+        write_failed(f"terminated by signal {signum} ({signal_name(signum)}) on the last attempt; "
+                     f"attempts: {notes_text()}")
         return 0
     return EXIT_RETRY
 
