@@ -3,9 +3,12 @@
 The free surface is the alpha.water = 0.5 iso-surface of the volume fraction
 interpolated to the mesh points, read with pyvista's ``OpenFOAMReader`` from
 the written time directories of a finished case.  A case has them when it was
-run with ``FIELD_SETTINGS`` (``keep_time_dirs`` and a ``write_interval`` of
-10 ms: the rendered instant is within 5 ms of a peak, which moves h_max by at
-most 3.6 % of the slosh amplitude at its 117 ms period).
+run with ``FIELD_SETTINGS``: ``keep_time_dirs`` and fields every 10 ms.  The
+picture of a peak is then at most 5 ms from it (h_max changes there by at most
+3.6 % of the slosh amplitude at its 117 ms period; 0.1 mm for the modified sine),
+and the run costs what a plain one does on ``smoke`` and 110 MB of fields; every
+5 ms took 21 % more CPU and twice the disk, every 20 ms halves the disk but is
+up to 10 ms from a peak (``benchmarks/render_cost.py``).
 
 The pictures are drawn off-screen (EGL or OSMesa through VTK); without a
 working OpenGL stack the functions raise ``OffscreenUnavailable`` with one
@@ -244,20 +247,25 @@ def _wetted_wall(surf, geometry: BottleGeometry, n_phi: int = 72):
     return pv.StructuredGrid(r * np.cos(phi), r * np.sin(phi), z)
 
 
-def _panel(plotter, geometry: BottleGeometry, surf, caption: str, clim: float, scalar_bar: bool):
-    """One picture: the free surface ``surf`` coloured by rise (+-``clim`` mm), in the bottle, captioned."""
+def _panel(plotter, geometry: BottleGeometry, surf, caption: str, clim: float, scalar_bar: bool,
+           labels: bool = True):
+    """One picture: the free surface ``surf`` coloured by rise (+-``clim`` mm), in the bottle, captioned;
+    ``labels``: name the rest-level ring and the travel arrow."""
     surf = _inside(surf, geometry)
     wall, rings, arrow = _outline(geometry)
     plotter.add_mesh(wall, color="#a9c1d6", opacity=0.14, smooth_shading=True)
     plotter.add_mesh(_wetted_wall(surf, geometry), color="#3d7fc1", opacity=0.22, smooth_shading=True)
     plotter.add_silhouette(wall, color="#4a5a68", line_width=1.5)
-    for ring, style in zip(rings, ("#4a5a68", "#222222", "#4a5a68")):
-        plotter.add_mesh(ring, color=style, line_width=2.0 if style == "#222222" else 1.5)
+    bottom, rest, mouth = rings
+    for ring in (bottom, mouth):
+        plotter.add_mesh(ring, color="#4a5a68", line_width=1.5)
+    plotter.add_mesh(rest, color="#222222", line_width=2.0)
     plotter.add_mesh(arrow, color="#555555")
-    R = geometry.body_radius
-    plotter.add_point_labels([(1.3 * R, 0.7 * R, 0.0), (0.0, float(geometry.radius(geometry.rest_level)),
-                                                       geometry.rest_level)], ["travel", "rest level"],
-                             font_size=13, text_color="#333333", shape=None, show_points=False, always_visible=True)
+    if labels:
+        R, z0 = geometry.body_radius, geometry.rest_level
+        points = [(1.3 * R, 0.7 * R, 0.0), (0.0, float(geometry.radius(z0)), z0)]
+        plotter.add_point_labels(points, ["travel", "rest level"], font_size=13, text_color="#333333", shape=None,
+                                 show_points=False, always_visible=True)
     bar = dict(title="rise (mm)", n_labels=5, fmt="%.0f", vertical=True, position_x=0.82, position_y=0.2,
                height=0.55, width=0.06, title_font_size=14, label_font_size=13, color="black")
     plotter.add_mesh(surf, scalars="rise_mm", cmap="RdYlBu_r", clim=(-clim, clim), smooth_shading=True,
@@ -352,7 +360,7 @@ def frame_strip(case_dir: str | Path, out_png: str | Path, n_frames: int = 12, r
     for k, (t, surf) in enumerate(zip(times, surfaces)):
         p.subplot(k // cols, k % cols)
         caption = f"t = {t:.2f} s" + (f"\nh_max = {_mm(_h_at(result, t))}" if result is not None else "")
-        _panel(p, case.geometry, surf, caption, clim, scalar_bar=(k == n_frames - 1))
+        _panel(p, case.geometry, surf, caption, clim, scalar_bar=(k == n_frames - 1), labels=(k == 0))
     return _save(p, out_png)
 
 
