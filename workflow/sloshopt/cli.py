@@ -133,6 +133,19 @@ def _evaluator(args, motion, cfd: dict):
     return CFDEvaluator(settings)
 
 
+def _render_settings(args) -> dict:
+    """CFD settings that keep the fields for ``--render``; UsageError before any run if it cannot render."""
+    if args.evaluator != "cfd":
+        raise UsageError("--render needs --evaluator cfd")
+    from .render import FIELD_SETTINGS, OffscreenUnavailable, check_offscreen
+
+    try:
+        check_offscreen()
+    except OffscreenUnavailable as exc:
+        raise UsageError(f"--render: {exc}") from None
+    return FIELD_SETTINGS
+
+
 def _write_evaluation(curve, result, out_dir, t_f: float, t_r: float) -> Path:
     """The result JSON, its series CSV and a plot of the series in ``out_dir``."""
     from .evaluators.base import write_result
@@ -176,12 +189,19 @@ def cmd_evaluate(args) -> int:
         raise UsageError(f"--t-r must be in [0, t_c = {t_c:g}] s, got {args.t_r:g}")
     if args.out is None and args.evaluator == "cfd":
         args.out = "sloshopt-evaluations"
+    if args.render:
+        cfd = {**cfd, **_render_settings(args)}
     result = _evaluator(args, motion, cfd).evaluate([curve])[0]
     broken = _broken_constraints(curve)
     summary = {"curve": curve.name, **result.summary(), "min_V": check.min_V, "feasible": not broken,
                "broken_constraints": broken}
     if args.out is not None:
         summary["result_json"] = str(_write_evaluation(curve, result, args.out, t_f, args.t_r))
+    if args.render and result.status in MEASURED:
+        from .render import render_evaluation
+
+        stem = Path(summary["result_json"]).stem
+        summary["rendered"] = [str(p) for p in render_evaluation(curve.name, result, args.out, stem, args.t_r)]
     if args.json:
         print(json.dumps(summary))
     else:
@@ -197,6 +217,8 @@ def cmd_evaluate(args) -> int:
                 print(f"{label:<7} {result.info[key]}")
         if "result_json" in summary:
             print(f"written {summary['result_json']} (+ series CSV and plot)")
+        if "rendered" in summary:
+            print(f"rendered {', '.join(summary['rendered'])}")
     return 0 if result.status in MEASURED else 1
 
 
@@ -326,6 +348,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
                    help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--render", action="store_true",
+                   help="CFD: keep the fields every 10 ms and write pictures of the liquid at the H1 and H2 instants, "
+                        "a frame strip of the cycle and the free surface as a ParaView series (.pvd)")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("paper-section4", help="rerun the paper's Section IV comparison (Table III)")
