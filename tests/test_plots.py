@@ -78,7 +78,7 @@ def test_cli_plot(tmp_path):
 @pytest.mark.parametrize("args, words", [
     (["plot", "modified-sine", "-o", "x.pdf"], ".png"),
     (["plot", "no-such", "-o", "x.png"], "unknown standard curve"),
-    (["plot", "-o", "x.png"], "required"),
+    (["plot", "-o", "x.png"], "give curve SPECs or --bottle PATH"),
     (["plot", "universal:0.1,0.2", "-o", "x.png"], "universal"),
 ])
 def test_cli_plot_errors_are_one_line(tmp_path, args, words):

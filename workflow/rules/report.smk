@@ -7,8 +7,7 @@ from snakemake.exceptions import WorkflowError
 from sloshopt import optimum as optimum_rule
 import shutil
 
-from sloshopt import plots
-from sloshopt import screening_figures
+from sloshopt import report_steps
 
 try:
     optimum_rule.check_optimum_config(SETTINGS.optimum)
@@ -16,7 +15,17 @@ except optimum_rule.OptimumError as exc:
     raise WorkflowError(str(exc)) from None
 
 REPORT = f"{RESULTS}/report"
-OPTIMUM = dict(SETTINGS.optimum)
+# The modified sine's CFD run, beside the optimum's in the response figure: the
+# confirmation's when there is one, else generation 0's (when the population holds it).
+_MS_SEED = study.seed_index("modified-sine")
+if SETTINGS.evaluator != "cfd":
+    REFERENCE_RESULT = []
+elif SETTINGS.confirming:
+    REFERENCE_RESULT = [f"{RESULTS}/confirm/eval/modified-sine.json"]
+elif _MS_SEED < SETTINGS.population:
+    REFERENCE_RESULT = [gen_path(0, f"eval/{study.individual_ids(0, SETTINGS.population)[_MS_SEED]}.json")]
+else:
+    REFERENCE_RESULT = []
 
 
 report: "../report/workflow.rst"
@@ -29,12 +38,12 @@ rule report_optimum:
     output:
         json=f"{REPORT}/optimum.json",
     params:
-        optimum=OPTIMUM,
+        optimum=SETTINGS.optimum,
     log:
         f"{REPORT}/logs/optimum.log",
     localrule: True
     run:
-        optimum_rule.optimum_step(SETTINGS, input.pareto, input.history, output.json, log[0])
+        optimum_rule.optimum_step(params.optimum, input.pareto, input.history, output.json, log[0])
 
 
 rule report_standards:
@@ -50,7 +59,8 @@ rule report_standards:
         f"{REPORT}/logs/standards.log",
     localrule: True
     run:
-        plots.standards_step(SETTINGS, input.seeds, input.population, input.verdicts, input.optimum, output.csv, log[0])
+        report_steps.standards_step(SETTINGS, input.seeds, input.population, input.verdicts, input.optimum, input.survivors,
+                                    output.csv, log[0])
 
 
 rule report_pareto:
@@ -62,13 +72,11 @@ rule report_pareto:
         optimum=rules.report_optimum.output.json,
     output:
         png=report(f"{REPORT}/pareto_front.png", caption="../report/pareto_front.rst", category="Figures"),
-    params:
-        optimum=OPTIMUM,
     log:
         f"{REPORT}/logs/pareto_front.log",
     localrule: True
     run:
-        plots.pareto_step(SETTINGS, input.populations, input.verdicts, input.pareto, input.standards, input.optimum, output.png, log[0])
+        report_steps.pareto_step(SETTINGS, input.populations, input.verdicts, input.pareto, input.standards, input.optimum, output.png, log[0])
 
 
 rule report_curves:
@@ -79,30 +87,29 @@ rule report_curves:
     output:
         png=report(f"{REPORT}/optimum_vs_modified_sine.png", caption="../report/curves.rst", category="Figures"),
         csv=report(f"{REPORT}/optimum_curve.csv", caption="../report/optimum_curve.rst", category="Tables"),
-    params:
-        optimum=OPTIMUM,
     log:
         f"{REPORT}/logs/curves.log",
     localrule: True
     run:
-        plots.curves_step(SETTINGS, input.optimum, input.seeds, output.png, output.csv, log[0])
+        report_steps.curves_step(SETTINGS, input.optimum, input.survivors, input.seeds, output.png, output.csv, log[0])
 
 
 rule report_series:
     input:
         optimum=rules.report_optimum.output.json,
         seeds=rules.seeds.output.npz,
-        population=gen_path(0, "population.csv"),
         survivors=gen_path(LAST, "survivors.npz"),
+        reference=REFERENCE_RESULT,
     output:
         png=report(f"{REPORT}/response_vs_modified_sine.png", caption="../report/response.rst", category="Figures"),
     params:
-        evaluation=EVALUATION,
+        results=RESULTS,
     log:
         f"{REPORT}/logs/response.log",
     localrule: True
     run:
-        plots.series_step(SETTINGS, input.optimum, input.seeds, input.population, output.png, log[0])
+        report_steps.series_step(SETTINGS, input.optimum, input.survivors, input.seeds,
+                                 input.reference[0] if input.reference else None, params.results, output.png, log[0])
 
 
 rule report_convergence:
@@ -114,7 +121,7 @@ rule report_convergence:
         f"{REPORT}/logs/convergence.log",
     localrule: True
     run:
-        plots.convergence_step(SETTINGS, input.history, output.png, log[0])
+        report_steps.convergence_step(SETTINGS, input.history, output.png, log[0])
 
 
 if SETTINGS.mode == "screened" and SETTINGS.generations > 1:
@@ -131,7 +138,7 @@ if SETTINGS.mode == "screened" and SETTINGS.generations > 1:
             f"{REPORT}/logs/model_accuracy.log",
         localrule: True
         run:
-            screening_figures.model_accuracy_step(SETTINGS, input.history, input.predictions, input.verdicts,
+            report_steps.model_accuracy_step(SETTINGS, input.history, input.predictions, input.verdicts,
                                                   output.csv, output.png, log[0])
 
 
@@ -148,7 +155,7 @@ if SETTINGS.confirming:
             f"{REPORT}/logs/confirmation.log",
         localrule: True
         run:
-            screening_figures.confirmation_step(SETTINGS, input.confirmed, input.optimum, output.png, log[0])
+            report_steps.confirmation_step(SETTINGS, input.confirmed, input.optimum, output.png, log[0])
             shutil.copyfile(input.confirmed, output.csv)
 
 

@@ -33,4 +33,4 @@ rule pareto:
         f"{RESULTS}/logs/pareto.log",
     localrule: True
     run:
-        study.finalize_step(input.survivors, input.summaries, output.pareto, output.curves, output.history, log[0])
+        study.finalize_step(SETTINGS, input.survivors, input.summaries, output.pareto, output.curves, output.history, log[0])

@@ -138,7 +138,7 @@ DESCRIPTIONS = {
 }
 
 
-def optimum_step(settings, pareto_csv, history_csv, out_json, log=None) -> dict:
+def optimum_step(optimum: dict, pareto_csv, history_csv, out_json, log=None) -> dict:
     """Read pareto.csv (or a confirmation's confirmed.csv), apply the configured rule, write the optimum as JSON."""
     with open(pareto_csv, newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if r["curve_csv"]]  # a confirmation's reference row has none
@@ -147,7 +147,7 @@ def optimum_step(settings, pareto_csv, history_csv, out_json, log=None) -> dict:
     if not rows:
         raise OptimumError(f"{pareto_csv}: the Pareto set is empty (no feasible curve); no optimum to report")
     F = np.array([[float(r["H1"]), float(r["H2"])] for r in rows])
-    rule, bound = check_optimum_config(settings.optimum)
+    rule, bound = check_optimum_config(optimum)
     k = choose_optimum(F, rule, bound)
     out = {"id": rows[k]["id"], "H1": float(F[k, 0]), "H2": float(F[k, 1]), "units": units, "rule": rule,
            "H1_bound": bound, "description": DESCRIPTIONS[rule].format(bound=bound or 0.0, units=units),

@@ -1,16 +1,13 @@
-"""Figures of a study, and the report steps that read a study's files to draw them.
+"""Figures of a study.
 
 Each ``plot_*`` function takes plain arrays and an output path, draws one PNG
 (matplotlib's Agg canvas, no pyplot state, so jobs may draw in parallel
-threads) and returns the data it plotted, for tests.  The ``*_step``
-functions below them are the report's workflow steps: they read the files of
-``results/<study>/`` and call the plot functions.
+threads) and returns the data it plotted, for tests.  The report's workflow
+steps that read a study's files and call them are in ``report_steps``.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 import math
 from pathlib import Path
 from typing import Sequence
@@ -23,7 +20,6 @@ from .curves import Curve
 
 __all__ = [
     "quantity_label", "legend_maxima", "plot_curves", "plot_series", "plot_pareto", "plot_convergence",
-    "standards_step", "pareto_step", "curves_step", "series_step", "convergence_step",
 ]
 
 DPI = 150
@@ -229,7 +225,6 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
     ok_pts = np.array([(h1, h2) for _, h1, h2, why in std if not why]).reshape(-1, 2)
     reasons = sorted({why for *_, why in std if why})
     bad_by_reason = {r: np.array([(h1, h2) for _, h1, h2, why in std if why == r]).reshape(-1, 2) for r in reasons}
-    bad_pts = np.array([(h1, h2) for _, h1, h2, why in std if why]).reshape(-1, 2)
     std_pts = np.array([(h1, h2) for _, h1, h2, _ in std]).reshape(-1, 2)
     opt_pt = np.array([optimum[1:]], float) if optimum is not None else np.empty((0, 2))
 
@@ -316,211 +311,4 @@ def plot_convergence(generation, hypervolume, best_H1, best_H2, units: str, path
     if len(g) and g.max() < 30:
         axes[-1].set_xticks(np.arange(0, g.max() + 1, max(1, int(np.ceil((g.max() + 1) / 12)))))
     _save(fig, path)
-    return data
-
-
-# -- report steps: a study's files in, a figure or table out -------------------------
-
-def _read_csv(path) -> list[dict]:
-    with open(path, newline="") as fh:
-        return list(csv.DictReader(fh))
-
-
-def _log(log, line: str) -> None:
-    if log is not None:
-        Path(log).write_text(line + "\n")
-
-
-def _seeds(seeds_npz):
-    with np.load(seeds_npz) as z:
-        return [str(n) for n in z["names"]], z["samples"]
-
-
-def _standard_numbers() -> dict[str, int]:
-    from .standard import STANDARD_CURVES
-
-    return {name: entry.number for name, entry in STANDARD_CURVES.items()}
-
-
-def _fnum(x) -> str:
-    return "" if x is None or not np.isfinite(x) else f"{float(x):.6g}"
-
-
-def infeasibility(violations) -> str:
-    """Why a curve with shape-constraint values ``violations`` (min V, end A; feasible <= 0) is infeasible; "" if it is not."""
-    why = []
-    if violations[1] > 0:
-        why.append("end acceleration ≠ 0 (eq 4)")
-    if violations[0] > 0:
-        why.append(f"min V = {-violations[0]:.2g} < 0 (eq 24)")
-    return "; ".join(why)
-
-
-STANDARDS_HEADER = ["no", "curve", "H1", "H2", "units", "H1_vs_modified_sine", "H2_vs_modified_sine", "feasible",
-                    "Vm", "Am", "Jm", "source"]
-
-
-def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_json, out_csv, log=None) -> list[dict]:
-    """Table of H1, H2 of the optimum and every seed curve (the 16 standard curves and any extras).
-
-    A seed's H1, H2 are its generation-0 verdict when it is among the first
-    individuals of generation 0 (parent1 names it); a seed left out of
-    generation 0 (population < number of seeds) is evaluated here with the
-    surrogate, and reported as not evaluated by a CFD study.
-    """
-    from .genetics import shape_violations
-    from .study import _NUMBA_LOCK, make_evaluator, read_population
-
-    names, samples = _seeds(seeds_npz)
-    pop = _read_csv(population_csv)
-    verdicts = {r["id"]: r for r in _read_csv(verdicts_csv)}
-    opt = json.loads(Path(optimum_json).read_text())
-    units = opt["units"]
-    by_name = {p["parent1"]: p["id"] for p in pop if p["parent1"] not in ("bred", "")}
-    values, sources = {}, {}
-    for name in names:
-        v = verdicts.get(by_name.get(name, ""))
-        if v is not None:
-            values[name] = (float(v["H1"]), float(v["H2"])) if v["status"] == "ok" else (np.nan, np.nan)
-            sources[name] = f"generation 0 ({by_name[name]}, {v['status']})"
-    missing = [k for k, n in enumerate(names) if n not in values]
-    if missing and settings.evaluator == "surrogate":
-        with _NUMBA_LOCK:
-            results = make_evaluator(settings).evaluate([Curve(samples[k], names[k]) for k in missing])
-        for k, r in zip(missing, results):
-            values[names[k]] = (r.H1, r.H2) if r.ok else (np.nan, np.nan)
-            sources[names[k]] = f"evaluated for the report ({r.status}; not in generation 0)"
-    for k in missing:
-        values.setdefault(names[k], (np.nan, np.nan))
-        sources.setdefault(names[k], "not evaluated (not in generation 0 of this study)")
-    feasible = [infeasibility(v) for v in shape_violations(samples, settings.max_end_A)]
-    ref = values.get("modified-sine", (np.nan, np.nan))
-    numbers = _standard_numbers()
-    survivors = read_population(Path(population_csv).parents[1] / f"gen{settings.generations - 1:03d}" / "survivors.npz")
-    opt_k = list(survivors["ids"]).index(opt["id"])
-    opt_curve = Curve(survivors["samples"][opt_k])
-    rows = []
-
-    def row(no, name, h, why, curve, source):
-        m = curve.maxima()
-        rows.append({"no": no, "curve": name, "H1": _fnum(h[0]), "H2": _fnum(h[1]), "units": units,
-                     "H1_vs_modified_sine": _fnum(h[0] / ref[0]) if np.isfinite(ref[0]) else "",
-                     "H2_vs_modified_sine": _fnum(h[1] / ref[1]) if np.isfinite(ref[1]) else "",
-                     "feasible": "yes" if not why else f"no: {why}",
-                     "Vm": f"{m['Vm']:.4f}", "Am": f"{m['Am']:.4f}", "Jm": f"{m['Jm']:.2f}", "source": source})
-
-    row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve, f"Pareto set, rule {opt['rule']}")
-    for k, name in enumerate(names):
-        row(numbers.get(name, "extra"), name, values[name], feasible[k], Curve(samples[k]), sources[name])
-    with open(out_csv, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, STANDARDS_HEADER)
-        writer.writeheader()
-        writer.writerows(rows)
-    _log(log, f"{len(rows)} rows: optimum and {len(names)} seed curves ({len(missing)} not in generation 0)")
-    return rows
-
-
-def _generation_points(settings, population_npzs, verdicts_csvs):
-    """Per generation: (feasible ok points (m, 2)); and all infeasible ok points."""
-    from .genetics import shape_violations
-    from .study import read_population
-
-    gens, bad = [], []
-    for pop_path, ver_path in zip(population_npzs, verdicts_csvs):
-        pop = read_population(pop_path)
-        ver = _read_csv(ver_path)
-        F = np.array([[float(v["H1"]), float(v["H2"])] if v["status"] == "ok" else [np.nan, np.nan] for v in ver])
-        ok = np.all(np.isfinite(F), axis=1)
-        feasible = np.all(shape_violations(pop["samples"], settings.max_end_A) <= 0, axis=1)
-        gens.append(F[ok & feasible])
-        bad.append(F[ok & ~feasible])
-    return gens, np.vstack(bad) if bad else np.empty((0, 2))
-
-
-def pareto_step(settings, population_npzs, verdicts_csvs, pareto_csv, standards_csv, optimum_json, out_png, log=None):
-    """The Pareto figure of a study from its generation files, pareto.csv and the standards table."""
-    gens, bad = _generation_points(settings, population_npzs, verdicts_csvs)
-    front = np.array([[float(r["H1"]), float(r["H2"])] for r in _read_csv(pareto_csv)]).reshape(-1, 2)
-    std = [(r["no"], float(r["H1"] or "nan"), float(r["H2"] or "nan"), r["feasible"].removeprefix("no: ").removeprefix("yes"))
-           for r in _read_csv(standards_csv) if r["no"] != "opt"]
-    opt = json.loads(Path(optimum_json).read_text())
-    data = plot_pareto(gens, front, out_png, units=opt["units"], standards=std, optimum=(opt["id"], opt["H1"], opt["H2"]),
-                       infeasible=bad, rule=opt["rule"],
-                       title=f"study {settings.study}: {len(gens)} generations × {settings.population} ({settings.evaluator})")
-    _log(log, f"Pareto figure: {sum(len(g) for g in gens)} feasible points, front of {len(front)}, {len(std)} seed curves")
-    return data
-
-
-def _optimum_curve(settings, optimum_json):
-    from .study import read_population
-
-    opt = json.loads(Path(optimum_json).read_text())
-    path = Path(optimum_json).parents[1] / f"gen{settings.generations - 1:03d}" / "survivors.npz"
-    surv = read_population(path)
-    k = list(surv["ids"]).index(opt["id"])
-    return opt, Curve(surv["samples"][k], opt["id"])
-
-
-def _modified_sine(seeds_npz) -> Curve:
-    names, samples = _seeds(seeds_npz)
-    return Curve(samples[names.index("modified-sine")], "modified-sine")
-
-
-def curves_step(settings, optimum_json, seeds_npz, out_png, out_csv=None, log=None) -> dict:
-    """The paper's Fig. 6: S, V, A, J of the optimum and the modified sine; the optimum's curve CSV."""
-    from .curves import write_curve_csv
-
-    opt, curve = _optimum_curve(settings, optimum_json)
-    ms = _modified_sine(seeds_npz)
-    data = plot_curves([curve, ms], out_png, [f"optimum {opt['id']}", "modified sine"],
-                       title=f"optimum ({opt['rule']}) and the modified sine")
-    if out_csv is not None:
-        write_curve_csv(curve, out_csv)
-    _log(log, "; ".join(data["legend"]))
-    return data
-
-
-def series_step(settings, optimum_json, seeds_npz, population_csv, out_png, log=None) -> dict:
-    """The paper's Fig. 7: the evaluator's series (phi(t) or h_max(t)) of the optimum and the modified sine.
-
-    Surrogate: both curves re-evaluated with the study's settings.  CFD: read
-    from ``genNNN/eval/<id>.json`` and its ``.series.csv``.
-    """
-    from .evaluators.base import read_result
-    from .study import _NUMBA_LOCK, make_evaluator
-
-    opt, curve = _optimum_curve(settings, optimum_json)
-    ms = _modified_sine(seeds_npz)
-    labels = [f"optimum {opt['id']}", "modified sine"]
-    if settings.evaluator == "surrogate":
-        with _NUMBA_LOCK:
-            results = make_evaluator(settings).evaluate([curve, ms])
-    else:
-        root = Path(optimum_json).parents[1]
-        if opt.get("result_json"):  # chosen from a confirmation: both runs on the confirmation mesh
-            paths = [root / opt["result_json"], root / "confirm" / "eval" / "modified-sine.json"]
-        else:
-            ms_ids = [p["id"] for p in _read_csv(population_csv) if p["parent1"] == "modified-sine"]
-            paths = [root / f"gen{int(i[1:4]):03d}" / "eval" / f"{i}.json" for i in [opt["id"]] + ms_ids[:1]]
-        results = [read_result(p) for p in paths]
-        labels = labels[: len(results)]
-    kept = [(lab, r) for lab, r in zip(labels, results) if r.series.size]
-    units = results[0].units if results else opt["units"]
-    data = plot_series([(lab, r.t, r.series) for lab, r in kept], units, settings.motion.t_f, settings.t_r, out_png,
-                       title=f"{quantity_label(units)} over one cycle", objectives=[(r.H1, r.H2) for _, r in kept])
-    _log(log, "; ".join(f"{lab}: H1 {h1:.6g} H2 {h2:.6g} {units}" for lab, h1, h2 in zip(data["labels"], data["H1"], data["H2"])))
-    return data
-
-
-def convergence_step(settings, history_csv, out_png, log=None) -> dict:
-    """Hypervolume and best H1, H2 per generation from history.csv."""
-    rows = _read_csv(history_csv)
-
-    def col(key):
-        return [float(r[key]) if r[key] not in ("", "None") else np.nan for r in rows]
-
-    units = rows[-1]["units"] if rows else ""
-    data = plot_convergence(col("generation"), col("hypervolume"), col("best_H1"), col("best_H2"), units, out_png,
-                            title=f"study {settings.study}: convergence over {len(rows)} generations")
-    _log(log, f"convergence: {len(rows)} generations, final hypervolume {data['hypervolume'][-1]:.6g} {units}²")
     return data

@@ -1,4 +1,4 @@
-"""Figures of the screened loop and the confirmation, and the report steps that draw them.
+"""Figures of the screened loop and the confirmation (their report steps: ``report_steps``).
 
 ``plot_model_accuracy``: the model's held-out accuracy per generation (rank
 correlation and median relative error of the predictions made before the
@@ -10,15 +10,13 @@ H1, H2 on the loop's mesh and on the confirmation mesh, joined by an arrow.
 
 from __future__ import annotations
 
-import csv
-from pathlib import Path
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from .plots import _figure, _save
 
-__all__ = ["ACCURACY_HEADER", "plot_model_accuracy", "plot_confirmation", "model_accuracy_step", "confirmation_step"]
+__all__ = ["plot_model_accuracy", "plot_confirmation"]
 
 
 def _column(rows: list[dict], key: str) -> np.ndarray:
@@ -83,61 +81,3 @@ def plot_confirmation(rows: list[dict], loop_mesh: str, confirm_mesh: str, path,
     ax.set_title(f"the Pareto set re-evaluated on the {confirm_mesh} mesh", fontsize=11)
     _save(fig, path)
     return {"pairs": pairs}
-
-
-def _read_csv(path) -> list[dict]:
-    with open(path, newline="") as fh:
-        return list(csv.DictReader(fh))
-
-
-ACCURACY_HEADER = ["generation", "evaluated", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
-                   "cumulative_rho_H1", "cumulative_rho_H2", "cumulative_n", "surrogate_rho_H1", "surrogate_rho_H2"]
-
-
-def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, out_csv, out_png, log=None) -> list[dict]:
-    """The model's held-out accuracy per generation and over all its predictions so far, as a table and a figure.
-
-    ``predictions_csvs``, ``verdicts_csvs``: generations 1 .. last (the screened ones).  A
-    prediction counts when the model (not the fallback rule) made it and the run is ok.
-    """
-    from .study import _accuracy, _num, _write_csv, read_predictions, read_verdicts
-
-    history = {int(r["generation"]): r for r in _read_csv(history_csv)}
-    rows, pred_all, true_all = [], [], []
-    for pred_path, ver_path in zip(predictions_csvs, verdicts_csvs):
-        pred = read_predictions(pred_path)
-        for r in read_verdicts(ver_path):
-            p = pred[r.info["id"]]
-            if p["model"] == "gp":
-                pred_all.append([p["pred_H1"], p["pred_H2"]])
-                true_all.append([r.H1, r.H2] if r.ok else [np.nan, np.nan])
-        g = int(Path(ver_path).parent.name.removeprefix("gen"))
-        cum = _accuracy(np.array(pred_all).reshape(-1, 2), np.array(true_all).reshape(-1, 2))
-        h = history[g]
-        rows.append({"generation": g, "evaluated": len(pred), **{k: h.get(k) for k in ACCURACY_HEADER[2:6]},
-                     "cumulative_rho_H1": cum["rho_H1"], "cumulative_rho_H2": cum["rho_H2"],
-                     "cumulative_n": int(np.isfinite(np.array(true_all).reshape(-1, 2)).all(axis=1).sum()),
-                     "surrogate_rho_H1": h.get("surrogate_rho_H1"), "surrogate_rho_H2": h.get("surrogate_rho_H2")})
-    _write_csv(out_csv, ACCURACY_HEADER, ([r[k] if not isinstance(r[k], float) else _num(r[k]) for k in ACCURACY_HEADER]
-                                          for r in rows))
-    plot_model_accuracy([{k: ("" if v is None else str(v)) for k, v in r.items()} for r in rows], out_png,
-                        title=f"study {settings.study}: held-out accuracy of the model")
-    if log is not None and rows:
-        last = rows[-1]
-        Path(log).write_text(f"last generation: model rho H1 {last['model_rho_H1']} H2 {last['model_rho_H2']}; over all "
-                             f"{last['cumulative_n']} predictions: rho H1 {last['cumulative_rho_H1']} H2 "
-                             f"{last['cumulative_rho_H2']}; surrogate rho H1 {last['surrogate_rho_H1']} "
-                             f"H2 {last['surrogate_rho_H2']}\n")
-    return rows
-
-
-def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) -> dict:
-    """The confirmation figure from confirmed.csv and the chosen optimum."""
-    import json
-
-    opt = json.loads(Path(optimum_json).read_text())
-    data = plot_confirmation(_read_csv(confirmed_csv), str(settings.cfd.get("mesh", "study")), settings.confirm["mesh"],
-                             out_png, optimum=opt.get("slot") or None)
-    if log is not None:
-        Path(log).write_text(f"{len(data['pairs'])} confirmed curves; optimum {opt['id']}\n")
-    return data

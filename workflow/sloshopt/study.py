@@ -36,7 +36,7 @@ from .nsga import constraint_violation, hypervolume, non_dominated, select_paren
 from .pymoo_ops import objectives_and_constraints
 
 __all__ = [
-    "StudyFileError", "individual_ids", "load_seeds", "write_seeds", "seed_step", "breed_step", "evaluate_step",
+    "StudyFileError", "individual_ids", "seed_index", "result_json", "load_seeds", "write_seeds", "seed_step", "breed_step", "evaluate_step",
     "evaluate_one_step", "gather_step", "survive_step", "finalize_step",
 ]
 
@@ -88,6 +88,11 @@ def _reading(path):
                              f"from it with: snakemake --cores 2 --forcerun {path}") from None
 
 
+def result_json(ident: str) -> str:
+    """Where an individual's one-job evaluation result lies, relative to ``results/<study>/``."""
+    return f"gen{ident[1:4]}/eval/{ident}.json"
+
+
 def _save_npz(path, **arrays) -> None:
     with _writing(Path(path)) as tmp:
         np.savez(tmp, **arrays)
@@ -113,6 +118,13 @@ def _curve_rows(ids, samples):
 
 
 # -- seeds ---------------------------------------------------------------------------
+
+def seed_index(name: str) -> int:
+    """Position of standard curve ``name`` among the seeds (Table I order), so in generation 0."""
+    from .standard import STANDARD_CURVES
+
+    return list(STANDARD_CURVES).index(name)
+
 
 def load_seeds(settings: StudySettings) -> tuple[list[str], np.ndarray]:
     """Names and samples ``(K, 4, n)`` of the standard curves plus the extra seed CSVs."""
@@ -422,8 +434,10 @@ def progress_line(summary: dict) -> str:
 
 # -- final outputs -------------------------------------------------------------------
 
-def finalize_step(survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_history_csv, log=None) -> None:
-    """The final non-dominated set as pareto.csv and one curve CSV each; the history table."""
+def finalize_step(settings: StudySettings, survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_history_csv,
+                  log=None) -> None:
+    """The final non-dominated set as pareto.csv (with each curve's CSV and, for CFD, its result) and one
+    curve CSV each; the history table."""
     surv = read_population(survivors_npz)
     feasible = constraint_violation(surv["G"]) <= 0
     front = non_dominated(surv["F"], feasible)
@@ -434,8 +448,9 @@ def finalize_step(survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_
     for k in front:
         ident = str(surv["ids"][k])
         write_curve_csv(Curve(surv["samples"][k], ident), out_dir / f"{ident}.csv")
-        rows.append([ident, _num(surv["F"][k, 0]), _num(surv["F"][k, 1]), f"pareto/{ident}.csv"])
-    _write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv"], rows)
+        rows.append([ident, _num(surv["F"][k, 0]), _num(surv["F"][k, 1]), f"pareto/{ident}.csv",
+                     result_json(ident) if settings.evaluator == "cfd" else ""])
+    _write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv", "result_json"], rows)
     history = [json.loads(Path(p).read_text()) for p in summaries]
     keys = ["generation", "evaluations", "budget", "best_H1", "best_H2", "hypervolume", "feasible_survivors",
             "failed_this_generation", "units", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",

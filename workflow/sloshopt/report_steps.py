@@ -1,0 +1,275 @@
+"""The report's workflow steps: a study's files in, a figure or table out.
+
+Each ``*_step`` receives the paths its rule declares and calls a plot function
+of ``plots`` or ``screening_figures``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .curves import Curve
+from .plots import plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
+from .screening_figures import plot_confirmation, plot_model_accuracy
+
+__all__ = [
+    "STANDARDS_HEADER", "ACCURACY_HEADER", "infeasibility", "standards_step", "pareto_step", "curves_step",
+    "series_step", "convergence_step", "model_accuracy_step", "confirmation_step",
+]
+
+
+def _read_csv(path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _log(log, line: str) -> None:
+    if log is not None:
+        Path(log).write_text(line + "\n")
+
+
+def _seeds(seeds_npz):
+    with np.load(seeds_npz) as z:
+        return [str(n) for n in z["names"]], z["samples"]
+
+
+def _standard_numbers() -> dict[str, int]:
+    from .standard import STANDARD_CURVES
+
+    return {name: entry.number for name, entry in STANDARD_CURVES.items()}
+
+
+def _fnum(x) -> str:
+    return "" if x is None or not np.isfinite(x) else f"{float(x):.6g}"
+
+
+def infeasibility(violations) -> str:
+    """Why a curve with shape-constraint values ``violations`` (min V, end A; feasible <= 0) is infeasible; "" if it is not."""
+    why = []
+    if violations[1] > 0:
+        why.append("end acceleration ≠ 0 (eq 4)")
+    if violations[0] > 0:
+        why.append(f"min V = {-violations[0]:.2g} < 0 (eq 24)")
+    return "; ".join(why)
+
+
+STANDARDS_HEADER = ["no", "curve", "H1", "H2", "units", "H1_vs_modified_sine", "H2_vs_modified_sine", "feasible",
+                    "Vm", "Am", "Jm", "source"]
+
+
+def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_json, survivors_npz, out_csv,
+                   log=None) -> list[dict]:
+    """Table of H1, H2 of the optimum and every seed curve (the 16 standard curves and any extras).
+
+    A seed's H1, H2 are its generation-0 verdict when it is among the first
+    individuals of generation 0 (parent1 names it); a seed left out of
+    generation 0 (population < number of seeds) is evaluated here with the
+    surrogate, and reported as not evaluated by a CFD study.
+    """
+    from .genetics import shape_violations
+    from .study import _NUMBA_LOCK, make_evaluator
+
+    names, samples = _seeds(seeds_npz)
+    pop = _read_csv(population_csv)
+    verdicts = {r["id"]: r for r in _read_csv(verdicts_csv)}
+    opt = json.loads(Path(optimum_json).read_text())
+    units = opt["units"]
+    by_name = {p["parent1"]: p["id"] for p in pop if p["parent1"] not in ("bred", "")}
+    values, sources = {}, {}
+    for name in names:
+        v = verdicts.get(by_name.get(name, ""))
+        if v is not None:
+            values[name] = (float(v["H1"]), float(v["H2"])) if v["status"] == "ok" else (np.nan, np.nan)
+            sources[name] = f"generation 0 ({by_name[name]}, {v['status']})"
+    missing = [k for k, n in enumerate(names) if n not in values]
+    if missing and settings.evaluator == "surrogate":
+        with _NUMBA_LOCK:
+            results = make_evaluator(settings).evaluate([Curve(samples[k], names[k]) for k in missing])
+        for k, r in zip(missing, results):
+            values[names[k]] = (r.H1, r.H2) if r.ok else (np.nan, np.nan)
+            sources[names[k]] = f"evaluated for the report ({r.status}; not in generation 0)"
+    for k in missing:
+        values.setdefault(names[k], (np.nan, np.nan))
+        sources.setdefault(names[k], "not evaluated (not in generation 0 of this study)")
+    feasible = [infeasibility(v) for v in shape_violations(samples, settings.max_end_A)]
+    ref = values.get("modified-sine", (np.nan, np.nan))
+    numbers = _standard_numbers()
+    opt_curve = _optimum_curve(optimum_json, survivors_npz)[1]
+    rows = []
+
+    def row(no, name, h, why, curve, source):
+        m = curve.maxima()
+        rows.append({"no": no, "curve": name, "H1": _fnum(h[0]), "H2": _fnum(h[1]), "units": units,
+                     "H1_vs_modified_sine": _fnum(h[0] / ref[0]) if np.isfinite(ref[0]) else "",
+                     "H2_vs_modified_sine": _fnum(h[1] / ref[1]) if np.isfinite(ref[1]) else "",
+                     "feasible": "yes" if not why else f"no: {why}",
+                     "Vm": f"{m['Vm']:.4f}", "Am": f"{m['Am']:.4f}", "Jm": f"{m['Jm']:.2f}", "source": source})
+
+    row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve, f"Pareto set, rule {opt['rule']}")
+    for k, name in enumerate(names):
+        row(numbers.get(name, "extra"), name, values[name], feasible[k], Curve(samples[k]), sources[name])
+    with open(out_csv, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, STANDARDS_HEADER)
+        writer.writeheader()
+        writer.writerows(rows)
+    _log(log, f"{len(rows)} rows: optimum and {len(names)} seed curves ({len(missing)} not in generation 0)")
+    return rows
+
+
+def _generation_points(settings, population_npzs, verdicts_csvs):
+    """Per generation: (feasible ok points (m, 2)); and all infeasible ok points."""
+    from .genetics import shape_violations
+    from .study import read_population
+
+    gens, bad = [], []
+    for pop_path, ver_path in zip(population_npzs, verdicts_csvs):
+        pop = read_population(pop_path)
+        ver = _read_csv(ver_path)
+        F = np.array([[float(v["H1"]), float(v["H2"])] if v["status"] == "ok" else [np.nan, np.nan] for v in ver])
+        ok = np.all(np.isfinite(F), axis=1)
+        feasible = np.all(shape_violations(pop["samples"], settings.max_end_A) <= 0, axis=1)
+        gens.append(F[ok & feasible])
+        bad.append(F[ok & ~feasible])
+    return gens, np.vstack(bad) if bad else np.empty((0, 2))
+
+
+def pareto_step(settings, population_npzs, verdicts_csvs, pareto_csv, standards_csv, optimum_json, out_png, log=None):
+    """The Pareto figure of a study from its generation files, pareto.csv and the standards table."""
+    gens, bad = _generation_points(settings, population_npzs, verdicts_csvs)
+    front = np.array([[float(r["H1"]), float(r["H2"])] for r in _read_csv(pareto_csv)]).reshape(-1, 2)
+    std = [(r["no"], float(r["H1"] or "nan"), float(r["H2"] or "nan"), r["feasible"].removeprefix("no: ").removeprefix("yes"))
+           for r in _read_csv(standards_csv) if r["no"] != "opt"]
+    opt = json.loads(Path(optimum_json).read_text())
+    data = plot_pareto(gens, front, out_png, units=opt["units"], standards=std, optimum=(opt["id"], opt["H1"], opt["H2"]),
+                       infeasible=bad, rule=opt["rule"],
+                       title=f"study {settings.study}: {len(gens)} generations × {settings.population} ({settings.evaluator})")
+    _log(log, f"Pareto figure: {sum(len(g) for g in gens)} feasible points, front of {len(front)}, {len(std)} seed curves")
+    return data
+
+
+def _optimum_curve(optimum_json, survivors_npz) -> tuple[dict, Curve]:
+    """The optimum's record and its curve, found by id among the last generation's survivors."""
+    from .study import read_population
+
+    opt = json.loads(Path(optimum_json).read_text())
+    surv = read_population(survivors_npz)
+    return opt, Curve(surv["samples"][list(surv["ids"]).index(opt["id"])], opt["id"])
+
+
+def _modified_sine(seeds_npz) -> Curve:
+    names, samples = _seeds(seeds_npz)
+    return Curve(samples[names.index("modified-sine")], "modified-sine")
+
+
+def curves_step(settings, optimum_json, survivors_npz, seeds_npz, out_png, out_csv=None, log=None) -> dict:
+    """The paper's Fig. 6: S, V, A, J of the optimum and the modified sine; the optimum's curve CSV."""
+    from .curves import write_curve_csv
+
+    opt, curve = _optimum_curve(optimum_json, survivors_npz)
+    ms = _modified_sine(seeds_npz)
+    data = plot_curves([curve, ms], out_png, [f"optimum {opt['id']}", "modified sine"],
+                       title=f"optimum ({opt['rule']}) and the modified sine")
+    if out_csv is not None:
+        write_curve_csv(curve, out_csv)
+    _log(log, "; ".join(data["legend"]))
+    return data
+
+
+def series_step(settings, optimum_json, survivors_npz, seeds_npz, reference_json, results_dir, out_png, log=None) -> dict:
+    """The paper's Fig. 7: the evaluator's series (phi(t) or h_max(t)) of the optimum and the modified sine.
+
+    Surrogate: both curves re-evaluated with the study's settings.  CFD: the
+    optimum's run is the optimum record's ``result_json`` (under
+    ``results_dir``), the modified sine's is ``reference_json`` (None when the
+    study has no run of it).
+    """
+    from .evaluators.base import read_result
+    from .study import _NUMBA_LOCK, make_evaluator
+
+    opt, curve = _optimum_curve(optimum_json, survivors_npz)
+    ms = _modified_sine(seeds_npz)
+    labels = [f"optimum {opt['id']}", "modified sine"]
+    if settings.evaluator == "surrogate":
+        with _NUMBA_LOCK:
+            results = make_evaluator(settings).evaluate([curve, ms])
+    else:
+        paths = [Path(results_dir) / opt["result_json"]] + ([Path(reference_json)] if reference_json else [])
+        results = [read_result(p) for p in paths]
+        labels = labels[: len(results)]
+    kept = [(lab, r) for lab, r in zip(labels, results) if r.series.size]
+    units = results[0].units if results else opt["units"]
+    data = plot_series([(lab, r.t, r.series) for lab, r in kept], units, settings.motion.t_f, settings.t_r, out_png,
+                       title=f"{quantity_label(units)} over one cycle", objectives=[(r.H1, r.H2) for _, r in kept])
+    _log(log, "; ".join(f"{lab}: H1 {h1:.6g} H2 {h2:.6g} {units}" for lab, h1, h2 in zip(data["labels"], data["H1"], data["H2"])))
+    return data
+
+
+def convergence_step(settings, history_csv, out_png, log=None) -> dict:
+    """Hypervolume and best H1, H2 per generation from history.csv."""
+    rows = _read_csv(history_csv)
+
+    def col(key):
+        return [float(r[key]) if r[key] not in ("", "None") else np.nan for r in rows]
+
+    units = rows[-1]["units"] if rows else ""
+    data = plot_convergence(col("generation"), col("hypervolume"), col("best_H1"), col("best_H2"), units, out_png,
+                            title=f"study {settings.study}: convergence over {len(rows)} generations")
+    _log(log, f"convergence: {len(rows)} generations, final hypervolume {data['hypervolume'][-1]:.6g} {units}²")
+    return data
+
+
+# -- screened studies and their confirmation ---------------------------------------------
+
+ACCURACY_HEADER = ["generation", "evaluated", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
+                   "cumulative_rho_H1", "cumulative_rho_H2", "cumulative_n", "surrogate_rho_H1", "surrogate_rho_H2"]
+
+
+def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, out_csv, out_png, log=None) -> list[dict]:
+    """The model's held-out accuracy per generation and over all its predictions so far, as a table and a figure.
+
+    ``predictions_csvs``, ``verdicts_csvs``: generations 1 .. last (the screened ones).  A
+    prediction counts when the model (not the fallback rule) made it and the run is ok.
+    """
+    from .study import _accuracy, _num, _write_csv, read_predictions, read_verdicts
+
+    history = {int(r["generation"]): r for r in _read_csv(history_csv)}
+    rows, pred_all, true_all = [], [], []
+    for pred_path, ver_path in zip(predictions_csvs, verdicts_csvs):
+        pred = read_predictions(pred_path)
+        for r in read_verdicts(ver_path):
+            p = pred[r.info["id"]]
+            if p["model"] == "gp":
+                pred_all.append([p["pred_H1"], p["pred_H2"]])
+                true_all.append([r.H1, r.H2] if r.ok else [np.nan, np.nan])
+        g = int(Path(ver_path).parent.name.removeprefix("gen"))
+        cum = _accuracy(np.array(pred_all).reshape(-1, 2), np.array(true_all).reshape(-1, 2))
+        h = history[g]
+        rows.append({"generation": g, "evaluated": len(pred), **{k: h.get(k) for k in ACCURACY_HEADER[2:6]},
+                     "cumulative_rho_H1": cum["rho_H1"], "cumulative_rho_H2": cum["rho_H2"],
+                     "cumulative_n": int(np.isfinite(np.array(true_all).reshape(-1, 2)).all(axis=1).sum()),
+                     "surrogate_rho_H1": h.get("surrogate_rho_H1"), "surrogate_rho_H2": h.get("surrogate_rho_H2")})
+    _write_csv(out_csv, ACCURACY_HEADER, ([r[k] if not isinstance(r[k], float) else _num(r[k]) for k in ACCURACY_HEADER]
+                                          for r in rows))
+    plot_model_accuracy([{k: ("" if v is None else str(v)) for k, v in r.items()} for r in rows], out_png,
+                        title=f"study {settings.study}: held-out accuracy of the model")
+    if log is not None and rows:
+        last = rows[-1]
+        Path(log).write_text(f"last generation: model rho H1 {last['model_rho_H1']} H2 {last['model_rho_H2']}; over all "
+                             f"{last['cumulative_n']} predictions: rho H1 {last['cumulative_rho_H1']} H2 "
+                             f"{last['cumulative_rho_H2']}; surrogate rho H1 {last['surrogate_rho_H1']} "
+                             f"H2 {last['surrogate_rho_H2']}\n")
+    return rows
+
+
+def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) -> dict:
+    """The confirmation figure from confirmed.csv and the chosen optimum."""
+    opt = json.loads(Path(optimum_json).read_text())
+    data = plot_confirmation(_read_csv(confirmed_csv), str(settings.cfd.get("mesh", "study")), settings.confirm["mesh"],
+                             out_png, optimum=opt.get("slot") or None)
+    if log is not None:
+        Path(log).write_text(f"{len(data['pairs'])} confirmed curves; optimum {opt['id']}\n")
+    return data
