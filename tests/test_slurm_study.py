@@ -172,6 +172,7 @@ def _cfd_equal(local: Path, slurm: Path, skip=()) -> None:
         assert a[ident]["status"] == "ok", a[ident]
 
 
+@pytest.mark.cfd  # runs interFoam
 def test_cfd_study_through_slurm_same_as_local(slurm_env, local_cfd, tmp_path):
     text = _study(tmp_path, CFD, slurm_env, slurm=True)
     jobs = _slurm_jobs(text)
@@ -207,6 +208,7 @@ def _case_log(ident: str) -> str:
     return f"results/c/gen000/eval/{ident}.case/log.interFoam"
 
 
+@pytest.mark.cfd  # runs interFoam
 def test_cancelled_evaluation_is_retried(slurm_env, local_cfd, tmp_path):
     proc = _study(tmp_path, CFD, slurm_env, slurm=True, background=True)
     try:
@@ -228,6 +230,7 @@ def test_cancelled_evaluation_is_retried(slurm_env, local_cfd, tmp_path):
     _same_files(local_cfd, slurm, ["pareto.csv"])
 
 
+@pytest.mark.cfd  # runs interFoam
 def test_lost_last_attempt_gives_failed_verdict(slurm_env, local_cfd, tmp_path):
     """retries 0: one CFD attempt each; the two running ones are cancelled, their
     record-only attempts write ``failed`` verdicts and the study completes."""
@@ -258,6 +261,7 @@ def test_lost_last_attempt_gives_failed_verdict(slurm_env, local_cfd, tmp_path):
     assert (slurm / "pareto.csv").is_file()
 
 
+@pytest.mark.cfd  # runs interFoam
 def test_mpi_evaluation_inside_slurm_job(slurm_env, local_cfd, tmp_path):
     """resources.threads 2: a CFD job is an MPI job of 2 tasks x 1 cpu on one node,
     decomposed interFoam on 2 ranks; H1/H2 agree with the serial run to the
@@ -293,6 +297,7 @@ def test_raising_evaluation_retried_then_failed_verdict(tmp_path):
         assert re.search(r"attempt 1/3 .*raised ValueError.*\n.*attempt 2/3 .*started\n.*attempt 2/3 .*raised", notes), notes
 
 
+@pytest.mark.cfd  # runs interFoam
 def test_node_lost_mid_evaluation(slurm_env, local_cfd, tmp_path):
     """The node goes DOWN under a running evaluation: Slurm requeues the batch job itself
     (same job id, the plugin sees it PENDING again), the evaluation reruns, and the study
