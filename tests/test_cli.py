@@ -128,6 +128,8 @@ BAD_INPUTS = [
     (["evaluate", MS, "--reading", "odd"], ["--reading", "odd"]),
     (["evaluate", MS, "--mesh", "huge"], ["--mesh", "huge"]),
     (["evaluate", MS, "--bogus"], ["unrecognized", "--bogus"]),
+    (["evaluate", MS, "--evaluator", "cfd", "--rest-level", "nan"], ["rest_level", "finite"]),
+    (["evaluate", MS, "--evaluator", "cfd", "--rest-level", "5"], ["rest_level", "(0, height = 0.075) m"]),
     (["evaluate", MS, "--config", "{d}/missing.yaml"], ["missing.yaml"]),
     (["evaluate", MS, "--config", "{d}/bin.yaml"], ["bin.yaml", "UTF-8"]),
     # curves
