@@ -41,7 +41,7 @@ from pathlib import Path
 
 from sloshopt.config import StudySettings
 from sloshopt.evaluators.base import Result, write_result
-from sloshopt.signals import Interrupted, raising_stop_signals, signal_name
+from sloshopt.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
 from sloshopt.study import evaluate_one_step
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
@@ -75,6 +75,8 @@ def stopped(signum: int) -> int:
     """The exit code of an attempt a stop signal ended (the solver is already stopped:
     ``foam.run`` stops its tools on the way out).  A terminated attempt is never a
     verdict unless it is the last CFD attempt."""
+    for sig in STOP_SIGNALS:  # a second stop signal must not cut the note or the verdict short
+        signal.signal(sig, signal.SIG_IGN)
     note(f"terminated by signal {signum} ({signal_name(signum)})")
     if ATTEMPT >= CFD_ATTEMPTS:
         write_failed(f"terminated by signal {signum} ({signal_name(signum)}) on the last attempt; "
