@@ -23,7 +23,8 @@ configfile: Path(workflow.basedir) / "config" / "config.yaml"
 try:
     config.update(validate_config(config))
     SETTINGS = StudySettings.from_config(config)
-    SETTINGS.check_inputs()
+    if workflow.is_main_process:  # not again in every job (a cluster node may lack off-screen OpenGL)
+        SETTINGS.check_inputs()
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 

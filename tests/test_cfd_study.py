@@ -61,5 +61,18 @@ def test_optimum_comes_from_the_confirmed_values(study):
     assert opt["slot"] in ("c00", "c01")
     assert opt["H1"] == pytest.approx(float(rows[opt["slot"]]["H1"]))
     assert (root / opt["result_json"]).exists() and (root / opt["curve_csv"]).exists()
-    for name in ("confirmation.png", "model_accuracy.png", "response_vs_modified_sine.png", "pareto_front.png"):
+    for name in ("confirmation.png", "model_accuracy.png", "response_vs_modified_sine.png", "pareto_front.png",
+                 "liquid_optimum_vs_modified_sine.png", "liquid_same_instants.png", "liquid_frames_optimum.png"):
         assert (root / "report" / name).stat().st_size > 10_000
+
+
+def test_the_liquid_reruns_reproduce_the_confirmed_values(study):
+    # the pictures come from reruns with fields kept: same mesh, same H1 and H2 as the confirmation
+    root, _ = study
+    opt = json.loads((root / "report/optimum.json").read_text())
+    ms = {r["slot"]: r for r in read_csv(root / "confirm/confirmed.csv")}["modified-sine"]
+    log = (root / "report/logs/liquid.log").read_text()
+    assert f"H1 {opt['H1'] * 1e3:.2f} mm" in log and f"H1 {float(ms['H1']) * 1e3:.2f} mm" in log
+    series = root / "report/liquid/optimum.surface.pvd"
+    assert series.is_file() and len(list((root / "report/liquid").glob("optimum.surface/*.vtp"))) > 50
+    assert sum(f.stat().st_size for f in (root / "report/liquid").rglob("*") if f.is_file()) < 30e6  # cases trimmed

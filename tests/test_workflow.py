@@ -70,23 +70,32 @@ def test_same_result_with_one_core(small_study, tmp_path):
     assert (tmp_path / "results/small/pareto.csv").read_text() == (small_study / "pareto.csv").read_text()
 
 
-def test_kill_and_resume_finishes_without_rerunning(small_study, tmp_path):
-    cmd = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(tmp_path), "--cores", "2",
-           "--config", *SMALL]
+def kill_at_and_resume(workdir, config, marker, finished_glob, study):
+    """Run the study, kill -9 its process group once ``marker`` exists, then unlock and resume.
+
+    Returns the mtimes of the ``finished_glob`` files as they were at the kill and after the resume."""
+    cmd = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir), "--cores", "2",
+           "--config", *config]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    marker = tmp_path / "results/small/gen005/survivors.npz"
     deadline = time.time() + 120
     while not marker.exists() and time.time() < deadline and proc.poll() is None:
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    assert marker.exists(), "the study did not reach generation 5 before the kill"
-    assert not (tmp_path / "results/small/pareto.csv").exists(), "killed too late to test resume"
-    done = {p: p.stat().st_mtime_ns for p in (tmp_path / "results/small").glob("gen00[0-4]/verdicts.csv")}
-    assert len(done) == 5
-    run_snakemake(tmp_path, "--unlock", "--cores", "1", "--config", *SMALL)
-    run_snakemake(tmp_path, "--cores", "2", "--rerun-incomplete", "--config", *SMALL)
-    assert {p: p.stat().st_mtime_ns for p in done} == done, "finished evaluations were run again"
+    root = workdir / "results" / study
+    assert marker.exists(), f"the study did not reach {marker.name} before the kill"
+    assert not (root / "pareto.csv").exists(), "killed too late to test resume"
+    done = {p: p.stat().st_mtime_ns for p in root.glob(finished_glob)}
+    run_snakemake(workdir, "--unlock", "--cores", "1", "--config", *config)
+    run_snakemake(workdir, "--cores", "2", "--rerun-incomplete", "--config", *config)
+    return done, {p: p.stat().st_mtime_ns for p in done}
+
+
+def test_kill_and_resume_finishes_without_rerunning(small_study, tmp_path):
+    before, after = kill_at_and_resume(tmp_path, SMALL, tmp_path / "results/small/gen005/survivors.npz",
+                                       "gen00[0-4]/verdicts.csv", "small")
+    assert len(before) == 5
+    assert after == before, "finished evaluations were run again"
     assert all_verdicts(tmp_path / "results/small") == all_verdicts(small_study)
     assert (tmp_path / "results/small/pareto.csv").read_text() == (small_study / "pareto.csv").read_text()
 
@@ -212,21 +221,10 @@ def test_screened_study_same_with_one_core(screened_study, tmp_path):
 
 def test_screened_kill_and_resume_gives_the_same_study(screened_study, tmp_path):
     root, _ = screened_study
-    cmd = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(tmp_path), "--cores", "2",
-           "--config", *SCREENED]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    marker = tmp_path / "results/scr/gen003/predictions.csv"
-    deadline = time.time() + 120
-    while not marker.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.02)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert marker.exists(), "the study did not reach generation 3 before the kill"
-    assert not (tmp_path / "results/scr/pareto.csv").exists(), "killed too late to test resume"
-    done = {p: p.stat().st_mtime_ns for p in (tmp_path / "results/scr").glob("gen00[0-2]/verdicts.csv")}
-    run_snakemake(tmp_path, "--unlock", "--cores", "1", "--config", *SCREENED)
-    run_snakemake(tmp_path, "--cores", "2", "--rerun-incomplete", "--config", *SCREENED)
-    assert {p: p.stat().st_mtime_ns for p in done} == done, "finished evaluations were run again"
+    before, after = kill_at_and_resume(tmp_path, SCREENED, tmp_path / "results/scr/gen003/predictions.csv",
+                                       "gen00[0-2]/verdicts.csv", "scr")
+    assert len(before) == 3
+    assert after == before, "finished evaluations were run again"
     assert screened_files(tmp_path / "results" / "scr") == screened_files(root)
 
 

@@ -18,5 +18,4 @@ def gen_path(gen, name):
 BREEDING = dict(seed=SETTINGS.seed, population=SETTINGS.population, sigma_c=SETTINGS.sigma_c,
                 sigma_m=SETTINGS.sigma_m, redraws=SETTINGS.redraws, max_end_A=SETTINGS.max_end_A,
                 n_points=SETTINGS.n_points)
-EVALUATION = dict(evaluator=SETTINGS.evaluator, t_r=SETTINGS.t_r, motion=SETTINGS.motion.as_dict(),
-                  pendulum=SETTINGS.pendulum.as_dict(), cfd=SETTINGS.cfd)
+EVALUATION = SETTINGS.evaluation()  # what the evaluation steps read: typed, built once, complete

@@ -35,8 +35,7 @@ if SETTINGS.confirming:
         log:
             f"{CONFIRM}/eval/{{ident}}.log",
         params:
-            evaluation=EVALUATION,
-            mesh=SETTINGS.confirm["mesh"],
+            evaluation=SETTINGS.evaluation(SETTINGS.confirm["mesh"]),
         threads: RES["threads"]
         resources:
             **CFD_RESOURCES,

@@ -13,7 +13,7 @@ if SETTINGS.evaluator == "surrogate":
         params:
             evaluation=EVALUATION,
         run:
-            study.evaluate_step(SETTINGS, input.population, output.verdicts, log[0])
+            study.evaluate_step(params.evaluation, input.population, output.verdicts, log[0])
 
 else:
     RES = config["resources"]

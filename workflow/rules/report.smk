@@ -6,6 +6,7 @@ from snakemake.exceptions import WorkflowError
 
 from sloshopt import optimum as optimum_rule
 import shutil
+from pathlib import Path
 
 from sloshopt import report_steps
 
@@ -103,7 +104,7 @@ rule report_series:
     output:
         png=report(f"{REPORT}/response_vs_modified_sine.png", caption="../report/response.rst", category="Figures"),
     params:
-        results=RESULTS,
+        results=lambda w, input: str(Path(input.optimum).parents[1]),  # results/<study>/report/optimum.json
     log:
         f"{REPORT}/logs/response.log",
     localrule: True
@@ -159,6 +160,28 @@ if SETTINGS.confirming:
             shutil.copyfile(input.confirmed, output.csv)
 
 
+if SETTINGS.evaluator == "cfd" and SETTINGS.render:
+
+    rule report_liquid:
+        input:
+            optimum=rules.report_optimum.output.json,
+            survivors=gen_path(LAST, "survivors.npz"),
+            seeds=rules.seeds.output.npz,
+        output:
+            pair=report(f"{REPORT}/liquid_optimum_vs_modified_sine.png", caption="../report/liquid.rst", category="Figures"),
+            same=report(f"{REPORT}/liquid_same_instants.png", caption="../report/liquid.rst", category="Figures"),
+            frames=report(f"{REPORT}/liquid_frames_optimum.png", caption="../report/liquid.rst", category="Figures"),
+            runs=directory(f"{REPORT}/liquid"),
+        params:
+            evaluation=SETTINGS.evaluation(SETTINGS.confirm["mesh"] if SETTINGS.confirming else None),
+        log:
+            f"{REPORT}/logs/liquid.log",
+        localrule: True
+        run:
+            report_steps.liquid_step(params.evaluation, input.optimum, input.survivors, input.seeds, SETTINGS.t_r,
+                                     output.pair, output.same, output.frames, output.runs, log[0])
+
+
 REPORT_FILES = [
     *rules.report_pareto.output,
     *rules.report_curves.output,
@@ -167,4 +190,5 @@ REPORT_FILES = [
     *rules.report_standards.output,
     *(rules.report_model.output if SETTINGS.mode == "screened" and SETTINGS.generations > 1 else []),
     *(rules.report_confirmation.output if SETTINGS.confirming else []),
+    *(rules.report_liquid.output if SETTINGS.evaluator == "cfd" and SETTINGS.render else []),
 ]

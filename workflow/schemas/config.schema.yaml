@@ -159,6 +159,13 @@ properties:
     properties:
       mesh: {enum: [none, smoke, study, fine], default: none, description: "mesh preset of the confirmation runs; none: no confirmation"}
       count: {type: integer, minimum: 1, maximum: 100, default: 6, description: "Pareto curves confirmed (spread along the front; filled up by rank), plus the modified sine"}
+  render:
+    type: boolean
+    default: true
+    description: >
+      CFD studies: rerun the optimum and the modified sine with their fields kept and
+      show the liquid in the report (2 more CFD runs, about 7 MB kept); needs
+      off-screen OpenGL (checked when the workflow loads)
   cfd:
     type: object
     default: {}

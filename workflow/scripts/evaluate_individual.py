@@ -39,7 +39,6 @@ import socket
 import sys
 from pathlib import Path
 
-from sloshopt.config import StudySettings
 from sloshopt.evaluators.base import Result, write_result
 from sloshopt.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
 from sloshopt.study import evaluate_one_step
@@ -102,8 +101,7 @@ with open(sm.log[0], "w") as log:
         # SIGTERM/SIGHUP raise Interrupted; Ctrl-C of a local run stays a KeyboardInterrupt
         # (a stop, never a verdict).  Either way the solver is stopped before this exits.
         with raising_stop_signals():
-            settings = StudySettings.from_config(sm.config)
-            evaluate_one_step(settings, sm.input.population, sm.wildcards.ident, sm.output.result, mesh=sm.params.get("mesh"))
+            evaluate_one_step(sm.params.evaluation, sm.input.population, sm.wildcards.ident, sm.output.result)
     except Interrupted as exc:
         code = stopped(exc.signum)
         sys.stdout.flush()

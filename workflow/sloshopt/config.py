@@ -132,6 +132,7 @@ class StudySettings:
     resources: dict = field(default_factory=dict)
     optimum: dict = field(default_factory=dict)
     mode: str = "plain"
+    render: bool = True
     screening: dict = field(default_factory=dict)
     confirm: dict = field(default_factory=dict)
 
@@ -145,7 +146,7 @@ class StudySettings:
             motion=MotionParams(R_w=c["R_w"], theta_f=c["theta_f"], t_f=c["t_f"], t_c=c["t_c"], tau=c["tau"]),
             pendulum=PendulumParams(l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]),
             extra_seeds=tuple(c["extra_seeds"]), cfd=dict(c["cfd"]), resources=dict(c["resources"]),
-            optimum=dict(c["optimum"]), mode=c["mode"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
+            optimum=dict(c["optimum"]), mode=c["mode"], render=c["render"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
         )
 
     def cfd_settings(self, mesh: str | None = None):
@@ -162,6 +163,13 @@ class StudySettings:
                 "motion": self.motion, "t_r": self.t_r, "threads": res["threads"]}
         return CFDSettings.from_dict(data)
 
+    def evaluation(self, mesh: str | None = None) -> dict:
+        """Everything an evaluation depends on, as plain data (a rule's ``params``; ``study.evaluator_from``
+        builds the evaluator from it): the evaluator, t_r, motion, pendulum and the typed CFD settings."""
+        return {"evaluator": self.evaluator, "t_r": self.t_r, "motion": self.motion.as_dict(),
+                "pendulum": self.pendulum.as_dict(),
+                "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None}
+
     def check_inputs(self) -> None:
         """Build everything a job would build from the config, so a bad value stops the study before its
         first job: the CFD settings (loop and confirmation mesh) and the extra seed curves.
@@ -174,6 +182,13 @@ class StudySettings:
                     self.cfd_settings(mesh)
                 except ValueError as exc:
                     raise ConfigError(f"config field '{field_name}': {exc}") from None
+        if self.evaluator == "cfd" and self.render:
+            from .render import OffscreenUnavailable, check_offscreen
+
+            try:
+                check_offscreen()
+            except OffscreenUnavailable as exc:
+                raise ConfigError(f"config field 'render': {exc}; or set render: false") from None
         try:
             load_seeds(self)
         except (OSError, ValueError) as exc:

@@ -18,7 +18,7 @@ from .screening_figures import plot_confirmation, plot_model_accuracy
 
 __all__ = [
     "STANDARDS_HEADER", "ACCURACY_HEADER", "infeasibility", "standards_step", "pareto_step", "curves_step",
-    "series_step", "convergence_step", "model_accuracy_step", "confirmation_step",
+    "series_step", "convergence_step", "model_accuracy_step", "confirmation_step", "liquid_step",
 ]
 
 
@@ -273,3 +273,41 @@ def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) 
     if log is not None:
         Path(log).write_text(f"{len(data['pairs'])} confirmed curves; optimum {opt['id']}\n")
     return data
+
+
+# -- the liquid itself (CFD studies with ``render``) --------------------------------------
+
+def liquid_step(evaluation: dict, optimum_json, survivors_npz, seeds_npz, t_r: float, out_pair, out_same, out_frames,
+                out_dir, log=None) -> dict:
+    """Run the optimum and the modified sine again with their fields kept (``render.FIELD_SETTINGS``) and
+    draw the liquid: each at its own H1, H2 instants (``out_pair``), both at the modified sine's
+    (``out_same``), the optimum over one cycle (``out_frames``); the free-surface series of both and the
+    trimmed cases go to ``out_dir``.  ``evaluation``: ``StudySettings.evaluation()`` of the mesh to show."""
+    import dataclasses
+
+    from . import render
+    from .evaluators.cfd import CFDEvaluator, CFDSettings
+    from .foam.run import trim_case
+
+    opt, curve = _optimum_curve(optimum_json, survivors_npz)
+    ms = _modified_sine(seeds_npz)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    settings = dataclasses.replace(CFDSettings.from_dict(evaluation["cfd"]), work_dir=out_dir, **render.FIELD_SETTINGS)
+    runs = []
+    for name, label, c in (("optimum", f"optimum {opt['id']}", curve), ("modified-sine", "modified sine", ms)):
+        case = out_dir / f"{name}.case"
+        result = CFDEvaluator(settings).evaluate_one(c, case_dir=case)
+        if not result.ok:
+            raise RuntimeError(f"{case}: the rerun for the pictures ended {result.status}: {result.message}")
+        runs.append((label, case, result))
+    render.render_instants(runs, out_pair, t_r=t_r)
+    common = [render.instant_of(runs[1][2], "H1", t_r), render.instant_of(runs[1][2], "H2", t_r)]
+    render.render_instants(runs, out_same, instants=common)
+    render.frame_strip(runs[0][1], out_frames, result=runs[0][2])
+    for name, (_, case, _) in zip(("optimum", "modified-sine"), runs):
+        render.surface_series(case, out_dir / f"{name}.surface.pvd")
+        trim_case(case)
+    line = "; ".join(f"{lab}: H1 {r.H1 * 1e3:.2f} mm H2 {r.H2 * 1e3:.2f} mm ({r.info.get('mesh')})" for lab, _, r in runs)
+    _log(log, line)
+    return {"runs": [(lab, str(case), r.H1, r.H2) for lab, case, r in runs]}

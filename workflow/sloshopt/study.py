@@ -289,15 +289,24 @@ def _accuracy(predicted: np.ndarray, actual: np.ndarray) -> dict:
 
 # -- evaluation ----------------------------------------------------------------------
 
-def make_evaluator(settings: StudySettings, mesh: str | None = None):
-    """The configured evaluator (CFD settings: ``StudySettings.cfd_settings``, on ``mesh`` if given)."""
-    if settings.evaluator == "surrogate":
+def evaluator_from(evaluation: dict):
+    """The evaluator that ``StudySettings.evaluation()`` describes."""
+    from .motion import MotionParams
+    from .pendulum import PendulumParams
+
+    if evaluation["evaluator"] == "surrogate":
         from .evaluators import SurrogateEvaluator
 
-        return SurrogateEvaluator(settings.motion, settings.pendulum, settings.t_r)
-    from .evaluators.cfd import CFDEvaluator
+        return SurrogateEvaluator(MotionParams(**evaluation["motion"]), PendulumParams(**evaluation["pendulum"]),
+                                  evaluation["t_r"])
+    from .evaluators.cfd import CFDEvaluator, CFDSettings
 
-    return CFDEvaluator(settings.cfd_settings(mesh))
+    return CFDEvaluator(CFDSettings.from_dict(evaluation["cfd"]))
+
+
+def make_evaluator(settings: StudySettings, mesh: str | None = None):
+    """The study's evaluator (CFD settings: ``StudySettings.cfd_settings``, on ``mesh`` if given)."""
+    return evaluator_from(settings.evaluation(mesh))
 
 
 VERDICT_HEADER = ["id", "status", "H1", "H2", "units", "message"]
@@ -307,24 +316,24 @@ def _verdict_row(ident, r: Result):
     return [ident, r.status, _num(r.H1), _num(r.H2), r.units, r.message]
 
 
-def evaluate_step(settings: StudySettings, population_npz, out_csv, log=None) -> None:
-    """Evaluate a whole generation in one job (the surrogate's batch path)."""
+def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:
+    """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``: ``StudySettings.evaluation()``."""
     pop = read_population(population_npz)
     with _NUMBA_LOCK:
-        results = make_evaluator(settings).evaluate([Curve(s, str(i)) for i, s in zip(pop["ids"], pop["samples"])])
+        results = evaluator_from(evaluation).evaluate([Curve(s, str(i)) for i, s in zip(pop["ids"], pop["samples"])])
     _write_csv(out_csv, VERDICT_HEADER, (_verdict_row(i, r) for i, r in zip(pop["ids"], results)))
     counts = {s: sum(r.status == s for r in results) for s in sorted({r.status for r in results})}
-    _report(log, f"{len(results)} evaluations ({settings.evaluator}): " + ", ".join(f"{n} {s}" for s, n in counts.items()))
+    _report(log, f"{len(results)} evaluations ({evaluation['evaluator']}): " + ", ".join(f"{n} {s}" for s, n in counts.items()))
 
 
-def evaluate_one_step(settings: StudySettings, population_npz, ident: str, out_json, mesh: str | None = None) -> None:
-    """Evaluate one individual (the CFD path: one job per individual), on ``mesh`` if given."""
+def evaluate_one_step(evaluation: dict, population_npz, ident: str, out_json) -> None:
+    """Evaluate one individual (the CFD path: one job per individual); ``evaluation``: ``StudySettings.evaluation()``."""
     from .evaluators.base import write_result
 
     pop = read_population(population_npz)
     k = list(pop["ids"]).index(ident)
     case_dir = Path(out_json).with_suffix(".case")
-    result = make_evaluator(settings, mesh).evaluate_one(Curve(pop["samples"][k], ident), case_dir=case_dir)
+    result = evaluator_from(evaluation).evaluate_one(Curve(pop["samples"][k], ident), case_dir=case_dir)
     write_result(result, out_json)
 
 
