@@ -183,3 +183,11 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
     picks = study.read_predictions(tmp_path / "pred1.csv")
     assert len(picks) == 5 and {p["model"] for p in picks.values()} == {"fallback"}
     assert len(set(p["candidate"] for p in picks.values())) == 5
+
+
+def test_true_false_from_the_command_line_become_booleans():
+    # snakemake --config render=false passes the string 'false'
+    assert validate_config({"render": "false"})["render"] is False
+    assert validate_config({"render": "True"})["render"] is True
+    with pytest.raises(ConfigError, match="'render'.*boolean"):
+        validate_config({"render": "maybe"})

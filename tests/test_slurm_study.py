@@ -286,15 +286,18 @@ MPI_REL = 1e-3
 
 
 def test_raising_evaluation_retried_then_failed_verdict(tmp_path):
-    """Locally (no cluster needed): an evaluation that raises (here: an unknown mesh) is
+    """Locally (no cluster needed): an evaluation that raises (here: its population file was
+    damaged after it was bred; a bad config value would stop the study at load instead) is
     retried once (resources.retries 1) and then recorded as ``failed``; exit 0."""
-    config = [c if not c.startswith("cfd=") else "cfd={mesh: nosuch}" for c in CFD]
-    text = _study(tmp_path, config, dict(os.environ), slurm=False, targets=("results/c/gen000/verdicts.csv",))
+    population = _results(tmp_path, "c") / "gen000/population.npz"
+    _study(tmp_path, CFD, dict(os.environ), slurm=False, targets=(str(population.relative_to(tmp_path)),))
+    population.write_bytes(population.read_bytes()[:64])
+    text = _study(tmp_path, CFD, dict(os.environ), slurm=False, targets=("results/c/gen000/verdicts.csv",))
     assert text.count("Trying to restart job") == 4, text[-3000:]
     for ident, row in _verdicts(_results(tmp_path, "c") / "gen000/verdicts.csv").items():
-        assert row["status"] == "failed" and "mesh must be one of" in row["message"], row
+        assert row["status"] == "failed" and "population.npz: cannot be read" in row["message"], row
         notes = (_results(tmp_path, "c") / f"gen000/eval/{ident}.attempts").read_text()
-        assert re.search(r"attempt 1/3 .*raised ValueError.*\n.*attempt 2/3 .*started\n.*attempt 2/3 .*raised", notes), notes
+        assert re.search(r"attempt 1/3 .*raised StudyFileError.*\n.*attempt 2/3 .*started\n.*attempt 2/3 .*raised", notes), notes
 
 
 @pytest.mark.cfd  # runs interFoam

@@ -41,7 +41,7 @@ def _allowed(spec: dict) -> str:
 
 
 def _coerce(value, spec: dict):
-    """Numbers that arrive as strings (Snakemake's --config passes nested values so) become numbers."""
+    """Numbers and true/false that arrive as strings (Snakemake's --config passes them so) become numbers and booleans."""
     kind = spec.get("type")
     if isinstance(value, str) and kind in ("integer", "number"):
         try:
@@ -49,6 +49,8 @@ def _coerce(value, spec: dict):
         except ValueError:
             return value
         return int(number) if kind == "integer" and number.is_integer() else number
+    if isinstance(value, str) and kind == "boolean" and value.lower() in ("true", "false"):
+        return value.lower() == "true"
     if isinstance(value, dict) and "properties" in spec:
         return {k: _coerce(v, spec["properties"].get(k, {})) for k, v in value.items()}
     return value
