@@ -32,8 +32,8 @@ if [ ! -x .venv/bin/python ]; then
     "$python" -m venv .venv
 fi
 # envs/requirements.txt pins the core and every extra of pyproject.toml (workflow: snakemake;
-# fields: pyvista, vtk, meshio; test: pytest): the README's commands use them all.
-if ! .venv/bin/python -c "import sloshopt, snakemake, snakemake_executor_plugin_slurm, pymoo, numba, pyvista, meshio, pytest" 2>/dev/null \
+# fields: pyvista, vtk; test: pytest): the README's commands use them all.
+if ! .venv/bin/python -c "import sloshopt, snakemake, snakemake_executor_plugin_slurm, pymoo, numba, sklearn, pyvista, pytest" 2>/dev/null \
         || [ envs/requirements.txt -nt .venv/.installed ] || [ pyproject.toml -nt .venv/.installed ]; then
     echo "setup.sh: installing Python packages (envs/requirements.txt: the core and every extra) and sloshopt"
     .venv/bin/python -m pip install --quiet --upgrade pip
