@@ -39,7 +39,7 @@ import socket
 import sys
 from pathlib import Path
 
-from sloshopt.evaluators.base import Result, write_result
+from sloshopt.evaluators.base import Result, Status, write_result
 from sloshopt.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
 from sloshopt.study import evaluate_one_step
 
@@ -67,7 +67,7 @@ def notes_text(last: int = 8) -> str:
 
 def write_failed(message: str) -> None:
     info = {"evaluator": "cfd", "attempt": ATTEMPT, "attempts": CFD_ATTEMPTS}
-    write_result(Result("failed", math.nan, math.nan, "m", message=message, info=info), OUT)
+    write_result(Result(Status.FAILED, math.nan, math.nan, "m", message=message, info=info), OUT)
 
 
 def stopped(signum: int) -> int:

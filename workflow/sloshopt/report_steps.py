@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .curves import Curve
+from .evaluators.base import Status
 from .plots import plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
 from .screening_figures import plot_confirmation, plot_model_accuracy
 
@@ -83,7 +84,7 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
     for name in names:
         v = verdicts.get(by_name.get(name, ""))
         if v is not None:
-            values[name] = (float(v["H1"]), float(v["H2"])) if v["status"] == "ok" else (np.nan, np.nan)
+            values[name] = (float(v["H1"]), float(v["H2"])) if v["status"] == Status.OK else (np.nan, np.nan)
             sources[name] = f"generation 0 ({by_name[name]}, {v['status']})"
     missing = [k for k, n in enumerate(names) if n not in values]
     if missing and settings.evaluator == "surrogate":
@@ -129,7 +130,7 @@ def _generation_points(settings, population_npzs, verdicts_csvs):
     for pop_path, ver_path in zip(population_npzs, verdicts_csvs):
         pop = read_population(pop_path)
         ver = _read_csv(ver_path)
-        F = np.array([[float(v["H1"]), float(v["H2"])] if v["status"] == "ok" else [np.nan, np.nan] for v in ver])
+        F = np.array([[float(v["H1"]), float(v["H2"])] if v["status"] == Status.OK else [np.nan, np.nan] for v in ver])
         ok = np.all(np.isfinite(F), axis=1)
         feasible = np.all(shape_violations(pop["samples"], settings.max_end_A) <= 0, axis=1)
         gens.append(F[ok & feasible])

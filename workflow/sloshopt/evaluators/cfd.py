@@ -28,7 +28,7 @@ from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError
 from ..foam.mesh import MeshPreset, castellate, preset
 from ..foam.run import run_case, trim_case
 from ..motion import MotionParams
-from .base import Result
+from .base import MEASURED, Result, Status
 
 __all__ = ["CFDSettings", "CFDEvaluator", "TOP_ALPHA"]
 
@@ -183,7 +183,7 @@ class CFDEvaluator:
                 "case_dir": None, "h1_lower_bound": False}
         check = curve.check()
         if not check.ok:
-            return Result("invalid", math.nan, math.nan, "m", message="; ".join(check.errors), info=info)
+            return Result(Status.INVALID, math.nan, math.nan, "m", message="; ".join(check.errors), info=info)
         if case_dir is None:
             base = Path(s.work_dir)
             case_dir = base / _slug(curve, index)
@@ -207,7 +207,7 @@ class CFDEvaluator:
             spec = write_case(case_dir, s.geometry, mesh, table,
                               RunControl(end_time=t_c, write_interval=s.write_interval, threads=s.threads))
         except (OSError, ValueError) as exc:
-            return Result("failed", math.nan, math.nan, "m", message=f"could not write the case: {exc}", info=info)
+            return Result(Status.FAILED, math.nan, math.nan, "m", message=f"could not write the case: {exc}", info=info)
         info["cells"] = spec.cells
         info["dx_m"] = spec.dx
         try:
@@ -217,7 +217,7 @@ class CFDEvaluator:
             info["last_time_s"] = outcome.last_time if math.isfinite(outcome.last_time) else None
             return self._extract(case_dir, spec, outcome, info)
         except Exception as exc:  # a study must go on past one broken evaluation
-            return Result("failed", math.nan, math.nan, "m", message=f"{type(exc).__name__}: {exc}", info=info)
+            return Result(Status.FAILED, math.nan, math.nan, "m", message=f"{type(exc).__name__}: {exc}", info=info)
 
     def _extract(self, case_dir: Path, spec, outcome, info) -> Result:
         s = self.settings
@@ -229,12 +229,12 @@ class CFDEvaluator:
             mon = levels.monitor_series(case_dir, spec)
         except levels.MonitorMissing as exc:
             mon = None
-            if status == "ok":
-                status, message = "failed", str(exc)
+            if status == Status.OK:
+                status, message = Status.FAILED, str(exc)
         except (OSError, ValueError) as exc:
             mon = None
-            if status == "ok":
-                status, message = "failed", f"could not read the level monitors: {exc}"
+            if status == Status.OK:
+                status, message = Status.FAILED, f"could not read the level monitors: {exc}"
         if mon is not None and mon.t.size:
             t, series = levels.resample(mon, min(t_c, float(mon.t[-1])), s.sample_interval)
             vol = mon.extra.get("liquid_volume")
@@ -244,13 +244,13 @@ class CFDEvaluator:
             top = mon.extra.get("top_alpha")
             if top is not None and np.any(top > TOP_ALPHA):
                 info["t_top_s"] = float(mon.t[np.argmax(top > TOP_ALPHA)])
-                if status == "ok":
-                    status = "reached_top"
+                if status == Status.OK:
+                    status = Status.REACHED_TOP
                     message = f"liquid reached the mouth at t = {info['t_top_s']:.4g} s: H1 is a lower bound"
                 info["h1_lower_bound"] = True
-            if status in ("ok", "reached_top"):
+            if status in MEASURED:
                 H1, H2 = levels.objectives(mon, t_c, s.t_r)
-        if status in ("ok", "reached_top") and s.write_interval is not None:
+        if status in MEASURED and s.write_interval is not None:
             try:
                 fld = levels.field_series(case_dir, spec)
                 common = [(i, j) for j, tv in enumerate(fld.t) if tv > 0
