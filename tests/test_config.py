@@ -37,4 +37,4 @@ def test_bad_values_name_the_field_and_range(config, words):
 def test_settings_carry_table_ii_into_the_models():
     s = StudySettings.from_config({"R_w": 0.5, "pendulum_l": 0.01, "reading": "paper"})
     assert s.motion.R_w == 0.5 and s.pendulum.l == 0.01 and s.pendulum.reading == "paper"
-    assert s.rng(3, 1).random() == StudySettings.from_config({}).rng(3, 1).random()
+    assert s.breeding().rng(3, 1).random() == StudySettings.from_config({}).breeding().rng(3, 1).random()

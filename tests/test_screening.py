@@ -166,18 +166,20 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
     s = StudySettings.from_config({"evaluator": "surrogate", "mode": "screened", "generations": 2, "population": 16,
                                    "screening": {"evaluations": 5, "pool": 20}})
     seeds, pop0, pool1 = tmp_path / "seeds.npz", tmp_path / "pop0.npz", tmp_path / "pool1.npz"
-    study.write_seeds(s, seeds, tmp_path / "seeds.csv")
-    study.seed_step(s, seeds, pop0, tmp_path / "pop0.csv")
+    b = s.breeding()
+    study.write_seeds(s.extra_seeds, s.n_points, seeds, tmp_path / "seeds.csv")
+    study.seed_step(b, seeds, pop0, tmp_path / "pop0.csv")
     ver0 = tmp_path / "ver0.csv"
     with ver0.open("w", newline="") as fh:  # what gather writes when every CFD job was lost
         w = csv.writer(fh)
         w.writerow(study.VERDICT_HEADER)
         w.writerows([i, "failed", "nan", "nan", "m", "node lost"] for i in study.individual_ids(0, 16))
     surv0 = tmp_path / "surv0.npz"
-    study.survive_step(s, 0, pop0, ver0, [], [], surv0, tmp_path / "surv0.csv", tmp_path / "sum0.json")
-    study.breed_step(s, 1, surv0, seeds, pool1, tmp_path / "pool1.csv")
+    study.survive_step(0, b, s.evaluation(), s.loop_budget, pop0, ver0, [], [], surv0, tmp_path / "surv0.csv",
+                       tmp_path / "sum0.json")
+    study.breed_step(b, 1, surv0, seeds, pool1, tmp_path / "pool1.csv")
     log = tmp_path / "screen.log"
-    study.screen_step(s, 1, pool1, [pop0], [ver0], surv0, tmp_path / "pop1.npz", tmp_path / "pop1.csv",
+    study.screen_step(1, s.screening, s.feature_settings(), b, pool1, [pop0], [ver0], surv0, tmp_path / "pop1.npz", tmp_path / "pop1.csv",
                       tmp_path / "pred1.csv", log)
     assert "fallback rule" in log.read_text() and "0 usable results" in log.read_text()
     picks = study.read_predictions(tmp_path / "pred1.csv")

@@ -12,7 +12,7 @@ rule seeds:
         f"{RESULTS}/logs/seeds.log",
     localrule: True
     run:
-        study.write_seeds(SETTINGS, output.npz, output.csv, log[0])
+        study.write_seeds(params.extra, params.n_points, output.npz, output.csv, log[0])
 
 
 rule initial_population:
@@ -27,7 +27,7 @@ rule initial_population:
         f"{RESULTS}/gen000/breed.log",
     localrule: True
     run:
-        study.seed_step(SETTINGS, input.seeds, output.npz, output.csv, log[0])
+        study.seed_step(params.breeding, input.seeds, output.npz, output.csv, log[0])
 
 
 if SETTINGS.mode == "plain":
@@ -47,7 +47,7 @@ if SETTINGS.mode == "plain":
             f"{RESULTS}/gen{{gen}}/breed.log",
         localrule: True
         run:
-            study.breed_step(SETTINGS, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+            study.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
 
 else:
     # Screened: breed a pool, then the model fitted to every earlier result picks
@@ -68,7 +68,7 @@ else:
             f"{RESULTS}/gen{{gen}}/breed.log",
         localrule: True
         run:
-            study.breed_step(SETTINGS, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+            study.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
 
     rule screen:
         input:
@@ -77,16 +77,17 @@ else:
             populations=lambda w: [gen_path(g, "population.npz") for g in range(int(w.gen))],
             verdicts=lambda w: [gen_path(g, "verdicts.csv") for g in range(int(w.gen))],
         output:
-            npz=f"{RESULTS}/gen{{gen}}/population.npz",
-            csv=f"{RESULTS}/gen{{gen}}/population.csv",
+            population=f"{RESULTS}/gen{{gen}}/population.npz",
+            population_csv=f"{RESULTS}/gen{{gen}}/population.csv",
             predictions=f"{RESULTS}/gen{{gen}}/predictions.csv",
         wildcard_constraints:
             gen=r"(?!000)\d{3}",
         params:
             screening=SETTINGS.screening,
+            features=SETTINGS.feature_settings(),
+            breeding=BREEDING,
         log:
             f"{RESULTS}/gen{{gen}}/screen.log",
         localrule: True
         run:
-            study.screen_step(SETTINGS, int(wildcards.gen), input.pool, input.populations, input.verdicts, input.survivors,
-                              output.npz, output.csv, output.predictions, log[0])
+            study.screen_step(int(wildcards.gen), **params, **input, **output, log=log[0])

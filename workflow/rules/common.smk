@@ -15,7 +15,5 @@ def gen_path(gen, name):
     return f"{RESULTS}/gen{int(gen):03d}/{name}"
 
 
-BREEDING = dict(seed=SETTINGS.seed, population=SETTINGS.population, sigma_c=SETTINGS.sigma_c,
-                sigma_m=SETTINGS.sigma_m, redraws=SETTINGS.redraws, max_end_A=SETTINGS.max_end_A,
-                n_points=SETTINGS.n_points)
+BREEDING = SETTINGS.breeding()  # what seeding, breeding, screening and survival read
 EVALUATION = SETTINGS.evaluation()  # what the evaluation steps read: typed, built once, complete

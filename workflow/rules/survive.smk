@@ -8,17 +8,18 @@ rule survive:
         previous=lambda w: [gen_path(int(w.gen) - 1, "survivors.npz")] if int(w.gen) > 0 else [],
         predictions=lambda w: [gen_path(w.gen, "predictions.csv")] if SETTINGS.mode == "screened" and int(w.gen) > 0 else [],
     output:
-        npz=f"{RESULTS}/gen{{gen}}/survivors.npz",
-        csv=f"{RESULTS}/gen{{gen}}/survivors.csv",
+        survivors=f"{RESULTS}/gen{{gen}}/survivors.npz",
+        survivors_csv=f"{RESULTS}/gen{{gen}}/survivors.csv",
         summary=f"{RESULTS}/gen{{gen}}/summary.json",
     log:
         f"{RESULTS}/gen{{gen}}/survive.log",
     params:
         breeding=BREEDING,
+        evaluation=EVALUATION,
+        budget=SETTINGS.loop_budget,
     localrule: True
     run:
-        study.survive_step(SETTINGS, int(wildcards.gen), input.population, input.verdicts, input.previous,
-                           input.predictions, output.npz, output.csv, output.summary, log[0])
+        study.survive_step(int(wildcards.gen), **params, **input, **output, log=log[0])
 
 
 rule pareto:

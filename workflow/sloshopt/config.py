@@ -12,7 +12,7 @@ import yaml
 from .motion import MotionParams
 from .pendulum import PendulumParams
 
-__all__ = ["ConfigError", "SCHEMA_PATH", "validate_config", "StudySettings"]
+__all__ = ["ConfigError", "SCHEMA_PATH", "validate_config", "Breeding", "StudySettings", "step_rng"]
 
 SCHEMA_PATH = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
 
@@ -112,6 +112,29 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     return full
 
 
+def step_rng(seed: int, generation: int, step: int):
+    """Independent generator for one step of one generation (order of execution is irrelevant)."""
+    import numpy as np
+
+    return np.random.default_rng([seed, generation, step])
+
+
+@dataclass(frozen=True)
+class Breeding:
+    """What seeding, breeding, screening and survival read of a study: its seed, sizes and operators."""
+
+    seed: int
+    population: int  # survivors per generation (and the plain study's generation size)
+    pool: int | None  # candidates bred per screened generation; None: plain (the population is bred)
+    sigma_c: float
+    sigma_m: float
+    redraws: int
+    max_end_A: float
+
+    def rng(self, generation: int, step: int):
+        return step_rng(self.seed, generation, step)
+
+
 @dataclass(frozen=True)
 class StudySettings:
     """Everything a study step needs, built from a validated config."""
@@ -192,7 +215,7 @@ class StudySettings:
             except OffscreenUnavailable as exc:
                 raise ConfigError(f"config field 'render': {exc}; or set render: false") from None
         try:
-            load_seeds(self)
+            load_seeds(self.extra_seeds, self.n_points)
         except (OSError, ValueError) as exc:
             raise ConfigError(f"config field 'extra_seeds': {exc}") from None
 
@@ -230,8 +253,7 @@ class StudySettings:
         return FeatureSettings(self.motion, float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.t_r,
                                self.screening["zeta"], self.pendulum.g)
 
-    def rng(self, generation: int, step: int):
-        """Independent generator for one step of one generation (order of execution is irrelevant)."""
-        import numpy as np
-
-        return np.random.default_rng([self.seed, generation, step])
+    def breeding(self) -> Breeding:
+        """The settings seeding, breeding, screening and survival read (a rule's ``params``)."""
+        return Breeding(self.seed, self.population, self.screening["pool"] if self.mode == "screened" else None,
+                        self.sigma_c, self.sigma_m, self.redraws, self.max_end_A)

@@ -13,8 +13,10 @@ Files between steps (all under ``results/<study>/``):
 ``genNNN/summary.json``
     the progress line: evaluations so far, best H1 and H2, hypervolume.
 
-Every random draw comes from ``StudySettings.rng(generation, step)``, so a
-step gives the same output whenever and wherever it runs.
+Every random draw comes from ``Breeding.rng(generation, step)``, so a step
+gives the same output whenever and wherever it runs.  Each step takes the
+settings its rule declares as ``params`` (``Breeding``, the evaluation's
+plain data, the screening section, the features' inputs), not the whole study.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import StudySettings
+from .config import Breeding, StudySettings
 from .curves import Curve, read_curve_csv, write_curve_csv
 from .evaluators.base import Result, read_result
 from .genetics import breed, initial_population, shape_violations
@@ -126,11 +128,11 @@ def seed_index(name: str) -> int:
     return list(STANDARD_CURVES).index(name)
 
 
-def load_seeds(settings: StudySettings) -> tuple[list[str], np.ndarray]:
+def load_seeds(extra_seeds, n_points: int) -> tuple[list[str], np.ndarray]:
     """Names and samples ``(K, 4, n)`` of the standard curves plus the extra seed CSVs."""
     from .standard import standard_curves
 
-    curves = standard_curves(settings.n_points) + [read_curve_csv(p, settings.n_points) for p in settings.extra_seeds]
+    curves = standard_curves(n_points) + [read_curve_csv(p, n_points) for p in extra_seeds]
     for c in curves:
         check = c.check()
         if not check.ok:
@@ -138,8 +140,9 @@ def load_seeds(settings: StudySettings) -> tuple[list[str], np.ndarray]:
     return [c.name for c in curves], np.stack([c.samples for c in curves])
 
 
-def write_seeds(settings: StudySettings, out_npz, out_csv, log=None) -> None:
-    names, samples = load_seeds(settings)
+def write_seeds(extra_seeds, n_points: int, out_npz, out_csv, log=None) -> None:
+    """seeds.npz / .csv: the 16 standard curves and the ``extra_seeds`` CSVs on ``n_points`` samples."""
+    names, samples = load_seeds(extra_seeds, n_points)
     _save_npz(out_npz, names=np.array(names), samples=samples)
     _write_csv(out_csv, ["name", "min_V", "Vm", "Am", "Am-", "Jm"], _curve_rows(names, samples))
     _report(log, f"{len(names)} seed curves: {', '.join(names)}")
@@ -164,18 +167,17 @@ def read_population(path) -> dict:
         return {k: z[k] for k in z.files}
 
 
-def seed_step(settings: StudySettings, seeds_npz, out_npz, out_csv, log=None) -> None:
+def seed_step(b: Breeding, seeds_npz, out_npz, out_csv, log=None) -> None:
     """Generation 0: the seed curves, filled up with children bred from them."""
     names, seeds = _read_seeds(seeds_npz)
-    size = settings.population
-    rng = settings.rng(0, STEP_SEED)
-    samples = initial_population(seeds, size, settings.sigma_c, settings.sigma_m, rng, settings.redraws, settings.max_end_A)
+    size = b.population
+    samples = initial_population(seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A)
     parents = [(str(n), "") for n in names[: min(size, len(names))]] + [("bred", "seeds")] * max(size - len(names), 0)
     _write_population(out_npz, out_csv, individual_ids(0, size), samples, parents, [0] * size)
     _report(log, f"generation 0: {min(size, len(names))} seed curves + {max(size - len(names), 0)} bred from them")
 
 
-def breed_step(settings: StudySettings, generation: int, survivors_npz, seeds_npz, out_npz, out_csv, log=None) -> None:
+def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, out_csv, log=None) -> None:
     """Generation g >= 1: crowded tournament on the survivors, crossover, mutation.
 
     Plain studies breed the population; screened ones the pool (``screening.pool``
@@ -183,14 +185,14 @@ def breed_step(settings: StudySettings, generation: int, survivors_npz, seeds_np
     """
     surv = read_population(survivors_npz)
     _, seeds = _read_seeds(seeds_npz)
-    rng = settings.rng(generation, STEP_BREED)
-    size, kind = (settings.population, "i") if settings.mode == "plain" else (settings.screening["pool"], "p")
+    rng = b.rng(generation, STEP_BREED)
+    size, kind = (b.population, "i") if b.pool is None else (b.pool, "p")
     pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], size, rng)
     children, draws = breed(surv["samples"][pairs[:, 0]], surv["samples"][pairs[:, 1]], seeds,
-                            settings.sigma_c, settings.sigma_m, rng, settings.redraws, settings.max_end_A)
+                            b.sigma_c, b.sigma_m, rng, b.redraws, b.max_end_A)
     parents = [(str(surv["ids"][a]), str(surv["ids"][b])) for a, b in pairs]
     _write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
-    infeasible = int(np.sum(np.any(shape_violations(children, settings.max_end_A) > 0, axis=1)))
+    infeasible = int(np.sum(np.any(shape_violations(children, b.max_end_A) > 0, axis=1)))
     _report(log, f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, {infeasible} still violating eq 4 or 24")
 
 
@@ -199,41 +201,43 @@ def breed_step(settings: StudySettings, generation: int, survivors_npz, seeds_np
 PREDICTION_HEADER = ["id", "candidate", "reason", "model", "n_train", "pred_H1", "pred_H2", "std_log_H1", "std_log_H2"]
 
 
-def _training_data(settings: StudySettings, population_npzs, verdicts_csvs):
+def _training_data(max_end_A: float, population_npzs, verdicts_csvs):
     """Samples (N, 4, n), objectives F (N, 2) (+inf where not ok) and ids of every result so far."""
     samples, F, ids = [], [], []
     for pop_path, ver_path in zip(population_npzs, verdicts_csvs):
         pop = read_population(pop_path)
         results = read_verdicts(ver_path)
         samples.append(pop["samples"])
-        F.append(objectives_and_constraints(results, pop["samples"], settings.max_end_A)[0])
+        F.append(objectives_and_constraints(results, pop["samples"], max_end_A)[0])
         ids += [str(i) for i in pop["ids"]]
     return np.concatenate(samples), np.concatenate(F), ids
 
 
-def screen_step(settings: StudySettings, generation: int, pool_npz, population_npzs, verdicts_csvs, survivors_npz,
-                out_npz, out_csv, out_predictions, log=None) -> None:
+def screen_step(generation: int, screening: dict, features, breeding: Breeding, pool, populations, verdicts, survivors,
+                population, population_csv, predictions, log=None) -> None:
     """Pick ``screening.evaluations`` of the pool for evaluation (see ``sloshopt.screening``).
 
-    The model is fitted to every earlier result of the study (``population_npzs``,
-    ``verdicts_csvs``: generations 0 .. g-1); with fewer than
+    The model is fitted to every earlier result of the study (``populations``,
+    ``verdicts``: generations 0 .. g-1); with fewer than
     ``screening.min_results`` usable results the fallback rule picks, and the log says so.
+    ``screening``: the config's section; ``features``: ``features.FeatureSettings``; ``pool``,
+    ``survivors``: this generation's candidates and the previous survivors (npz); writes the
+    generation's ``population`` (npz), ``population_csv`` and ``predictions`` (CSV).
     """
+    sc, fs, b = screening, features, breeding
     from .features import FEATURE_NAMES, curve_features
     from .model import fit_model
     from .screening import select_by_features, select_by_model
 
-    sc = settings.screening
-    pool = read_population(pool_npz)
-    train_samples, train_F, _ = _training_data(settings, population_npzs, verdicts_csvs)
-    fs = settings.feature_settings()
+    cand = read_population(pool)
+    train_samples, train_F, _ = _training_data(b.max_end_A, populations, verdicts)
     with _NUMBA_LOCK:
-        X_pool = curve_features(pool["samples"], fs)
+        X_pool = curve_features(cand["samples"], fs)
         X_train = curve_features(train_samples, fs)
-    eligible = np.isfinite(X_pool).all(axis=1) & ~np.any(shape_violations(pool["samples"], settings.max_end_A) > 0, axis=1)
+    eligible = np.isfinite(X_pool).all(axis=1) & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1)
     if not eligible.any():
         eligible = np.isfinite(X_pool).all(axis=1)
-    rng = settings.rng(generation, STEP_SCREEN)
+    rng = b.rng(generation, STEP_SCREEN)
     usable = int((np.isfinite(X_train).all(axis=1) & np.isfinite(train_F).all(axis=1)).sum())
     n, n_explore = sc["evaluations"], int(round(sc["explore"] * sc["evaluations"]))
     model, why = None, ""
@@ -241,7 +245,7 @@ def screen_step(settings: StudySettings, generation: int, pool_npz, population_n
         why = f"{usable} usable results < screening.min_results = {sc['min_results']}"
     else:
         try:
-            model = fit_model(X_train, train_F, settings.seed + generation)
+            model = fit_model(X_train, train_F, b.seed + generation)
         except (ValueError, np.linalg.LinAlgError) as exc:
             why = f"model fit failed: {exc}"
     if model is None:
@@ -253,18 +257,18 @@ def screen_step(settings: StudySettings, generation: int, pool_npz, population_n
         pred = model.predict(X_pool)
         mean, std = pred.mean, pred.std
         eligible &= np.isfinite(mean).all(axis=1)
-        surv = read_population(survivors_npz)
+        surv = read_population(survivors)
         sel = select_by_model(mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng)
         line = (f"generation {generation}: model of {model.n_train} results picked {sel.reason.count('exploit')} "
                 f"+ {sel.reason.count('explore')} explore of {len(X_pool)} candidates; kernels: {'; '.join(model.kernels())}")
     k = sel.index
     ids = individual_ids(generation, len(k))
-    parents = [(str(a), str(b)) for a, b in pool["parents"][k]]
-    _write_population(out_npz, out_csv, ids, pool["samples"][k], parents, pool["draws"][k])
-    rows = ([i, str(pool["ids"][j]), r, "fallback" if model is None else "gp", 0 if model is None else model.n_train,
+    parents = [(str(p1), str(p2)) for p1, p2 in cand["parents"][k]]
+    _write_population(population, population_csv, ids, cand["samples"][k], parents, cand["draws"][k])
+    rows = ([i, str(cand["ids"][j]), r, "fallback" if model is None else "gp", 0 if model is None else model.n_train,
              _num(np.exp(mean[j, 0])), _num(np.exp(mean[j, 1])), _num(std[j, 0]), _num(std[j, 1])]
             for i, j, r in zip(ids, k, sel.reason))
-    _write_csv(out_predictions, PREDICTION_HEADER, rows)
+    _write_csv(predictions, PREDICTION_HEADER, rows)
     _report(log, line)
 
 
@@ -354,15 +358,19 @@ def read_verdicts(path) -> list[Result]:
 # -- survival ------------------------------------------------------------------------
 
 def survive_step(
-    settings: StudySettings, generation: int, population_npz, verdicts_csv, previous, predictions,
-    out_npz, out_csv, out_summary, log=None
+    generation: int, breeding: Breeding, evaluation: dict, budget: int, population, verdicts, previous, predictions,
+    survivors, survivors_csv, summary, log=None
 ) -> dict:
     """NSGA-II survival over the previous survivors and this generation; reports the progress line.
+
+    ``evaluation`` (``StudySettings.evaluation()``) gives the pendulum surrogate's
+    accuracy on this generation; ``budget``: the study's loop evaluations.
 
     ``previous``: the previous generation's survivors.npz (an empty list for
     generation 0); ``predictions``: this generation's predictions.csv (screened
     studies, g >= 1; else empty), which gives the model's held-out accuracy.
     """
+    b, population_npz, verdicts_csv = breeding, population, verdicts
     previous_npz = previous[0] if previous else None
     predictions_csv = predictions[0] if predictions else None
     pop = read_population(population_npz)
@@ -370,7 +378,7 @@ def survive_step(
     ids = [r.info["id"] for r in results]
     if ids != list(pop["ids"]):
         raise ValueError(f"{verdicts_csv}: ids do not match {population_npz}")
-    F, G = objectives_and_constraints(results, pop["samples"], settings.max_end_A)
+    F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A)
     samples, all_ids, evaluations = pop["samples"], pop["ids"], len(ids)
     if previous_npz is not None:
         prev = read_population(previous_npz)
@@ -382,15 +390,15 @@ def survive_step(
     else:
         feasible = constraint_violation(G) <= 0
         ref = 1.1 * F[feasible].max(axis=0) if feasible.any() else np.array([np.inf, np.inf])
-    idx, rank, crowding = survive(F, G, settings.population, settings.rng(generation, STEP_SURVIVE))
+    idx, rank, crowding = survive(F, G, b.population, b.rng(generation, STEP_SURVIVE))
     Fs, Gs = F[idx], G[idx]
     feasible = constraint_violation(Gs) <= 0
-    _save_npz(out_npz, ids=all_ids[idx], samples=samples[idx], F=Fs, G=Gs, rank=rank, crowding=crowding,
+    _save_npz(survivors, ids=all_ids[idx], samples=samples[idx], F=Fs, G=Gs, rank=rank, crowding=crowding,
               hv_ref=ref, evaluations=evaluations)
-    _write_csv(out_csv, ["id", "H1", "H2", "min_V_violation", "end_A_violation", "failed", "rank", "crowding"],
+    _write_csv(survivors_csv, ["id", "H1", "H2", "min_V_violation", "end_A_violation", "failed", "rank", "crowding"],
                ([i, _num(f[0]), _num(f[1]), _num(max(g[0], 0.0)), _num(max(g[1], 0.0)), int(g[2] > 0), r, _num(c)]
                 for i, f, g, r, c in zip(all_ids[idx], Fs, Gs, rank, crowding)))
-    summary = {
+    record = {
         "generation": generation,
         "evaluations": evaluations,
         "best_H1": float(Fs[feasible, 0].min()) if feasible.any() else None,
@@ -400,19 +408,17 @@ def survive_step(
         "feasible_survivors": int(feasible.sum()),
         "failed_this_generation": int(sum(not r.ok for r in results)),
         "units": results[0].units if results else "",
-        "budget": settings.loop_budget,
-        **_generation_accuracy(settings, pop, results, predictions_csv),
+        "budget": budget,
+        **_generation_accuracy(evaluation, pop, results, predictions_csv),
     }
-    Path(out_summary).write_text(json.dumps(summary, indent=2) + "\n")
-    _report(log, progress_line(summary), echo=True)
-    return summary
+    Path(summary).write_text(json.dumps(record, indent=2) + "\n")
+    _report(log, progress_line(record), echo=True)
+    return record
 
 
-def _generation_accuracy(settings: StudySettings, pop: dict, results: list[Result], predictions_csv) -> dict:
+def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], predictions_csv) -> dict:
     """Held-out accuracy of the model (its predictions made before this generation was evaluated)
     and, on the same curves, of the study's pendulum surrogate; None where not available."""
-    from .evaluators import SurrogateEvaluator
-
     actual = np.array([[r.H1, r.H2] if r.ok else [np.nan, np.nan] for r in results], dtype=float).reshape(-1, 2)
     out = {f"model_{k}": None for k in ("rho_H1", "rho_H2", "rel_err_H1", "rel_err_H2")}
     if predictions_csv is not None:
@@ -422,7 +428,7 @@ def _generation_accuracy(settings: StudySettings, pop: dict, results: list[Resul
             predicted = np.array([[r["pred_H1"], r["pred_H2"]] for r in rows])
             out = {f"model_{k}": v for k, v in _accuracy(predicted, actual).items()}
     with _NUMBA_LOCK:
-        pend = SurrogateEvaluator(settings.motion, settings.pendulum, settings.t_r).evaluate(
+        pend = evaluator_from({**evaluation, "evaluator": "surrogate"}).evaluate(
             [Curve(x) for x in pop["samples"]], with_series=False)
     surrogate = np.array([[r.H1, r.H2] for r in pend], dtype=float)
     acc = _accuracy(surrogate, actual)
