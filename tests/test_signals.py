@@ -79,10 +79,18 @@ def survivors(root: Path) -> list[tuple[int, str]]:
     return left
 
 
+def _as_from_a_terminal() -> None:
+    # A test run started in the background of a non-interactive shell (`bash .ci/run &`) inherits
+    # SIGINT ignored, and Python then never turns it into KeyboardInterrupt; a user's Ctrl-C in a
+    # terminal reaches a process whose SIGINT has its default disposition, as here.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start_cli(tmp_path: Path) -> subprocess.Popen:
     cmd = [str(SLOSHOPT), "evaluate", "modified-sine", "--evaluator", "cfd", "--mesh", "smoke",
            "--out", str(tmp_path / "out")]
-    return subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_as_from_a_terminal)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
