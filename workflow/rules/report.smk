@@ -54,6 +54,7 @@ rule report_standards:
         verdicts=gen_path(0, "verdicts.csv"),
         optimum=rules.report_optimum.output.json,
         survivors=gen_path(LAST, "survivors.npz"),
+        confirmed=[f"{RESULTS}/confirm/confirmed.csv"] if SETTINGS.confirming else [],
     output:
         csv=report(f"{REPORT}/standards.csv", caption="../report/standards.rst", category="Tables"),
     log:
@@ -61,7 +62,7 @@ rule report_standards:
     localrule: True
     run:
         report_steps.standards_step(SETTINGS, input.seeds, input.population, input.verdicts, input.optimum, input.survivors,
-                                    output.csv, log[0])
+                                    input.confirmed[0] if input.confirmed else None, output.csv, log[0])
 
 
 rule report_pareto:

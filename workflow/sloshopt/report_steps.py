@@ -62,14 +62,16 @@ STANDARDS_HEADER = ["no", "curve", "H1", "H2", "units", "H1_vs_modified_sine", "
                     "Vm", "Am", "Jm", "source"]
 
 
-def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_json, survivors_npz, out_csv,
-                   log=None) -> list[dict]:
+def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_json, survivors_npz, confirmed_csv,
+                   out_csv, log=None) -> list[dict]:
     """Table of H1, H2 of the optimum and every seed curve (the 16 standard curves and any extras).
 
     A seed's H1, H2 are its generation-0 verdict when it is among the first
     individuals of generation 0 (parent1 names it); a seed left out of
     generation 0 (population < number of seeds) is evaluated here with the
-    surrogate, and reported as not evaluated by a CFD study.
+    surrogate, and reported as not evaluated by a CFD study.  ``confirmed_csv`` (a
+    confirmation's table, or None): the optimum was chosen from it, so its row is compared
+    with the modified sine confirmed on the same mesh, not with the loop's.
     """
     from .genetics import shape_violations
     from .study import _NUMBA_LOCK, make_evaluator
@@ -102,7 +104,7 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
     opt_curve = _optimum_curve(optimum_json, survivors_npz)[1]
     rows = []
 
-    def row(no, name, h, why, curve, source):
+    def row(no, name, h, why, curve, source, ref=ref):
         m = curve.maxima()
         rows.append({"no": no, "curve": name, "H1": _fnum(h[0]), "H2": _fnum(h[1]), "units": units,
                      "H1_vs_modified_sine": _fnum(h[0] / ref[0]) if np.isfinite(ref[0]) else "",
@@ -110,7 +112,14 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
                      "feasible": "yes" if not why else f"no: {why}",
                      "Vm": f"{m['Vm']:.4f}", "Am": f"{m['Am']:.4f}", "Jm": f"{m['Jm']:.2f}", "source": source})
 
-    row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve, f"Pareto set, rule {opt['rule']}")
+    if confirmed_csv is None:
+        row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve, f"Pareto set, rule {opt['rule']}")
+    else:
+        ms = next(r for r in _read_csv(confirmed_csv) if not r["curve_csv"])
+        row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve,
+            f"Pareto set, rule {opt['rule']}, confirmed on mesh {settings.confirm['mesh']}; its ratios are to the "
+            f"modified sine confirmed there (H1 {_fnum(float(ms['H1']))}, H2 {_fnum(float(ms['H2']))} {units})",
+            ref=(float(ms["H1"]), float(ms["H2"])))
     for k, name in enumerate(names):
         row(numbers.get(name, "extra"), name, values[name], feasible[k], Curve(samples[k]), sources[name])
     with open(out_csv, "w", newline="") as fh:
