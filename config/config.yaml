@@ -5,7 +5,8 @@
 # from the confirmed values.  CFD budget, known before it starts:
 #   16 standard curves + 8 generations x 16 = 144 runs in the loop (smoke, ~20 s each)
 #   + 6 Pareto curves + the modified sine = 7 confirmation runs (study, ~95 s each),
-# about 45 min on 2 cores.
+# about an hour on 2 cores (62 min measured on a loaded machine; then 2 more study-mesh
+# runs of the optimum and the modified sine for the report's pictures of the liquid, render: true).
 # The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
 #   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}'
 # The one-minute first try on the surrogate:
