@@ -26,6 +26,7 @@ import filecmp
 import json
 import math
 import os
+import signal
 import re
 import subprocess
 import sys
@@ -298,6 +299,46 @@ def test_raising_evaluation_retried_then_failed_verdict(tmp_path):
         assert row["status"] == "failed" and "population.npz: cannot be read" in row["message"], row
         notes = (_results(tmp_path, "c") / f"gen000/eval/{ident}.attempts").read_text()
         assert re.search(r"attempt 1/3 .*raised StudyFileError.*\n.*attempt 2/3 .*started\n.*attempt 2/3 .*raised", notes), notes
+
+
+def _end_job_processes(wf: Path) -> list[str]:
+    """End the Snakemake job processes (``--target-jobs ...``, working in ``wf``) that outlived their
+    Slurm job; return their command lines.
+
+    The local cluster tracks job processes by parentage (no cgroups): when the node is set
+    DOWN, Slurm requeues the jobs and gives up their old steps, whose processes stay alive on
+    this still-running machine where a real lost node would have died with them; a cancelled
+    step's job process can escape in the same way.
+    """
+    root = str(wf.resolve())
+    found = {}
+    for d in Path("/proc").glob("[0-9]*"):
+        try:
+            cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            cwd = os.readlink(d / "cwd")
+        except OSError:
+            continue
+        if "--target-jobs" in cmd and (cwd == root or cwd.startswith(root + os.sep)):
+            found[int(d.name)] = cmd
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        for pid in found:
+            try:
+                os.kill(pid, sig)
+            except ProcessLookupError:
+                pass
+        if found:
+            time.sleep(2)
+    return list(found.values())
+
+
+@pytest.fixture(autouse=True)
+def _no_job_process_left(tmp_path):
+    """Every Slurm study test ends the job processes its study left behind, and says so."""
+    yield
+    left = _end_job_processes(tmp_path)
+    if left:
+        print(f"\nended {len(left)} job process(es) that outlived their Slurm job: "
+              + "; ".join(c.split(" --allowed-rules")[0].split("--target-jobs ")[-1] for c in left))
 
 
 @pytest.mark.cfd  # runs interFoam
