@@ -74,10 +74,7 @@ def select_step(settings, survivors_npz, seeds_npz, gen0_population_csv, gen0_ve
     samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
     sources = [str(surv["ids"][k]) for k in rows] + [ms_ids[0] if ms_ids else REFERENCE]
     loop_F = np.vstack([F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]])
-    _write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids))
-    with np.load(out_npz) as z:
-        arrays = {k: z[k] for k in z.files}
-    np.savez(out_npz, **arrays, loop_F=loop_F)
+    _write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
     Path(out_curves).mkdir(parents=True, exist_ok=True)
     for ident, x in zip(ids, samples):
         write_curve_csv(Curve(x, ident), Path(out_curves) / f"{ident}.csv")

@@ -155,8 +155,9 @@ def _read_seeds(path) -> tuple[np.ndarray, np.ndarray]:
 
 # -- population ----------------------------------------------------------------------
 
-def _write_population(out_npz, out_csv, ids, samples, parents, draws) -> None:
-    _save_npz(out_npz, ids=np.array(ids), samples=samples, parents=np.array(parents), draws=np.asarray(draws))
+def _write_population(out_npz, out_csv, ids, samples, parents, draws, **extra) -> None:
+    """population.npz (ids, samples, parents, draws and any ``extra`` arrays) and its CSV summary."""
+    _save_npz(out_npz, ids=np.array(ids), samples=samples, parents=np.array(parents), draws=np.asarray(draws), **extra)
     rows = ([*r[:1], p1, p2, d, *r[1:]] for r, (p1, p2), d in zip(_curve_rows(ids, samples), parents, draws))
     _write_csv(out_csv, ["id", "parent1", "parent2", "draws", "min_V", "Vm", "Am", "Am-", "Jm"], rows)
 
