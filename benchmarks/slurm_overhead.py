@@ -33,7 +33,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SLURM = ["--workflow-profile", str(REPO / "profiles/slurm"), "--profile", str(REPO / "profiles/slurm-local")]
-CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "render=false", "generations=1", "population=4", "study=c", "t_c=0.9", "cfd={mesh: smoke}"]
+CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "render=false", "generations=1", "population=4", "study=c", "t_c=0.9", "cfd={mesh: smoke}", "surrogate_seeds={count: 0}"]
 
 
 def env() -> dict:

@@ -1,14 +1,16 @@
-# The default study: CFD in the loop on a budget.  Each generation breeds a pool of
-# 128 children with the paper's operators; a model fitted to the study's own CFD
-# results picks 16 of them for interFoam (the `smoke` mesh); the final Pareto set
-# and the modified sine are confirmed on the `study` mesh and the optimum is chosen
-# from the confirmed values.  CFD budget, known before it starts:
-#   16 standard curves + 8 generations x 16 = 144 runs in the loop (smoke, ~20 s each)
-#   + 6 Pareto curves + the modified sine = 7 confirmation runs (study, ~95 s each),
-# about an hour on 2 cores (62 min measured on a loaded machine; then 2 more study-mesh
-# runs of the optimum and the modified sine for the report's pictures of the liquid, render: true).
+# The default study: CFD in the loop on a budget.  A surrogate study (seconds: the
+# dual pendulum retuned to the bottle's first sloshing mode) runs first and 4 curves
+# spread along its front join the 16 standard curves in generation 0.  Each later
+# generation breeds a pool of 128 children with the paper's operators; a model fitted
+# to the study's own CFD results picks 16 of them for interFoam (the `smoke` mesh);
+# the final Pareto set and the modified sine are confirmed on the `study` mesh and the
+# optimum is chosen from the confirmed values.  CFD budget, known before it starts:
+#   20 seeds + 8 generations x 16 = 148 runs in the loop (smoke, ~20 s each)
+#   + 6 Pareto curves + the modified sine = 7 confirmation runs (study mesh),
+# about an hour on 2 cores; then 2 more study-mesh runs of the optimum and the
+# modified sine for the report's pictures of the liquid (render: true).
 # The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
-#   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}'
+#   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}' 'surrogate_seeds={count: 0}'
 # The one-minute first try on the surrogate:
 #   snakemake --cores 2 --config evaluator=surrogate mode=plain generations=5 population=12 study=first 'confirm={mesh: none}'
 # Every field, its unit and allowed range: workflow/schemas/config.schema.yaml.
@@ -16,7 +18,11 @@ study: cfd-screened
 evaluator: cfd
 mode: screened
 generations: 9
-population: 16
+population: 20
+surrogate_seeds:
+  count: 4
+  generations: 50
+  population: 36
 screening:
   evaluations: 16
   pool: 128

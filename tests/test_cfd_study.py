@@ -19,7 +19,8 @@ pytestmark = pytest.mark.cfd
 # loop's own mesh here, so confirmed values must equal the loop's (serial interFoam is
 # deterministic), which checks that every slot carries the right curve.
 CONFIG = ["evaluator=cfd", "mode=screened", "generations=2", "population=4", "study=cs", "t_c=0.7",
-          "cfd={mesh: smoke}", "screening={evaluations: 2, pool: 8, min_results: 3}", "confirm={mesh: smoke, count: 2}"]
+          "cfd={mesh: smoke}", "screening={evaluations: 2, pool: 8, min_results: 3}", "confirm={mesh: smoke, count: 2}",
+          "surrogate_seeds={count: 0}"]
 
 
 @pytest.fixture(scope="module")

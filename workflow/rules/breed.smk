@@ -1,7 +1,32 @@
 # Seeds, the initial population, and breeding of every later generation.
 
 
+SURROGATE_SEEDING = SETTINGS.surrogate_seeding()
+
+if SURROGATE_SEEDING is not None:
+
+    rule surrogate_seeds:
+        input:
+            extra=list(SETTINGS.extra_seeds),
+        output:
+            npz=f"{RESULTS}/surrogate_seeds/seeds.npz",
+            csv=f"{RESULTS}/surrogate_seeds/seeds.csv",
+            curves=directory(f"{RESULTS}/surrogate_seeds/curves"),
+        params:
+            seeding=SURROGATE_SEEDING,
+            n_points=SETTINGS.n_points,
+        log:
+            f"{RESULTS}/logs/surrogate_seeds.log",
+        localrule: True
+        run:
+            from sloshopt.surrogate_seeds import seeds_step
+
+            seeds_step(params.seeding, input.extra, params.n_points, output.npz, output.csv, output.curves, log[0])
+
+
 rule seeds:
+    input:
+        surrogate=[f"{RESULTS}/surrogate_seeds/seeds.npz"] if SURROGATE_SEEDING is not None else [],
     output:
         npz=f"{RESULTS}/seeds.npz",
         csv=f"{RESULTS}/seeds.csv",
@@ -12,7 +37,7 @@ rule seeds:
         f"{RESULTS}/logs/seeds.log",
     localrule: True
     run:
-        study.write_seeds(params.extra, params.n_points, output.npz, output.csv, log[0])
+        study.write_seeds(params.extra, params.n_points, output.npz, output.csv, log[0], (input.surrogate or [None])[0])
 
 
 rule initial_population:

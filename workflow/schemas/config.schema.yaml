@@ -69,6 +69,20 @@ properties:
     items: {type: string}
     default: []
     description: curve CSV files (T,S[,V,A,J]) added to the 16 standard curves as initial individuals
+  surrogate_seeds:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      CFD studies (ignored by the surrogate evaluator): seeds from a surrogate
+      study run first (seconds): NSGA-II on the dual pendulum
+      retuned to the bottle's first sloshing mode; `count` curves spread along its
+      front join the standard curves and `extra_seeds` in generation 0, so
+      `population` must hold 16 + extra seeds + count (README, "Screened studies")
+    properties:
+      count: {type: integer, minimum: 0, maximum: 100, default: 0, description: "seed curves taken from the surrogate's front; 0: no surrogate study"}
+      generations: {type: integer, minimum: 1, maximum: 1000, default: 50, description: "generations of the surrogate study"}
+      population: {type: integer, minimum: 4, maximum: 10000, default: 36, description: "population of the surrogate study"}
   t_r:
     type: number
     minimum: 0

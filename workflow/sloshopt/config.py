@@ -105,6 +105,11 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     if full["evaluator"] == "cfd" and full["confirm"]["mesh"] != "none" and full["confirm"]["count"] > full["population"]:
         raise ConfigError(f"config field 'confirm.count': got {full['confirm']['count']!r}, "
                           f"allowed: integer <= population = {full['population']}")
+    n_seeds = 16 + len(full["extra_seeds"]) + (full["surrogate_seeds"]["count"] if full["evaluator"] == "cfd" else 0)
+    if n_seeds > 16 and full["population"] < n_seeds:
+        raise ConfigError(f"config field 'population': got {full['population']!r}, allowed: integer >= {n_seeds} "
+                          f"(16 standard curves + {len(full['extra_seeds'])} extra_seeds + surrogate_seeds.count "
+                          f"{full['surrogate_seeds']['count']}: generation 0 holds every seed)")
     if full["t_c"] < full["t_f"]:
         raise ConfigError(f"config field 't_c': got {full['t_c']!r}, allowed: number >= t_f = {full['t_f']}")
     if full["t_r"] > full["t_c"]:
@@ -160,6 +165,7 @@ class StudySettings:
     render: bool = True
     screening: dict = field(default_factory=dict)
     confirm: dict = field(default_factory=dict)
+    surrogate_seeds: dict = field(default_factory=dict)
 
     @classmethod
     def from_config(cls, config: dict) -> "StudySettings":
@@ -172,6 +178,7 @@ class StudySettings:
             pendulum=PendulumParams(l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]),
             extra_seeds=tuple(c["extra_seeds"]), cfd=dict(c["cfd"]), resources=dict(c["resources"]),
             optimum=dict(c["optimum"]), mode=c["mode"], render=c["render"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
+            surrogate_seeds=dict(c["surrogate_seeds"]),
         )
 
     def cfd_settings(self, mesh: str | None = None):
@@ -252,6 +259,20 @@ class StudySettings:
         bottle = self.bottle()
         return FeatureSettings(self.motion, float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.t_r,
                                self.screening["zeta"], self.pendulum.g)
+
+    def surrogate_seeding(self):
+        """What the surrogate seed study reads (``surrogate_seeds.SurrogateSeeding``; a rule's ``params``),
+        its pendulum retuned to the bottle's liquid; None when ``surrogate_seeds.count`` is 0 or the study's
+        evaluator is the surrogate itself."""
+        from .surrogate_seeds import SurrogateSeeding, tuned_pendulum
+
+        s = self.surrogate_seeds
+        if not s.get("count") or self.evaluator != "cfd":
+            return None
+        bottle = self.bottle()
+        pendulum = tuned_pendulum(float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.pendulum)
+        return SurrogateSeeding(s["count"], s["generations"], s["population"], self.seed, self.sigma_c, self.sigma_m,
+                                self.motion, pendulum, self.t_r)
 
     def breeding(self) -> Breeding:
         """The settings seeding, breeding, screening and survival read (a rule's ``params``)."""

@@ -140,9 +140,13 @@ def load_seeds(extra_seeds, n_points: int) -> tuple[list[str], np.ndarray]:
     return [c.name for c in curves], np.stack([c.samples for c in curves])
 
 
-def write_seeds(extra_seeds, n_points: int, out_npz, out_csv, log=None) -> None:
-    """seeds.npz / .csv: the 16 standard curves and the ``extra_seeds`` CSVs on ``n_points`` samples."""
+def write_seeds(extra_seeds, n_points: int, out_npz, out_csv, log=None, surrogate_npz=None) -> None:
+    """seeds.npz / .csv: the 16 standard curves, the ``extra_seeds`` CSVs on ``n_points`` samples and
+    the surrogate study's seeds (``surrogate_seeds.seeds_step``), if given."""
     names, samples = load_seeds(extra_seeds, n_points)
+    if surrogate_npz is not None:
+        more_names, more = _read_seeds(surrogate_npz)
+        names, samples = names + [str(n) for n in more_names], np.concatenate([samples, more])
     _save_npz(out_npz, names=np.array(names), samples=samples)
     _write_csv(out_csv, ["name", "min_V", "Vm", "Am", "Am-", "Jm"], _curve_rows(names, samples))
     _report(log, f"{len(names)} seed curves: {', '.join(names)}")

@@ -1,0 +1,107 @@
+"""Seeds from the retuned-pendulum surrogate study for a CFD study's generation 0."""
+
+import math
+
+import numpy as np
+import pytest
+
+import yaml
+
+from conftest import REPO, run_snakemake
+from sloshopt.config import ConfigError, StudySettings, validate_config
+from sloshopt.curves import read_curve_csv
+from sloshopt.evaluators import SurrogateEvaluator
+from sloshopt.pendulum import PendulumParams
+from sloshopt.study import read_population, write_seeds
+from sloshopt.surrogate_seeds import SurrogateSeeding, seeds_step, tuned_pendulum
+
+J11 = 1.8411837813406593  # first zero of J1'
+
+
+def test_tuned_pendulum_has_the_first_sloshing_mode_of_the_liquid():
+    # omega_1^2 = g k tanh(k h), k = j11 / R, so l = g / omega_1^2 = 1 / (k tanh(k h)), whatever g and l were.
+    for radius, depth, g in ((0.025, 0.03, 9.81), (0.04, 0.2, 3.7)):
+        k = J11 / radius
+        p = tuned_pendulum(radius, depth, PendulumParams(l=0.0082, g=g, c_m=0.3))
+        assert p.l == pytest.approx(1.0 / (k * math.tanh(k * depth)), rel=1e-9)
+        assert (p.g, p.c_m) == (g, 0.3)
+
+
+def test_the_default_cfd_study_seeds_from_the_bottle_tuned_surrogate():
+    s = StudySettings.from_config(yaml.safe_load((REPO / "config" / "config.yaml").read_text()))
+    seeding = s.surrogate_seeding()
+    assert seeding.count == 4 and s.population >= 16 + seeding.count
+    assert seeding.pendulum.l == pytest.approx(0.01428, abs=5e-5)  # 4.17 Hz, the default bottle's first mode
+    assert s.loop_budget == s.population + (s.generations - 1) * s.screening["evaluations"] <= 150
+
+
+def test_the_surrogate_evaluator_and_count_0_take_no_surrogate_seeds():
+    assert StudySettings.from_config({"evaluator": "surrogate", "population": 12}).surrogate_seeding() is None
+    assert StudySettings.from_config({"surrogate_seeds": {"count": 0}, "population": 16}).surrogate_seeding() is None
+
+
+@pytest.mark.parametrize("override, field", [
+    ({"evaluator": "cfd", "population": 19, "surrogate_seeds": {"count": 4}}, "'population'"),
+    ({"surrogate_seeds": {"count": -1}}, "'surrogate_seeds.count'"),
+    ({"surrogate_seeds": {"generations": 0}}, "'surrogate_seeds.generations'"),
+    ({"surrogate_seeds": {"populaton": 36}}, "populaton"),
+])
+def test_bad_surrogate_seed_settings_name_the_field(override, field):
+    with pytest.raises(ConfigError, match=field):
+        validate_config(override)
+
+
+@pytest.fixture(scope="module")
+def seeded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("surrogate-seeds")
+    s = StudySettings.from_config({"evaluator": "cfd", "n_points": 257, "surrogate_seeds": {"count": 4}, "population": 20})
+    seeding = SurrogateSeeding(**{**vars(s.surrogate_seeding()), "generations": 12, "population": 20})
+    seeds_step(seeding, [], 257, out / "seeds.npz", out / "seeds.csv", out / "curves", out / "log")
+    return seeding, out
+
+
+def test_surrogate_seeds_are_spread_along_a_front_of_feasible_curves(seeded):
+    seeding, out = seeded
+    z = read_population(out / "seeds.npz")
+    assert list(z["names"]) == [f"surrogate-{k}" for k in range(1, 5)]
+    F = z["F"]
+    assert np.all(np.diff(F[:, 0]) > 0) and np.all(np.diff(F[:, 1]) < 0)  # along the front: no seed dominates another
+    again = SurrogateEvaluator(seeding.motion, seeding.pendulum, seeding.t_r).evaluate(
+        [read_curve_csv(out / "curves" / f"{n}.csv", 257) for n in z["names"]])
+    np.testing.assert_allclose([[r.H1, r.H2] for r in again], F, rtol=1e-9)
+    assert all(read_curve_csv(out / "curves" / f"{n}.csv", 257).check().ok for n in z["names"])
+    assert "pendulum l = 14.28 mm" in (out / "log").read_text()
+
+
+def test_surrogate_seeds_are_reproducible_and_depend_on_the_seed(seeded, tmp_path):
+    seeding, out = seeded
+    for seed, same in ((seeding.seed, True), (seeding.seed + 1, False)):
+        d = tmp_path / str(seed)
+        seeds_step(SurrogateSeeding(**{**vars(seeding), "seed": seed}), [], 257, d / "s.npz", d / "s.csv", d / "c")
+        assert np.array_equal(read_population(d / "s.npz")["samples"], read_population(out / "seeds.npz")["samples"]) is same
+
+
+def test_the_seed_file_puts_them_after_the_standard_curves(seeded, tmp_path):
+    _, out = seeded
+    write_seeds([], 257, tmp_path / "seeds.npz", tmp_path / "seeds.csv", surrogate_npz=out / "seeds.npz")
+    z = read_population(tmp_path / "seeds.npz")
+    assert len(z["names"]) == 20 and z["names"][0] == "cubic" and list(z["names"][16:]) == list(read_population(out / "seeds.npz")["names"])
+    np.testing.assert_array_equal(z["samples"][16:], read_population(out / "seeds.npz")["samples"])
+
+
+def test_a_cfd_study_starts_from_the_standard_curves_and_the_surrogate_seeds(tmp_path):
+    from sloshopt.foam import have_interfoam
+
+    if not have_interfoam():
+        pytest.skip("interFoam is not installed here (scripts/setup.sh installs it): a CFD study does not load without it")
+    # Generation 0 of the default study, built for real (the surrogate study, the seeds, the population); no CFD run.
+    target = "results/cfd-screened/gen000/population.npz"
+    run_snakemake(tmp_path, "--cores", "2", target, "--config", "n_points=257")
+    root = tmp_path / "results" / "cfd-screened"
+    pop, mine = read_population(tmp_path / target), read_population(root / "surrogate_seeds" / "seeds.npz")
+    assert [p[0] for p in pop["parents"][16:]] == list(mine["names"]) == [f"surrogate-{k}" for k in range(1, 5)]
+    np.testing.assert_array_equal(pop["samples"][16:], mine["samples"])
+    assert "surrogate study: 50 x 36" in (root / "logs" / "surrogate_seeds.log").read_text()
+    plan = run_snakemake(tmp_path, "-n", "--cores", "1", target, "--config", "n_points=257", "surrogate_seeds={count: 0}",
+                         "population=16").stdout
+    assert "rule surrogate_seeds:" not in plan and "rule seeds:" in plan

@@ -1,0 +1,92 @@
+"""Seed curves for a CFD study from a cheap surrogate study run first.
+
+A CFD study's generation 0 holds the 16 standard curves.  None of them is
+close to the front, and the loop's budget is too small to walk far from them.
+A surrogate study costs seconds: NSGA-II (pymoo, with the paper's operators of
+``pymoo_ops``) on the dual pendulum retuned to the bottle's first sloshing mode
+(l = g / omega_1^2, omega_1 of ``modal.cylinder_modes`` for the liquid's radius
+and depth; the study's c/m).  ``count`` curves spread along its Pareto front
+join the standard curves as seeds, so the CFD loop starts from the surrogate's
+answer and corrects it.  The paper's own pendulum length (8.2 mm) is not used
+here: its mode (5.5 Hz) is not the bottle's (4.2 Hz for the default bottle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .confirm import spread_along_front
+from .curves import Curve, write_curve_csv
+from .evaluators.surrogate import SurrogateEvaluator
+from .modal import cylinder_modes
+from .motion import MotionParams
+from .pendulum import PendulumParams
+
+__all__ = ["SurrogateSeeding", "tuned_pendulum", "surrogate_front", "seeds_step"]
+
+
+def tuned_pendulum(radius: float, depth: float, pendulum: PendulumParams) -> PendulumParams:
+    """``pendulum`` with its length set to g / omega_1^2 of the liquid (radius, depth in m)."""
+    omega1 = float(cylinder_modes(radius, depth, pendulum.g, 1).omega[0])
+    return PendulumParams(l=pendulum.g / omega1**2, g=pendulum.g, c_m=pendulum.c_m, reading=pendulum.reading,
+                          step=pendulum.step)
+
+
+@dataclass(frozen=True)
+class SurrogateSeeding:
+    """What the surrogate study reads: how many seeds it gives, its size, operators, machine and pendulum."""
+
+    count: int
+    generations: int
+    population: int
+    seed: int
+    sigma_c: float
+    sigma_m: float
+    motion: MotionParams
+    pendulum: PendulumParams  # already tuned to the bottle (``tuned_pendulum``)
+    t_r: float
+
+
+def surrogate_front(s: SurrogateSeeding, seeds: np.ndarray):
+    """Run the surrogate study from ``seeds`` (K, 4, n).
+
+    Returns (samples (m, 4, n), F (m, 2) in rad, G (m, 3), rank (m,)) of its final population.
+    """
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.optimize import minimize
+
+    from .pymoo_ops import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
+
+    problem = CurveProblem(SurrogateEvaluator(s.motion, s.pendulum, s.t_r), seeds.shape[-1])
+    algorithm = NSGA2(pop_size=s.population, sampling=SeedSampling(seeds, s.sigma_c, s.sigma_m),
+                      crossover=CurveCrossover(s.sigma_c), mutation=CurveMutation(seeds, s.sigma_m),
+                      eliminate_duplicates=False)
+    res = minimize(problem, algorithm, ("n_gen", s.generations), seed=s.seed, verbose=False)
+    pop = res.pop
+    return to_samples(pop.get("X")), pop.get("F"), pop.get("G"), pop.get("rank").astype(int)
+
+
+def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv, out_curves, log=None) -> None:
+    """surrogate_seeds.npz (names, samples, F): ``count`` curves spread along the front of a surrogate
+    study seeded like the CFD study (standard curves and ``extra_seeds`` on ``n_points`` samples);
+    out_csv lists them with their pendulum H1, H2 (rad); one curve CSV each in ``out_curves``."""
+    from .study import _report, _save_npz, _write_csv, load_seeds
+
+    _, seeds = load_seeds(extra_seeds, n_points)
+    samples, F, G, rank = surrogate_front(s, seeds)
+    rows = spread_along_front(F, G, rank, s.count)
+    names = [f"surrogate-{k + 1}" for k in range(len(rows))]
+    for out in (out_npz, out_csv):
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+    _save_npz(out_npz, names=np.array(names), samples=samples[rows], F=F[rows])
+    _write_csv(out_csv, ["name", "pendulum_H1_rad", "pendulum_H2_rad"],
+               ([n, repr(float(f[0])), repr(float(f[1]))] for n, f in zip(names, F[rows])))
+    Path(out_curves).mkdir(parents=True, exist_ok=True)
+    for name, x in zip(names, samples[rows]):
+        write_curve_csv(Curve(x, name), Path(out_curves) / f"{name}.csv")
+    _report(log, f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
+                 f"(the bottle's first mode), c/m = {s.pendulum.c_m:g} 1/s; {len(rows)} seeds from its front: "
+                 + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} rad)" for n, f in zip(names, F[rows])))
