@@ -5,10 +5,12 @@
 Stages (each resumable: the studies are Snakemake workflows, the extra runs are
 skipped when their result exists; each stage's figures are written as soon as it ends):
 
-1. ``screened``: the default ``config/config.yaml`` (loop on the smoke mesh,
-   144 interFoam runs, Pareto set and modified sine confirmed on the study mesh).
-2. ``plain``: plain NSGA-II with the same seed, population (16), generations (9),
-   mesh and so the same 144 runs; its optimum (same rule) then run on the study mesh.
+1. ``screened``: the default ``config/config.yaml`` (4 retuned-pendulum seeds, loop
+   on the smoke mesh, 148 interFoam runs, Pareto set and modified sine confirmed on
+   the study mesh).
+2. ``plain``: the paper's plain NSGA-II (standard seeds only) with the same seed, mesh
+   and generations (9) at population 16: 144 runs; its optimum (same rule) then run
+   on the study mesh.
 3. ``pendulum``: the paper's 50 x 36 surrogate study with the pendulum retuned to
    the bottle's first sloshing mode (l = g / omega_1^2); its optimum on the study mesh.
 
@@ -123,7 +125,8 @@ def main(argv=None) -> int:
 
     # 2. plain NSGA-II, same budget, mesh and seed
     p_res = work / "results" / "bench-plain"
-    wall = run_study(work, "bench-plain", ["mode=plain", "confirm={mesh: none}"], log)
+    wall = run_study(work, "bench-plain", ["mode=plain", "population=16", "surrogate_seeds={count: 0}",
+                                           "confirm={mesh: none}", "render=false"], log)
     summary["wall_s"]["plain"] = summary["wall_s"].get("plain") or wall
     copy_outputs(p_res, out / "cfd_study" / "plain", ["history.csv", "pareto.csv", "report/optimum.json"])
     p_opt = json.loads((p_res / "report" / "optimum.json").read_text())
@@ -165,10 +168,11 @@ def write_table(s: dict, path: Path) -> None:
     for name, h1, h2 in rows:
         lines.append(f"| {name} | {1e3 * h1:.2f} | {1e3 * h2:.2f} | {100 * (h1 / ms['H1'] - 1):+.0f} % | {100 * (h2 / ms['H2'] - 1):+.0f} % |")
     ls = s["loop_smoke"]
-    lines += ["", "| loop (smoke mesh, 144 runs each) | best H1 (mm) | best H2 (mm) | hypervolume (mm²) |", "|---|---|---|---|"]
+    lines += ["", "| loop (smoke mesh) | CFD runs | best H1 (mm) | best H2 (mm) | hypervolume (mm²) |", "|---|---|---|---|---|"]
     for k in ("screened", "plain"):
-        lines.append(f"| {k} | {1e3 * ls[k]['best_H1']:.2f} | {1e3 * ls[k]['best_H2']:.2f} | {1e6 * ls[k]['hypervolume']:.2f} |")
-    lines.append(f"| screened / plain | {ls['screened']['best_H1'] / ls['plain']['best_H1']:.3f} | "
+        lines.append(f"| {k} | {s[k]['evaluations_loop']} | {1e3 * ls[k]['best_H1']:.2f} | {1e3 * ls[k]['best_H2']:.2f} | "
+                     f"{1e6 * ls[k]['hypervolume']:.2f} |")
+    lines.append(f"| screened / plain | | {ls['screened']['best_H1'] / ls['plain']['best_H1']:.3f} | "
                  f"{ls['screened']['best_H2'] / ls['plain']['best_H2']:.3f} | "
                  f"{ls['screened']['hypervolume'] / max(ls['plain']['hypervolume'], 1e-30):.3f} |")
     path.write_text("\n".join(lines) + "\n")
