@@ -1,6 +1,7 @@
 """The default CFD study (screened, CFD in the loop) against plain NSGA-II on the same CFD budget.
 
     .venv/bin/python benchmarks/cfd_study.py [--workdir DIR] [--out benchmarks/results]
+        [--reuse plain pendulum --reuse-from OLD.json]
 
 Stages (each resumable: the studies are Snakemake workflows, the extra runs are
 skipped when their result exists; each stage's figures are written as soon as it ends):
@@ -13,6 +14,10 @@ skipped when their result exists; each stage's figures are written as soon as it
    on the study mesh.
 3. ``pendulum``: the paper's 50 x 36 surrogate study with the pendulum retuned to
    the bottle's first sloshing mode (l = g / omega_1^2); its optimum on the study mesh.
+
+``--reuse`` takes the named stages from an earlier summary (``--reuse-from``) and,
+for ``plain``, its Pareto set from ``--out``/cfd_study/plain/pareto.csv, instead of
+running them again: for a stage whose code and settings have not changed since.
 
 Writes ``cfd_study.json`` / ``cfd_study.md`` (the comparison table),
 ``cfd_study_optimum.csv`` (the screened study's optimum as a curve CSV) and
@@ -96,14 +101,20 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workdir", type=Path, default=ROOT, help="where the studies run (a copy of the repository)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--reuse", nargs="*", default=[], choices=["plain", "pendulum"])
+    ap.add_argument("--reuse-from", type=Path, help="the earlier cfd_study.json of --reuse")
     args = ap.parse_args(argv)
-    from sloshopt.modal import cylinder_modes
+    old = json.loads(args.reuse_from.read_text()) if args.reuse else {}
 
     out, work = args.out, args.workdir
     out.mkdir(parents=True, exist_ok=True)
     log = out / "cfd_study.log"
     summary_path = out / "cfd_study.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
+    for stage in args.reuse:
+        summary[stage] = {**old[stage], "reused_from": str(args.reuse_from)}
+        if stage == "plain":
+            summary.setdefault("wall_s", {})["plain"] = old["wall_s"]["plain"]
 
     def save():
         summary_path.write_text(json.dumps(summary, indent=2) + "\n")
@@ -125,29 +136,19 @@ def main(argv=None) -> int:
 
     # 2. plain NSGA-II, same budget, mesh and seed
     p_res = work / "results" / "bench-plain"
-    wall = run_study(work, "bench-plain", ["mode=plain", "population=16", "surrogate_seeds={count: 0}",
-                                           "confirm={mesh: none}", "render=false"], log)
-    summary["wall_s"]["plain"] = summary["wall_s"].get("plain") or wall
-    copy_outputs(p_res, out / "cfd_study" / "plain", ["history.csv", "pareto.csv", "report/optimum.json"])
-    p_opt = json.loads((p_res / "report" / "optimum.json").read_text())
-    summary["plain"] = {"optimum": p_opt, "study_mesh": study_mesh_result(work, "plain-optimum", p_res / p_opt["curve_csv"]),
-                        "evaluations_loop": int(read_csv(p_res / "history.csv")[-1]["evaluations"])}
-    save()
+    if "plain" not in args.reuse:
+        run_plain(work, p_res, summary, out, log)
+        save()
 
     # 3. the retuned-pendulum surrogate study's pick
-    omega1 = float(cylinder_modes(0.025, 0.025).omega[0])
-    l_tuned = 9.81 / omega1**2
-    u_res = work / "results" / "bench-pendulum"
-    run_study(work, "bench-pendulum", ["evaluator=surrogate", "mode=plain", "generations=50", "population=36",
-                                       f"pendulum_l={l_tuned:.6g}", "confirm={mesh: none}"], log)
-    u_opt = json.loads((u_res / "report" / "optimum.json").read_text())
-    summary["pendulum"] = {"pendulum_l": l_tuned, "optimum": u_opt,
-                           "study_mesh": study_mesh_result(work, "pendulum-optimum", u_res / u_opt["curve_csv"])}
-    save()
+    if "pendulum" not in args.reuse:
+        run_pendulum(work, summary, log)
+        save()
 
     # the comparison
     ref = np.array([float(v) for v in json.loads((s_res / "gen000" / "summary.json").read_text())["hv_ref"]])
-    fs, fp = loop_front(s_res), loop_front(p_res)
+    fs = loop_front(s_res)
+    fp = loop_front(p_res if "plain" not in args.reuse else out / "cfd_study" / "plain")
     summary["loop_smoke"] = {
         "hv_ref": ref.tolist(),
         "screened": {"best_H1": float(fs[:, 0].min()), "best_H2": float(fs[:, 1].min()), "hypervolume": hypervolume(fs, ref)},
@@ -156,6 +157,31 @@ def main(argv=None) -> int:
     save()
     write_table(summary, out / "cfd_study.md")
     return 0
+
+
+def run_plain(work: Path, p_res: Path, summary: dict, out: Path, log: Path) -> None:
+    """Plain NSGA-II, same budget, mesh and seed; its optimum on the study mesh."""
+    wall = run_study(work, "bench-plain", ["mode=plain", "population=16", "surrogate_seeds={count: 0}",
+                                           "confirm={mesh: none}", "render=false"], log)
+    summary["wall_s"]["plain"] = summary["wall_s"].get("plain") or wall
+    copy_outputs(p_res, out / "cfd_study" / "plain", ["history.csv", "pareto.csv", "report/optimum.json"])
+    p_opt = json.loads((p_res / "report" / "optimum.json").read_text())
+    summary["plain"] = {"optimum": p_opt, "study_mesh": study_mesh_result(work, "plain-optimum", p_res / p_opt["curve_csv"]),
+                        "evaluations_loop": int(read_csv(p_res / "history.csv")[-1]["evaluations"])}
+
+
+def run_pendulum(work: Path, summary: dict, log: Path) -> None:
+    """The 50 x 36 surrogate study with the pendulum retuned to the bottle's first mode; its pick on the study mesh."""
+    from sloshopt.modal import cylinder_modes
+
+    omega1 = float(cylinder_modes(0.025, 0.025).omega[0])
+    l_tuned = 9.81 / omega1**2
+    u_res = work / "results" / "bench-pendulum"
+    run_study(work, "bench-pendulum", ["evaluator=surrogate", "mode=plain", "generations=50", "population=36",
+                                       f"pendulum_l={l_tuned:.6g}", "confirm={mesh: none}"], log)
+    u_opt = json.loads((u_res / "report" / "optimum.json").read_text())
+    summary["pendulum"] = {"pendulum_l": l_tuned, "optimum": u_opt,
+                           "study_mesh": study_mesh_result(work, "pendulum-optimum", u_res / u_opt["curve_csv"])}
 
 
 def write_table(s: dict, path: Path) -> None:
