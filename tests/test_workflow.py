@@ -115,13 +115,15 @@ def test_kill_and_resume_finishes_without_rerunning(small_study, tmp_path):
         ("sigma_c=nan", ["sigma_c", "finite"]),
         ("t_f=inf", ["t_f"]),
         ("resources={runtime: 0}", ["resources.runtime", ">= 1"]),
-        ("extra_seeds=[no-such-seed.csv]", ["extra_seeds", "no-such-seed.csv"]),
-        ("confirm={mesh: fine, count: 40}", ["confirm.count", "population = 16"]),
+        (("extra_seeds=[no-such-seed.csv]", "population=21"), ["extra_seeds", "no-such-seed.csv"]),
+        (("extra_seeds=[a.csv]", "population=20"), ["population", ">= 21", "16 standard curves + 1 extra_seeds + surrogate_seeds.count 4"]),
+        ("confirm={mesh: fine, count: 40}", ["confirm.count", "population = 20"]),
         ("cfd={geometry: {profile: no-such-bottle.csv, rest_level: 0.02}}", ["config field 'cfd'", "no-such-bottle.csv"]),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, override, words):
-    proc = run_snakemake(tmp_path, "--cores", "1", "--config", override, check=False)
+    args = [override] if isinstance(override, str) else list(override)
+    proc = run_snakemake(tmp_path, "--cores", "1", "--config", *args, check=False)
     assert proc.returncode != 0
     text = proc.stdout + proc.stderr
     for word in words:

@@ -1,0 +1,179 @@
+"""What the case's numerics do to H1 and H2: time scheme, time step and Courant limits, on one mesh.
+
+Each variant writes the evaluator's case for a standard curve on the default
+bottle (``cells`` across the body radius; ``--small``: the cylinder R = h = 25 mm
+at theta_f = 0.01 rad, where linear theory holds and the free residual wave
+keeps its amplitude), then changes the named entries of its dictionaries, runs it serially and records H1, H2, the time steps taken
+and the wall time in ``benchmarks/results/cfd_numerics.csv`` (one row per run,
+appended as soon as it ends; a (curve, cells, variant) already there is not run
+again).  The h_max(t) series go to ``benchmarks/results/cfd_numerics/``.
+
+    .venv/bin/python benchmarks/cfd_numerics.py [--curve modified-sine] [--cells 15] [--small]
+        [--variants euler euler-dt0.6ms cn0.9 cn0.9-dt0.6ms backward cn0.9-outer2 cn0.9-predictor]
+        [--work-dir DIR]
+    .venv/bin/python benchmarks/cfd_numerics.py --plot     # cfd_numerics.png from the recorded series
+
+``load`` is the 1-minute load average when the run started (2 cores: above 1.5,
+wall times are upper bounds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import re
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, acceleration, cylinder, have_interfoam, levels
+from sloshopt.foam.case import RunControl, write_case
+from sloshopt.foam.mesh import MeshPreset
+from sloshopt.foam.run import run_case
+from sloshopt.modal import linear_levels
+from sloshopt.motion import MotionParams
+from sloshopt.standard import standard_curve
+
+HERE = Path(__file__).resolve().parent
+FIELDS = ("case", "curve", "cells_per_radius", "variant", "ddt", "max_co", "max_delta_t_s", "cells", "status", "H1_mm", "H2_mm",
+          "steps", "median_dt_s", "wall_time_s", "load", "H1_linear_mm", "H2_linear_mm")
+
+# name: (ddtSchemes entries, maxCo = maxAlphaCo, maxDeltaT cap in s or None for the preset's capillary cap,
+#        PIMPLE entries changed in fvSolution)
+VARIANTS = {
+    "euler": ("default Euler;", 0.5, None, {}),
+    "euler-dt0.6ms": ("default Euler;", 0.5, 6e-4, {}),
+    "cn0.9": ("default CrankNicolson 0.9;", 0.5, None, {}),
+    "cn0.9-dt0.6ms": ("default CrankNicolson 0.9;", 0.5, 6e-4, {}),
+    "backward": ("default backward; ddt(alpha) Euler;", 0.5, None, {}),  # MULES takes only Euler or CN
+    "cn0.9-outer2": ("default CrankNicolson 0.9;", 0.5, None, {"nOuterCorrectors": "2"}),
+    "cn0.9-predictor": ("default CrankNicolson 0.9;", 0.5, None, {"momentumPredictor": "yes"}),
+    "cn0.9-slip": ("default CrankNicolson 0.9;", 0.5, None, {}),  # and free-slip bottle walls
+}
+
+
+def _set(path: Path, pattern: str, replacement: str) -> None:
+    text, n = re.subn(pattern, replacement, path.read_text(), flags=re.MULTILINE)
+    if n != 1:
+        raise ValueError(f"{path}: {pattern!r} matched {n} times")
+    path.write_text(text)
+
+
+def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: bool, t_r: float = 0.6) -> dict:
+    ddt, max_co, max_dt, pimple = VARIANTS[variant]
+    mesh = MeshPreset(f"c{cells}", cells, max_co, max_co, max_dt if max_dt is not None else 5e-3)
+    geometry, motion = (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
+    shutil.rmtree(case_dir, ignore_errors=True)
+    samples = standard_curve(curve).samples
+    table = acceleration.from_curve(samples, motion, t_end=motion.t_c, dt=1e-3)
+    spec = write_case(case_dir, geometry, mesh, table, RunControl(end_time=motion.t_c))
+    _set(case_dir / "system/fvSchemes", r"ddtSchemes\s*\{[^}]*\}", "ddtSchemes\n{\n    " + ddt + "\n}")
+    if variant.endswith("-slip"):
+        _set(case_dir / "0.orig/U", r"walls\s+\{ type noSlip; \}", "walls   { type slip; }")
+    for key, value in pimple.items():
+        _set(case_dir / "system/fvSolution", rf"^(\s*){key}\s+[^;]+;", rf"\g<1>{key} {value};")
+    load = os.getloadavg()[0]
+    t0 = time.monotonic()
+    outcome = run_case(case_dir, threads=1, wall_limit_s=7200, end_time=motion.t_c)
+    wall = time.monotonic() - t0
+    H1 = H2 = math.nan
+    dts = [float(x) for x in re.findall(r"^deltaT = (\S+)", (case_dir / "log.interFoam").read_text(), flags=re.MULTILINE)]
+    if outcome.status == "ok":
+        mon = levels.monitor_series(case_dir, spec)
+        H1, H2 = levels.objectives(mon, motion.t_c, t_r)
+        t, h = levels.resample(mon, motion.t_c, 0.002)
+        series = HERE / "results" / "cfd_numerics" / f"{'small-' if small else ''}{curve}-{cells}-{variant}.csv"
+        series.parent.mkdir(parents=True, exist_ok=True)
+        np.savetxt(series, np.c_[t, 1e3 * h], delimiter=",", header="t_s,h_max_mm", comments="", fmt="%.6g")
+    linear = linear_levels(samples[None], motion, 0.025, 0.025, t_r) if small else None
+    return {"case": "small" if small else "bottle", "curve": curve, "cells_per_radius": cells, "variant": variant,
+            "ddt": ddt, "max_co": max_co, "max_delta_t_s": f"{mesh.time_step_cap(geometry):.4g}", "cells": spec.cells,
+            "status": str(outcome.status),
+            "H1_mm": round(1e3 * H1, 3), "H2_mm": round(1e3 * H2, 3), "steps": len(dts),
+            "median_dt_s": f"{np.median(dts):.4g}" if dts else "", "wall_time_s": round(wall, 1), "load": round(load, 2),
+            "H1_linear_mm": round(1e3 * float(linear.H1[0]), 4) if small else "",
+            "H2_linear_mm": round(1e3 * float(linear.H2[0]), 4) if small else ""}
+
+
+def plot(out_png: Path) -> None:
+    """h_max(t) of the recorded variants: the bottle on the study mesh, and the small-amplitude cylinder
+    on the smoke mesh against linear theory (modal.linear_levels, no surface tension)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sloshopt.modal import cylinder_modes, wall_rise
+    from sloshopt.motion import bottle_accelerations, wheel_kinematics
+
+    series = HERE / "results" / "cfd_numerics"
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(10, 7.5), constrained_layout=True)
+    for variant in ("euler", "euler-dt0.6ms", "cn0.9", "cn0.9-dt0.6ms"):
+        path = series / f"modified-sine-15-{variant}.csv"
+        if path.exists():
+            d = np.loadtxt(path, delimiter=",", skiprows=1)
+            top.plot(d[:, 0], d[:, 1], label=variant)
+    top.axvline(0.6, color="0.6", lw=0.8, ls="--")
+    top.set(title="modified sine, default bottle, study mesh (15 cells across the radius)", xlabel="t (s)",
+            ylabel="h_max (mm)")
+    top.legend(ncol=4, fontsize=8)
+    motion, dt = MotionParams(theta_f=0.01), 1e-3
+    samples = standard_curve("modified-sine").samples
+    kin = wheel_kinematics(samples[None], motion, motion.t_c, int(round(motion.t_c / dt)))
+    a_t, a_c = bottle_accelerations(kin, motion.R_w)
+    rise = wall_rise(a_t, a_c, dt, cylinder_modes(0.025, 0.025))[0]
+    bottom.plot(kin.t, 1e3 * rise, "k", lw=1.2, label="linear theory")
+    for variant in ("euler", "cn0.9", "backward", "cn0.9-predictor"):
+        path = series / f"small-modified-sine-10-{variant}.csv"
+        if path.exists():
+            d = np.loadtxt(path, delimiter=",", skiprows=1)
+            bottom.plot(d[:, 0], d[:, 1], label=variant)
+    bottom.set(title="cylinder R = h = 25 mm, theta_f = 0.01 rad, smoke mesh: the free residual wave", xlabel="t (s)",
+               ylabel="h_max (mm)")
+    bottom.legend(ncol=5, fontsize=8)
+    fig.savefig(out_png, dpi=110)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--curve", default="modified-sine")
+    ap.add_argument("--cells", type=int, default=15, help="cells across the body radius (smoke 10, study 15, fine 20)")
+    ap.add_argument("--small", action="store_true", help="the small-amplitude cylinder instead of the bottle")
+    ap.add_argument("--variants", nargs="+", default=["euler", "euler-dt0.6ms", "cn0.9", "cn0.9-dt0.6ms"], choices=list(VARIANTS))
+    ap.add_argument("--work-dir", type=Path, default=Path("/tmp/sloshopt-cfd-numerics"))
+    ap.add_argument("--out", type=Path, default=HERE / "results" / "cfd_numerics.csv")
+    ap.add_argument("--plot", action="store_true", help="run nothing: draw cfd_numerics.png from the recorded series")
+    args = ap.parse_args(argv)
+    if args.plot:
+        plot(args.out.with_suffix(".png"))
+        return 0
+    if not have_interfoam():
+        print(f"interFoam not found: {INSTALL_HINT}", file=sys.stderr)
+        return 2
+    done = set()
+    if args.out.exists():
+        with args.out.open(newline="") as fh:
+            done = {(r["case"], r["curve"], int(r["cells_per_radius"]), r["variant"]) for r in csv.DictReader(fh)}
+    case = "small" if args.small else "bottle"
+    for variant in args.variants:
+        if (case, args.curve, args.cells, variant) in done:
+            continue
+        row = run_variant(args.curve, args.cells, variant, args.work_dir / f"{case}-{args.curve}-{args.cells}-{variant}",
+                          args.small)
+        new = not args.out.exists()
+        with args.out.open("a", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=FIELDS)
+            if new:
+                w.writeheader()
+            w.writerow(row)
+        print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
