@@ -103,7 +103,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
     ap.add_argument("--reuse", nargs="*", default=[], choices=["plain", "pendulum"])
     ap.add_argument("--reuse-from", type=Path, help="the earlier cfd_study.json of --reuse")
+    ap.add_argument("--table", action="store_true", help="run nothing: rewrite cfd_study.md from cfd_study.json")
     args = ap.parse_args(argv)
+    if args.table:
+        write_table(json.loads((args.out / "cfd_study.json").read_text()), args.out / "cfd_study.md")
+        return 0
     old = json.loads(args.reuse_from.read_text()) if args.reuse else {}
 
     out, work = args.out, args.workdir
@@ -190,6 +194,14 @@ def write_table(s: dict, path: Path) -> None:
             (f"screened optimum {s['screened']['optimum']['id']}", s["screened"]["optimum"]["H1"], s["screened"]["optimum"]["H2"]),
             (f"plain NSGA-II optimum {s['plain']['optimum']['id']}", s["plain"]["study_mesh"]["H1"], s["plain"]["study_mesh"]["H2"]),
             ("retuned-pendulum surrogate pick", s["pendulum"]["study_mesh"]["H1"], s["pendulum"]["study_mesh"]["H2"])]
+    confirmed = [r for r in s["screened"]["confirmed"] if r["slot"] != "modified-sine" and r["status"] == "ok"]
+    low_h2 = min(confirmed, key=lambda r: float(r["H2"]), default=None)
+    bounded = [r for r in confirmed if float(r["H1"]) <= 0.75 * ms["H1"]]
+    best_bounded = min(bounded, key=lambda r: float(r["H2"]), default=None)
+    for label, r in (("screened, confirmed point with the least H2", low_h2),
+                     ("screened, least H2 of the confirmed points with H1 at least 25 % below MS", best_bounded)):
+        if r is not None:
+            rows.append((f"{label} ({r['id']})", float(r["H1"]), float(r["H2"])))
     lines = ["| curve (CFD, study mesh) | H1 (mm) | H2 (mm) | H1 vs MS | H2 vs MS |", "|---|---|---|---|---|"]
     for name, h1, h2 in rows:
         lines.append(f"| {name} | {1e3 * h1:.2f} | {1e3 * h2:.2f} | {100 * (h1 / ms['H1'] - 1):+.0f} % | {100 * (h2 / ms['H2'] - 1):+.0f} % |")
