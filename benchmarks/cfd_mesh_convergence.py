@@ -1,110 +1,149 @@
-"""Mesh convergence of the CFD evaluator for the modified sine.
+"""Mesh convergence of the CFD evaluator: H1, H2 and wall time per preset, for several curves.
 
-Runs the modified sine (universal breakpoints 1/8, 1/8, 1/2, 1/2, 7/8, 7/8)
-on the default bottle with the ``smoke``, ``study`` and ``fine`` presets, one
-after another, serial, and prints H1, H2, cells and wall time as a table;
-writes ``benchmarks/results/cfd_mesh_convergence.csv``.  Each row is written
-as soon as its run ends, so an interrupted benchmark keeps what it has.
+Runs each curve on the default bottle with each preset, serial, one run after
+another, and writes ``benchmarks/results/cfd_mesh_convergence.csv`` (a row as
+soon as its run ends, so an interrupted benchmark keeps what it has; ``--merge``
+keeps the rows of (curve, preset, drive) not run now).  For every curve the
+table gives H1, H2 against the finest preset run and, from the three finest
+meshes, a Richardson estimate of the mesh-converged value (cell sizes in a
+ratio that is not constant: the observed order p solves
+(f2 - f1) / (f3 - f2) = (h1^p - h2^p) / (h2^p - h3^p); none when the three do
+not converge monotonically or p falls outside [0.8, 4], the range of the schemes'
+formal orders, where the meshes are not yet in the asymptotic range).
 
-    .venv/bin/python benchmarks/cfd_mesh_convergence.py [--presets smoke study fine reference]
-        [--geometry bottle|cylinder] [--drive acceleration|moving-mesh] [--merge | --report]
-        [--work-dir DIR] [--out CSV]
+    .venv/bin/python benchmarks/cfd_mesh_convergence.py [--curves modified-sine cycloidal modified-trapezoid]
+        [--presets smoke study fine] [--geometry bottle|cylinder] [--drive acceleration|moving-mesh]
+        [--merge | --report] [--work-dir DIR] [--out CSV]
 
-Goal: ``study`` within 5 % of the next finer mesh in H1, at <= 120 s wall per
-evaluation on 2 cores.
+Goal (README, "Mesh convergence"): ``study`` within 5 % of the finest mesh in H1
+and H2, at <= 120 s wall per evaluation, serial.  ``load`` is the machine's
+1-minute load average when the run started (2 cores: above 1.5 the wall time is
+an upper bound).
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import math
+import os
 import sys
 import time
 from pathlib import Path
 
+from scipy.optimize import brentq
+
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
-from sloshopt.foam import DEFAULT_BOTTLE, cylinder, have_interfoam, INSTALL_HINT
-from sloshopt.universal import universal_curve
+from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, cylinder, have_interfoam
+from sloshopt.foam.mesh import PRESETS
+from sloshopt.standard import standard_curve
 
 HERE = Path(__file__).resolve().parent
-FIELDS = ("preset", "drive", "geometry", "cells", "dx_mm", "H1_mm", "H2_mm", "status", "wall_time_s", "solver_s",
-          "volume_drift", "h1_vs_finer_pct", "h2_vs_finer_pct")
+FIELDS = ("curve", "preset", "drive", "geometry", "cells", "dx_mm", "H1_mm", "H2_mm", "status", "wall_time_s",
+          "load", "volume_drift", "h1_vs_finest_pct", "h2_vs_finest_pct", "h1_richardson_mm", "h2_richardson_mm",
+          "h1_order", "h2_order")
+ORDER = {name: k for k, name in enumerate(PRESETS)}
 
 
-def _fmt(value) -> str:
-    return "" if value is None else f"{value:.2e}"
+def richardson(h: list[float], f: list[float]) -> tuple[float, float]:
+    """Mesh-converged estimate and observed order from three (cell size, value) pairs, h1 > h2 > h3;
+    (NaN, order or NaN) if not monotone or the order is outside [0.8, 4]."""
+    (h1, h2, h3), (f1, f2, f3) = h, f
+    if not all(map(math.isfinite, f)) or (f2 - f1) * (f3 - f2) <= 0:
+        return math.nan, math.nan
+    ratio = (f2 - f1) / (f3 - f2)
+
+    def gap(p):
+        return (h1**p - h2**p) / (h2**p - h3**p) - ratio
+
+    try:
+        p = brentq(gap, 0.05, 8.0)
+    except ValueError:  # no order in (0.05, 8)
+        return math.nan, math.nan
+    if not 0.8 <= p <= 4.0:
+        return math.nan, p
+    return f3 + (f3 - f2) * h3**p / (h2**p - h3**p), p
 
 
-def _compare_and_write(rows: list, out: Path, order: dict):
-    """Sort rows (acceleration drive first, coarse to fine), fill the differences
-    to the next finer mesh of the same drive, write the CSV."""
-    rows.sort(key=lambda r: (r["drive"] != "acceleration", r["drive"], order.get(r["preset"], 9)))
-    for a in rows:
-        a["h1_vs_finer_pct"] = a["h2_vs_finer_pct"] = ""
-    for a, b in zip(rows, rows[1:]):
-        if a["drive"] != b["drive"] or a["geometry"] != b["geometry"]:
-            continue
-        for q in ("1", "2"):
-            if b[f"H{q}_mm"] and b[f"H{q}_mm"] == b[f"H{q}_mm"]:
-                a[f"h{q}_vs_finer_pct"] = round(100 * (a[f"H{q}_mm"] - b[f"H{q}_mm"]) / b[f"H{q}_mm"], 2)
+def _compare_and_write(rows: list, out: Path) -> None:
+    """Sort rows (curve, drive, coarse to fine), fill the differences to the finest and the Richardson
+    estimate per (curve, drive, geometry), write the CSV."""
+    rows.sort(key=lambda r: (r["curve"], r["drive"] != "acceleration", r["drive"], ORDER.get(r["preset"], 9)))
+    groups: dict = {}
+    for r in rows:
+        for k in ("h1_vs_finest_pct", "h2_vs_finest_pct", "h1_richardson_mm", "h2_richardson_mm", "h1_order", "h2_order"):
+            r[k] = ""
+        if r["status"] == "ok":
+            groups.setdefault((r["curve"], r["drive"], r["geometry"]), []).append(r)
+    for group in groups.values():
+        finest = group[-1]
+        for r in group[:-1]:
+            for q in ("1", "2"):
+                r[f"h{q}_vs_finest_pct"] = round(100 * (r[f"H{q}_mm"] / finest[f"H{q}_mm"] - 1), 2)
+        if len(group) >= 3:
+            last3 = group[-3:]
+            for q in ("1", "2"):
+                est, order = richardson([float(r["dx_mm"]) for r in last3], [r[f"H{q}_mm"] for r in last3])
+                finest[f"h{q}_richardson_mm"] = "" if math.isnan(est) else round(est, 3)
+                finest[f"h{q}_order"] = "" if math.isnan(order) else round(order, 2)
     with open(out, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS)
         w.writeheader()
         w.writerows(rows)
 
 
+def _read(out: Path) -> list[dict]:
+    with open(out, newline="") as fh:
+        rows = [{k: r.get(k) or "" for k in FIELDS} for r in csv.DictReader(fh)]
+    for r in rows:
+        for k in ("H1_mm", "H2_mm"):
+            r[k] = float(r[k]) if r[k] else math.nan
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--presets", nargs="+", default=["smoke", "study", "fine"])
+    ap.add_argument("--curves", nargs="+", default=["modified-sine", "cycloidal", "modified-trapezoid"])
+    ap.add_argument("--presets", nargs="+", default=["smoke", "study", "fine"], choices=list(PRESETS))
     ap.add_argument("--geometry", choices=("bottle", "cylinder"), default="bottle")
     ap.add_argument("--work-dir", default="/tmp/sloshopt-cfd-convergence")
     ap.add_argument("--out", default=str(HERE / "results" / "cfd_mesh_convergence.csv"))
     ap.add_argument("--wall-limit", type=float, default=7200.0)
     ap.add_argument("--drive", choices=("acceleration", "moving-mesh"), default="acceleration",
                     help="moving-mesh: cross-check of the body-acceleration input (rows keyed by preset and drive)")
-    ap.add_argument("--report", action="store_true",
-                    help="run nothing: recompute the comparisons of --out, print and rewrite it")
-    ap.add_argument("--merge", action="store_true",
-                    help="keep the rows of --out for presets not run now (run the fine mesh separately)")
+    ap.add_argument("--report", action="store_true", help="run nothing: recompute the comparisons of --out, print and rewrite it")
+    ap.add_argument("--merge", action="store_true", help="keep the rows of --out not run now")
     args = ap.parse_args(argv)
     if not have_interfoam():
         print(f"interFoam not found: {INSTALL_HINT}", file=sys.stderr)
         return 2
     geometry = DEFAULT_BOTTLE if args.geometry == "bottle" else cylinder(height=0.075)
-    curve = universal_curve((1 / 8, 1 / 8, 1 / 2, 1 / 2, 7 / 8, 7 / 8), name="modified-sine")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    order = {"smoke": 0, "study": 1, "fine": 2, "reference": 3}
-    kept = []
     if args.report:
         args.merge, args.presets = True, []
-    if args.merge and out.exists():
-        with open(out, newline="") as fh:
-            old = [{k: r.get(k) or "" for k in FIELDS} for r in csv.DictReader(fh)]
-        for r in old:
-            r["drive"] = r["drive"] or "acceleration"
-            for k in ("H1_mm", "H2_mm"):
-                r[k] = float(r[k]) if r[k] else float("nan")
-        kept = [r for r in old if not (r["preset"] in args.presets and r["drive"] == args.drive)]
-    rows = list(kept)
+    todo = {(c, p, args.drive, args.geometry) for c in args.curves for p in args.presets}
+    rows = [r for r in _read(out) if (r["curve"], r["preset"], r["drive"], r["geometry"]) not in todo] \
+        if args.merge and out.exists() else []
+    _compare_and_write(rows, out)
     stamp = time.strftime("%Y%m%dT%H%M%S")
-    _compare_and_write(rows, out, order)
-    for name in args.presets:
-        settings = CFDSettings(mesh=name, geometry=geometry, wall_limit_s=args.wall_limit, drive=args.drive,
-                               work_dir=Path(args.work_dir) / f"{stamp}-{name}-{args.drive}")
-        r = CFDEvaluator(settings).evaluate([curve])[0]
-        rows.append({"preset": name, "drive": args.drive, "geometry": args.geometry, "cells": r.info.get("cells"),
-                     "dx_mm": round(1e3 * r.info.get("dx_m", float("nan")), 4), "H1_mm": round(1e3 * r.H1, 3),
-                     "H2_mm": round(1e3 * r.H2, 3), "status": r.status, "wall_time_s": r.info.get("wall_time_s"),
-                     "solver_s": r.info.get("steps", {}).get("log.interFoam"),
-                     "volume_drift": _fmt(r.info.get("volume_drift")),
-                     "h1_vs_finer_pct": "", "h2_vs_finer_pct": ""})
-        _compare_and_write(rows, out, order)
-        print(f"{name}: {r.status} {r.message}", flush=True)
-    print()
-    print(" | ".join(f"{f:>14}" for f in FIELDS))
+    for name in args.curves:
+        for mesh in args.presets:
+            settings = CFDSettings(mesh=mesh, geometry=geometry, wall_limit_s=args.wall_limit, drive=args.drive,
+                                   work_dir=Path(args.work_dir) / f"{stamp}-{name}-{mesh}-{args.drive}")
+            load = os.getloadavg()[0]
+            r = CFDEvaluator(settings).evaluate([standard_curve(name)])[0]
+            rows.append({"curve": name, "preset": mesh, "drive": args.drive, "geometry": args.geometry,
+                         "cells": r.info.get("cells"), "dx_mm": round(1e3 * r.info.get("dx_m", math.nan), 4),
+                         "H1_mm": round(1e3 * r.H1, 3), "H2_mm": round(1e3 * r.H2, 3), "status": r.status,
+                         "wall_time_s": r.info.get("wall_time_s"), "load": round(load, 2),
+                         "volume_drift": "" if r.info.get("volume_drift") is None else f"{r.info['volume_drift']:.2e}"})
+            _compare_and_write(rows, out)
+            print(f"{name} {mesh}: {r.status} H1 {1e3 * r.H1:.3f} H2 {1e3 * r.H2:.3f} mm, "
+                  f"{r.info.get('wall_time_s')} s {r.message}", flush=True)
+    print(" | ".join(FIELDS))
     for row in rows:
-        print(" | ".join(f"{str(row[f]):>14}" for f in FIELDS))
+        print(" | ".join(str(row[f]) for f in FIELDS))
     print(f"\nwritten {out}")
     return 0
 
