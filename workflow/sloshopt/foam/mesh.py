@@ -28,10 +28,10 @@ slosh is damped numerically on coarse meshes) and is within 4 % on ``fine``.
 All use maxCo = maxAlphaCo = 0.5 and a maximum time step of 5 ms capped at
 0.8 x the capillary-wave limit (3.3 / 1.8 / 1.2 ms), with implicit Euler time
 stepping.  Measured alternatives (``benchmarks/cfd_numerics.py``): a 3 x smaller
-step raises H2 on ``study`` by 9.5 % at 2.4 x the cost; Crank-Nicolson and
-backward raise it by 22 % at the same cost, but they make the free residual wave
-of the small-amplitude cylinder grow (H2 +60 % over linear theory), so they are
-not used; free-slip walls change H2 by 1 %.  The H2 peak on ``study`` and finer
+step raises H2 on ``study`` by 9.5 % at 2.4 x the cost; Crank-Nicolson raises it
+by 22 % at the same cost, but it (and backward) makes the free residual wave of
+the small-amplitude cylinder grow (H2 +60 % over linear theory), so neither is
+used; free-slip walls change H2 by 1 %.  The H2 peak on ``study`` and finer
 meshes is a crest in the wall columns about 0.25 s after the move, which
 sharpens with resolution.
 """
