@@ -9,7 +9,8 @@ appended as soon as it ends; a (curve, cells, variant) already there is not run
 again).  The h_max(t) series go to ``benchmarks/results/cfd_numerics/``.
 
     .venv/bin/python benchmarks/cfd_numerics.py [--curve modified-sine] [--cells 15] [--small]
-        [--variants euler euler-dt0.6ms cn0.9 cn0.9-dt0.6ms backward cn0.9-outer2 cn0.9-predictor]
+        [--variants euler euler-dt0.6ms cn0.9 cn0.9-dt0.6ms backward cn0.9-outer2 cn0.9-predictor
+                    cn0.9-slip euler-alpha-subcycles3 euler-linear-momentum]
         [--work-dir DIR]
     .venv/bin/python benchmarks/cfd_numerics.py --plot     # cfd_numerics.png from the recorded series
 
@@ -44,7 +45,7 @@ FIELDS = ("case", "curve", "cells_per_radius", "variant", "ddt", "max_co", "max_
           "steps", "median_dt_s", "wall_time_s", "load", "H1_linear_mm", "H2_linear_mm")
 
 # name: (ddtSchemes entries, maxCo = maxAlphaCo, maxDeltaT cap in s or None for the preset's capillary cap,
-#        PIMPLE entries changed in fvSolution)
+#        entries changed in fvSolution (PIMPLE or the alpha solver), divSchemes entries changed in fvSchemes)
 VARIANTS = {
     "euler": ("default Euler;", 0.5, None, {}),
     "euler-dt0.6ms": ("default Euler;", 0.5, 6e-4, {}),
@@ -54,6 +55,8 @@ VARIANTS = {
     "cn0.9-outer2": ("default CrankNicolson 0.9;", 0.5, None, {"nOuterCorrectors": "2"}),
     "cn0.9-predictor": ("default CrankNicolson 0.9;", 0.5, None, {"momentumPredictor": "yes"}),
     "cn0.9-slip": ("default CrankNicolson 0.9;", 0.5, None, {}),  # and free-slip bottle walls
+    "euler-alpha-subcycles3": ("default Euler;", 0.5, None, {"nAlphaSubCycles": "3"}),
+    "euler-linear-momentum": ("default Euler;", 0.5, None, {}, {"div(rhoPhi,U)": "Gauss linear"}),
 }
 
 
@@ -65,7 +68,8 @@ def _set(path: Path, pattern: str, replacement: str) -> None:
 
 
 def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: bool, t_r: float = 0.6) -> dict:
-    ddt, max_co, max_dt, pimple = VARIANTS[variant]
+    ddt, max_co, max_dt, pimple, *rest = VARIANTS[variant]
+    div = rest[0] if rest else {}
     mesh = MeshPreset(f"c{cells}", cells, max_co, max_co, max_dt if max_dt is not None else 5e-3)
     geometry, motion = (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
     shutil.rmtree(case_dir, ignore_errors=True)
@@ -77,6 +81,8 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
         _set(case_dir / "0.orig/U", r"walls\s+\{ type noSlip; \}", "walls   { type slip; }")
     for key, value in pimple.items():
         _set(case_dir / "system/fvSolution", rf"^(\s*){key}\s+[^;]+;", rf"\g<1>{key} {value};")
+    for key, value in div.items():
+        _set(case_dir / "system/fvSchemes", rf"^(\s*){re.escape(key)}\s+[^;]+;", rf"\g<1>{key} {value};")
     load = os.getloadavg()[0]
     t0 = time.monotonic()
     outcome = run_case(case_dir, threads=1, wall_limit_s=7200, end_time=motion.t_c)
