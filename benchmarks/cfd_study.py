@@ -176,10 +176,12 @@ def run_plain(work: Path, p_res: Path, summary: dict, out: Path, log: Path) -> N
 
 def run_pendulum(work: Path, summary: dict, log: Path) -> None:
     """The 50 x 36 surrogate study with the pendulum retuned to the bottle's first mode; its pick on the study mesh."""
-    from sloshopt.modal import cylinder_modes
+    from sloshopt.foam import DEFAULT_BOTTLE
+    from sloshopt.pendulum import PendulumParams
+    from sloshopt.surrogate_seeds import tuned_pendulum
 
-    omega1 = float(cylinder_modes(0.025, 0.025).omega[0])
-    l_tuned = 9.81 / omega1**2
+    b = DEFAULT_BOTTLE
+    l_tuned = tuned_pendulum(float(b.radius(b.rest_level)), b.rest_level, PendulumParams()).l
     u_res = work / "results" / "bench-pendulum"
     run_study(work, "bench-pendulum", ["evaluator=surrogate", "mode=plain", "generations=50", "population=36",
                                        f"pendulum_l={l_tuned:.6g}", "confirm={mesh: none}"], log)

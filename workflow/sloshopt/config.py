@@ -105,11 +105,12 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     if full["evaluator"] == "cfd" and full["confirm"]["mesh"] != "none" and full["confirm"]["count"] > full["population"]:
         raise ConfigError(f"config field 'confirm.count': got {full['confirm']['count']!r}, "
                           f"allowed: integer <= population = {full['population']}")
-    n_seeds = 16 + len(full["extra_seeds"]) + (full["surrogate_seeds"]["count"] if full["evaluator"] == "cfd" else 0)
+    surrogate_count = full["surrogate_seeds"]["count"] if full["evaluator"] == "cfd" else 0  # CFD studies only
+    n_seeds = 16 + len(full["extra_seeds"]) + surrogate_count
     if n_seeds > 16 and full["population"] < n_seeds:
         raise ConfigError(f"config field 'population': got {full['population']!r}, allowed: integer >= {n_seeds} "
                           f"(16 standard curves + {len(full['extra_seeds'])} extra_seeds + surrogate_seeds.count "
-                          f"{full['surrogate_seeds']['count']}: generation 0 holds every seed)")
+                          f"{surrogate_count}: generation 0 holds every seed)")
     if full["t_c"] < full["t_f"]:
         raise ConfigError(f"config field 't_c': got {full['t_c']!r}, allowed: number >= t_f = {full['t_f']}")
     if full["t_r"] > full["t_c"]:
