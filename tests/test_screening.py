@@ -89,22 +89,6 @@ def test_exploitation_takes_the_largest_gain_and_spreads_the_batch(rng):
     assert list(sel.index) == [0, 2] and sel.reason == ("exploit", "exploit")
 
 
-def test_a_ratio_counts_the_same_on_either_objective(rng):
-    # Front (2, 10), (10, 2) in a box of 20 x 20.  Candidate 0 takes H2 from 10 to 8 at the
-    # low-H1 end (2 units, 20 %); candidate 1 halves H2 at the low-H2 end (1 unit, 50 %).
-    # Over the objectives candidate 0 gains more area (2 x 8 = 16 against 1 x 10 = 10);
-    # over their logs the halving gains more (log 2 x log 2 = 0.48 against log 1.25 x log 5 = 0.36).
-    archive = np.array([[2.0, 10.0], [10.0, 2.0]])
-    pts = np.array([[2.0, 8.0], [10.0, 1.0]])
-    sel = select_by_model(np.log(pts), np.zeros_like(pts), archive, np.array([20.0, 20.0]), 1, 0, 0.0,
-                          np.ones(2, bool), rng)
-    assert list(sel.index) == [1]
-    # and the same choice whatever the units
-    sel_mm = select_by_model(np.log(1e3 * pts), np.zeros_like(pts), 1e3 * archive, np.array([2e4, 2e4]), 1, 0, 0.0,
-                             np.ones(2, bool), rng)
-    assert list(sel_mm.index) == [1]
-
-
 def test_optimism_prefers_the_uncertain_candidate_of_equal_mean(rng):
     archive = np.array([[1.0, 1.0]])
     mean = np.log(np.array([[1.2, 1.2], [1.2, 1.2]]))

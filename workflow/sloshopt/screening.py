@@ -1,19 +1,13 @@
 """Pre-screening: which children of a generation's pool get a CFD run.
 
 Exploitation picks are made greedily by the hypervolume the candidate's
-optimistic prediction (mean - kappa std of the log objective, the lower
-confidence bound) would add to the front of every result evaluated so far.
-The hypervolume is taken over log(H / ref): a ratio counts the same on either
-objective and at any level.  Sloshing levels span an order of magnitude
-(2-25 mm on the default bottle) and margins are stated as ratios; over the
-objectives themselves, a millimetre off H1 where H1 is 10 mm would weigh as
-much as a millimetre off H2 where H2 is 2.5 mm, and the batch would go to the
-low-H1 end of the front whose H2 is worse than the modified sine's.
-After each pick the front takes the pick's predicted value (the "kriging
+optimistic prediction (exp(mean - kappa std) per objective, the lower
+confidence bound) would add to the front of every result evaluated so far;
+after each pick the front takes the pick's predicted value (the "kriging
 believer"), so a batch spreads along the front instead of piling up on one
 spot.  A candidate that would add nothing is ranked by how far it is from the
-front (the additive epsilon of the log objectives: the log of the smallest
-factor that makes it non-dominated).  Exploration picks are drawn at random
+front (the additive epsilon: the smallest step, in units of the reference
+point, that makes it non-dominated).  Exploration picks are drawn at random
 from the rest of the pool: they keep the model honest where it is unsure, and
 give the held-out accuracy an unbiased sample.
 
@@ -43,10 +37,9 @@ class Selection:
 
 
 def _front(F: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Non-dominated rows of log(F / ref) over the finite, positive rows of F (m, 2)."""
-    F = F[np.isfinite(F).all(axis=1) & (F > 0).all(axis=1)]
-    q = np.log(F / ref)
-    return q[non_dominated(q, np.ones(len(q), bool))] if len(q) else q.reshape(0, 2)
+    """Non-dominated rows of finite F (m, 2), scaled by ``ref``."""
+    F = F[np.isfinite(F).all(axis=1)] / ref
+    return F[non_dominated(F, np.ones(len(F), bool))] if len(F) else F.reshape(0, 2)
 
 
 def _epsilon(points: np.ndarray, front: np.ndarray) -> np.ndarray:
@@ -61,25 +54,21 @@ def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, re
     """Pick ``n_select`` pool members from log predictions ``mean``, ``std`` (P, 2).
 
     archive_F: objectives of every result so far (m, 2), +inf for failed runs;
-    ref: hypervolume reference point (2,), objectives' units (an infinite entry: 1.1 x the
-    largest prediction); eligible: (P,) bool,
+    ref: hypervolume reference point (2,), objectives' units; eligible: (P,) bool,
     candidates that may be picked (feasible shape, finite prediction).
     """
-    log_ref = np.log(np.asarray(ref, float))
-    if not np.isfinite(log_ref).all():  # no feasible result in generation 0: 1.1 x the worst prediction
-        log_ref = np.where(np.isfinite(log_ref), log_ref, np.nanmax(np.where(np.isfinite(mean), mean, np.nan), axis=0)
-                           + np.log(1.1))
-    optimistic = mean - kappa * std - log_ref
-    believed = mean - log_ref
-    front = _front(np.asarray(archive_F, float), np.exp(log_ref))
+    ref = np.asarray(ref, float)
+    optimistic = np.exp(mean - kappa * std) / ref
+    believed = np.exp(mean) / ref
+    front = _front(np.asarray(archive_F, float), ref)
     left = np.flatnonzero(eligible)
     n_select = min(n_select, len(left))
     n_explore = min(n_explore, n_select)
     picks, reasons = [], []
-    origin = np.zeros(2)
+    unit = np.ones(2)
     for _ in range(n_select - n_explore):
-        base = hypervolume(front, np.ones(len(front), bool), origin) if len(front) else 0.0
-        gain = np.array([hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), origin) - base
+        base = hypervolume(front, np.ones(len(front), bool), unit) if len(front) else 0.0
+        gain = np.array([hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), unit) - base
                          for k in left])
         if gain.max() > 1e-15:
             best = left[int(np.argmax(gain))]
