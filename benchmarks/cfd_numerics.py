@@ -10,7 +10,8 @@ again).  The h_max(t) series go to ``benchmarks/results/cfd_numerics/``.
 
     .venv/bin/python benchmarks/cfd_numerics.py [--curve modified-sine] [--cells 15] [--small]
         [--variants euler euler-dt0.6ms cn0.9 cn0.9-dt0.6ms backward cn0.9-outer2 cn0.9-predictor
-                    cn0.9-slip euler-alpha-subcycles3 euler-linear-momentum]
+                    cn0.9-slip euler-alpha-subcycles3 euler-linear-momentum
+                    euler-lust-momentum euler-calpha2 euler-calpha0.5]
         [--work-dir DIR]
     .venv/bin/python benchmarks/cfd_numerics.py --plot     # cfd_numerics.png from the recorded series
 
@@ -57,6 +58,9 @@ VARIANTS = {
     "cn0.9-slip": ("default CrankNicolson 0.9;", 0.5, None, {}),  # and free-slip bottle walls
     "euler-alpha-subcycles3": ("default Euler;", 0.5, None, {"nAlphaSubCycles": "3"}),
     "euler-linear-momentum": ("default Euler;", 0.5, None, {}, {"div(rhoPhi,U)": "Gauss linear"}),
+    "euler-lust-momentum": ("default Euler;", 0.5, None, {}, {"div(rhoPhi,U)": "Gauss LUST grad(U)"}),
+    "euler-calpha2": ("default Euler;", 0.5, None, {"cAlpha": "2"}),
+    "euler-calpha0.5": ("default Euler;", 0.5, None, {"cAlpha": "0.5"}),
 }
 
 
@@ -67,15 +71,16 @@ def _set(path: Path, pattern: str, replacement: str) -> None:
     path.write_text(text)
 
 
-def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: bool, t_r: float = 0.6) -> dict:
-    ddt, max_co, max_dt, pimple, *rest = VARIANTS[variant]
+def variant_mesh(variant: str, cells: int) -> MeshPreset:
+    """The mesh preset of ``cells`` across the body radius with the variant's Courant and step limits."""
+    _, max_co, max_dt, *_ = VARIANTS[variant]
+    return MeshPreset(f"c{cells}", cells, max_co, max_co, max_dt if max_dt is not None else 5e-3)
+
+
+def apply_variant(case_dir: Path, variant: str) -> None:
+    """Edit a written case's dictionaries (time scheme, solver entries, flux schemes, walls) to the variant's."""
+    ddt, _, _, pimple, *rest = VARIANTS[variant]
     div = rest[0] if rest else {}
-    mesh = MeshPreset(f"c{cells}", cells, max_co, max_co, max_dt if max_dt is not None else 5e-3)
-    geometry, motion = (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
-    shutil.rmtree(case_dir, ignore_errors=True)
-    samples = standard_curve(curve).samples
-    table = acceleration.from_curve(samples, motion, t_end=motion.t_c, dt=1e-3)
-    spec = write_case(case_dir, geometry, mesh, table, RunControl(end_time=motion.t_c))
     _set(case_dir / "system/fvSchemes", r"ddtSchemes\s*\{[^}]*\}", "ddtSchemes\n{\n    " + ddt + "\n}")
     if variant.endswith("-slip"):
         _set(case_dir / "0.orig/U", r"walls\s+\{ type noSlip; \}", "walls   { type slip; }")
@@ -83,6 +88,17 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
         _set(case_dir / "system/fvSolution", rf"^(\s*){key}\s+[^;]+;", rf"\g<1>{key} {value};")
     for key, value in div.items():
         _set(case_dir / "system/fvSchemes", rf"^(\s*){re.escape(key)}\s+[^;]+;", rf"\g<1>{key} {value};")
+
+
+def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: bool, t_r: float = 0.6) -> dict:
+    ddt, max_co = VARIANTS[variant][:2]
+    mesh = variant_mesh(variant, cells)
+    geometry, motion = (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
+    shutil.rmtree(case_dir, ignore_errors=True)
+    samples = standard_curve(curve).samples
+    table = acceleration.from_curve(samples, motion, t_end=motion.t_c, dt=1e-3)
+    spec = write_case(case_dir, geometry, mesh, table, RunControl(end_time=motion.t_c))
+    apply_variant(case_dir, variant)
     load = os.getloadavg()[0]
     t0 = time.monotonic()
     outcome = run_case(case_dir, threads=1, wall_limit_s=7200, end_time=motion.t_c)
