@@ -1,12 +1,13 @@
 """Does sampling levels at column centres explain the mesh dependence of H2?
 
-    .venv/bin/python benchmarks/wall_level.py [--curve modified-sine] [--meshes study fine]
+    .venv/bin/python benchmarks/wall_level.py [--curve SPEC] [--meshes study fine]
         [--variant euler] [--t-end 0.8] [--work-dir /tmp/sloshopt-wall-level]
 
 H1 and H2 take the highest column level, and a column's level stands for the
 surface at the column's centre: half a cell from the wall in the wall columns.
 Where a crest rises steeply towards the wall, the wall itself is higher.  Each
-mesh's case (default bottle, the standard curve) runs serially up to ``--t-end``
+mesh's case (default bottle; ``--curve``: a standard curve's name, universal:...,
+or a curve CSV, as ``sloshopt evaluate`` takes) runs serially up to ``--t-end``
 with the fields written every 5 ms (``--variant``: the numerics of a
 ``benchmarks/cfd_numerics.py`` variant; ``euler`` is the shipped case); for every written time from t_r = 0.6 s on,
 the level of every column comes from the alpha field, and the level at each
@@ -33,7 +34,7 @@ from sloshopt.foam.case import RunControl, read_case_spec, write_case
 from sloshopt.foam.mesh import PRESETS
 from sloshopt.foam.run import run_case
 from sloshopt.motion import MotionParams
-from sloshopt.standard import standard_curve
+from sloshopt.specs import resolve_spec
 
 HERE = Path(__file__).resolve().parent
 T_R = 0.6  # s, the residual window's start, as in the studies
@@ -71,7 +72,7 @@ def run(curve: str, mesh: str, variant: str, t_end: float, case: Path) -> None:
         return
     shutil.rmtree(case, ignore_errors=True)
     motion = MotionParams()
-    table = acceleration.from_curve(standard_curve(curve).samples, motion, t_end=motion.t_c, dt=1e-3)
+    table = acceleration.from_curve(resolve_spec(curve).samples, motion, t_end=motion.t_c, dt=1e-3)
     preset = variant_mesh(variant, PRESETS[mesh].cells_per_radius)
     write_case(case, DEFAULT_BOTTLE, preset, table, RunControl(end_time=t_end, write_interval=0.005))
     apply_variant(case, variant)
@@ -95,10 +96,10 @@ def main(argv=None) -> int:
         return 2
     rows = []
     for mesh in args.meshes:
-        case = args.work_dir / f"{args.curve}-{mesh}-{args.variant}"
+        case = args.work_dir / f"{Path(args.curve).stem}-{mesh}-{args.variant}"
         run(args.curve, mesh, args.variant, args.t_end, case)
         column, wall = residual_maxima(case)
-        rows.append({"curve": args.curve, "mesh": mesh, "variant": args.variant, "t_window_s": f"{T_R:g}-{args.t_end:g}",
+        rows.append({"curve": Path(args.curve).stem, "mesh": mesh, "variant": args.variant, "t_window_s": f"{T_R:g}-{args.t_end:g}",
                      "H2_column_mm": round(1e3 * column, 3), "H2_wall_mm": round(1e3 * wall, 3)})
         print(", ".join(f"{k} {v}" for k, v in rows[-1].items()), flush=True)
     new = not args.out.exists()
