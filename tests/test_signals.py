@@ -144,3 +144,33 @@ def test_exception_in_the_run_stops_the_solver_and_gives_a_failed_verdict(tmp_pa
         left = survivors(tmp_path)
     assert left == []
     assert result.status == "failed" and "Boom: raised while interFoam runs" in result.message
+
+
+def test_signal_at_the_solver_start_still_stops_it(tmp_path, monkeypatch):
+    """A handler that raises for a signal which comes while interFoam is being started, before
+    sloshopt holds it under the ``finally`` that stops it: the signal is sent as soon as the
+    solver's process exists, from inside the start (Popen)."""
+    import threading
+
+    from sloshopt.foam import run
+
+    start = run.subprocess.Popen
+
+    def start_then_signal(cmd, *args, **kwargs):
+        proc = start(cmd, *args, **kwargs)
+        if "interFoam" in cmd:
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGUSR1)
+        return proc
+
+    def boom(signum, frame):
+        raise Boom("signal at the solver's start")
+
+    monkeypatch.setattr(run.subprocess, "Popen", start_then_signal)
+    previous = signal.signal(signal.SIGUSR1, boom)
+    try:
+        result = CFDEvaluator(CFDSettings(mesh="smoke", work_dir=tmp_path)).evaluate_one(standard_curve("modified-sine"))
+    finally:
+        signal.signal(signal.SIGUSR1, previous)
+        left = survivors(tmp_path)
+    assert left == []
+    assert result.status == "failed" and "Boom: signal at the solver's start" in result.message

@@ -54,15 +54,27 @@ class RunOutcome:
     steps: dict = field(default_factory=dict)  # tool -> wall seconds
 
 
-_BLOCKED = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
 _PDEATHSIG = ["setpriv", "--pdeathsig", "TERM", "--"] if shutil.which("setpriv") else []
 """Prefix that gives each tool SIGTERM when sloshopt dies without cleaning up (kill -9)."""
 
 
+def _python_handled() -> set[int]:
+    """The signals with a Python handler (SIGINT's KeyboardInterrupt, sloshopt's stop signals,
+    a caller's SIGALRM): the only ones whose handler can raise in the middle of the run path."""
+    return {s for s in signal.valid_signals() if callable(signal.getsignal(s))}
+
+
+def _unblocking(held: set[int]) -> list[str]:
+    """Prefix that unblocks ``held`` in the tool (a child inherits its parent's blocked signals).
+    coreutils ``env --default-signal`` also sets them to their default action, which a handled
+    signal gets on exec anyway."""
+    return ["env", "--default-signal=" + ",".join(str(int(s)) for s in sorted(held)), "--"] if held else []
+
+
 def _stop(proc: subprocess.Popen) -> None:
     """Stop the tool's whole process group: SIGTERM, up to 10 s, then SIGKILL for
-    anything left (MPI ranks included).  Stop signals wait until it is done."""
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCKED)
+    anything left (MPI ranks included).  Handled signals wait until it is done."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _python_handled())
     try:
         for sig in (signal.SIGTERM, signal.SIGKILL):
             try:
@@ -85,18 +97,27 @@ def _run(cmd: list[str], cwd: Path, log: Path, env: dict, timeout: float,
     Returns (returncode, seconds, reason): returncode None when it was stopped,
     reason "" (finished), "timeout" (wall limit) or what ``watch(log)`` returned
     (polled every ``poll_s`` s) to stop it early.  However this returns or raises
-    (an exception, Ctrl-C, a stop signal), the tool is stopped first.
+    (an exception, Ctrl-C, a stop signal), the tool is stopped first.  Handled signals
+    are held while the tool starts, so a handler that raises runs only once the
+    tool is under the ``finally`` that stops it, never between its fork and that.
     """
     t0 = time.monotonic()
     deadline = t0 + max(timeout, 1.0)
-    with open(log, "w") as out:
-        proc = subprocess.Popen([*_PDEATHSIG, *cmd], cwd=cwd, stdout=out, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, env=env, start_new_session=True)
-        try:
-            return _watch(proc, t0, deadline, log, watch, poll_s)
-        finally:  # an exception or a stop signal (KeyboardInterrupt, Interrupted) included
-            if proc.poll() is None:
-                _stop(proc)
+    held = _python_handled()
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        with open(log, "w") as out:
+            proc = subprocess.Popen([*_unblocking(held), *_PDEATHSIG, *cmd], cwd=cwd, stdout=out,
+                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
+                                    start_new_session=True)
+            try:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a signal held during the start runs here
+                return _watch(proc, t0, deadline, log, watch, poll_s)
+            finally:  # an exception or a stop signal (KeyboardInterrupt, Interrupted) included
+                if proc.poll() is None:
+                    _stop(proc)
+    finally:  # the start itself failed (no such tool) or was left by the return or a raise
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
 def _watch(proc, t0, deadline, log, watch, poll_s) -> tuple[int | None, float, str]:
