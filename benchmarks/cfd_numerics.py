@@ -45,7 +45,7 @@ HERE = Path(__file__).resolve().parent
 FIELDS = ("case", "curve", "cells_per_radius", "variant", "ddt", "max_co", "max_delta_t_s", "cells", "status", "H1_mm", "H2_mm",
           "steps", "median_dt_s", "wall_time_s", "load", "H1_linear_mm", "H2_linear_mm")
 
-# name: (ddtSchemes entries, maxCo = maxAlphaCo, maxDeltaT cap in s or None for the preset's capillary cap,
+# name: (ddtSchemes entries, maxCo = maxAlphaCo (or the pair), maxDeltaT cap in s or None for the preset's capillary cap,
 #        entries changed in fvSolution (PIMPLE or the alpha solver), divSchemes entries changed in fvSchemes)
 VARIANTS = {
     "euler": ("default Euler;", 0.5, None, {}),
@@ -63,6 +63,7 @@ VARIANTS = {
     "euler-calpha0.5": ("default Euler;", 0.5, None, {"cAlpha": "0.5"}),
     "euler-calpha2-gamg": ("default Euler;", 0.5, None, {"cAlpha": "2"}),  # and p_rgh by GAMG
     "euler-calpha2-gamg-ncorr2": ("default Euler;", 0.5, None, {"cAlpha": "2", "nCorrectors": "2"}),
+    "euler-calpha2-gamg-co1": ("default Euler;", (1.0, 0.5), None, {"cAlpha": "2"}),  # maxCo 1, maxAlphaCo 0.5
 }
 
 
@@ -76,7 +77,8 @@ def _set(path: Path, pattern: str, replacement: str) -> None:
 def variant_mesh(variant: str, cells: int) -> MeshPreset:
     """The mesh preset of ``cells`` across the body radius with the variant's Courant and step limits."""
     _, max_co, max_dt, *_ = VARIANTS[variant]
-    return MeshPreset(f"c{cells}", cells, max_co, max_co, max_dt if max_dt is not None else 5e-3)
+    co, alpha_co = max_co if isinstance(max_co, tuple) else (max_co, max_co)
+    return MeshPreset(f"c{cells}", cells, co, alpha_co, max_dt if max_dt is not None else 5e-3)
 
 
 def apply_variant(case_dir: Path, variant: str) -> None:
@@ -96,7 +98,7 @@ def apply_variant(case_dir: Path, variant: str) -> None:
 
 
 def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: bool, t_r: float = 0.6) -> dict:
-    ddt, max_co = VARIANTS[variant][:2]
+    ddt = VARIANTS[variant][0]
     mesh = variant_mesh(variant, cells)
     geometry, motion = (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
     shutil.rmtree(case_dir, ignore_errors=True)
@@ -119,7 +121,7 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
         np.savetxt(series, np.c_[t, 1e3 * h], delimiter=",", header="t_s,h_max_mm", comments="", fmt="%.6g")
     linear = linear_levels(samples[None], motion, 0.025, 0.025, t_r) if small else None
     return {"case": "small" if small else "bottle", "curve": curve, "cells_per_radius": cells, "variant": variant,
-            "ddt": ddt, "max_co": max_co, "max_delta_t_s": f"{mesh.time_step_cap(geometry):.4g}", "cells": spec.cells,
+            "ddt": ddt, "max_co": mesh.max_co if mesh.max_co == mesh.max_alpha_co else f"{mesh.max_co:g}/{mesh.max_alpha_co:g}", "max_delta_t_s": f"{mesh.time_step_cap(geometry):.4g}", "cells": spec.cells,
             "status": str(outcome.status),
             "H1_mm": round(1e3 * H1, 3), "H2_mm": round(1e3 * H2, 3), "steps": len(dts),
             "median_dt_s": f"{np.median(dts):.4g}" if dts else "", "wall_time_s": round(wall, 1), "load": round(load, 2),

@@ -9,9 +9,9 @@ Stated tolerances (the numbers behind each check):
   the liquid volume drifts by less than VOLUME_TOL = 1e-4 (relative);
 * constant lateral acceleration a = 1 m/s^2, raised-cosine ramp over 1.0 s,
   settled surface over [1.1, 1.4] s, cylinder r = 25 mm: without surface
-  tension the plane fitted to the column levels has slope -a/g within 3 % and
-  the rise at the wall is r a/g within 5 %; with water's surface tension (the
-  wall meniscus lowers both) within 5 % and 12 %;
+  tension (study mesh) the plane fitted to the column levels has slope -a/g
+  within 3 % and h_max, the rise at the wall, is r a/g within 2 %; with water's
+  surface tension (smoke mesh; the wall meniscus lowers both) within 5 % and 12 %;
 * modified sine, smoke mesh: status ok or reached_top, 5 mm < H1 < 40 mm,
   0 < H2 <= H1, in under 90 s wall;
 * the monitor and the field (pyvista) extraction agree within
@@ -78,17 +78,21 @@ def test_rest_stays_flat_and_conserves_volume(foam, tmp_path):
     assert vol[0] == pytest.approx(spec.liquid_volume, rel=1e-6)
 
 
-@pytest.mark.parametrize("sigma, slope_tol, rise_tol", [(0.0, 0.03, 0.05), (0.0728, 0.05, 0.12)])
-def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path, sigma, slope_tol, rise_tol):
-    # Without surface tension the settled surface is the plane of slope a/g.  With water's
+@pytest.mark.parametrize("sigma, mesh, slope_tol, rise_tol", [(0.0, "study", 0.03, 0.02),
+                                                           (0.0728, "smoke", 0.05, 0.12)])
+def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path, sigma, mesh, slope_tol, rise_tol):
+    # Without surface tension the settled surface is the plane of slope a/g, and h_max, the
+    # level extrapolated to the wall, is r a/g: +0.2 % on study (measured).  On smoke the wall
+    # column stands 0.12 mm (5 % of its cell) above the plane on the high side, which the
+    # extrapolation makes +7.6 %: the check without surface tension runs on study.  With water's
     # surface tension and the 90 degree contact angle of zeroGradient alpha, a meniscus of
     # about one capillary length (2.7 mm) flattens the surface next to the wall: the rise at
-    # the wall falls short of r a/g by ~9 % and the fitted slope by ~3 % (measured, smoke
-    # and study alike), which is physics, not a mesh error.
+    # the wall falls short of r a/g by several % and the fitted slope by ~3 % (measured),
+    # which is physics, not a mesh error.
     a = 1.0
     geometry = cylinder()
     case = tmp_path / "case"
-    spec = write_case(case, geometry, PRESETS["smoke"], lateral(a, 1.4, ramp=1.0),
+    spec = write_case(case, geometry, PRESETS[mesh], lateral(a, 1.4, ramp=1.0),
                       RunControl(end_time=1.4, write_interval=0.1), sigma=sigma)
     outcome = run_case(case, wall_limit_s=300)
     assert outcome.status == "ok", outcome.message

@@ -19,6 +19,8 @@ import shutil
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
+
 from .acceleration import AccelerationTable, WheelAngleTable, write_motion_table, write_table
 from .geometry import BottleGeometry
 from .mesh import Layout, MeshPreset, castellate
@@ -80,6 +82,10 @@ class CaseSpec:
     liquid_volume: float
     pref_point: tuple
     table_span: tuple
+    wall_columns: tuple
+    """(flat index j nx + i, cells) of each column the ``wallColumns`` probes sample, in their order."""
+    wall_pairs: tuple
+    """(wall, opposite) positions in ``wall_columns`` for each wall face (``Layout.wall_pairs``)."""
     column_average_field: str = "columns:columnAverage(alpha.water)"
 
     def to_json(self) -> str:
@@ -88,10 +94,15 @@ class CaseSpec:
 
 def read_case_spec(case_dir: str | Path) -> CaseSpec:
     data = json.loads((Path(case_dir) / CASE_JSON).read_text())
+    if "wall_columns" not in data:
+        raise ValueError(f"{Path(case_dir) / CASE_JSON}: written by an older sloshopt (levels at column centres "
+                         "only, no wall probes); write and run the case again")
     data["n"] = tuple(data["n"])
     data["rings"] = tuple(tuple(r) for r in data["rings"])
     data["pref_point"] = tuple(data["pref_point"])
     data["table_span"] = tuple(data["table_span"])
+    data["wall_columns"] = tuple(tuple(c) for c in data["wall_columns"])
+    data["wall_pairs"] = tuple(tuple(p) for p in data["wall_pairs"])
     return CaseSpec(**data)
 
 
@@ -220,7 +231,9 @@ def fv_solution(layout: Layout) -> str:
     {{
         nAlphaCorr      2;
         nAlphaSubCycles 1;
-        cAlpha          1;
+        // Interface compression 2 (the v1912 default is 1): a sharper crest at the wall,
+        // which the coarse meshes otherwise smear (the README's mesh table).
+        cAlpha          2;
         MULESCorr       yes;
         nLimiterIter    3;
         solver          smoothSolver;
@@ -291,8 +304,26 @@ _EVERY_STEP = """        writeFields     false;
 """Output controls of a monitor that logs one value per time step."""
 
 
+def wall_columns(layout: Layout) -> tuple[tuple, tuple]:
+    """The columns the wall probes sample, (flat index, cells) each, and the wall pairs as
+    positions in that list (see ``CaseSpec``)."""
+    pairs = layout.wall_pairs()
+    columns, positions = np.unique(pairs, return_inverse=True)
+    cells = layout.column_cells.ravel()[columns]
+    return (tuple((int(c), int(n)) for c, n in zip(columns, cells)),
+            tuple(tuple(int(v) for v in p) for p in positions.reshape(pairs.shape)))
+
+
+def _probe_locations(layout: Layout) -> str:
+    """Bottom cell centre of each wall-probe column, one ``(x y z)`` per line."""
+    x, y, z = layout.centres()
+    nx = layout.n[0]
+    return "\n".join("            " + _vec((x[c % nx], y[c // nx], z[0])) for c, _ in wall_columns(layout)[0])
+
+
 def control_dict(layout: Layout, mesh: MeshPreset, control: RunControl) -> str:
     lib = '("libfieldFunctionObjects.so")'
+    probes = _probe_locations(layout)
     rings = []
     for i in range(len(layout.rings)):
         rings.append(f"""    ring{i}
@@ -350,6 +381,21 @@ functions
     }}
 
 {''.join(rings)}
+    wallColumns
+    {{
+        // The column average at the bottom cell of each wall column and of its neighbour
+        // inside (a column's average is the same in all its cells); the probes follow a
+        // moving mesh.
+        type            probes;
+        libs            ("libsampling.so");
+        fixedLocations  false;
+        fields          (columns:columnAverage(alpha.water));
+        probeLocations
+        (
+{probes}
+        );
+{_EVERY_STEP}    }}
+
     liquidVolume
     {{
         type            volFieldValue;
@@ -469,6 +515,6 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
     else:
         write_table(table, case_dir / "constant/acceleration-terms.dat")
     spec = CaseSpec(geometry.as_dict(), asdict(mesh), asdict(control), layout.cells, layout.dx, layout.n,
-                    layout.rings, layout.liquid_volume(), layout.pref_point(), (t0, t1))
+                    layout.rings, layout.liquid_volume(), layout.pref_point(), (t0, t1), *wall_columns(layout))
     (case_dir / CASE_JSON).write_text(spec.to_json() + "\n")
     return spec

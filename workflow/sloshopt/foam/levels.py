@@ -1,14 +1,19 @@
-"""h_max(t) from the volume fraction: the highest column level, as rise above rest.
+"""h_max(t) from the volume fraction: the highest liquid level, as rise above rest.
 
 The level of a column of cells standing on a face of the bottom patch is
 z_bottom + sum(alpha dz) (the paper's h(X, Y, t), the same for every Z of the
-column).  h_max(t) is its maximum over the columns, minus the rest level, in
-metres.  Two independent ways to get it:
+column).  A column's level stands for the surface at its centre, half a cell
+from the wall in the wall columns, where a crest is highest: at each wall face
+of the column grid the level is extrapolated linearly from the wall column and
+its neighbour on the opposite side (``wall_extrapolation``, exact for a plane,
+at most the wall column's top).  h_max(t) is the maximum over the columns and
+the wall faces, minus the rest level, in metres.  Two independent ways to get it:
 
 * ``monitor_series``: function objects during the run (``columnAverage`` of
-  alpha over the columns of the bottom patch, then a ``volFieldValue`` max of
-  that average over each group of equal-length columns, every time step).
-  level = mean alpha x column length; cheap, every step.
+  alpha over the columns of the bottom patch, a ``volFieldValue`` max of that
+  average over each group of equal-length columns, and ``probes`` of it in the
+  wall columns and their neighbours, every time step).  level = mean alpha x
+  column length; cheap, every step.
 * ``field_series``: pyvista's ``OpenFOAMReader`` over the written time
   directories, integrating alpha over each column of cell centres.  Needs the
   fields written (``write_interval``); used to cross-check the monitor.
@@ -28,7 +33,7 @@ import numpy as np
 from .case import CaseSpec, read_case_spec
 
 __all__ = ["LevelSeries", "MonitorMissing", "monitor_series", "field_series", "column_levels", "resample", "objectives",
-           "AGREEMENT_TOL", "SAMPLE_INTERVAL"]
+           "wall_extrapolation", "AGREEMENT_TOL", "SAMPLE_INTERVAL"]
 
 AGREEMENT_TOL = 1e-5
 """m: largest |difference| allowed between the two methods at common times (the
@@ -74,13 +79,39 @@ def _read_dat(path: Path) -> np.ndarray:
     return arr[::-1][idx]
 
 
-def _dat(case_dir: Path, name: str, kind: str) -> Path:
+def _dat(case_dir: Path, name: str, file: str) -> Path:
     base = case_dir / "postProcessing" / name
-    paths = sorted(base.glob(f"*/{kind}.dat"), key=lambda p: float(p.parent.name))
+    paths = sorted(base.glob(f"*/{file}"), key=lambda p: float(p.parent.name))
     if not paths:
-        raise MonitorMissing(f"monitor output {base}/<time>/{kind}.dat does not exist "
+        raise MonitorMissing(f"monitor output {base}/<time>/{file} does not exist "
                              "(function object not run or unknown to this OpenFOAM)")
     return paths[0] if len(paths) == 1 else paths[-1]
+
+
+def wall_extrapolation(level_wall, level_opposite, top_wall):
+    """Level at a wall face (m above the cut): linear from the wall column's level and that of
+    its neighbour on the opposite side, one cell apart (the face is half a cell beyond the
+    wall column's centre: exact for a plane), and at most the wall column's top (the wall
+    there ends at that height).  Arrays of equal shapes, or broadcasting."""
+    return np.minimum(1.5 * np.asarray(level_wall) - 0.5 * np.asarray(level_opposite), top_wall)
+
+
+def _wall_rise(level: np.ndarray, spec: CaseSpec) -> np.ndarray:
+    """Rise above rest (m) at the highest wall face, from the levels ``level`` (..., k) of the
+    ``spec.wall_columns`` (m above the cut, in their order); shape (...)."""
+    cells = np.array([n for _, n in spec.wall_columns], dtype=float)
+    pairs = np.array(spec.wall_pairs, dtype=int).reshape(-1, 2)
+    wall = wall_extrapolation(level[..., pairs[:, 0]], level[..., pairs[:, 1]], cells[pairs[:, 0]] * spec.dx)
+    return wall.max(axis=-1) - spec.geometry["rest_level"]
+
+
+def _wall_monitor(case_dir: Path, spec: CaseSpec, t: np.ndarray) -> np.ndarray:
+    """Rise (m) at the highest wall face at times ``t``, from the ``wallColumns`` probes."""
+    probes = _read_dat(_dat(case_dir, "wallColumns", spec.column_average_field))
+    if probes.shape[0] != t.size or np.any(probes[:, 0] != t):
+        raise MonitorMissing("monitor wallColumns has different times from ring0")
+    cells = np.array([n for _, n in spec.wall_columns], dtype=float)
+    return _wall_rise(probes[:, 1:] * cells * spec.dx, spec)
 
 
 def monitor_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelSeries:
@@ -95,30 +126,32 @@ def monitor_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelS
     -------
     LevelSeries: ``t`` (m,) s, ``h`` (m,) m rise above rest; ``extra``:
     ``liquid_volume`` (m,) m^3, ``top_alpha`` (m,) max alpha on the mouth patch,
-    ``ring_levels`` (k, m) m, the rise per group of equal-length columns.
+    ``ring_levels`` (k, m) m, the rise per group of equal-length columns,
+    ``wall_level`` (m,) m, the rise at the highest wall face.
 
     Raises
     ------
-    MonitorMissing if a ring monitor's output is missing or empty.
+    MonitorMissing if a ring or wall monitor's output is missing or empty.
     """
     case_dir = Path(case_dir)
     spec = spec or read_case_spec(case_dir)
     rest = spec.geometry["rest_level"]
-    rings = [_read_dat(_dat(case_dir, f"ring{i}", "volFieldValue")) for i in range(len(spec.rings))]
+    rings = [_read_dat(_dat(case_dir, f"ring{i}", "volFieldValue.dat")) for i in range(len(spec.rings))]
     t = rings[0][:, 0]
     for i, r in enumerate(rings[1:], start=1):
         if r.shape != rings[0].shape or np.any(r[:, 0] != t):
             raise MonitorMissing(f"monitor ring{i} has different times from ring0")
     levels = np.array([r[:, 1] * n * spec.dx for r, (_, _, n) in zip(rings, spec.rings)]) - rest
-    extra = {"ring_levels": levels}
-    for name, kind, key in (("liquidVolume", "volFieldValue", "liquid_volume"),
-                            ("topContact", "surfaceFieldValue", "top_alpha")):
+    wall = _wall_monitor(case_dir, spec, t)
+    extra = {"ring_levels": levels, "wall_level": wall}
+    for name, kind, key in (("liquidVolume", "volFieldValue.dat", "liquid_volume"),
+                            ("topContact", "surfaceFieldValue.dat", "top_alpha")):
         try:
             arr = _read_dat(_dat(case_dir, name, kind))
             extra[key] = np.interp(t, arr[:, 0], arr[:, 1])
         except MonitorMissing as exc:
             warnings.warn(str(exc))
-    return LevelSeries(t, levels.max(axis=0), extra)
+    return LevelSeries(t, np.maximum(levels.max(axis=0), wall), extra)
 
 
 def _time_dirs(case_dir: Path) -> list[tuple[float, Path]]:
@@ -172,19 +205,22 @@ def _alpha(reader, time: float, case_dir: Path) -> np.ndarray:
 def field_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelSeries:
     """h_max at every written time from the alpha fields (pyvista OpenFOAMReader).
 
-    ``extra``: ``liquid_volume`` (m^3) from the same fields.
+    ``extra``: ``liquid_volume`` (m^3) and ``wall_level`` (m) from the same fields.
     """
     case_dir = Path(case_dir)
     spec = spec or read_case_spec(case_dir)
     reader, times = _open_fields(case_dir)
     col = _column_of_cells(reader, times, spec)
-    n_columns, dx = spec.n[0] * spec.n[1], spec.dx
-    h, vol = [], []
+    n_columns, dx, rest = spec.n[0] * spec.n[1], spec.dx, spec.geometry["rest_level"]
+    probed = [c for c, _ in spec.wall_columns]
+    h, wall, vol = [], [], []
     for tv in times:
         alpha = _alpha(reader, tv, case_dir)
-        h.append(np.bincount(col, weights=alpha, minlength=n_columns).max() * dx - spec.geometry["rest_level"])
+        level = np.bincount(col, weights=alpha, minlength=n_columns) * dx
+        wall.append(float(_wall_rise(level[probed], spec)))
+        h.append(max(level.max() - rest, wall[-1]))
         vol.append(alpha.sum() * dx**3)
-    return LevelSeries(np.array(times), np.array(h), {"liquid_volume": np.array(vol)})
+    return LevelSeries(np.array(times), np.array(h), {"liquid_volume": np.array(vol), "wall_level": np.array(wall)})
 
 
 def resample(series: LevelSeries, t_end: float, interval: float = SAMPLE_INTERVAL) -> tuple[np.ndarray, np.ndarray]:

@@ -139,6 +139,20 @@ class Layout:
         """Volume of the kept cells below the rest level (what setFields fills), m^3."""
         return float(self.keep[: self.rest_index].sum() * self.dx**3)
 
+    def wall_pairs(self) -> np.ndarray:
+        """(m, 2) flat column indices (j nx + i): for each wall face of the column grid (a kept
+        column whose neighbour in +-x or +-y is not kept), the wall column and its kept neighbour
+        on the opposite side, from which the level is extrapolated to the face."""
+        kept = np.pad(self.column_cells > 0, 1)  # a ring of no columns: np.roll wraps onto it only
+        index = np.arange(kept.size).reshape(kept.shape)
+        pairs = []
+        for axis in (0, 1):
+            for step in (1, -1):
+                wall = kept & ~np.roll(kept, -step, axis=axis) & np.roll(kept, step, axis=axis)
+                pairs.append(np.column_stack([index[wall], np.roll(index, step, axis=axis)[wall]]))
+        j, i = np.divmod(np.concatenate(pairs), kept.shape[1])
+        return (j - 1) * self.n[0] + (i - 1)
+
     def pref_point(self) -> tuple[float, float, float]:
         """A cell centre in the top layer next to the axis: strictly inside a kept cell, in the air."""
         x, y, z = self.centres()
