@@ -24,12 +24,12 @@ modes), with the forcing unchanged.  Ten modes.  Measured on smoke (a, theory; d
 * residual frequency of h_max (twice mode 1, h_max being the highest level over the
   azimuth): 8.494 Hz against 8.510 Hz, -0.2 % (without capillarity 8.343 Hz, +1.8 %):
   held to 1 %, tight enough to tell the capillary shift (2 %) apart;
-* H1 0.4269 mm against 0.4480 mm, -4.7 %; H2 0.2638 mm against 0.2754 mm, -4.2 %.
-  The levels are column averages at column centres (0.7 % below the wall); the rest is
-  the smoke mesh: the deficit is the same fraction at theta_f = 0.005 and 0.02 rad
-  (H1 -5.3 %, -3.2 %), so it is linear, not amplitude resolution, and it is not the decay
-  of the residual wave (that fits zeta ~ 0.01 and costs H1 only ~1 %).  Held to -8 % ... +2 %
-  (the CFD may lose energy, not gain it).
+* H1 0.4380 mm against 0.4480 mm, -2.2 %; H2 0.2643 mm against 0.2754 mm, -4.0 %, with
+  h_max taken at the wall faces (extrapolated from the wall columns; with the levels at the
+  column centres it was -4.7 % and -4.2 %).  The rest is the smoke mesh: the deficit was
+  the same fraction at theta_f = 0.005 and 0.02 rad, so it is linear, not amplitude
+  resolution, and it is not the decay of the residual wave (that fits zeta ~ 0.01 and costs
+  H1 only ~1 %).  Held to -8 % ... +2 % (the CFD may lose energy, not gain it).
 """
 
 from __future__ import annotations
