@@ -53,7 +53,7 @@ class MeshPreset:
 
     name: str
     cells_per_radius: int
-    max_co: float = 1.0  # the air's fast cells set the flow Courant number, not the interface
+    max_co: float = 0.5
     max_alpha_co: float = 0.5
     max_delta_t: float = 5e-3  # s; capped further by the capillary limit in ``time_step_cap``
 
