@@ -16,7 +16,9 @@ again).  The h_max(t) series go to ``benchmarks/results/cfd_numerics/``.
     .venv/bin/python benchmarks/cfd_numerics.py --plot     # cfd_numerics.png from the recorded series
 
 ``load`` is the 1-minute load average when the run started (2 cores: above 1.5,
-wall times are upper bounds).
+wall times are upper bounds).  Each variant changes the case as shipped when its row
+was taken: rows before the case took cAlpha 2, p_rgh by GAMG and the level at the wall
+(``sloshopt.foam.levels``) were taken with cAlpha 1, PCG and the column levels.
 """
 
 from __future__ import annotations
@@ -121,7 +123,8 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
         np.savetxt(series, np.c_[t, 1e3 * h], delimiter=",", header="t_s,h_max_mm", comments="", fmt="%.6g")
     linear = linear_levels(samples[None], motion, 0.025, 0.025, t_r) if small else None
     return {"case": "small" if small else "bottle", "curve": curve, "cells_per_radius": cells, "variant": variant,
-            "ddt": ddt, "max_co": mesh.max_co if mesh.max_co == mesh.max_alpha_co else f"{mesh.max_co:g}/{mesh.max_alpha_co:g}", "max_delta_t_s": f"{mesh.time_step_cap(geometry):.4g}", "cells": spec.cells,
+            "ddt": ddt, "max_co": mesh.max_co if mesh.max_co == mesh.max_alpha_co else f"{mesh.max_co:g}/{mesh.max_alpha_co:g}",
+            "max_delta_t_s": f"{mesh.time_step_cap(geometry):.4g}", "cells": spec.cells,
             "status": str(outcome.status),
             "H1_mm": round(1e3 * H1, 3), "H2_mm": round(1e3 * H2, 3), "steps": len(dts),
             "median_dt_s": f"{np.median(dts):.4g}" if dts else "", "wall_time_s": round(wall, 1), "load": round(load, 2),

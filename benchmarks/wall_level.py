@@ -1,20 +1,20 @@
-"""Does sampling levels at column centres explain the mesh dependence of H2?
+"""What reading the level at the wall adds to H2, mesh by mesh.
 
     .venv/bin/python benchmarks/wall_level.py [--curve SPEC] [--meshes study fine]
         [--variant euler] [--t-end 0.8] [--work-dir /tmp/sloshopt-wall-level]
 
-H1 and H2 take the highest column level, and a column's level stands for the
-surface at the column's centre: half a cell from the wall in the wall columns.
-Where a crest rises steeply towards the wall, the wall itself is higher.  Each
-mesh's case (default bottle; ``--curve``: a standard curve's name, universal:...,
-or a curve CSV, as ``sloshopt evaluate`` takes) runs serially up to ``--t-end``
-with the fields written every 5 ms (``--variant``: the numerics of a
-``benchmarks/cfd_numerics.py`` variant; ``euler`` is the shipped case); for every written time from t_r = 0.6 s on,
-the level of every column comes from the alpha field, and the level at each
-wall face is extrapolated linearly from the wall column and its neighbour on
-the opposite side (h_wall = 1.5 h_c - 0.5 h_opposite, exact for a plane).  The
-largest of each over the times is added to ``benchmarks/results/wall_level.csv``.
-A case that has run (``done`` in its directory) is not run again.
+A column's level stands for the surface at the column's centre, half a cell from
+the wall in the wall columns; where a crest rises steeply towards the wall, the
+wall itself is higher, so h_max takes the larger of the highest column and the
+highest level extrapolated to a wall face (``sloshopt.foam.levels``).  Each mesh's
+case (default bottle; ``--curve``: a standard curve's name, universal:..., or a
+curve CSV, as ``sloshopt evaluate`` takes) runs serially up to ``--t-end`` with the
+fields written every 5 ms (``--variant``: the numerics of a
+``benchmarks/cfd_numerics.py`` variant; ``euler`` is the shipped case); over the
+written times from t_r = 0.6 s on, ``levels.field_series`` gives the highest column
+level and the highest wall level, added to ``benchmarks/results/wall_level.csv``.
+A case that has run (``done`` in its directory) is not run again.  Rows before
+the wall level was shipped were taken with the case of then (``euler``: cAlpha 1).
 """
 
 from __future__ import annotations
@@ -25,12 +25,11 @@ import shutil
 import sys
 from pathlib import Path
 
-import numpy as np
 from cfd_numerics import apply_variant, variant_mesh
 
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, acceleration, have_interfoam
 from sloshopt.foam import levels as lv
-from sloshopt.foam.case import RunControl, read_case_spec, write_case
+from sloshopt.foam.case import RunControl, write_case
 from sloshopt.foam.mesh import PRESETS
 from sloshopt.foam.run import run_case
 from sloshopt.motion import MotionParams
@@ -40,31 +39,11 @@ HERE = Path(__file__).resolve().parent
 T_R = 0.6  # s, the residual window's start, as in the studies
 
 
-def wall_levels(h: np.ndarray, kept: np.ndarray) -> np.ndarray:
-    """Levels extrapolated to every wall face of the column grid ``h`` (ny, nx); ``kept`` marks real columns."""
-    h, kept = np.pad(h, 1), np.pad(kept, 1)  # a ring of no columns, so that np.roll does not wrap onto real ones
-    out = []
-    for axis in (0, 1):
-        for step in (1, -1):
-            wall = kept & ~np.roll(kept, -step, axis=axis) & np.roll(kept, step, axis=axis)
-            out.append((1.5 * h - 0.5 * np.roll(h, step, axis=axis))[wall])
-    return np.concatenate(out)
-
-
 def residual_maxima(case: Path) -> tuple[float, float]:
     """Largest column level and largest wall-extrapolated level over the written times >= T_R, m."""
-    spec = read_case_spec(case)
-    reader, times = lv._open_fields(case)
-    col = lv._column_of_cells(reader, times, spec)
-    nx, ny = spec.n[0], spec.n[1]
-    kept = (np.bincount(col, minlength=nx * ny) > 0).reshape(ny, nx)
-    best_column = best_wall = -np.inf
-    for t in (t for t in times if t >= T_R - 1e-9):
-        sums = np.bincount(col, weights=lv._alpha(reader, t, case), minlength=nx * ny)
-        h = np.where(kept, sums.reshape(ny, nx) * spec.dx - spec.geometry["rest_level"], 0.0)
-        best_column = max(best_column, float(h[kept].max()))
-        best_wall = max(best_wall, float(wall_levels(h, kept).max()))
-    return best_column, best_wall
+    fields = lv.field_series(case)
+    late = fields.t >= T_R - 1e-9
+    return float(fields.extra["column_level"][late].max()), float(fields.extra["wall_level"][late].max())
 
 
 def run(curve: str, mesh: str, variant: str, t_end: float, case: Path) -> None:

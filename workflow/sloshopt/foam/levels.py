@@ -205,7 +205,8 @@ def _alpha(reader, time: float, case_dir: Path) -> np.ndarray:
 def field_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelSeries:
     """h_max at every written time from the alpha fields (pyvista OpenFOAMReader).
 
-    ``extra``: ``liquid_volume`` (m^3) and ``wall_level`` (m) from the same fields.
+    ``extra``: ``liquid_volume`` (m^3), ``column_level`` (m, the highest column's rise) and
+    ``wall_level`` (m, the rise at the highest wall face) from the same fields.
     """
     case_dir = Path(case_dir)
     spec = spec or read_case_spec(case_dir)
@@ -213,14 +214,16 @@ def field_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelSer
     col = _column_of_cells(reader, times, spec)
     n_columns, dx, rest = spec.n[0] * spec.n[1], spec.dx, spec.geometry["rest_level"]
     probed = [c for c, _ in spec.wall_columns]
-    h, wall, vol = [], [], []
+    column, wall, vol = [], [], []
     for tv in times:
         alpha = _alpha(reader, tv, case_dir)
         level = np.bincount(col, weights=alpha, minlength=n_columns) * dx
+        column.append(level.max() - rest)
         wall.append(float(_wall_rise(level[probed], spec)))
-        h.append(max(level.max() - rest, wall[-1]))
         vol.append(alpha.sum() * dx**3)
-    return LevelSeries(np.array(times), np.array(h), {"liquid_volume": np.array(vol), "wall_level": np.array(wall)})
+    column, wall = np.array(column), np.array(wall)
+    return LevelSeries(np.array(times), np.maximum(column, wall),
+                       {"liquid_volume": np.array(vol), "column_level": column, "wall_level": wall})
 
 
 def resample(series: LevelSeries, t_end: float, interval: float = SAMPLE_INTERVAL) -> tuple[np.ndarray, np.ndarray]:
