@@ -63,9 +63,12 @@ VARIANTS = {
     "euler-lust-momentum": ("default Euler;", 0.5, None, {}, {"div(rhoPhi,U)": "Gauss LUST grad(U)"}),
     "euler-calpha2": ("default Euler;", 0.5, None, {"cAlpha": "2"}),
     "euler-calpha0.5": ("default Euler;", 0.5, None, {"cAlpha": "0.5"}),
-    "euler-calpha2-gamg": ("default Euler;", 0.5, None, {"cAlpha": "2"}),  # and p_rgh by GAMG
+    # p_rgh by GAMG when PCG was shipped; now GAMG is
+    "euler-calpha2-gamg": ("default Euler;", 0.5, None, {"cAlpha": "2"}),
     "euler-calpha2-gamg-ncorr2": ("default Euler;", 0.5, None, {"cAlpha": "2", "nCorrectors": "2"}),
     "euler-calpha2-gamg-co1": ("default Euler;", (1.0, 0.5), None, {"cAlpha": "2"}),  # maxCo 1, maxAlphaCo 0.5
+    "euler-nalphacorr1": ("default Euler;", 0.5, None, {"nAlphaCorr": "1"}),
+    "euler-ptol1e-6": ("default Euler;", 0.5, None, {"p_rgh/tolerance": "1e-6"}),
 }
 
 
@@ -90,11 +93,10 @@ def apply_variant(case_dir: Path, variant: str) -> None:
     _set(case_dir / "system/fvSchemes", r"ddtSchemes\s*\{[^}]*\}", "ddtSchemes\n{\n    " + ddt + "\n}")
     if variant.endswith("-slip"):
         _set(case_dir / "0.orig/U", r"walls\s+\{ type noSlip; \}", "walls   { type slip; }")
-    if "-gamg" in variant:  # the same tolerances, multigrid instead of conjugate gradients
-        _set(case_dir / "system/fvSolution", r"(^\s*p_rgh\s*\{[^}]*?)solver\s+PCG;\s*preconditioner\s+DIC;",
-             r"\g<1>solver          GAMG;\n        smoother        DIC;")
-    for key, value in pimple.items():
-        _set(case_dir / "system/fvSolution", rf"^(\s*){key}\s+[^;]+;", rf"\g<1>{key} {value};")
+    for key, value in pimple.items():  # "block/key": the entry of one solver block (p_rgh/tolerance)
+        block, _, key = key.rpartition("/")
+        within = rf"^    {re.escape(block)}\n    \{{\n(?:        .*\n)*?" if block else ""
+        _set(case_dir / "system/fvSolution", rf"({within}\s*){key}\s+[^;]+;", rf"\g<1>{key} {value};")
     for key, value in div.items():
         _set(case_dir / "system/fvSchemes", rf"^(\s*){re.escape(key)}\s+[^;]+;", rf"\g<1>{key} {value};")
 
