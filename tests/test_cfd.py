@@ -191,13 +191,15 @@ def test_extraction_methods_agree(modified_sine_result):
     case = r.info["case_dir"]
     mon, fld = monitor_series(case), field_series(case)
     assert fld.t.size >= 150
-    diffs = []
-    for tv, hv in zip(fld.t[1:], fld.h[1:]):
+    diffs, wall_diffs = [], []
+    for k, tv in enumerate(fld.t[1:], start=1):
         i = int(np.argmin(np.abs(mon.t - tv)))
         assert abs(mon.t[i] - tv) < 1e-6, f"no monitor sample at written time {tv}"
-        diffs.append(abs(mon.h[i] - hv))
-    print(f"\nextraction: max |monitor - field| = {max(diffs):.3g} m over {len(diffs)} times")
-    assert max(diffs) < AGREEMENT_TOL
+        diffs.append(abs(mon.h[i] - fld.h[k]))
+        wall_diffs.append(abs(mon.extra["wall_level"][i] - fld.extra["wall_level"][k]))
+    print(f"\nextraction: max |monitor - field| = {max(diffs):.3g} m (wall level {max(wall_diffs):.3g} m) "
+          f"over {len(diffs)} times")
+    assert max(diffs) < AGREEMENT_TOL and max(wall_diffs) < AGREEMENT_TOL
     assert r.info["extraction_max_diff_m"] == pytest.approx(max(diffs), abs=1e-12)
     # Not trivially equal: the level moved by millimetres.
     assert np.ptp(fld.h) > 0.005

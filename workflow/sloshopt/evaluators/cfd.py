@@ -2,8 +2,9 @@
 
 For each curve: the lagged wheel motion (``motion.wheel_kinematics``) becomes a
 ``tabulatedAccelerationSource`` table, a case is written from
-``cases/bottle_top`` and run, and h_max(t) (rise of the highest column level
-above rest, m) comes from the level monitors.  H1 = max over [0, t_c],
+``cases/bottle_top`` and run, and h_max(t) (rise of the highest liquid level
+above rest, m: the highest column or wall face, ``foam.levels``) comes from the
+level monitors.  H1 = max over [0, t_c],
 H2 = max over [t_r, t_c] (paper eqs 21-23).  A bad run never raises: it comes
 back with its verdict (``diverged``, ``timeout``, ``failed``; ``reached_top``
 when liquid reached the mouth, then H1 is only a lower bound).
