@@ -252,7 +252,7 @@ def fv_solution(layout: Layout) -> str:
 
     p_rgh
     {{
-        // Multigrid: the same converged pressure as conjugate gradients, in a third less time.
+        // Multigrid: the same converged pressure as conjugate gradients, in less time.
         solver          GAMG;
         smoother        DIC;
         tolerance       1e-7;
