@@ -147,7 +147,7 @@ def test_modified_sine_smoke_evaluation(modified_sine_result):
 def test_residual_sloshing_has_the_cylinder_mode_frequency(modified_sine_result):
     # h_max is an envelope over the surface (each side rises in turn), so it oscillates at
     # twice the first mode: f = sqrt(g k tanh(k h)) / 2 pi, k = 1.8412 / r, with the body
-    # radius and the modelled depth at rest (linear potential flow; 2.6 % off on smoke).
+    # radius and the modelled depth at rest (linear potential flow; 3.5 % off on smoke).
     r, _ = modified_sine_result
     f_mode = cylinder_mode_frequency(DEFAULT_BOTTLE.body_radius, DEFAULT_BOTTLE.rest_level)
     assert dominant_frequency(r.t, r.series, 0.6) == pytest.approx(2 * f_mode, rel=0.06)
