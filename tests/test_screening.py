@@ -182,8 +182,11 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
     study.screen_step(1, s.screening, s.feature_settings(), b, pool1, [pop0], [ver0], surv0, tmp_path / "pop1.npz", tmp_path / "pop1.csv",
                       tmp_path / "pred1.csv", log)
     assert "fallback rule" in log.read_text() and "0 usable results" in log.read_text()
+    assert "features at the cylinder's first mode 4.172 Hz" in log.read_text()  # nothing to fit the mode to
     picks = study.read_predictions(tmp_path / "pred1.csv")
     assert len(picks) == 5 and {p["model"] for p in picks.values()} == {"fallback"}
+    f1 = cylinder_modes(R, DEPTH, n_modes=1).frequency[0]
+    assert all(p["f1_Hz"] == pytest.approx(f1, rel=1e-9) for p in picks.values())
     assert len(set(p["candidate"] for p in picks.values())) == 5
 
 

@@ -211,6 +211,10 @@ def test_screened_study_spends_its_stated_budget(screened_study):
         assert "model of" in (root / f"gen{g:03d}/screen.log").read_text()
     # held-out accuracy is recorded for every screened generation
     assert all(h["model_rho_H1"] not in ("", "None") for h in history[1:])
+    # the features' mode is fitted to the results: those of the paper's pendulum (l = 8.2 mm),
+    # whose frequency sqrt(g / l) / 2 pi is 5.50 Hz, not the 25 mm cylinder's 4.17 Hz
+    for h in history[1:]:
+        assert float(h["model_f1_Hz"]) == pytest.approx(np.sqrt(9.81 / 0.0082) / (2 * np.pi), abs=0.03)
     best = [float(h["best_H2"]) for h in history]
     assert all(b2 <= b1 for b1, b2 in zip(best, best[1:]))
 

@@ -11,6 +11,10 @@ become differences):
     the dual pendulum (``pendulum.simulate``, physical reading) tuned to the
     bottle's first mode: l = g / omega_1^2, c/m = 2 zeta omega_1.  Its tan
     nonlinearity sees large amplitudes that the linear model does not.
+
+Both models run at the cylinder's mode frequencies times ``frequency_scale``:
+1 before any CFD result exists, then the factor fitted to the study's results
+(``frequency_fit``).
 ``peak_acceleration``
     the largest lateral acceleration of the bottle, |(R theta'', R theta'^2)|, m/s^2.
 """
@@ -25,7 +29,7 @@ from .modal import cylinder_modes, linear_levels
 from .motion import MotionParams, bottle_accelerations, wheel_kinematics
 from .pendulum import PendulumParams, simulate
 
-__all__ = ["FEATURE_NAMES", "FeatureSettings", "curve_features"]
+__all__ = ["FEATURE_NAMES", "FeatureSettings", "feature_pendulum", "curve_features"]
 
 FEATURE_NAMES = ("linear_H1", "linear_H2", "pendulum_H1", "pendulum_H2", "peak_acceleration")
 _TINY = 1e-12  # floor under every feature before the log (a level of 1e-12 m is no slosh)
@@ -41,6 +45,18 @@ class FeatureSettings:
     t_r: float  # s
     zeta: float = 0.02  # damping ratio of the modes
     g: float = 9.81  # m/s^2
+    frequency_scale: float = 1.0  # the modes' frequencies over the cylinder's (``frequency_fit``)
+
+    @property
+    def first_mode_hz(self) -> float:
+        """The first mode's frequency the features use, Hz."""
+        return self.frequency_scale * float(cylinder_modes(self.radius, self.depth, self.g, 1).frequency[0])
+
+
+def feature_pendulum(fs: FeatureSettings) -> PendulumParams:
+    """The pendulum of the features: l = g / omega_1^2 and c/m = 2 zeta omega_1 at ``fs.first_mode_hz``."""
+    omega1 = 2.0 * np.pi * fs.first_mode_hz
+    return PendulumParams(l=fs.g / omega1**2, g=fs.g, c_m=2.0 * fs.zeta * omega1, reading="physical")
 
 
 def curve_features(samples: np.ndarray, fs: FeatureSettings) -> np.ndarray:
@@ -49,10 +65,9 @@ def curve_features(samples: np.ndarray, fs: FeatureSettings) -> np.ndarray:
     A row is NaN where the pendulum left its finite range (such a curve is not predicted).
     """
     samples = np.asarray(samples, float)
-    lin = linear_levels(samples, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g)
-    omega1 = float(cylinder_modes(fs.radius, fs.depth, fs.g, 1).omega[0])
-    tuned = PendulumParams(l=fs.g / omega1**2, g=fs.g, c_m=2.0 * fs.zeta * omega1, reading="physical")
-    pend = simulate(samples, fs.motion, tuned, fs.t_r)
+    lin = linear_levels(samples, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g,
+                        frequency_scale=fs.frequency_scale)
+    pend = simulate(samples, fs.motion, feature_pendulum(fs), fs.t_r)
     kin = wheel_kinematics(samples, fs.motion, fs.motion.t_f + 5 * fs.motion.tau, 600)
     a_t, a_c = bottle_accelerations(kin, fs.motion.R_w)
     peak = np.hypot(a_t, a_c).max(axis=1)

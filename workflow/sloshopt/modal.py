@@ -89,11 +89,18 @@ class LinearLevels:
 
 
 def linear_levels(samples: np.ndarray, motion: MotionParams, radius: float, depth: float, t_r: float,
-                  zeta: float = 0.0, g: float = 9.81, n_modes: int = 3, dt: float = 1e-3) -> LinearLevels:
-    """H1 (max over [0, t_c]) and H2 (max over [t_r, t_c]) of the linear wall rise of curves ``samples`` (B, 4, n)."""
+                  zeta: float = 0.0, g: float = 9.81, n_modes: int = 3, dt: float = 1e-3,
+                  frequency_scale: float = 1.0) -> LinearLevels:
+    """H1 (max over [0, t_c]) and H2 (max over [t_r, t_c]) of the linear wall rise of curves ``samples`` (B, 4, n).
+
+    ``frequency_scale`` multiplies every mode's frequency (1: the cylinder's own; a value fitted to
+    CFD results, ``frequency_fit``, accounts for what the cylinder does not: shoulder, large amplitude).
+    """
     n_steps = int(round(motion.t_c / dt))
     kin = wheel_kinematics(samples, motion, motion.t_c, n_steps)
     a_t, a_c = bottle_accelerations(kin, motion.R_w)
-    rise = wall_rise(a_t, a_c, motion.t_c / n_steps, cylinder_modes(radius, depth, g, n_modes), zeta)
+    modes = cylinder_modes(radius, depth, g, n_modes)
+    modes = Modes(modes.omega * frequency_scale, modes.gain)
+    rise = wall_rise(a_t, a_c, motion.t_c / n_steps, modes, zeta)
     late = kin.t >= t_r
     return LinearLevels(kin.t, rise, rise.max(axis=1), rise[:, late].max(axis=1))

@@ -235,7 +235,8 @@ def convergence_step(settings, history_csv, out_png, log=None) -> dict:
 # -- screened studies and their confirmation ---------------------------------------------
 
 ACCURACY_HEADER = ["generation", "evaluated", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
-                   "cumulative_rho_H1", "cumulative_rho_H2", "cumulative_n", "surrogate_rho_H1", "surrogate_rho_H2"]
+                   "cumulative_rho_H1", "cumulative_rho_H2", "cumulative_n", "surrogate_rho_H1", "surrogate_rho_H2",
+                   "model_f1_Hz"]
 
 
 def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, out_csv, out_png, log=None) -> list[dict]:
@@ -261,7 +262,8 @@ def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, 
         rows.append({"generation": g, "evaluated": len(pred), **{k: h.get(k) for k in ACCURACY_HEADER[2:6]},
                      "cumulative_rho_H1": cum["rho_H1"], "cumulative_rho_H2": cum["rho_H2"],
                      "cumulative_n": int(np.isfinite(np.array(true_all).reshape(-1, 2)).all(axis=1).sum()),
-                     "surrogate_rho_H1": h.get("surrogate_rho_H1"), "surrogate_rho_H2": h.get("surrogate_rho_H2")})
+                     "surrogate_rho_H1": h.get("surrogate_rho_H1"), "surrogate_rho_H2": h.get("surrogate_rho_H2"),
+                     "model_f1_Hz": h.get("model_f1_Hz")})
     _write_csv(out_csv, ACCURACY_HEADER, ([r[k] if not isinstance(r[k], float) else _num(r[k]) for k in ACCURACY_HEADER]
                                           for r in rows))
     plot_model_accuracy([{k: ("" if v is None else str(v)) for k, v in r.items()} for r in rows], out_png,

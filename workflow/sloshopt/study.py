@@ -203,7 +203,8 @@ def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, 
 
 # -- pre-screening -------------------------------------------------------------------
 
-PREDICTION_HEADER = ["id", "candidate", "reason", "model", "n_train", "pred_H1", "pred_H2", "std_log_H1", "std_log_H2"]
+PREDICTION_HEADER = ["id", "candidate", "reason", "model", "n_train", "pred_H1", "pred_H2", "std_log_H1", "std_log_H2",
+                     "f1_Hz"]
 
 
 def _training_data(max_end_A: float, population_npzs, verdicts_csvs):
@@ -216,6 +217,32 @@ def _training_data(max_end_A: float, population_npzs, verdicts_csvs):
         F.append(objectives_and_constraints(results, pop["samples"], max_end_A)[0])
         ids += [str(i) for i in pop["ids"]]
     return np.concatenate(samples), np.concatenate(F), ids
+
+
+def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
+    """``fs`` with its mode frequency fitted to the results (``frequency_fit``) and a line saying what was used.
+
+    The cylinder's own frequency stays when ``screening.fit_frequency`` is off, with fewer than
+    ``screening.min_results`` usable results, or when the fit fails.
+    """
+    from dataclasses import replace
+
+    from .frequency_fit import fit_frequency
+
+    cylinder = f"features at the cylinder's first mode {fs.first_mode_hz:.3f} Hz"
+    if not screening["fit_frequency"]:
+        return fs, cylinder + " (screening.fit_frequency is off)"
+    usable = int(np.isfinite(F).all(axis=1).sum())
+    if usable < screening["min_results"]:
+        return fs, cylinder + f" ({usable} usable results < screening.min_results = {screening['min_results']})"
+    try:
+        fit = fit_frequency(samples, F, fs)
+    except ValueError as exc:
+        return fs, cylinder + f" (fit failed: {exc})"
+    fitted = replace(fs, frequency_scale=fit.scale)
+    return fitted, (f"features at a first mode of {fitted.first_mode_hz:.3f} Hz, fitted to {fit.n} results "
+                    f"({fit.scale:.2f} x the cylinder's {fs.first_mode_hz:.3f} Hz; pendulum rank correlation "
+                    f"H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f})")
 
 
 def screen_step(generation: int, screening: dict, features, breeding: Breeding, pool, populations, verdicts, survivors,
@@ -237,6 +264,7 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
     cand = read_population(pool)
     train_samples, train_F, _ = _training_data(b.max_end_A, populations, verdicts)
     with _NUMBA_LOCK:
+        fs, mode_line = _fitted_mode(fs, train_samples, train_F, sc)
         X_pool = curve_features(cand["samples"], fs)
         X_train = curve_features(train_samples, fs)
     eligible = np.isfinite(X_pool).all(axis=1) & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1)
@@ -257,7 +285,8 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
         cols = (FEATURE_NAMES.index("pendulum_H1"), FEATURE_NAMES.index("pendulum_H2"))
         sel = select_by_features(X_pool, cols, n, eligible, rng)
         mean = std = np.full((len(X_pool), 2), np.nan)
-        line = f"generation {generation}: fallback rule (rank and crowding of the tuned pendulum's H1, H2): {why}"
+        line = (f"generation {generation}: fallback rule (rank and crowding of the tuned pendulum's H1, H2): {why}; "
+                f"{mode_line}")
     else:
         pred = model.predict(X_pool)
         mean, std = pred.mean, pred.std
@@ -265,13 +294,15 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
         surv = read_population(survivors)
         sel = select_by_model(mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng)
         line = (f"generation {generation}: model of {model.n_train} results picked {sel.reason.count('exploit')} "
-                f"+ {sel.reason.count('explore')} explore of {len(X_pool)} candidates; kernels: {'; '.join(model.kernels())}")
+                f"+ {sel.reason.count('explore')} explore of {len(X_pool)} candidates; {mode_line}; "
+                f"kernels: {'; '.join(model.kernels())}")
     k = sel.index
     ids = individual_ids(generation, len(k))
     parents = [(str(p1), str(p2)) for p1, p2 in cand["parents"][k]]
     _write_population(population, population_csv, ids, cand["samples"][k], parents, cand["draws"][k])
     rows = ([i, str(cand["ids"][j]), r, "fallback" if model is None else "gp", 0 if model is None else model.n_train,
-             _num(np.exp(mean[j, 0])), _num(np.exp(mean[j, 1])), _num(std[j, 0]), _num(std[j, 1])]
+             _num(np.exp(mean[j, 0])), _num(np.exp(mean[j, 1])), _num(std[j, 0]), _num(std[j, 1]),
+             _num(fs.first_mode_hz)]
             for i, j, r in zip(ids, k, sel.reason))
     _write_csv(predictions, PREDICTION_HEADER, rows)
     _report(log, line)
@@ -425,13 +456,14 @@ def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], pre
     """Held-out accuracy of the model (its predictions made before this generation was evaluated)
     and, on the same curves, of the study's pendulum surrogate; None where not available."""
     actual = np.array([[r.H1, r.H2] if r.ok else [np.nan, np.nan] for r in results], dtype=float).reshape(-1, 2)
-    out = {f"model_{k}": None for k in ("rho_H1", "rho_H2", "rel_err_H1", "rel_err_H2")}
+    out = {f"model_{k}": None for k in ("rho_H1", "rho_H2", "rel_err_H1", "rel_err_H2", "f1_Hz")}
     if predictions_csv is not None:
         pred = read_predictions(predictions_csv)
         rows = [pred[str(i)] for i in pop["ids"]]
+        out["model_f1_Hz"] = rows[0]["f1_Hz"] if rows else None
         if all(r["model"] == "gp" for r in rows):
             predicted = np.array([[r["pred_H1"], r["pred_H2"]] for r in rows])
-            out = {f"model_{k}": v for k, v in _accuracy(predicted, actual).items()}
+            out.update({f"model_{k}": v for k, v in _accuracy(predicted, actual).items()})
     with _NUMBA_LOCK:
         pend = evaluator_from({**evaluation, "evaluator": "surrogate"}).evaluate(
             [Curve(x) for x in pop["samples"]], with_series=False)
@@ -474,6 +506,6 @@ def finalize_step(settings: StudySettings, survivors_npz, summaries, out_pareto_
     history = [json.loads(Path(p).read_text()) for p in summaries]
     keys = ["generation", "evaluations", "budget", "best_H1", "best_H2", "hypervolume", "feasible_survivors",
             "failed_this_generation", "units", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
-            "surrogate_rho_H1", "surrogate_rho_H2"]
+            "surrogate_rho_H1", "surrogate_rho_H2", "model_f1_Hz"]
     _write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
     _report(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)
