@@ -13,21 +13,21 @@ Presets (cells across the body radius), measured for the modified sine on the
 default bottle, one core, full 1.5 s cycle (``benchmarks/cfd_mesh_convergence.py``,
 results in ``benchmarks/results/cfd_mesh_convergence.csv``):
 
-* ``smoke``: 10 across the radius (2.5 mm), 7 044 cells, ~17-20 s: CI and wiring;
-  H1 18.09 mm, H2 4.71 mm;
-* ``study``: 15 across (1.67 mm), 23 772 cells, ~94 s: optimisation studies;
-  H1 18.30 mm (1.4 % from ``fine``), H2 6.22 mm (10 % below ``fine``);
-* ``fine``: 20 across (1.25 mm), 56 156 cells, ~300 s idle (465 s under load):
-  H1 18.05 mm, H2 6.92 mm;
-* ``reference``: 25 across (1.0 mm), 109 580 cells, ~21 min under load: only to
-  see how far ``fine`` is converged: H1 18.55 mm, H2 7.17 mm.
+* ``smoke``: 10 across the radius (2.5 mm), 7 044 cells, ~15-20 s: CI, wiring and the
+  screened study's loop; H1 19.41 mm, H2 5.92 mm;
+* ``study``: 15 across (1.67 mm), 23 772 cells, ~110 s: H1 18.57 mm, H2 7.28 mm
+  (+0.3 % / -1.8 % from ``fine``);
+* ``fine``: 20 across (1.25 mm), 56 156 cells, ~535 s: H1 18.51 mm, H2 7.42 mm;
+* ``reference``: 25 across (1.0 mm), 109 580 cells, ~23 min: only to see how far
+  ``fine`` is converged: H1 18.72 mm, H2 7.66 mm.
 
-H1 stays within +-1.5 % on every mesh; H2 grows with resolution (the residual
-slosh is damped numerically on coarse meshes) and is within 4 % on ``fine``.
+H1 stays within 5 % on every mesh; H2 grows with resolution (the residual slosh
+is damped numerically on coarse meshes): ``smoke`` is 20 % below ``fine``.
 
 All use maxCo = maxAlphaCo = 0.5 and a maximum time step of 5 ms capped at
 0.8 x the capillary-wave limit (3.3 / 1.8 / 1.2 ms), with implicit Euler time
-stepping.  Measured alternatives (``benchmarks/cfd_numerics.py``): a 3 x smaller
+stepping.  Measured alternatives (``benchmarks/cfd_numerics.py``, with the case of before
+the level at the wall, cAlpha 2 and GAMG; README, "Mesh convergence"): a 3 x smaller
 step raises H2 on ``study`` by 9.5 % at 2.4 x the cost; Crank-Nicolson raises it
 by 22 % at the same cost, but it (and backward) makes the free residual wave of
 the small-amplitude cylinder grow (H2 +60 % over linear theory), so neither is
