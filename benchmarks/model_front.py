@@ -6,7 +6,9 @@
 
 ``--predictor model`` fits the study's model to all its results (as the ``screen``
 step does before each generation); ``linear`` takes the bottle's linear modal response
-(``modal.linear_levels``, the model's first two features) instead.  NSGA-II (pymoo, the
+(``modal.linear_levels``, the model's first two features) instead.  Both use the
+first mode the ``screen`` step would use (fitted to the results unless the config's
+``screening.fit_frequency`` is off).  NSGA-II (pymoo, the
 study's crossover and mutation, its seeds as the mutation pool) then runs for
 ``--generations`` on the predicted H1, H2, started from the study's final survivors:
 thousands of predictions, no CFD.  If the model's front lies well below the study's,
@@ -51,11 +53,14 @@ def predictor(name: str, samples: np.ndarray, F: np.ndarray, settings):
     from sloshopt.features import curve_features
     from sloshopt.modal import linear_levels
     from sloshopt.model import fit_model
+    from sloshopt.study import _fitted_mode
 
-    fs = settings.feature_settings()
+    fs, mode_line = _fitted_mode(settings.feature_settings(), samples, F, settings.screening)
+    print(mode_line)
     if name == "linear":
         def linear(x):
-            lev = linear_levels(x, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g)
+            lev = linear_levels(x, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g,
+                                frequency_scale=fs.frequency_scale)
             return np.column_stack([lev.H1, lev.H2])
         return linear
     model = fit_model(curve_features(samples, fs), F, settings.seed)
