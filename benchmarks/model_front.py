@@ -18,7 +18,8 @@ mesh) on the K predicted curves of least H2 with H1 at most 0.75 x the modified 
 to see whether the predictor is right there.
 
 Writes ``OUT-PREDICTOR.csv`` (the predicted front, H1, H2 in mm, and the CFD values of
-the checked curves) and ``OUT-PREDICTOR.png`` (every result of the study, its front,
+the checked curves), ``OUT-PREDICTOR-checkK.csv`` (each checked curve, least predicted H2
+first, for ``sloshopt evaluate``) and ``OUT-PREDICTOR.png`` (every result of the study, its front,
 the predicted front, the CFD checks, the modified sine and the paper's margins against
 it, all on the loop's mesh).
 """
@@ -165,6 +166,10 @@ def main(argv=None) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     np.savetxt(out.with_suffix(".csv"), np.column_stack([1e3 * Fm, 1e3 * cfd]), delimiter=",", fmt="%.6g",
                comments="", header="predicted_H1_mm,predicted_H2_mm,cfd_H1_mm,cfd_H2_mm")
+    from sloshopt.curves import Curve, write_curve_csv
+
+    for rank, k in enumerate(picks):  # the checked curves, to run on another mesh (sloshopt evaluate CSV)
+        write_curve_csv(Curve(X[k], f"{args.predictor}-check{rank}"), out.parent / f"{out.name}-check{rank}.csv")
     label = "the fitted model" if args.predictor == "model" else "linear theory"
     plot(out.with_suffix(".png"), F, Fm, checked, ms, label)
     ok = np.isfinite(F).all(axis=1)
