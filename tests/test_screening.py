@@ -42,6 +42,24 @@ def test_tuned_pendulum_is_the_first_mode_at_small_amplitude(standards):
     assert np.allclose(np.exp(X[:, 3]) * gain, one_mode.H2, rtol=2e-2)
 
 
+def test_fitted_pendulum_features_follow_the_fitted_mode_and_the_others_do_not(standards):
+    from dataclasses import replace
+
+    from sloshopt.pendulum import PendulumParams, simulate
+
+    motion = MotionParams()
+    plain = FeatureSettings(motion, R, DEPTH, 0.6)
+    fitted = replace(plain, frequency_scale=0.9)
+    X1, X2 = curve_features(standards, plain), curve_features(standards, fitted)
+    assert np.array_equal(X1[:, 4:6], X1[:, 2:4])  # before a fit: the cylinder's pendulum twice
+    assert np.array_equal(X2[:, :4], X1[:, :4]) and np.array_equal(X2[:, 6], X1[:, 6])
+    omega = 0.9 * cylinder_modes(R, DEPTH, n_modes=1).omega[0]
+    own = simulate(standards, motion, PendulumParams(l=9.81 / omega**2, g=9.81, c_m=2 * 0.02 * omega,
+                                                     reading="physical"), 0.6)
+    assert np.allclose(np.exp(X2[:, 4:6]), own.H, rtol=1e-9)
+    assert fitted.first_mode_hz == pytest.approx(omega / (2 * np.pi), rel=1e-12)
+
+
 def test_linear_features_scale_with_the_stroke(standards):
     fs = [FeatureSettings(MotionParams(theta_f=th), R, DEPTH, 0.6) for th in (0.01, 0.02)]
     X1, X2 = (curve_features(standards, f) for f in fs)

@@ -165,7 +165,7 @@ properties:
       kappa: {type: number, minimum: 0, maximum: 10, default: 1.0, description: "optimism of the exploitation picks: prediction minus kappa standard deviations (log units)"}
       min_results: {type: integer, minimum: 3, maximum: 10000, default: 8, description: "usable results below which the fallback rule picks instead of the model"}
       zeta: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02, description: "damping ratio of the modes and tuned pendulum in the model's features"}
-      fit_frequency: {type: boolean, default: true, description: "fit the first mode's frequency of the model's features to the study's results (sloshopt.frequency_fit); false: the cylinder's own"}
+      fit_frequency: {type: boolean, default: true, description: "fit the first mode of the fitted-pendulum features to the study's results (sloshopt.frequency_fit); false: the cylinder's own"}
   confirm:
     type: object
     additionalProperties: false

@@ -220,7 +220,8 @@ def _training_data(max_end_A: float, population_npzs, verdicts_csvs):
 
 
 def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
-    """``fs`` with its mode frequency fitted to the results (``frequency_fit``) and a line saying what was used.
+    """``fs`` with the fitted-pendulum features' mode fitted to the results (``frequency_fit``) and a
+    line saying what was used.
 
     The cylinder's own frequency stays when ``screening.fit_frequency`` is off, with fewer than
     ``screening.min_results`` usable results, or when the fit fails.
@@ -229,7 +230,7 @@ def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
 
     from .frequency_fit import fit_frequency
 
-    cylinder = f"features at the cylinder's first mode {fs.first_mode_hz:.3f} Hz"
+    cylinder = f"fitted-pendulum features at the cylinder's first mode {fs.first_mode_hz:.3f} Hz"
     if not screening["fit_frequency"]:
         return fs, cylinder + " (screening.fit_frequency is off)"
     usable = int(np.isfinite(F).all(axis=1).sum())
@@ -240,9 +241,9 @@ def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
     except ValueError as exc:
         return fs, cylinder + f" (fit failed: {exc})"
     fitted = replace(fs, frequency_scale=fit.scale)
-    return fitted, (f"features at a first mode of {fitted.first_mode_hz:.3f} Hz, fitted to {fit.n} results "
-                    f"({fit.scale:.2f} x the cylinder's {fs.first_mode_hz:.3f} Hz; pendulum rank correlation "
-                    f"H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f})")
+    return fitted, (f"fitted-pendulum features at a first mode of {fitted.first_mode_hz:.3f} Hz, fitted to "
+                    f"{fit.n} results ({fit.scale:.2f} x the cylinder's {fs.first_mode_hz:.3f} Hz; rank "
+                    f"correlation H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f})")
 
 
 def screen_step(generation: int, screening: dict, features, breeding: Breeding, pool, populations, verdicts, survivors,
