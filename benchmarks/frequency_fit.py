@@ -31,16 +31,19 @@ from sloshopt.study import read_population, read_verdicts
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def study_results(root: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Samples (N, 4, n) and objectives (N, 2) (+inf for failed runs) of every generation of a study."""
-    samples, F = [], []
-    for gen in sorted(root.glob("gen[0-9][0-9][0-9]")):
+def study_results(root: Path, with_generation: bool = False):
+    """Samples (N, 4, n) and objectives (N, 2) (+inf for failed runs) of every generation of a study,
+    and with ``with_generation`` each row's generation (N,)."""
+    samples, F, gens = [], [], []
+    for k, gen in enumerate(sorted(root.glob("gen[0-9][0-9][0-9]"))):
         pop = read_population(gen / "population.npz")
         samples.append(pop["samples"])
         F.append(objectives_and_constraints(read_verdicts(gen / "verdicts.csv"), pop["samples"])[0])
+        gens.append(np.full(len(pop["samples"]), k))
     if not samples:
         raise SystemExit(f"{root}: no genNNN/population.npz: not a study's results folder")
-    return np.concatenate(samples), np.concatenate(F)
+    out = (np.concatenate(samples), np.concatenate(F))
+    return (*out, np.concatenate(gens)) if with_generation else out
 
 
 def main() -> None:
