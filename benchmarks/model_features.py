@@ -1,9 +1,10 @@
 """Which features the model should get from the fitted first mode: held-out accuracy per generation.
 
-    .venv/bin/python benchmarks/model_features.py RESULTS_DIR [RESULTS_DIR ...] [--config config/config.yaml]
+    .venv/bin/python benchmarks/model_features.py [LABEL=]RESULTS_DIR ... [--config config/config.yaml]
         [--out benchmarks/results/model_features.csv]
 
-Each RESULTS_DIR is a finished study's ``results/<study>/``.  For every generation g >= 1
+Each RESULTS_DIR is a finished study's ``results/<study>/`` (LABEL names it in the table;
+default: the path).  For every generation g >= 1
 the model (``model.fit_model``) is fitted to the study's results of generations < g and
 ranks generation g's (Spearman, as the study's history does), with three feature sets:
 
@@ -60,15 +61,16 @@ def main() -> None:
     from scipy.stats import spearmanr
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("results", nargs="+", type=Path)
+    ap.add_argument("results", nargs="+", help="[LABEL=]RESULTS_DIR")
     ap.add_argument("--config", type=Path, default=ROOT / "config" / "config.yaml")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "model_features.csv")
     args = ap.parse_args()
     settings = StudySettings.from_config(validate_config(yaml.safe_load(args.config.read_text())))
     fs0 = settings.feature_settings()
+    studies = dict((a.split("=", 1) if "=" in a else (a, a)) for a in args.results)
     rows = []
-    for root in args.results:
-        samples, F, gens = study_results(root, with_generation=True)
+    for label, root in studies.items():
+        samples, F, gens = study_results(Path(root), with_generation=True)
         ok = np.isfinite(F).all(axis=1)
         for g in range(1, int(gens.max()) + 1):
             train, test = ok & (gens < g), ok & (gens == g)
@@ -77,17 +79,17 @@ def main() -> None:
                 X = features(variant, samples, fs)
                 pred = fit_model(X[train], F[train], settings.seed + g).predict(X[test]).H
                 rho = [float(spearmanr(pred[:, j], F[test, j]).statistic) for j in range(2)]
-                rows.append([str(root), variant, g, int(train.sum()), f"{fs.frequency_scale:.2f}",
+                rows.append([label, variant, g, int(train.sum()), f"{fs.frequency_scale:.2f}",
                              f"{rho[0]:.4f}", f"{rho[1]:.4f}"])
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with args.out.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["study", "variant", "generation", "n_train", "fitted_scale", "rho_H1", "rho_H2"])
         w.writerows(rows)
-    for root in args.results:
+    for label in studies:
         for variant in VARIANTS:
-            r = np.array([[float(x[5]), float(x[6])] for x in rows if x[0] == str(root) and x[1] == variant])
-            print(f"{root} {variant:>9}: mean held-out rho H1 {r[:, 0].mean():.3f}, H2 {r[:, 1].mean():.3f}; "
+            r = np.array([[float(x[5]), float(x[6])] for x in rows if x[0] == label and x[1] == variant])
+            print(f"{label} {variant:>9}: mean held-out rho H1 {r[:, 0].mean():.3f}, H2 {r[:, 1].mean():.3f}; "
                   f"H2 per generation {' '.join(f'{v:.2f}' for v in r[:, 1])}")
 
 
