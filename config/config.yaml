@@ -7,8 +7,9 @@
 # optimum is chosen from the confirmed values.  CFD budget, known before it starts:
 #   20 seeds + 8 generations x 16 = 148 runs in the loop (smoke, ~20 s each)
 #   + 6 Pareto curves + the modified sine = 7 confirmation runs (study mesh),
-# about an hour on 2 cores (75 min measured on a busy machine); then 2 more study-mesh runs of the optimum and the
-# modified sine for the report's pictures of the liquid (render: true).
+# then 2 more study-mesh runs of the optimum and the modified sine for the report's
+# pictures of the liquid (render: true): 30-40 min on 2 cores in all (30 min measured
+# with nothing else running, 38 min beside the test suite).
 # The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
 #   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}' 'surrogate_seeds={count: 0}'
 # The one-minute first try on the surrogate:
