@@ -212,9 +212,15 @@ def test_screened_study_spends_its_stated_budget(screened_study):
     # held-out accuracy is recorded for every screened generation
     assert all(h["model_rho_H1"] not in ("", "None") for h in history[1:])
     # the features' mode is fitted to the results: those of the paper's pendulum (l = 8.2 mm),
-    # whose frequency sqrt(g / l) / 2 pi is 5.50 Hz, not the 25 mm cylinder's 4.17 Hz
+    # whose frequency sqrt(g / l) / 2 pi is 5.50 Hz, not the 25 mm cylinder's 4.17 Hz.  The fit
+    # is on a grid of 1 % of the cylinder's mode, and its pendulum's damping is not the paper's
+    # (c/m 2 zeta omega = 1.4 against 0.05 1/s): within one grid step.
+    from sloshopt.frequency_fit import SCALES
+    from sloshopt.modal import cylinder_modes
+
+    step = float(SCALES[1] - SCALES[0]) * float(cylinder_modes(0.025, 0.025, n_modes=1).frequency[0])
     for h in history[1:]:
-        assert float(h["model_f1_Hz"]) == pytest.approx(np.sqrt(9.81 / 0.0082) / (2 * np.pi), abs=0.03)
+        assert float(h["model_f1_Hz"]) == pytest.approx(np.sqrt(9.81 / 0.0082) / (2 * np.pi), abs=1.01 * step)
     best = [float(h["best_H2"]) for h in history]
     assert all(b2 <= b1 for b1, b2 in zip(best, best[1:]))
 
