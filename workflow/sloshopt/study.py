@@ -230,7 +230,7 @@ def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
 
     from .frequency_fit import fit_frequency
 
-    cylinder = f"fitted-pendulum features at the cylinder's first mode {fs.first_mode_hz:.3f} Hz"
+    cylinder = f"fitted-pendulum features at the cylinder's first mode {fs.cylinder_mode_hz:.3f} Hz"
     if not screening["fit_frequency"]:
         return fs, cylinder + " (screening.fit_frequency is off)"
     usable = int(np.isfinite(F).all(axis=1).sum())
@@ -242,7 +242,7 @@ def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
         return fs, cylinder + f" (fit failed: {exc})"
     fitted = replace(fs, frequency_scale=fit.scale)
     return fitted, (f"fitted-pendulum features at a first mode of {fitted.first_mode_hz:.3f} Hz, fitted to "
-                    f"{fit.n} results ({fit.scale:.2f} x the cylinder's {fs.first_mode_hz:.3f} Hz; rank "
+                    f"{fit.n} results ({fit.scale:.2f} x the cylinder's {fs.cylinder_mode_hz:.3f} Hz; rank "
                     f"correlation H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f})")
 
 
