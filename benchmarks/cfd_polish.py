@@ -1,0 +1,120 @@
+"""How far H2 goes down from a study's curve when interFoam itself steers a local search.
+
+The question behind it: is the paper's H2 margin out of reach of mixtures of the
+standard curves at this amplitude, or only out of reach of the genetic search and its
+model?  From a start curve x (a study's Pareto curve) the search moves in the span of
+the standard curves, c(w) = x + sum_k w_k (s_k - x), which keeps S(0) = 0, S(1) = 1
+and V = A = 0 at the ends, and lets COBYLA (scipy, derivative-free, with
+constraints) minimise CFD's H2 under H1 <= ``--h1-bound`` and min V >= 0.  Every
+evaluation is appended to ``OUT.csv`` as it finishes (nothing lost on a stop); the
+best feasible curve is written to ``OUT-best.csv`` (``sloshopt evaluate`` takes it).
+
+    benchmarks/cfd_polish.py START.csv --h1-bound-mm 14.56 --evaluations 60 --out benchmarks/results/cfd_polish
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "workflow"))
+
+
+def directions(start: np.ndarray, max_end_A: float) -> tuple[list[str], np.ndarray]:
+    """The standard curves usable as directions (their ends are dwell-rise-dwell) and s_k - x, (K, 4, n)."""
+    from sloshopt.genetics import shape_violations
+    from sloshopt.standard import standard_curves
+
+    curves = [c for c in standard_curves(start.shape[-1]) if shape_violations(c.samples, max_end_A)[0, 1] <= 0]
+    return [c.name for c in curves], np.stack([c.samples - start for c in curves])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("start", type=Path, help="curve CSV to start from")
+    ap.add_argument("--config", type=Path, default=ROOT / "config" / "config.yaml")
+    ap.add_argument("--mesh", default=None, help="CFD mesh preset (default: the config's loop mesh)")
+    ap.add_argument("--h1-bound-mm", type=float, required=True, help="largest H1 allowed (mm)")
+    ap.add_argument("--evaluations", type=int, default=60, help="CFD runs to spend")
+    ap.add_argument("--step", type=float, default=0.05, help="COBYLA's first step in each weight")
+    ap.add_argument("--workdir", type=Path, default=Path("/tmp/cfd_polish"))
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "cfd_polish")
+    args = ap.parse_args(argv)
+
+    import yaml
+    from scipy.optimize import minimize
+
+    from sloshopt.config import StudySettings
+    from sloshopt.curves import Curve, read_curve_csv, write_curve_csv
+    from sloshopt.evaluators.cfd import CFDEvaluator
+    from sloshopt.genetics import DEFAULT_MAX_END_A
+
+    settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
+    cfd = replace(settings.cfd_settings(args.mesh or settings.cfd.get("mesh")), work_dir=args.workdir)
+    evaluator = CFDEvaluator(cfd)
+    x0 = read_curve_csv(args.start).samples
+    names, D = directions(x0, DEFAULT_MAX_END_A)
+    bound = args.h1_bound_mm
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    log_path = args.out.with_suffix(".csv")
+    seen: dict[bytes, tuple[float, float]] = {}
+    best = {"H2": np.inf, "samples": None}
+    with log_path.open("w", newline="") as fh:
+        out = csv.writer(fh)
+        out.writerow(["run", "H1_mm", "H2_mm", "min_V", "wall_s", *(f"w_{n}" for n in names)])
+
+        def measure(w: np.ndarray) -> tuple[float, float]:
+            key = np.round(w, 12).tobytes()
+            if key in seen:
+                return seen[key]
+            samples = x0 + np.tensordot(w, D, axes=1)
+            min_v = float(samples[1].min())
+            if len(seen) >= args.evaluations:
+                raise StopIteration
+            if min_v < 0:  # not a cam curve: no run, COBYLA sees the violated constraint
+                seen[key] = (np.nan, np.nan)
+            else:
+                t0 = time.time()
+                r = evaluator.evaluate_one(Curve(samples, f"polish{len(seen)}"), index=len(seen))
+                H = (1e3 * r.H1, 1e3 * r.H2) if r.ok else (np.nan, np.nan)
+                seen[key] = H
+                out.writerow([len(seen), *(f"{h:.4f}" for h in H), f"{min_v:.4g}", f"{time.time() - t0:.0f}",
+                              *(f"{v:.5f}" for v in w)])
+                fh.flush()
+                if np.isfinite(H[1]) and H[0] <= bound and H[1] < best["H2"]:
+                    best.update(H2=H[1], samples=samples)
+                    write_curve_csv(Curve(samples, "polished"), args.out.with_name(f"{args.out.name}-best.csv"))
+                print(f"run {len(seen)}: H1 {H[0]:.2f} mm, H2 {H[1]:.3f} mm (best feasible H2 {best['H2']:.3f})",
+                      flush=True)
+            return seen[key]
+
+        def h2(w):
+            H = measure(w)
+            return H[1] if np.isfinite(H[1]) else 1e3
+
+        def h1_margin(w):
+            H = measure(w)
+            return bound - H[0] if np.isfinite(H[0]) else -1e3
+
+        def monotone(w):
+            return float((x0 + np.tensordot(w, D, axes=1))[1].min())
+
+        try:
+            minimize(h2, np.zeros(len(D)), method="COBYLA",
+                     constraints=[{"type": "ineq", "fun": monotone}, {"type": "ineq", "fun": h1_margin}],
+                     options={"rhobeg": args.step, "maxiter": 10 * args.evaluations})
+        except StopIteration:
+            pass
+    print(f"{len(seen)} points, best feasible H2 {best['H2']:.3f} mm; log {log_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
