@@ -33,6 +33,11 @@ screening:
 confirm:
   mesh: study
   count: 6
+# the optimum: the least (confirmed) H2 among the curves whose H1 is at least 25 % below
+# the modified sine's, measured the same way (the paper's H1 margin, for any bottle)
+optimum:
+  rule: min_H2_with_H1_margin
+  H1_margin: 0.25
 seed: 1
 sigma_c: 1.0
 sigma_m: 0.1

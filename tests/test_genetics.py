@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from sloshopt.curves import grid
 from sloshopt.genetics import MIN_V_ROUNDING, breed, crossover, initial_population, mutate

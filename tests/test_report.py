@@ -53,6 +53,54 @@ def test_min_rules_and_the_bounded_minimum():
         choose_optimum(F, "min_H2_with_H1_bound", 0.5)
 
 
+def test_margin_rule_is_the_least_H2_a_margin_below_the_reference():
+    F = np.array([[1.0, 5.0], [2.0, 3.0], [3.0, 1.0], [4.0, 0.5]])
+    assert choose_optimum(F, "min_H2_with_H1_margin", reference_H1=4.0) == 2  # H1 <= 0.75 x 4 = 3, inclusive
+    assert choose_optimum(F, "min_H2_with_H1_margin", H1_margin=0.5, reference_H1=4.0) == 1
+    assert choose_optimum(F, "min_H2_with_H1_margin", reference_H1=100.0) == 3
+    with pytest.raises(OptimumError, match=r"optimum\.H1_margin.*least H1 = 1"):
+        choose_optimum(F, "min_H2_with_H1_margin", reference_H1=1.0)
+    with pytest.raises(OptimumError, match="needs the modified sine's H1"):
+        choose_optimum(F, "min_H2_with_H1_margin", reference_H1=float("nan"))
+    for bad in (0, 1, -0.1, 1.5, True, "a"):
+        with pytest.raises(OptimumError, match=r"'optimum\.H1_margin'.*\(0, 1\)"):
+            check_optimum_config({"rule": "min_H2_with_H1_margin", "H1_margin": bad})
+
+
+def _tables(tmp_path, reference_status="ok", reference_H1="4.0"):
+    pareto = tmp_path / "pareto.csv"
+    pareto.write_text("id,H1,H2,curve_csv,result_json\n" + "".join(
+        f"g001-i00{k},{h1},{h2},pareto/g001-i00{k}.csv,\n" for k, (h1, h2) in enumerate([(1, 5), (2, 3), (3, 1)])))
+    history = tmp_path / "history.csv"
+    history.write_text("generation,units\n0,m\n")
+    verdicts = tmp_path / "verdicts.csv"
+    verdicts.write_text(f"id,status,H1,H2,units,message\ng000-i006,{reference_status},{reference_H1},1.0,m,\n")
+    return pareto, history, verdicts
+
+
+def test_margin_rule_at_the_end_of_a_study_never_stops_it(tmp_path):
+    from sloshopt.optimum import optimum_step
+
+    pareto, history, verdicts = _tables(tmp_path)
+    rule = {"rule": "min_H2_with_H1_margin", "H1_margin": 0.25}
+    opt = optimum_step(rule, pareto, history, tmp_path / "o.json", tmp_path / "o.log", verdicts, "g000-i006")
+    assert (opt["id"], opt["met"], opt["H1_bound"], opt["reference_H1"]) == ("g001-i002", True, 3.0, 4.0)
+    assert "25% below the modified sine's (4 m): H1 <= 3 m" in opt["description"]
+    tight = optimum_step({**rule, "H1_margin": 0.9}, pareto, history, tmp_path / "o.json", tmp_path / "o.log",
+                         verdicts, "g000-i006")
+    assert (tight["id"], tight["met"]) == ("g001-i000", False)  # none within 0.4: the least H1
+    assert "no Pareto point has H1 <= 0.4 m (0.10 x the modified sine's 4): the least H1 (1) is taken" == tight["note"]
+    assert tight["note"] in (tmp_path / "o.log").read_text()
+    _, _, failed = _tables(tmp_path, "failed", "nan")
+    lost = optimum_step(rule, pareto, history, tmp_path / "o.json", None, failed, "g000-i006")
+    assert (lost["id"], lost["met"]) == (pareto_knee(pareto), False) and "the knee is taken" in lost["note"]
+
+
+def pareto_knee(pareto):
+    rows = read_csv(pareto)
+    return rows[knee_index(np.array([[float(r["H1"]), float(r["H2"])] for r in rows]))]["id"]
+
+
 def test_missing_bound_and_bad_rule_name_the_field():
     with pytest.raises(OptimumError, match=r"'optimum\.H1_bound' is required"):
         choose_optimum(CONVEX, "min_H2_with_H1_bound")
@@ -84,14 +132,17 @@ def test_study_makes_every_report_output(study):
     assert logs == ["convergence.log", "curves.log", "optimum.log", "pareto_front.log", "response.log", "standards.log"]
 
 
-def test_optimum_is_the_knee_of_the_pareto_set(study):
+def test_default_optimum_is_the_least_H2_a_quarter_below_the_modified_sine(study):
     root = study / "results/rep"
     opt = json.loads((root / "report/optimum.json").read_text())
+    ms = {r["id"]: r for r in read_csv(root / "gen000/verdicts.csv")}["g000-i006"]  # standard curve No. 7
     pareto = read_csv(root / "pareto.csv")
-    F = np.array([[float(r["H1"]), float(r["H2"])] for r in pareto])
-    assert opt["rule"] == "knee" and opt["units"] == "rad"
-    assert opt["id"] == pareto[knee_index(F)]["id"]
-    assert (opt["H1"], opt["H2"]) == tuple(F[knee_index(F)])
+    assert opt["rule"] == "min_H2_with_H1_margin" and opt["units"] == "rad"
+    assert opt["reference_H1"] == pytest.approx(float(ms["H1"]), rel=1e-12)
+    # 4 small generations of the surrogate do not reach 25 % below the modified sine in H1:
+    assert all(float(r["H1"]) > 0.75 * float(ms["H1"]) for r in pareto)
+    assert opt["met"] is False and opt["id"] == min(pareto, key=lambda r: float(r["H1"]))["id"]
+    assert "the least H1" in opt["note"] and opt["note"] in (root / "report/logs/optimum.log").read_text()
     # the optimum's curve CSV is the Pareto curve itself
     assert np.allclose(np.loadtxt(root / "report/optimum_curve.csv", delimiter=",", skiprows=1),
                        np.loadtxt(root / opt["curve_csv"], delimiter=",", skiprows=1), rtol=0, atol=0)
@@ -142,6 +193,28 @@ def test_optimum_rule_from_the_config_reruns_only_the_report(study, tmp_path):
     opt = json.loads((study / "results/rep/report/optimum.json").read_text())
     pareto = read_csv(study / "results/rep/pareto.csv")
     assert opt["rule"] == "min_H1" and opt["id"] == min(pareto, key=lambda r: float(r["H1"]))["id"]
+    config.write_text("optimum:\n  rule: min_H2_with_H1_margin\n  H1_margin: 0.1\n")
+    run_snakemake(study, "--cores", "2", "--configfile", str(config), "--config", *STUDY)
+    opt = json.loads((study / "results/rep/report/optimum.json").read_text())
+    ms = {r["id"]: r for r in read_csv(study / "results/rep/gen000/verdicts.csv")}["g000-i006"]
+    within = [r for r in pareto if float(r["H1"]) <= 0.9 * float(ms["H1"])]
+    assert within and opt["met"] is True and opt["id"] == min(within, key=lambda r: float(r["H2"]))["id"]
+    config.write_text("optimum:\n  rule: knee\n")
+    run_snakemake(study, "--cores", "2", "--configfile", str(config), "--config", *STUDY)
+    opt = json.loads((study / "results/rep/report/optimum.json").read_text())
+    assert opt["rule"] == "knee" and opt["id"] == pareto_knee(study / "results/rep/pareto.csv")
+
+
+def test_margin_rule_without_the_modified_sine_takes_the_knee_and_says_so(tmp_path):
+    config = tmp_path / "margin.yaml"
+    config.write_text("optimum:\n  rule: min_H2_with_H1_margin\n")
+    small = [a for a in STUDY if not a.startswith(("population=", "generations="))] + ["population=6", "generations=2"]
+    proc = run_snakemake(tmp_path, "--cores", "1", "--configfile", str(config), "--config", *small)
+    assert "never evaluates" in proc.stderr and "population >= 7" in proc.stderr
+    root = tmp_path / "results/rep"
+    opt = json.loads((root / "report/optimum.json").read_text())
+    assert opt["met"] is False and "the knee is taken" in opt["note"]
+    assert opt["id"] == pareto_knee(root / "pareto.csv")
 
 
 def test_missing_H1_bound_stops_before_any_job(tmp_path):

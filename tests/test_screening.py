@@ -125,6 +125,30 @@ def test_exploration_and_eligibility(rng):
     assert min(sel.index) >= 5
 
 
+def test_focus_picks_take_the_least_H2_within_the_bound_interleaved(rng):
+    # A front from (1, 9) to (9, 1): the hypervolume favours the middle, the focus the
+    # least predicted H2 among H1 <= 5 (candidates 0..4 of H2 5.5, 4.5, ... 1.5 below).
+    h1 = np.arange(1.0, 10.0)
+    cand = np.column_stack([h1, np.concatenate([10.5 - h1[:5] - 4.0, 10.5 - h1[5:]])])
+    mean, std = np.log(cand), np.zeros_like(cand)
+    archive = np.column_stack([h1, 10.0 - h1 + 1.0])
+    ref = np.array([11.0, 11.0])
+    eligible = np.ones(len(cand), bool)
+    plain = select_by_model(mean, std, archive, ref, 4, 0, 1.0, eligible, rng)
+    assert "focus" not in plain.reason
+    sel = select_by_model(mean, std, archive, ref, 4, 0, 1.0, eligible, rng, H1_bound=5.0, focus=0.5)
+    assert sel.reason == ("exploit", "focus", "exploit", "focus")
+    inside = np.flatnonzero(cand[:, 0] <= 5.0)
+    for j, (k, r) in enumerate(zip(sel.index, sel.reason)):
+        if r == "focus":  # the least H2 within the bound among those not picked before
+            left = [i for i in inside if i not in sel.index[:j]]
+            assert k == min(left, key=lambda i: cand[i, 1])
+    every = select_by_model(mean, std, archive, ref, 5, 0, 1.0, eligible, rng, H1_bound=5.0, focus=1.0)
+    assert sorted(every.index) == list(inside) and set(every.reason) == {"focus"}
+    none_inside = select_by_model(mean, std, archive, ref, 4, 0, 1.0, eligible, rng, H1_bound=0.5, focus=1.0)
+    assert set(none_inside.reason) == {"exploit"}  # nothing within the bound: hypervolume picks instead
+
+
 def test_fallback_rule_takes_the_non_dominated_features_first(rng):
     X = np.zeros((6, len(FEATURE_NAMES)))
     X[:, 2] = [1, 2, 3, 1.5, 4, 5]
@@ -146,6 +170,20 @@ def test_confirmation_spreads_along_the_front_and_fills_by_rank():
     assert slot_ids(2) == ["c00", "c01", "modified-sine"]
 
 
+def test_confirmation_under_the_margin_rule_takes_the_least_H2_near_the_bound():
+    from sloshopt.confirm import H1_SLACK
+
+    h1 = np.linspace(1, 10, 10)
+    F = np.column_stack([h1, 11 - h1])  # H2 falls as H1 rises
+    G, rank = np.zeros((10, 3)), np.zeros(10, int)
+    picks = spread_along_front(F, G, rank, 3, H1_bound=6.0)
+    assert list(picks) == [3, 4, 5]  # H1 4, 5, 6: the least H2 with H1 <= 6
+    slack = spread_along_front(F, G, rank, 3, H1_bound=7.0 / (1 + H1_SLACK))
+    assert list(slack) == [4, 5, 6]  # H1 7 is within the slack of a bound of 6.67
+    few = spread_along_front(F, G, rank, 3, H1_bound=1.5)
+    assert list(few) == [0, 1, 2]  # one inside, then the nearest beyond
+
+
 def test_budget_is_known_before_the_study():
     s = StudySettings.from_config({"evaluator": "cfd", "mode": "screened", "generations": 9, "population": 16,
                                    "screening": {"evaluations": 16}, "confirm": {"mesh": "study", "count": 6}})
@@ -163,6 +201,9 @@ def test_budget_is_known_before_the_study():
     ({"screening": {"min_results": 1}}, ["screening.min_results", ">= 3"]),
     ({"screening": {"zeta": 0}}, ["screening.zeta", "> 0"]),
     ({"screening": {"pools": 3}}, ["pools"]),
+    ({"screening": {"focus": 1.5}}, ["screening.focus", "<= 1"]),
+    ({"optimum": {"rule": "min_H2_with_H1_margin", "H1_margin": 1.0}}, ["optimum.H1_margin", "< 1"]),
+    ({"optimum": {"rule": "least_slosh"}}, ["optimum.rule", "min_H2_with_H1_margin"]),
     ({"confirm": {"mesh": "huge"}}, ["confirm.mesh", "none, smoke, study, fine"]),
     ({"evaluator": "cfd", "population": 8, "confirm": {"mesh": "study", "count": 9}}, ["confirm.count", "population = 8"]),
     ({"screening": {"kappa": float("nan")}}, ["screening.kappa", "finite"]),
@@ -197,8 +238,8 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
                        tmp_path / "sum0.json")
     study.breed_step(b, 1, surv0, seeds, pool1, tmp_path / "pool1.csv")
     log = tmp_path / "screen.log"
-    study.screen_step(1, s.screening, s.feature_settings(), b, pool1, [pop0], [ver0], surv0, tmp_path / "pop1.npz", tmp_path / "pop1.csv",
-                      tmp_path / "pred1.csv", log)
+    study.screen_step(1, s.screening, s.feature_settings(), b, s.optimum, pool1, [pop0], [ver0], surv0,
+                      tmp_path / "pop1.npz", tmp_path / "pop1.csv", tmp_path / "pred1.csv", log)
     assert "fallback rule" in log.read_text() and "0 usable results" in log.read_text()
     assert "features at the cylinder's first mode 4.172 Hz" in log.read_text()  # nothing to fit the mode to
     picks = study.read_predictions(tmp_path / "pred1.csv")

@@ -177,7 +177,8 @@ def test_cfd_study_without_openfoam_stops_at_once_saying_how_to_install(tmp_path
 # -- screened studies (the model picks which children are evaluated) -----------------------
 
 SCREENED = ["evaluator=surrogate", "mode=screened", "generations=8", "population=12", "seed=4", "study=scr",
-            "screening={evaluations: 6, pool: 48, explore: 0.34}"]
+            "screening={evaluations: 6, pool: 48, explore: 0.34}",
+            "optimum={rule: min_H2_with_H1_margin, H1_margin: 0.1}"]  # a margin the surrogate reaches: focus picks
 
 
 def screened_files(root):
@@ -201,14 +202,22 @@ def test_screened_study_spends_its_stated_budget(screened_study):
     assert [int(h["evaluations"]) for h in history] == [12 + 6 * g for g in range(8)]
     assert {int(h["budget"]) for h in history} == {budget}
     assert f"evaluations    {budget}/{budget}" in output
+    focus = []
     for g in range(1, 8):
         picks = read_csv(root / f"gen{g:03d}/predictions.csv")
         pool = read_csv(root / f"gen{g:03d}/pool.csv")
         assert len(picks) == 6 and len(pool) == 48
         assert [p["reason"] for p in picks].count("explore") == 2
+        focus += [p for p in picks if p["reason"] == "focus"]
         assert {p["candidate"] for p in picks} <= {p["id"] for p in pool}
         assert {p["model"] for p in picks} == {"gp"}
         assert "model of" in (root / f"gen{g:03d}/screen.log").read_text()
+    # the margin rule sends a share of the exploitation picks to the least predicted H2 within 0.9 x the
+    # modified sine's H1 (g000-i006); at most half of the 4 per generation, and only candidates inside
+    ms = {r["id"]: r for r in read_csv(root / "gen000/verdicts.csv")}["g000-i006"]
+    assert 0 < len(focus) <= 2 * 7
+    assert "focus (H1 <= " in (root / "gen007/screen.log").read_text()
+    assert np.median([float(p["pred_H1"]) for p in focus]) <= 0.9 * float(ms["H1"])
     # held-out accuracy is recorded for every screened generation
     assert all(h["model_rho_H1"] not in ("", "None") for h in history[1:])
     # the features' mode is fitted to the results: those of the paper's pendulum (l = 8.2 mm),

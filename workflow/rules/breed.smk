@@ -111,6 +111,7 @@ else:
             screening=SETTINGS.screening,
             features=SETTINGS.feature_settings(),
             breeding=BREEDING,
+            optimum=SETTINGS.optimum,
         log:
             f"{RESULTS}/gen{{gen}}/screen.log",
         localrule: True

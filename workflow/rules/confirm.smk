@@ -12,7 +12,7 @@ if SETTINGS.confirming:
         input:
             survivors=gen_path(LAST, "survivors.npz"),
             seeds=rules.seeds.output.npz,
-            gen0_population=gen_path(0, "population.csv"),
+            gen0_population=gen_path(0, "population.npz"),
             gen0_verdicts=gen_path(0, "verdicts.csv"),
         output:
             npz=f"{CONFIRM}/population.npz",

@@ -6,19 +6,31 @@ from snakemake.exceptions import WorkflowError
 
 from sloshopt import optimum as optimum_rule
 import shutil
+import sys
 from pathlib import Path
 
 from sloshopt import report_steps
 
 try:
-    optimum_rule.check_optimum_config(SETTINGS.optimum)
+    OPTIMUM_RULE = optimum_rule.check_optimum_config(SETTINGS.optimum)
 except optimum_rule.OptimumError as exc:
     raise WorkflowError(str(exc)) from None
 
 REPORT = f"{RESULTS}/report"
+_MS_SEED = study.seed_index("modified-sine")
+# The table and row of the modified sine's H1, which the margin rule measures against.
+if SETTINGS.confirming:
+    OPTIMUM_REFERENCE = (rules.confirm_table.output.csv, "modified-sine")
+elif _MS_SEED < SETTINGS.population:
+    OPTIMUM_REFERENCE = (gen_path(0, "verdicts.csv"), study.individual_ids(0, SETTINGS.population)[_MS_SEED])
+else:
+    OPTIMUM_REFERENCE = None
+if OPTIMUM_RULE.needs_reference and OPTIMUM_REFERENCE is None and workflow.is_main_process:
+    print(f"sloshopt: optimum.rule = {optimum_rule.MARGIN_RULE} measures H1 against the modified sine, which this "
+          f"study never evaluates (it needs population >= {_MS_SEED + 1}, the modified sine being standard curve "
+          f"No. {_MS_SEED + 1}, or a confirmation, confirm.mesh): the optimum will be the knee", file=sys.stderr)
 # The modified sine's CFD run, beside the optimum's in the response figure: the
 # confirmation's when there is one, else generation 0's (when the population holds it).
-_MS_SEED = study.seed_index("modified-sine")
 if SETTINGS.evaluator != "cfd":
     REFERENCE_RESULT = []
 elif SETTINGS.confirming:
@@ -36,15 +48,18 @@ rule report_optimum:
     input:
         pareto=rules.confirm_table.output.csv if SETTINGS.confirming else rules.pareto.output.pareto,
         history=rules.pareto.output.history,
+        reference=[OPTIMUM_REFERENCE[0]] if OPTIMUM_RULE.needs_reference and OPTIMUM_REFERENCE else [],
     output:
         json=f"{REPORT}/optimum.json",
     params:
         optimum=SETTINGS.optimum,
+        reference_id=OPTIMUM_REFERENCE[1] if OPTIMUM_RULE.needs_reference and OPTIMUM_REFERENCE else "",
     log:
         f"{REPORT}/logs/optimum.log",
     localrule: True
     run:
-        optimum_rule.optimum_step(params.optimum, input.pareto, input.history, output.json, log[0])
+        optimum_rule.optimum_step(params.optimum, input.pareto, input.history, output.json, log[0],
+                                  (input.reference or [None])[0], params.reference_id)
 
 
 rule report_standards:

@@ -165,6 +165,7 @@ properties:
       kappa: {type: number, minimum: 0, maximum: 10, default: 1.0, description: "optimism of the exploitation picks: prediction minus kappa standard deviations (log units)"}
       min_results: {type: integer, minimum: 3, maximum: 10000, default: 8, description: "usable results below which the fallback rule picks instead of the model"}
       zeta: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02, description: "damping ratio of the modes and tuned pendulum in the model's features"}
+      focus: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "with optimum.rule = min_H2_with_H1_margin: share of the exploitation picks that go to the least predicted H2 within the H1 margin (the rest: hypervolume along the whole front)"}
       fit_frequency: {type: boolean, default: true, description: "fit the first mode of the fitted-pendulum features to the study's results (sloshopt.frequency_fit); false: the cylinder's own"}
   confirm:
     type: object
@@ -201,5 +202,6 @@ properties:
     default: {}
     description: how the report picks one optimum from the Pareto set
     properties:
-      rule: {enum: [knee, min_H2_with_H1_bound, min_H1, min_H2], default: knee}
+      rule: {enum: [knee, min_H2_with_H1_margin, min_H2_with_H1_bound, min_H1, min_H2], default: knee}
+      H1_margin: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.25, description: "min_H2_with_H1_margin: the fraction by which H1 must be below the modified sine's (0.25: the paper's margin)"}
       H1_bound: {type: number, exclusiveMinimum: 0, description: "bound on H1 for min_H2_with_H1_bound (units of the evaluator)"}

@@ -3,7 +3,11 @@
 A study's loop may run on a cheap mesh; ``confirm.count`` curves of the final
 survivors (spread along the front, the loop's own optimum among them, filled up
 by rank when the front is smaller) and the modified sine as the reference are
-evaluated again on ``confirm.mesh``.  The optimum is then chosen from the
+evaluated again on ``confirm.mesh``.  With ``optimum.rule = min_H2_with_H1_margin``
+the slots go where that rule can choose: the front's points of least H2 among
+those within the H1 margin on the loop mesh (plus ``H1_SLACK``, since the finer
+mesh moves H1 a little), so the pick is made among several confirmed
+candidates instead of one or two.  The optimum is then chosen from the
 confirmed values.  Slots have fixed ids (``c00`` .. and ``modified-sine``) so
 the workflow's DAG stays static.
 
@@ -16,7 +20,6 @@ never the optimum).
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -34,11 +37,28 @@ def slot_ids(count: int) -> list[str]:
     return [f"c{k:02d}" for k in range(count)] + [REFERENCE]
 
 
-def spread_along_front(F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: int, must: int | None = None) -> np.ndarray:
-    """Rows of survivors F (m, 2) to confirm: ``count`` spread evenly by H1 along the feasible front
-    (its two ends and ``must`` included), filled up with the next ranks; shape (min(count, m),)."""
+H1_SLACK = 0.05
+"""Fraction beyond the loop's H1 bound still confirmed under the margin rule: from the smoke to the
+study mesh H1 moved by -6 % to +2 % on the default study's front and by -4.4 % for the modified sine."""
+
+
+def spread_along_front(F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: int, must: int | None = None,
+                       H1_bound: float | None = None) -> np.ndarray:
+    """Rows of survivors F (m, 2) to confirm, shape (min(count, m),).
+
+    Without ``H1_bound``: ``count`` spread evenly by H1 along the feasible front (its two ends and
+    ``must`` included), filled up with the next ranks.  With it: the front's ``count`` points of least H2
+    among those with H1 <= (1 + H1_SLACK) ``H1_bound``, then the front's points beyond, nearest first,
+    then the next ranks.
+    """
     front = non_dominated(F, constraint_violation(G) <= 0)
     front = front[np.argsort(F[front, 0], kind="stable")]
+    if H1_bound is not None:
+        inside = front[F[front, 0] <= (1.0 + H1_SLACK) * H1_bound]
+        order = list(inside[np.argsort(F[inside, 1], kind="stable")])
+        order += [k for k in front if k not in set(order)]
+        order += [k for k in np.lexsort((F[:, 0], rank)) if k not in set(order)]
+        return np.array(sorted(order[:count], key=lambda k: F[k, 0]), dtype=int)
     if len(front) > count:
         picks = list(front[np.unique(np.round(np.linspace(0, len(front) - 1, count)).astype(int))])
         if must is not None and must not in picks:
@@ -49,30 +69,31 @@ def spread_along_front(F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: in
     return np.concatenate([front, np.array(rest[: count - len(front)], dtype=int)]).astype(int)
 
 
-def select_step(settings, survivors_npz, seeds_npz, gen0_population_csv, gen0_verdicts_csv, out_npz, out_csv, out_curves,
+def select_step(settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_verdicts_csv, out_npz, out_csv, out_curves,
                 log=None):
     """Write the confirmation slots: curves (npz, and one curve CSV each in ``out_curves``), the study ids
     and their loop values."""
     from .curves import Curve, write_curve_csv
-    from .study import _read_seeds, _write_population, read_population, read_verdicts
+    from .study import _read_seeds, _write_population, read_population, seed_result
 
     surv = read_population(survivors_npz)
     F, G = surv["F"], surv["G"]
     feasible = constraint_violation(G) <= 0
     front = non_dominated(F, feasible)
-    rule, bound = check_optimum_config(settings.optimum)
+    ms_id, ms_loop = seed_result(gen0_population_npz, gen0_verdicts_csv, REFERENCE)
+    rule = check_optimum_config(settings.optimum)
+    bound = rule.bound(ms_loop.H1 if ms_loop is not None and ms_loop.ok else None)
     try:
-        must = int(front[choose_optimum(F[front], rule, bound)]) if len(front) else None
+        must = int(front[choose_optimum(F[front], rule.rule, rule.H1_bound, H1_margin=rule.H1_margin,
+                                        reference_H1=ms_loop.H1 if ms_loop is not None else None)]) if len(front) else None
     except ValueError:
         must = None
-    rows = spread_along_front(F, G, surv["rank"], settings.confirm["count"], must)
+    rows = spread_along_front(F, G, surv["rank"], settings.confirm["count"], must,
+                              bound if rule.needs_reference else None)
     names, seeds = _read_seeds(seeds_npz)
-    with open(gen0_population_csv, newline="") as fh:
-        ms_ids = [r["id"] for r in csv.DictReader(fh) if r["parent1"] == REFERENCE]
-    ms_loop = next((r for r in read_verdicts(gen0_verdicts_csv) if ms_ids and r.info["id"] == ms_ids[0]), None)
     ids = slot_ids(settings.confirm["count"])[: len(rows)] + [REFERENCE]
     samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
-    sources = [str(surv["ids"][k]) for k in rows] + [ms_ids[0] if ms_ids else REFERENCE]
+    sources = [str(surv["ids"][k]) for k in rows] + [ms_id or REFERENCE]
     loop_F = np.vstack([F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]])
     _write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
     Path(out_curves).mkdir(parents=True, exist_ok=True)

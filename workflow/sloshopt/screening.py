@@ -11,6 +11,14 @@ point, that makes it non-dominated).  Exploration picks are drawn at random
 from the rest of the pool: they keep the model honest where it is unsure, and
 give the held-out accuracy an unbiased sample.
 
+Focus picks (with an ``H1_bound``: the optimum rule's H1 margin on the loop
+mesh) serve the rule that will choose the optimum, the least H2 within the
+bound: a share of the exploitation picks goes to the candidate of least
+optimistic H2 among those whose optimistic H1 is within the bound, interleaved
+with the hypervolume picks and with the same believer update.  Hypervolume
+alone values a point at the bound by the thin strip it adds there, so it
+spends most picks on the front's low-H1 end, where such a rule never chooses.
+
 Without a model (too few usable results) the stated fallback rule applies:
 NSGA-II rank and crowding of the features ``pendulum_H1``, ``pendulum_H2``
 (the pendulum tuned to the bottle's first mode).
@@ -49,13 +57,21 @@ def _epsilon(points: np.ndarray, front: np.ndarray) -> np.ndarray:
     return (points[:, None, :] - front[None, :, :]).max(axis=2).min(axis=1)
 
 
+def _focus_at(n_exploit: int, n_focus: int) -> set[int]:
+    """Positions of ``n_focus`` focus picks among ``n_exploit`` exploitation picks, spread evenly
+    (the first pick goes to the hypervolume unless every pick is a focus pick)."""
+    return {k for k in range(n_exploit) if (k + 1) * n_focus // n_exploit > k * n_focus // n_exploit}
+
+
 def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, ref: np.ndarray, n_select: int,
-                    n_explore: int, kappa: float, eligible: np.ndarray, rng: np.random.Generator) -> Selection:
+                    n_explore: int, kappa: float, eligible: np.ndarray, rng: np.random.Generator,
+                    H1_bound: float | None = None, focus: float = 0.0) -> Selection:
     """Pick ``n_select`` pool members from log predictions ``mean``, ``std`` (P, 2).
 
     archive_F: objectives of every result so far (m, 2), +inf for failed runs;
     ref: hypervolume reference point (2,), objectives' units; eligible: (P,) bool,
-    candidates that may be picked (feasible shape, finite prediction).
+    candidates that may be picked (feasible shape, finite prediction); H1_bound
+    (objectives' units) and focus (share of the exploitation picks): the focus picks.
     """
     ref = np.asarray(ref, float)
     optimistic = np.exp(mean - kappa * std) / ref
@@ -66,7 +82,18 @@ def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, re
     n_explore = min(n_explore, n_select)
     picks, reasons = [], []
     unit = np.ones(2)
-    for _ in range(n_select - n_explore):
+    n_exploit = n_select - n_explore
+    focus_at = _focus_at(n_exploit, int(round(focus * n_exploit)) if H1_bound is not None else 0)
+    bound = H1_bound / ref[0] if H1_bound is not None else np.nan
+    for i in range(n_exploit):
+        within = left[optimistic[left, 0] <= bound]
+        if i in focus_at and len(within):
+            best = int(within[np.argmin(optimistic[within, 1])])
+            picks.append(best)
+            reasons.append("focus")
+            left = left[left != best]
+            front = np.vstack([front, believed[best]])
+            continue
         base = hypervolume(front, np.ones(len(front), bool), unit) if len(front) else 0.0
         gain = np.array([hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), unit) - base
                          for k in left])

@@ -246,14 +246,31 @@ def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
                     f"correlation H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f})")
 
 
-def screen_step(generation: int, screening: dict, features, breeding: Breeding, pool, populations, verdicts, survivors,
-                population, population_csv, predictions, log=None) -> None:
+def _focus_bound(optimum: dict, gen0_population_npz, gen0_verdicts_csv) -> tuple[float | None, str]:
+    """The H1 bound of the focus picks on the loop mesh (None without the margin rule or a measured
+    modified sine in generation 0) and what the log says of it."""
+    from .confirm import REFERENCE
+    from .optimum import check_optimum_config
+
+    rule = check_optimum_config(optimum)
+    if not rule.needs_reference:
+        return None, ""
+    ms_id, ms = seed_result(gen0_population_npz, gen0_verdicts_csv, REFERENCE)
+    bound = rule.bound(ms.H1 if ms is not None and ms.ok else None)
+    if bound is None:
+        return None, f"no focus picks: generation 0 has no measured {REFERENCE}"
+    return bound, f"H1 <= {bound:.6g} = {1 - rule.H1_margin:.2f} x {REFERENCE} {ms_id}'s {ms.H1:.6g}"
+
+
+def screen_step(generation: int, screening: dict, features, breeding: Breeding, optimum: dict, pool, populations,
+                verdicts, survivors, population, population_csv, predictions, log=None) -> None:
     """Pick ``screening.evaluations`` of the pool for evaluation (see ``sloshopt.screening``).
 
     The model is fitted to every earlier result of the study (``populations``,
     ``verdicts``: generations 0 .. g-1); with fewer than
     ``screening.min_results`` usable results the fallback rule picks, and the log says so.
-    ``screening``: the config's section; ``features``: ``features.FeatureSettings``; ``pool``,
+    ``screening``: the config's section; ``features``: ``features.FeatureSettings``; ``optimum``:
+    the config's section (the margin rule adds focus picks); ``pool``,
     ``survivors``: this generation's candidates and the previous survivors (npz); writes the
     generation's ``population`` (npz), ``population_csv`` and ``predictions`` (CSV).
     """
@@ -293,10 +310,14 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
         mean, std = pred.mean, pred.std
         eligible &= np.isfinite(mean).all(axis=1)
         surv = read_population(survivors)
-        sel = select_by_model(mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng)
+        bound, focus_line = _focus_bound(optimum, populations[0], verdicts[0])
+        sel = select_by_model(mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng,
+                              bound, sc["focus"])
+        focus_line = (f" + {sel.reason.count('focus')} focus ({focus_line})" if bound is not None else
+                      f" ({focus_line})" if focus_line else "")
         line = (f"generation {generation}: model of {model.n_train} results picked {sel.reason.count('exploit')} "
-                f"+ {sel.reason.count('explore')} explore of {len(X_pool)} candidates; {mode_line}; "
-                f"kernels: {'; '.join(model.kernels())}")
+                f"exploit{focus_line} + {sel.reason.count('explore')} explore of {len(X_pool)} candidates; "
+                f"{mode_line}; kernels: {'; '.join(model.kernels())}")
     k = sel.index
     ids = individual_ids(generation, len(k))
     parents = [(str(p1), str(p2)) for p1, p2 in cand["parents"][k]]
@@ -390,6 +411,15 @@ def read_verdicts(path) -> list[Result]:
     with _reading(path), open(path, newline="") as fh:
         return [Result(r["status"], float(r["H1"]), float(r["H2"]), r["units"], message=r["message"], info={"id": r["id"]})
                 for r in csv.DictReader(fh)]
+
+
+def seed_result(gen0_population_npz, gen0_verdicts_csv, name: str) -> tuple[str | None, Result | None]:
+    """Generation 0's id of the seed curve ``name`` and its result (None for either if not there)."""
+    pop = read_population(gen0_population_npz)
+    ids = [str(i) for i, (p1, _) in zip(pop["ids"], pop["parents"]) if str(p1) == name]
+    if not ids:
+        return None, None
+    return ids[0], next((r for r in read_verdicts(gen0_verdicts_csv) if r.info["id"] == ids[0]), None)
 
 
 # -- survival ------------------------------------------------------------------------
