@@ -5,9 +5,10 @@ standard curves at this amplitude, or only out of reach of the genetic search an
 model?  From a start curve x (a study's Pareto curve) the search moves in the span of
 the standard curves, c(w) = x + sum_k w_k (s_k - x), which keeps S(0) = 0, S(1) = 1
 and V = A = 0 at the ends, and lets COBYLA (scipy, derivative-free, with
-constraints) minimise CFD's H2 under H1 <= ``--h1-bound`` and min V >= 0.  Every
+constraints) minimise CFD's H2 under H1 <= ``--h1-bound-mm`` and min V >= 0.  Every
 evaluation is appended to ``OUT.csv`` as it finishes (nothing lost on a stop); the
-best feasible curve is written to ``OUT-best.csv`` (``sloshopt evaluate`` takes it).
+best feasible curve is written to ``OUT-best.csv`` (``sloshopt evaluate`` takes it)
+and the runs are drawn in ``OUT.png`` (``--plot`` redraws it from ``OUT.csv``).
 
     benchmarks/cfd_polish.py START.csv --h1-bound-mm 14.56 --evaluations 60 --out benchmarks/results/cfd_polish
 """
@@ -36,6 +37,37 @@ def directions(start: np.ndarray, max_end_A: float) -> tuple[list[str], np.ndarr
     return [c.name for c in curves], np.stack([c.samples - start for c in curves])
 
 
+def plot(log_csv: Path, bound: float, out_png: Path) -> None:
+    """H1 and H2 of every run of the search, in order, with the H1 bound."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with log_csv.open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    run = np.array([int(r["run"]) for r in rows])
+    H = np.array([[float(r["H1_mm"]), float(r["H2_mm"])] for r in rows])
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    a1.plot(run, H[:, 0], "o-", ms=3)
+    a1.axhline(bound, color="C3", lw=1, label=f"H1 bound {bound:.2f} mm")
+    a1.set_ylabel("H1 (mm)")
+    a1.legend(fontsize=8)
+    ok = H[:, 0] <= bound
+    a2.plot(run, H[:, 1], "-", color="0.7", lw=1)
+    a2.plot(run[ok], H[ok, 1], "o", ms=3, label="H1 within the bound")
+    a2.plot(run[~ok], H[~ok, 1], "x", ms=4, color="C3", label="H1 beyond")
+    a2.axhline(H[0, 1], color="k", lw=0.8, ls=":", label=f"start {H[0, 1]:.3f} mm")
+    a2.set_xlabel("CFD run")
+    a2.set_ylabel("H2 (mm)")
+    a2.legend(fontsize=8)
+    best = H[ok, 1].min() if ok.any() else np.nan
+    fig.suptitle(f"CFD-steered local search (COBYLA): best H2 within the bound {best:.3f} mm", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("start", type=Path, help="curve CSV to start from")
@@ -46,7 +78,11 @@ def main(argv=None) -> int:
     ap.add_argument("--step", type=float, default=0.05, help="COBYLA's first step in each weight")
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/cfd_polish"))
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "cfd_polish")
+    ap.add_argument("--plot", action="store_true", help="run nothing: redraw OUT.png from OUT.csv")
     args = ap.parse_args(argv)
+    if args.plot:
+        plot(args.out.with_suffix(".csv"), args.h1_bound_mm, args.out.with_suffix(".png"))
+        return 0
 
     import yaml
     from scipy.optimize import minimize
@@ -112,6 +148,7 @@ def main(argv=None) -> int:
                      options={"rhobeg": args.step, "maxiter": 10 * args.evaluations})
         except StopIteration:
             pass
+    plot(log_path, bound, args.out.with_suffix(".png"))
     print(f"{len(seen)} points, best feasible H2 {best['H2']:.3f} mm; log {log_path}")
     return 0
 
