@@ -9,7 +9,7 @@
 #   + 6 Pareto curves + the modified sine = 7 confirmation runs (study mesh),
 # then 2 more study-mesh runs of the optimum and the modified sine for the report's
 # pictures of the liquid (render: true): 30-40 min on 2 cores in all (30 min measured
-# with nothing else running, 38 min beside the test suite).
+# with nothing else running, 38-61 min beside the test suite).
 # The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
 #   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}' 'surrogate_seeds={count: 0}'
 # The one-minute first try on the surrogate:

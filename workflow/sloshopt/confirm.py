@@ -39,7 +39,8 @@ def slot_ids(count: int) -> list[str]:
 
 H1_SLACK = 0.05
 """Fraction beyond the loop's H1 bound still confirmed under the margin rule: from the smoke to the
-study mesh H1 moved by -6 % to +2 % on the default study's front and by -4.4 % for the modified sine."""
+study mesh H1 moved by -9 % to +2 % on the fronts of the default study's last two runs and by -4.4 %
+for the modified sine (two curves 1 % beyond the bound on smoke came 4 % inside it on study)."""
 
 
 def spread_along_front(F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: int, must: int | None = None,
