@@ -83,14 +83,14 @@ def select_step(settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_ve
     front = non_dominated(F, feasible)
     ms_id, ms_loop = seed_result(gen0_population_npz, gen0_verdicts_csv, REFERENCE)
     rule = check_optimum_config(settings.optimum)
-    bound = rule.bound(ms_loop.H1 if ms_loop is not None and ms_loop.ok else None)
+    ms_H1 = ms_loop.H1 if ms_loop is not None and ms_loop.ok else None
     try:
         must = int(front[choose_optimum(F[front], rule.rule, rule.H1_bound, H1_margin=rule.H1_margin,
-                                        reference_H1=ms_loop.H1 if ms_loop is not None else None)]) if len(front) else None
+                                        reference_H1=ms_H1)]) if len(front) else None
     except ValueError:
         must = None
     rows = spread_along_front(F, G, surv["rank"], settings.confirm["count"], must,
-                              bound if rule.needs_reference else None)
+                              rule.bound(ms_H1) if rule.needs_reference else None)
     names, seeds = _read_seeds(seeds_npz)
     ids = slot_ids(settings.confirm["count"])[: len(rows)] + [REFERENCE]
     samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])

@@ -86,8 +86,8 @@ def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, re
     focus_at = _focus_at(n_exploit, int(round(focus * n_exploit)) if H1_bound is not None else 0)
     bound = H1_bound / ref[0] if H1_bound is not None else np.nan
     for i in range(n_exploit):
-        within = left[optimistic[left, 0] <= bound]
-        if i in focus_at and len(within):
+        within = left[optimistic[left, 0] <= bound] if i in focus_at else left[:0]
+        if len(within):
             best = int(within[np.argmin(optimistic[within, 1])])
             picks.append(best)
             reasons.append("focus")
