@@ -41,6 +41,7 @@ from sloshopt.foam.mesh import MeshPreset
 from sloshopt.foam.run import run_case
 from sloshopt.modal import linear_levels
 from sloshopt.motion import MotionParams
+from sloshopt.specs import resolve_spec
 from sloshopt.standard import standard_curve
 
 HERE = Path(__file__).resolve().parent
@@ -67,6 +68,7 @@ VARIANTS = {
     "euler-calpha2-gamg": ("default Euler;", 0.5, None, {"cAlpha": "2"}),
     "euler-calpha2-gamg-ncorr2": ("default Euler;", 0.5, None, {"cAlpha": "2", "nCorrectors": "2"}),
     "euler-calpha2-gamg-co1": ("default Euler;", (1.0, 0.5), None, {"cAlpha": "2"}),  # maxCo 1, maxAlphaCo 0.5
+    "euler-calpha2-gamg-dt0.6ms": ("default Euler;", 0.5, 6e-4, {"cAlpha": "2"}),  # the shipped case at a 0.6 ms step
     "euler-nalphacorr1": ("default Euler;", 0.5, None, {"nAlphaCorr": "1"}),
     "euler-ptol1e-6": ("default Euler;", 0.5, None, {"p_rgh/tolerance": "1e-6"}),
 }
@@ -101,12 +103,18 @@ def apply_variant(case_dir: Path, variant: str) -> None:
         _set(case_dir / "system/fvSchemes", rf"^(\s*){re.escape(key)}\s+[^;]+;", rf"\g<1>{key} {value};")
 
 
+def curve_name(spec: str) -> str:
+    """What rows and files call a curve: a standard name, or a curve CSV's stem."""
+    return Path(spec).stem if spec.endswith(".csv") else spec
+
+
 def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: bool, t_r: float = 0.6) -> dict:
     ddt = VARIANTS[variant][0]
     mesh = variant_mesh(variant, cells)
     geometry, motion = (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
     shutil.rmtree(case_dir, ignore_errors=True)
-    samples = standard_curve(curve).samples
+    samples = resolve_spec(curve).samples
+    curve = curve_name(curve)
     table = acceleration.from_curve(samples, motion, t_end=motion.t_c, dt=1e-3)
     spec = write_case(case_dir, geometry, mesh, table, RunControl(end_time=motion.t_c))
     apply_variant(case_dir, variant)
@@ -175,7 +183,7 @@ def plot(out_png: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--curve", default="modified-sine")
+    ap.add_argument("--curve", default="modified-sine", help="a standard name or a curve CSV (named by its stem)")
     ap.add_argument("--cells", type=int, default=15, help="cells across the body radius (smoke 10, study 15, fine 20)")
     ap.add_argument("--small", action="store_true", help="the small-amplitude cylinder instead of the bottle")
     ap.add_argument("--variants", nargs="+", default=["euler", "euler-dt0.6ms", "cn0.9", "cn0.9-dt0.6ms"], choices=list(VARIANTS))
@@ -193,11 +201,11 @@ def main(argv=None) -> int:
     if args.out.exists():
         with args.out.open(newline="") as fh:
             done = {(r["case"], r["curve"], int(r["cells_per_radius"]), r["variant"]) for r in csv.DictReader(fh)}
-    case = "small" if args.small else "bottle"
+    case, name = "small" if args.small else "bottle", curve_name(args.curve)
     for variant in args.variants:
-        if (case, args.curve, args.cells, variant) in done:
+        if (case, name, args.cells, variant) in done:
             continue
-        row = run_variant(args.curve, args.cells, variant, args.work_dir / f"{case}-{args.curve}-{args.cells}-{variant}",
+        row = run_variant(args.curve, args.cells, variant, args.work_dir / f"{case}-{name}-{args.cells}-{variant}",
                           args.small)
         new = not args.out.exists()
         with args.out.open("a", newline="") as fh:
