@@ -8,10 +8,11 @@ and the wall time in ``benchmarks/results/cfd_numerics.csv`` (one row per run,
 appended as soon as it ends; a (curve, cells, variant) already there is not run
 again).  The h_max(t) series go to ``benchmarks/results/cfd_numerics/``.
 
-    .venv/bin/python benchmarks/cfd_numerics.py [--curve modified-sine] [--cells 15] [--small]
+    .venv/bin/python benchmarks/cfd_numerics.py [--curve modified-sine|CURVE.csv] [--cells 15] [--small]
         [--variants euler euler-dt0.6ms cn0.9 cn0.9-dt0.6ms backward cn0.9-outer2 cn0.9-predictor
                     cn0.9-slip euler-alpha-subcycles3 euler-linear-momentum
-                    euler-lust-momentum euler-calpha2 euler-calpha0.5]
+                    euler-lust-momentum euler-calpha2 euler-calpha0.5 ... (VARIANTS below;
+                    the euler-calpha2-gamg* ones change the case as shipped now)]
         [--work-dir DIR]
     .venv/bin/python benchmarks/cfd_numerics.py --plot     # cfd_numerics.png from the recorded series
 
