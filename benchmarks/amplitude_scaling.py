@@ -3,9 +3,10 @@
 The question behind it: is a curve's residual slosh at the paper's amplitude a linear
 response (H2 proportional to theta_f, which a curve can cancel by its spectrum) or a
 nonlinear one?  And what does that do to a margin stated against the modified sine?
-Each curve runs on the default bottle with the study config's motion, theta_f scaled by
-each of ``--scales``, on one mesh; beside each run, the linear wall rise of the
-upright cylinder of the body's radius and the rest depth (``sloshopt.modal``).  Rows
+Each curve runs on the study config's bottle and motion, theta_f scaled by each of
+``--scales``, on one mesh; beside each run, the linear wall rise of the upright
+cylinder of the bottle's radius at the rest level and the rest depth, as the study's
+model features take it (``sloshopt.modal``).  Rows
 are appended to ``OUT.csv`` as each run ends (a (curve, scale, mesh) already there is
 not run again); ``OUT.png`` draws H/theta_f against theta_f (``--plot`` redraws it).
 
@@ -105,7 +106,7 @@ def main(argv=None) -> int:
                 if (name, args.mesh, scale) in done:
                     continue
                 motion = replace(base.motion, theta_f=scale * base.motion.theta_f)
-                linear = linear_levels(curve.samples[None], motion, geometry.body_radius, geometry.rest_level, base.t_r)
+                linear = linear_levels(curve.samples[None], motion, float(geometry.radius(geometry.rest_level)), geometry.rest_level, base.t_r)
                 t0 = time.time()
                 r = CFDEvaluator(replace(base, motion=motion)).evaluate_one(curve)
                 row = {"curve": name, "mesh": args.mesh, "scale": scale, "theta_f_rad": f"{motion.theta_f:.6g}",

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import re
 import shutil
 import sys
@@ -37,8 +38,8 @@ FIELDS = ("curve", "variant", "band_mm", "middle_cell_mm", "cells", "status", "s
           "H1_monitors_mm", "H2_monitors_mm", "load")
 
 
-def grade_box(case_dir: Path, radius: float, study_cells: int, band: int, middle: int) -> None:
-    """Rewrite the case's blockMeshDict: in x and y, ``band`` cells of 2 radius / study_cells at each wall
+def grade_box(case_dir: Path, study_cells: int, band: int, middle: int) -> None:
+    """Rewrite the case's blockMeshDict: in x and y, ``band`` of its ``study_cells`` uniform cells at each wall
     and ``middle`` cells across the rest."""
     fraction = band / study_cells
     runs = f"(({fraction:.8g} {band} 1) ({1 - 2 * fraction:.8g} {middle} 1) ({fraction:.8g} {band} 1))"
@@ -98,8 +99,6 @@ def field_levels(case_dir: Path, radius: float, rest_level: float, t_r: float) -
 
 
 def run(curve: str, variant: str, work_dir: Path) -> dict:
-    import os
-
     from sloshopt.foam import DEFAULT_BOTTLE, acceleration, levels
     from sloshopt.foam.case import RunControl, write_case
     from sloshopt.foam.mesh import preset
@@ -117,7 +116,7 @@ def run(curve: str, variant: str, work_dir: Path) -> dict:
     band_mm = middle_mm = 1e3 * dx
     if VARIANTS[variant]:
         band, middle = VARIANTS[variant]
-        grade_box(case_dir, R, n_study, band, middle)
+        grade_box(case_dir, n_study, band, middle)
         band_mm, middle_mm = 1e3 * band * dx, 1e3 * (2 * R - 2 * band * dx) / middle
     load = os.getloadavg()[0]
     outcome = run_case(case_dir, threads=1, wall_limit_s=7200, end_time=motion.t_c, progress=None)
