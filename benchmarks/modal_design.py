@@ -18,11 +18,16 @@ in interFoam:
   (``study`` mesh, serial, one after another).
 
 Writes ``benchmarks/results/modal_design.csv`` (a row as soon as a run ends),
-``modal_design/`` (the designed curves as curve CSVs and their h_max(t) series) and
-``modal_design.png`` (CFD against linear H2; the residual's spectrum).
+``modal_design/`` (the designed curves as curve CSVs and their h_max(t) series),
+``modal_design_azimuthal.csv`` (the residual's azimuthal modes at the wall: the rise at the
+wall faces, ``levels.wall_face_levels``, fitted by cos/sin(m phi), m = 0..3, at every step;
+the largest amplitude of each over [t_r, t_c]) and ``modal_design.png`` (CFD against linear
+H2; the residual's spectrum; its azimuthal modes).
 
     .venv/bin/python benchmarks/modal_design.py [--designs 12:10:11.5 16:10:11.5 20:10:11.5 20:none:11.5]
-        [--mesh study] [--plot]
+        [--mesh study] [--work-dir DIR]
+    .venv/bin/python benchmarks/modal_design.py --azimuthal   # only the modes, from the cases left in DIR
+    .venv/bin/python benchmarks/modal_design.py --plot        # only the figure
 
 A design is ``K:amax:h1`` (harmonics, peak |A| or ``none``, linear H1 bound in mm).
 """
@@ -44,6 +49,7 @@ from scipy.optimize import minimize
 from sloshopt.curves import Curve, grid, write_curve_csv
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, have_interfoam
+from sloshopt.foam.levels import wall_face_levels
 from sloshopt.modal import linear_levels
 from sloshopt.motion import MotionParams
 from sloshopt.specs import resolve_spec
@@ -53,6 +59,8 @@ OUT = HERE / "results" / "modal_design"
 OPTIMUM = HERE / "results" / "cfd_study_optimum.csv"
 FIELDS = ("curve", "harmonics", "amax", "h1_bound_mm", "peak_A", "linear_H1_mm", "linear_H2_mm", "status",
           "H1_mm", "H2_mm", "H1_vs_ms_pct", "H2_vs_ms_pct", "wall_time_s", "load")
+AZIMUTHAL = HERE / "results" / "modal_design_azimuthal.csv"
+MODES = (0, 1, 2, 3)
 SCALES = (0.95, 1.0, 1.05)
 T_R = 0.6
 RADIUS = float(DEFAULT_BOTTLE.radius(DEFAULT_BOTTLE.rest_level))
@@ -158,6 +166,30 @@ def run_cfd(curve: Curve, mesh: str, work: Path) -> dict:
             "wall_time_s": r.info.get("wall_time_s"), "load": round(load, 2)}
 
 
+def azimuthal_modes(case_dir: Path) -> dict:
+    """Largest amplitude (mm) over [t_r, t_c] of each azimuthal mode m of the rise at the wall faces:
+    least squares of the faces' rise on 1, cos(m phi), sin(m phi) at every time step."""
+    t, xy, rise = wall_face_levels(case_dir)
+    phi = np.arctan2(xy[:, 1], xy[:, 0])
+    basis = np.column_stack([np.ones_like(phi)] + [f(m * phi) for m in MODES[1:] for f in (np.cos, np.sin)])
+    coef = np.linalg.lstsq(basis, rise[t >= T_R].T, rcond=None)[0]  # (1 + 2 * 3, steps)
+    amp = [np.abs(coef[0])] + [np.hypot(coef[2 * m - 1], coef[2 * m]) for m in MODES[1:]]
+    return {f"m{m}_mm": round(1e3 * float(a.max()), 3) for m, a in zip(MODES, amp)}
+
+
+def write_azimuthal(work_dir: Path, names: list[str]) -> None:
+    """AZIMUTHAL from the cases of ``names`` under ``work_dir`` (one evaluator work dir per curve)."""
+    rows = []
+    for name in names:
+        cases = sorted((work_dir / name).glob("*/sloshopt-case.json"))
+        if cases:
+            rows.append({"curve": name, **azimuthal_modes(cases[-1].parent)})
+    with open(AZIMUTHAL, "w", newline="") as fh:
+        w = csv.DictWriter(fh, ["curve", *(f"m{m}_mm" for m in MODES)])
+        w.writeheader()
+        w.writerows(rows)
+
+
 def plot(out_png: Path) -> None:
     """CFD against linear H2 of every row, and the spectrum of h_max(t) over [t_r, t_c] of the optimum and
     the designs, with the frequencies of the cylinder's first modes m = 0, 1, 2 marked."""
@@ -167,7 +199,7 @@ def plot(out_png: Path) -> None:
     import matplotlib.pyplot as plt
 
     rows = list(csv.DictReader(open(HERE / "results" / "modal_design.csv")))
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
+    fig, (left, right, modes) = plt.subplots(1, 3, figsize=(17, 4.8), constrained_layout=True)
     for k, r in enumerate(rows):
         x, y = float(r["linear_H2_mm"]), float(r["H2_mm"])
         left.plot(x, y, "o", color="C3" if r["harmonics"] else "k")
@@ -203,6 +235,15 @@ def plot(out_png: Path) -> None:
               ylabel="amplitude of h_max(t) - mean over [t_r, t_c] (mm)",
               title="the residual's spectrum (t >= t_r)")
     right.legend(fontsize=7)
+    if AZIMUTHAL.exists():
+        az = list(csv.DictReader(open(AZIMUTHAL)))
+        width = 0.8 / len(az)
+        for k, r in enumerate(az):
+            modes.bar(np.array(MODES) + (k - (len(az) - 1) / 2) * width, [float(r[f"m{m}_mm"]) for m in MODES],
+                      width, label=r["curve"])
+        modes.set(xticks=MODES, xticklabels=[f"m = {m}" for m in MODES], ylabel="largest amplitude over [t_r, t_c] (mm)",
+                  title="the residual at the wall, by azimuthal mode")
+        modes.legend(fontsize=7)
     fig.savefig(out_png, dpi=130)
 
 
@@ -211,9 +252,14 @@ def main(argv=None) -> int:
     ap.add_argument("--designs", nargs="+", default=["12:10:11.5", "16:10:11.5", "20:10:11.5", "20:none:11.5"])
     ap.add_argument("--mesh", default="study")
     ap.add_argument("--work-dir", default="/tmp/sloshopt-modal-design")
-    ap.add_argument("--plot", action="store_true", help="run nothing: draw modal_design.png from the CSV")
+    ap.add_argument("--plot", action="store_true", help="run nothing: draw modal_design.png from the CSVs")
+    ap.add_argument("--azimuthal", action="store_true",
+                    help="run nothing: the azimuthal modes of the cases left in --work-dir, then the figure")
     args = ap.parse_args(argv)
-    if args.plot:
+    if args.azimuthal:
+        names = [r["curve"] for r in csv.DictReader(open(HERE / "results" / "modal_design.csv"))]
+        write_azimuthal(Path(args.work_dir), names)
+    if args.plot or args.azimuthal:
         plot(HERE / "results" / "modal_design.png")
         return 0
     if not have_interfoam():
@@ -252,6 +298,7 @@ def main(argv=None) -> int:
             w.writerows(rows)
         print(f"{curve.name}: linear {rows[-1]['linear_H1_mm']} / {rows[-1]['linear_H2_mm']} mm, CFD {cfd['status']} "
               f"{cfd['H1_mm']} / {cfd['H2_mm']} mm, {cfd['wall_time_s']} s", flush=True)
+    write_azimuthal(Path(args.work_dir), [r["curve"] for r in rows])
     plot(HERE / "results" / "modal_design.png")
     print(f"written {out}")
     return 0

@@ -36,7 +36,7 @@ from sloshopt.foam import (
     AGREEMENT_TOL, DEFAULT_BOTTLE, INSTALL_HINT, PRESETS, BottleGeometry, GeometryError, MeshPreset, RunControl,
     at_rest, castellate, cylinder, field_series, have_interfoam, lateral, monitor_series, write_case,
 )
-from sloshopt.foam.levels import column_levels
+from sloshopt.foam.levels import column_levels, wall_face_levels
 from sloshopt.foam.run import _solver_verdict, run_case
 from sloshopt.spectra import cylinder_mode_frequency, dominant_frequency
 from sloshopt.universal import universal_curve
@@ -113,6 +113,16 @@ def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path,
     # The liquid is pushed to -x (OpenFOAM applies g - a): slope -a/g along x, none along y.
     assert sx == pytest.approx(-a / G, rel=slope_tol)
     assert abs(sy) < 0.02 * a / G
+    # Around the wall: every wall face lies within a cell of the wall, and the settled rise at the
+    # faces is the same plane (its highest face is h_max's wall level).
+    t_faces, xy, face_rise = wall_face_levels(case, spec)
+    np.testing.assert_array_equal(t_faces, mon.t)
+    assert np.all(np.abs(np.hypot(xy[:, 0], xy[:, 1]) - geometry.body_radius) < spec.dx)
+    np.testing.assert_allclose(face_rise.max(axis=1), mon.extra["wall_level"], rtol=0, atol=1e-12)
+    coef, *_ = np.linalg.lstsq(np.column_stack([np.ones(len(xy)), xy]), face_rise[settled].mean(axis=0), rcond=None)
+    print(f"wall faces: {len(xy)}, plane through their rise: slope {coef[1]:.5f} along x, {coef[2]:.1e} along y")
+    assert coef[1] == pytest.approx(-a / G, rel=rise_tol)
+    assert abs(coef[2]) < 0.02 * a / G
 
 
 @pytest.fixture(scope="module")

@@ -33,7 +33,7 @@ import numpy as np
 from .case import CaseSpec, read_case_spec
 
 __all__ = ["LevelSeries", "MonitorMissing", "monitor_series", "field_series", "column_levels", "resample", "objectives",
-           "wall_extrapolation", "AGREEMENT_TOL", "SAMPLE_INTERVAL"]
+           "wall_extrapolation", "wall_face_levels", "AGREEMENT_TOL", "SAMPLE_INTERVAL"]
 
 AGREEMENT_TOL = 1e-5
 """m: largest |difference| allowed between the two methods at common times (the
@@ -96,22 +96,45 @@ def wall_extrapolation(level_wall, level_opposite, top_wall):
     return np.minimum(1.5 * np.asarray(level_wall) - 0.5 * np.asarray(level_opposite), top_wall)
 
 
-def _wall_rise(level: np.ndarray, spec: CaseSpec) -> np.ndarray:
-    """Rise above rest (m) at the highest wall face, from the levels ``level`` (..., k) of the
-    ``spec.wall_columns`` (m above the cut, in their order); shape (...)."""
+def _wall_faces(level: np.ndarray, spec: CaseSpec) -> np.ndarray:
+    """Rise above rest (m) at each wall face, (..., faces), from the levels ``level`` (..., k) of the
+    ``spec.wall_columns`` (m above the cut, in their order)."""
     cells = np.array([n for _, n in spec.wall_columns], dtype=float)
     pairs = np.array(spec.wall_pairs, dtype=int).reshape(-1, 2)
     wall = wall_extrapolation(level[..., pairs[:, 0]], level[..., pairs[:, 1]], cells[pairs[:, 0]] * spec.dx)
-    return wall.max(axis=-1) - spec.geometry["rest_level"]
+    return wall - spec.geometry["rest_level"]
+
+
+def _wall_rise(level: np.ndarray, spec: CaseSpec) -> np.ndarray:
+    """Rise above rest (m) at the highest wall face, from the wall columns' levels ``level`` (..., k); shape (...)."""
+    return _wall_faces(level, spec).max(axis=-1)
+
+
+def wall_face_levels(case_dir: str | Path, spec: CaseSpec | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rise at every wall face of the column grid at every time step, from the ``wallColumns`` probes.
+
+    Returns ``t`` (m,) s, ``xy`` (faces, 2) m, the centre of each face in the horizontal plane,
+    and ``rise`` (m, faces) m above the rest level (the extrapolation of ``wall_extrapolation``).
+    Raises MonitorMissing if the probes' output is missing.
+    """
+    case_dir = Path(case_dir)
+    spec = spec or read_case_spec(case_dir)
+    probes = _read_dat(_dat(case_dir, "wallColumns", spec.column_average_field))
+    cells = np.array([n for _, n in spec.wall_columns], dtype=float)
+    R, dx, nx = spec.geometry["body_radius"], spec.dx, spec.n[0]
+    flat = np.array([c for c, _ in spec.wall_columns])
+    centres = np.column_stack([-R + (flat % nx + 0.5) * dx, -R + (flat // nx + 0.5) * dx])
+    pairs = np.array(spec.wall_pairs, dtype=int).reshape(-1, 2)
+    xy = 1.5 * centres[pairs[:, 0]] - 0.5 * centres[pairs[:, 1]]  # half a cell beyond the wall column's centre
+    return probes[:, 0], xy, _wall_faces(probes[:, 1:] * cells * dx, spec)
 
 
 def _wall_monitor(case_dir: Path, spec: CaseSpec, t: np.ndarray) -> np.ndarray:
     """Rise (m) at the highest wall face at times ``t``, from the ``wallColumns`` probes."""
-    probes = _read_dat(_dat(case_dir, "wallColumns", spec.column_average_field))
-    if probes.shape[0] != t.size or np.any(probes[:, 0] != t):
+    t_probes, _, rise = wall_face_levels(case_dir, spec)
+    if t_probes.size != t.size or np.any(t_probes != t):
         raise MonitorMissing("monitor wallColumns has different times from ring0")
-    cells = np.array([n for _, n in spec.wall_columns], dtype=float)
-    return _wall_rise(probes[:, 1:] * cells * spec.dx, spec)
+    return rise.max(axis=1)
 
 
 def monitor_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelSeries:
