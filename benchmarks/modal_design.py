@@ -28,6 +28,7 @@ H2; the residual's spectrum; its azimuthal modes).
         [--mesh study] [--work-dir DIR]
     .venv/bin/python benchmarks/modal_design.py --azimuthal   # only the modes, from the cases left in DIR
     .venv/bin/python benchmarks/modal_design.py --plot        # only the figure
+    .venv/bin/python benchmarks/modal_design.py --modes-of CASE_DIR ...   # the modes of any run case
 
 A design is ``K:amax:h1`` (harmonics, peak |A| or ``none``, linear H1 bound in mm).
 """
@@ -255,7 +256,13 @@ def main(argv=None) -> int:
     ap.add_argument("--plot", action="store_true", help="run nothing: draw modal_design.png from the CSVs")
     ap.add_argument("--azimuthal", action="store_true",
                     help="run nothing: the azimuthal modes of the cases left in --work-dir, then the figure")
+    ap.add_argument("--modes-of", nargs="+", type=Path, metavar="CASE_DIR",
+                    help="run nothing: print the azimuthal modes of these run cases (e.g. sloshopt evaluate's)")
     args = ap.parse_args(argv)
+    if args.modes_of:
+        for case in args.modes_of:
+            print(case, " ".join(f"{k} {v}" for k, v in azimuthal_modes(case).items()))
+        return 0
     if args.azimuthal:
         names = [r["curve"] for r in csv.DictReader(open(HERE / "results" / "modal_design.csv"))]
         write_azimuthal(Path(args.work_dir), names)
