@@ -5,8 +5,8 @@ allocator is part of the cost of a step.  This benchmark runs each curve on the
 default bottle, serial, through the evaluator with the C library's malloc and with
 gperftools' tcmalloc preloaded (``LD_PRELOAD``, Debian: ``libtcmalloc-minimal4``),
 in pairs one right after the other with the order alternating from pair to pair, so
-that the slow drift of this machine's speed falls on both sides.  It records H1, H2 (they must be identical: the allocator changes no
-arithmetic) and the wall times in ``benchmarks/results/foam_allocator.csv``, a row
+that the slow drift of this machine's speed falls on both sides.  It records H1, H2
+(they must be identical: the allocator changes no arithmetic) and the wall times in ``benchmarks/results/foam_allocator.csv``, a row
 as soon as a run ends.
 
     .venv/bin/python benchmarks/foam_allocator.py [--curves modified-sine modified-trapezoid ...]

@@ -114,10 +114,15 @@ def design(K: int, amax: float | None, h1: float, motion: MotionParams, starts: 
         J = np.concatenate([(v.rise[1:] - v.rise[0]) / eps for v in lv], axis=1)  # (m, scales * time)
         return h, J, np.concatenate([late] * len(lv))
 
+    def sampled(L):
+        """Every 3rd time sample of the window and of the whole cycle: indices into the rise."""
+        return np.flatnonzero(L)[::3], np.arange(L.size)[::3]
+
     def fun(x):
         h, _, L = parts(x)
+        late, every = sampled(L)
         c = x[:-1]
-        out = [1e3 * (x[-1] - h[L][::3]), 1e3 * (bound[0] - h[::3]), (base[1] + c @ basis[:, 1])[inner]]
+        out = [1e3 * (x[-1] - h[late]), 1e3 * (bound[0] - h[every]), (base[1] + c @ basis[:, 1])[inner]]
         if amax is not None:
             A = (base[2] + c @ basis[:, 2])[inner]
             out += [amax - A, amax + A]
@@ -125,9 +130,10 @@ def design(K: int, amax: float | None, h1: float, motion: MotionParams, starts: 
 
     def jac(x):
         _, J, L = parts(x)
+        late, every = sampled(L)
         z = np.zeros((basis[:, 1, inner].shape[1], 1))
-        out = [np.hstack([-1e3 * J[:, L][:, ::3].T, 1e3 * np.ones((L.sum() // 3 + (L.sum() % 3 > 0), 1))]),
-               np.hstack([-1e3 * J[:, ::3].T, np.zeros((-(-J.shape[1] // 3), 1))]),
+        out = [np.hstack([-1e3 * J[:, late].T, 1e3 * np.ones((late.size, 1))]),
+               np.hstack([-1e3 * J[:, every].T, np.zeros((every.size, 1))]),
                np.hstack([basis[:, 1, inner].T, z])]
         if amax is not None:
             out += [np.hstack([-basis[:, 2, inner].T, z]), np.hstack([basis[:, 2, inner].T, z])]
@@ -191,6 +197,12 @@ def write_azimuthal(work_dir: Path, names: list[str]) -> None:
         w.writerows(rows)
 
 
+def mode_frequency(xi: float, g: float = 9.81) -> float:
+    """Frequency (Hz) of the cylinder's mode with k = xi / RADIUS (xi a zero of J_m'; J_0' = -J_1), depth DEPTH."""
+    k = xi / RADIUS
+    return float(np.sqrt(g * k * np.tanh(k * DEPTH)) / (2 * np.pi))
+
+
 def plot(out_png: Path) -> None:
     """CFD against linear H2 of every row, and the spectrum of h_max(t) over [t_r, t_c] of the optimum and
     the designs, with the frequencies of the cylinder's first modes m = 0, 1, 2 marked."""
@@ -222,15 +234,13 @@ def plot(out_png: Path) -> None:
         n = 8 * x.size  # zero-padded for a smooth line; the resolution stays 1 / (t_c - t_r)
         f = np.fft.rfftfreq(n, t[1] - t[0])
         right.plot(f, 2 * np.abs(np.fft.rfft(x * w, n)) / w.sum(), label=r["curve"], lw=1)
-    g = 9.81
-    for m, label in ((0, "m=0"), (1, "m=1"), (2, "m=2")):
-        xi = special.jnp_zeros(m, 1)[0] if m else special.jn_zeros(1, 1)[0]
-        f = np.sqrt(g * xi / RADIUS * np.tanh(xi / RADIUS * DEPTH)) / (2 * np.pi)
+    for m in (0, 1, 2):  # first radial mode of azimuthal order m: k = the first zero of J_m' / R
+        f = mode_frequency(special.jnp_zeros(m, 1)[0] if m else special.jn_zeros(1, 1)[0])
         right.axvline(f, color="0.5", lw=0.8, ls=":")
-        right.text(f, right.get_ylim()[1] * 0.02, f" {label} {f:.2f} Hz", rotation=90, fontsize=7, va="bottom")
-    f1 = np.sqrt(g * special.jnp_zeros(1, 1)[0] / RADIUS * np.tanh(special.jnp_zeros(1, 1)[0] / RADIUS * DEPTH))
-    right.axvline(2 * f1 / (2 * np.pi), color="0.5", lw=0.8, ls="--")
-    right.text(2 * f1 / (2 * np.pi), right.get_ylim()[1] * 0.02, " twice m=1: a standing m=1 wave in h_max",
+        right.text(f, right.get_ylim()[1] * 0.02, f" m={m} {f:.2f} Hz", rotation=90, fontsize=7, va="bottom")
+    f1 = mode_frequency(special.jnp_zeros(1, 1)[0])
+    right.axvline(2 * f1, color="0.5", lw=0.8, ls="--")
+    right.text(2 * f1, right.get_ylim()[1] * 0.02, " twice m=1: a standing m=1 wave in h_max",
                rotation=90, fontsize=7, va="bottom")
     right.set(xlim=(0, 15), xlabel=f"frequency (Hz; resolution {1 / (1.5 - T_R):.1f} Hz)",
               ylabel="amplitude of h_max(t) - mean over [t_r, t_c] (mm)",

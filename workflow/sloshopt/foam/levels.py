@@ -96,6 +96,12 @@ def wall_extrapolation(level_wall, level_opposite, top_wall):
     return np.minimum(1.5 * np.asarray(level_wall) - 0.5 * np.asarray(level_opposite), top_wall)
 
 
+def _column_centres(flat: np.ndarray, spec: CaseSpec) -> tuple[np.ndarray, np.ndarray]:
+    """x, y (m) of the centres of the columns with flat indices ``flat`` (j nx + i) on the box grid."""
+    R, dx, nx = spec.geometry["body_radius"], spec.dx, spec.n[0]
+    return -R + (flat % nx + 0.5) * dx, -R + (flat // nx + 0.5) * dx
+
+
 def _wall_faces(level: np.ndarray, spec: CaseSpec) -> np.ndarray:
     """Rise above rest (m) at each wall face, (..., faces), from the levels ``level`` (..., k) of the
     ``spec.wall_columns`` (m above the cut, in their order)."""
@@ -121,12 +127,10 @@ def wall_face_levels(case_dir: str | Path, spec: CaseSpec | None = None) -> tupl
     spec = spec or read_case_spec(case_dir)
     probes = _read_dat(_dat(case_dir, "wallColumns", spec.column_average_field))
     cells = np.array([n for _, n in spec.wall_columns], dtype=float)
-    R, dx, nx = spec.geometry["body_radius"], spec.dx, spec.n[0]
-    flat = np.array([c for c, _ in spec.wall_columns])
-    centres = np.column_stack([-R + (flat % nx + 0.5) * dx, -R + (flat // nx + 0.5) * dx])
+    centres = np.column_stack(_column_centres(np.array([c for c, _ in spec.wall_columns]), spec))
     pairs = np.array(spec.wall_pairs, dtype=int).reshape(-1, 2)
     xy = 1.5 * centres[pairs[:, 0]] - 0.5 * centres[pairs[:, 1]]  # half a cell beyond the wall column's centre
-    return probes[:, 0], xy, _wall_faces(probes[:, 1:] * cells * dx, spec)
+    return probes[:, 0], xy, _wall_faces(probes[:, 1:] * cells * spec.dx, spec)
 
 
 def _wall_monitor(case_dir: Path, spec: CaseSpec, t: np.ndarray) -> np.ndarray:
@@ -286,10 +290,8 @@ def column_levels(case_dir: str | Path, time: float | None = None, spec: CaseSpe
     reader, times = _open_fields(case_dir)
     col = _column_of_cells(reader, times, spec)
     alpha = _alpha(reader, times[-1] if time is None else min(times, key=lambda v: abs(v - time)), case_dir)
-    R, dx, nx = spec.geometry["body_radius"], spec.dx, spec.n[0]
-    n_columns = nx * spec.n[1]
+    n_columns = spec.n[0] * spec.n[1]
     sums = np.bincount(col, weights=alpha, minlength=n_columns)
     idx = np.flatnonzero(np.bincount(col, minlength=n_columns) > 0)
-    x = -R + (idx % nx + 0.5) * dx
-    y = -R + (idx // nx + 0.5) * dx
-    return x, y, sums[idx] * dx - spec.geometry["rest_level"]
+    x, y = _column_centres(idx, spec)
+    return x, y, sums[idx] * spec.dx - spec.geometry["rest_level"]
