@@ -59,6 +59,63 @@ LEFTOVER_GRACE_S = 10.0
 """How long the session waits for stopping processes (daemons of fixtures) before it fails."""
 
 
+@pytest.fixture
+def foam():
+    """Skip, saying why, where interFoam cannot be installed."""
+    from sloshopt.foam import INSTALL_HINT, have_interfoam
+
+    if not have_interfoam():
+        pytest.skip(f"interFoam is not installed; {INSTALL_HINT}")
+
+
+@pytest.fixture(scope="session")
+def default_bottle_stl(tmp_path_factory):
+    """The built-in bottle lofted into an STL through the default profile's rows, 720 facets around."""
+    from sloshopt.foam import DEFAULT_BOTTLE
+    from sloshopt.foam.geometry import read_profile
+    from sloshopt.foam.loft import loft, write_surface
+
+    profile = read_profile(Path(__file__).resolve().parents[1] / "cases/profiles/default_bottle.csv",
+                           DEFAULT_BOTTLE.rest_level)
+    z, r = np.asarray(profile.profile_points).T
+    return write_surface(tmp_path_factory.mktemp("surfaces") / "default.stl", *loft(z, r, r, 2.0, n_phi=720))
+
+
+def subset_cells(result) -> int:
+    """The cells topoSet kept for a CFD result, from its case's log.subsetMesh.gz."""
+    import gzip
+    import re
+
+    log = gzip.decompress((Path(result.info["case_dir"]) / "log.subsetMesh.gz").read_bytes()).decode()
+    return int(re.search(r"Subset (\d+) of \d+ cells", log).group(1))
+
+
+def smoke_run(geometry, work_dir, motion=None):
+    """The modified sine on ``geometry``, CFD on the smoke mesh (the default motion unless given)."""
+    from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
+    from sloshopt.standard import standard_curve
+
+    extra = {} if motion is None else {"motion": motion}
+    settings = CFDSettings(mesh="smoke", geometry=geometry, work_dir=work_dir, **extra)
+    return CFDEvaluator(settings).evaluate([standard_curve("modified-sine")])[0]
+
+
+def assert_bottle_refused(path, rest: float, words: str, tmp_path, capsys):
+    """``evaluate --bottle path --rest-level rest`` exits 2 with one stderr line naming the file and holding
+    ``words``, before any case or result is written."""
+    from sloshopt.cli import main
+
+    out = tmp_path / "out"
+    code = main(["evaluate", "modified-sine", "--evaluator", "cfd", "--mesh", "smoke", "--bottle", str(path),
+                 "--rest-level", str(rest), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert str(path) in lines[0] and words in lines[0], lines[0]
+    assert not out.exists(), "a case or result was written for a bad bottle"
+
+
 def pytest_sessionstart(session):
     os.environ[SESSION_MARK] = str(os.getpid())
 

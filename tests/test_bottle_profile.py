@@ -4,8 +4,8 @@
 Every bad profile exits 2 with one stderr line naming the file and the problem,
 before any case directory is written.  The default bottle given as a CSV
 (``cases/profiles/default_bottle.csv``) castellates to exactly the built-in
-shape's cells on every mesh, so its CFD H1, H2 equal the built-in's (the
-``cfd`` test holds them within 2 %; they come out identical).
+shape's cells on every mesh, so its CFD H1, H2 equal the built-in's
+(``test_bottle_cfd``).
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import assert_bottle_refused
 
 from sloshopt.cli import main
 from sloshopt.evaluators.cfd import CFDSettings
@@ -90,16 +91,7 @@ BAD = [  # kind, rest level (m), words the one-line message must hold
 
 @pytest.mark.parametrize("kind, rest, words", BAD, ids=[b[0] for b in BAD])
 def test_bad_profile_exits_2_with_one_line_before_any_case(kind, rest, words, tmp_path, capsys):
-    path = _bad(kind, tmp_path)
-    out = tmp_path / "out"
-    code = main(["evaluate", "modified-sine", "--evaluator", "cfd", "--mesh", "smoke", "--bottle", str(path),
-                 "--rest-level", str(rest), "--out", str(out)])
-    err = capsys.readouterr().err
-    assert code == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert str(path) in lines[0] and words in lines[0], lines[0]
-    assert not out.exists(), "a case or result was written for a bad profile"
+    assert_bottle_refused(_bad(kind, tmp_path), rest, words, tmp_path, capsys)
 
 
 @pytest.mark.parametrize("kind, rest, words", [b for b in BAD if b[0] in ("narrow_neck", "rest_above_mouth")])
@@ -123,7 +115,7 @@ def test_default_profile_is_the_built_in_bottle_cell_for_cell():
     assert np.max(np.abs(profile.radius(z) - DEFAULT_BOTTLE.radius(z))) < 1.3e-6
     for mesh in PRESETS.values():
         a, b = castellate(DEFAULT_BOTTLE, mesh), castellate(profile, mesh)
-        assert np.array_equal(a.keep, b.keep) and a.rings == b.rings and a.n == b.n, mesh.name
+        assert np.array_equal(a.keep, b.keep) and a.groups == b.groups and a.n == b.n, mesh.name
 
 
 def test_profile_radius_is_linear_between_rows_and_nan_outside():
@@ -214,51 +206,3 @@ def test_evaluate_config_takes_the_machine_from_the_study_config(tmp_path, capsy
 def test_evaluate_bottle_needs_the_cfd_evaluator(capsys):
     assert main(["evaluate", "modified-sine", "--bottle", str(TALL_CSV)]) == 2
     assert "need --evaluator cfd" in capsys.readouterr().err
-
-
-@pytest.fixture
-def foam():
-    from sloshopt.foam import INSTALL_HINT, have_interfoam
-
-    if not have_interfoam():
-        pytest.skip(f"interFoam is not installed; {INSTALL_HINT}")
-
-
-def _subset_cells(result) -> int:
-    """The cells topoSet kept, from the case's log.subsetMesh.gz."""
-    import gzip
-
-    log = gzip.decompress((Path(result.info["case_dir"]) / "log.subsetMesh.gz").read_bytes()).decode()
-    return int(re.search(r"Subset (\d+) of \d+ cells", log).group(1))
-
-
-def _cfd(geometry, work_dir):
-    from sloshopt.evaluators.cfd import CFDEvaluator
-    from sloshopt.standard import standard_curve
-
-    settings = CFDSettings(mesh="smoke", geometry=geometry, work_dir=work_dir)
-    return CFDEvaluator(settings).evaluate([standard_curve("modified-sine")])[0]
-
-
-@pytest.mark.cfd
-def test_default_profile_gives_the_built_in_h1_h2_on_smoke(foam, tmp_path):
-    built_in = _cfd(DEFAULT_BOTTLE, tmp_path / "built-in")
-    profile = _cfd(read_profile(DEFAULT_CSV, DEFAULT_BOTTLE.rest_level), tmp_path / "profile")
-    print(f"\nbuilt-in H1 {1e3 * built_in.H1:.3f} mm H2 {1e3 * built_in.H2:.3f} mm; "
-          f"profile H1 {1e3 * profile.H1:.3f} mm H2 {1e3 * profile.H2:.3f} mm")
-    assert built_in.status == profile.status == "ok", (built_in.message, profile.message)
-    assert profile.info["cells"] == built_in.info["cells"] == _subset_cells(profile)
-    assert profile.H1 == pytest.approx(built_in.H1, rel=0.02)
-    assert profile.H2 == pytest.approx(built_in.H2, rel=0.02)
-
-
-@pytest.mark.cfd
-def test_tall_neck_bottle_runs(foam, tmp_path):
-    geometry = read_profile(TALL_CSV, 0.03)
-    r = _cfd(geometry, tmp_path)
-    print(f"\ntall neck: {r.status} H1 {1e3 * r.H1:.2f} mm H2 {1e3 * r.H2:.2f} mm, {r.info['cells']} cells")
-    assert r.status == "ok", r.message
-    # The mesher's layout is what topoSet kept, cell for cell in number.
-    assert r.info["cells"] == castellate(geometry, PRESETS["smoke"]).cells == _subset_cells(r)
-    assert abs(r.info["volume_drift"]) < 1e-4
-    assert 0.0 < r.H2 <= r.H1 < geometry.height - geometry.rest_level

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["dominant_frequency", "cylinder_mode_frequency", "BESSEL_J1_PRIME_ZERO"]
+__all__ = ["dominant_frequency", "fitted_frequency", "cylinder_mode_frequency", "tank_mode_frequency",
+           "BESSEL_J1_PRIME_ZERO"]
 
 BESSEL_J1_PRIME_ZERO = 1.8412
 """First zero of J1': the first antisymmetric sloshing mode of an upright cylinder."""
@@ -31,3 +32,37 @@ def cylinder_mode_frequency(radius: float, depth: float, g: float = 9.81) -> flo
     """
     k = BESSEL_J1_PRIME_ZERO / radius
     return float(np.sqrt(g * k * np.tanh(k * depth)) / (2 * np.pi))
+
+
+def fitted_frequency(t: np.ndarray, value: np.ndarray, t_from: float = 0.0) -> float:
+    """Frequency (Hz) of the damped cosine A exp(-gamma t) cos(2 pi f t + phi) + c fitted by least squares
+    (scipy ``curve_fit``) to value(t) for t >= t_from, started at ``dominant_frequency``.
+
+    Finer than the spectral peak of a short record (whose bins are 1 / (16 T) wide); ``t`` need not be uniform,
+    shape (m,).
+    """
+    from scipy.optimize import curve_fit
+
+    late = np.asarray(t, float) >= t_from
+    tt, v = np.asarray(t, float)[late], np.asarray(value, float)[late]
+    grid = np.linspace(tt[0], tt[-1], max(tt.size, 64))
+    f0 = dominant_frequency(grid, np.interp(grid, tt, v))
+    t0 = tt[0]
+
+    def model(x, a, f, gamma, phi, c):
+        return a * np.exp(-gamma * (x - t0)) * np.cos(2 * np.pi * f * (x - t0) + phi) + c
+
+    guess = [0.5 * np.ptp(v), f0, 0.0, 0.0, float(v.mean())]
+    best = min((curve_fit(model, tt, v, p0=guess[:3] + [phi] + guess[4:], maxfev=20000)[0]
+                for phi in (0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi)),
+               key=lambda p: float(np.sum((model(tt, *p) - v) ** 2)))
+    return float(abs(best[1]))
+
+
+def tank_mode_frequency(length: float, depth: float, g: float = 9.81, sigma: float = 0.0, rho: float = 998.2,
+                        mode: int = 1) -> float:
+    """Sloshing mode ``mode`` (Hz) of liquid of ``depth`` (m) in a rectangular tank ``length`` (m) long in the
+    direction of the motion: omega^2 = (g k + sigma k^3 / rho) tanh(k depth), k = mode pi / length (linear
+    potential flow; ``sigma`` (N/m) and ``rho`` (kg/m^3) add capillary waves with a 90 degree contact angle)."""
+    k = mode * np.pi / length
+    return float(np.sqrt((g * k + sigma * k**3 / rho) * np.tanh(k * depth)) / (2 * np.pi))

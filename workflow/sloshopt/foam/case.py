@@ -4,7 +4,7 @@ and an acceleration table.
 The template (``cases/bottle_top``) holds what never changes (fields, phases,
 schemes, the fvOption); this module writes what depends on the parameters:
 ``system/blockMeshDict``, ``system/topoSetDict`` (the castellated bottle),
-``system/topoSetDict.rings`` (column groups for the level monitor),
+``system/topoSetDict.groups`` (columns of each length, for the level monitor),
 ``system/setFieldsDict``, ``system/fvSolution`` (pRefPoint),
 ``system/controlDict`` (times, function objects), ``system/decomposeParDict``
 and ``constant/acceleration-terms.dat``, plus ``sloshopt-case.json`` with the
@@ -78,7 +78,8 @@ class CaseSpec:
     cells: int
     dx: float
     n: tuple
-    rings: tuple
+    groups: tuple
+    """(cells, columns) for each length of column, in the order of the ``group<i>`` monitors."""
     liquid_volume: float
     pref_point: tuple
     table_span: tuple
@@ -94,11 +95,11 @@ class CaseSpec:
 
 def read_case_spec(case_dir: str | Path) -> CaseSpec:
     data = json.loads((Path(case_dir) / CASE_JSON).read_text())
-    if "wall_columns" not in data:
+    if "wall_columns" not in data or "groups" not in data:
         raise ValueError(f"{Path(case_dir) / CASE_JSON}: written by an older sloshopt (levels at column centres "
                          "only, no wall probes); write and run the case again")
     data["n"] = tuple(data["n"])
-    data["rings"] = tuple(tuple(r) for r in data["rings"])
+    data["groups"] = tuple(tuple(g) for g in data["groups"])
     data["pref_point"] = tuple(data["pref_point"])
     data["table_span"] = tuple(data["table_span"])
     data["wall_columns"] = tuple(tuple(c) for c in data["wall_columns"])
@@ -163,41 +164,60 @@ mergePatchPairs
 """
 
 
+def _boxes(layout: Layout, n_cells: int, z0: float, z1: float) -> str:
+    """``boxes`` entries of boxToCell: the columns ``n_cells`` long, from z0 to z1 (m)."""
+    return "\n".join(f"            {_vec((x0, y0, z0))} {_vec((x1, y1, z1))}"
+                     for x0, y0, x1, y1 in layout.column_boxes(n_cells))
+
+
 def topo_set_dict(layout: Layout) -> str:
-    """cellSet ``bottle``: one cylinder per run of layers with the same radius."""
+    """cellSet ``bottle``: the kept cells, as boxes of whole columns (one boxToCell per column length)."""
     acts = []
-    for i, (z0, z1, r) in enumerate(layout.layers):
+    for i, (n_cells, n_columns) in enumerate(layout.groups):
         acts.append(f"""    {{
+        // {n_columns} columns of {n_cells} cells
         name    bottle;
         type    cellSet;
         action  {'new' if i == 0 else 'add'};
-        source  cylinderToCell;
-        sourceInfo {{ p1 {_vec((0, 0, z0))}; p2 {_vec((0, 0, z1))}; radius {r:.12g}; }}
+        source  boxToCell;
+        sourceInfo
+        {{
+            boxes
+            (
+{_boxes(layout, n_cells, 0.0, n_cells * layout.dx)}
+            );
+        }}
     }}""")
-    return ("// The castellated bottle: cells whose centre lies inside the profile (layer by layer).\n"
+    return ("// The castellated bottle: the cells whose centres lie inside the wall, column by column.\n"
             "actions\n(\n" + "\n".join(acts) + "\n);\n")
 
 
-def topo_set_rings(layout: Layout) -> str:
-    """cellZones ring0..: columns of equal length, for the column-level monitor."""
+def topo_set_groups(layout: Layout) -> str:
+    """cellZones group0..: the columns of each length, for the column-level monitor."""
     acts = []
     H = layout.top
-    for i, (r0, r1, _n) in enumerate(layout.rings):
+    for i, (n_cells, _n) in enumerate(layout.groups):
         acts.append(f"""    {{
-        name    ring{i}Set;
+        name    group{i}Set;
         type    cellSet;
         action  new;
-        source  cylinderAnnulusToCell;
-        sourceInfo {{ p1 (0 0 -1); p2 {_vec((0, 0, H + 1))}; outerRadius {r1:.12g}; innerRadius {r0:.12g}; }}
+        source  boxToCell;
+        sourceInfo
+        {{
+            boxes
+            (
+{_boxes(layout, n_cells, -1.0, H + 1.0)}
+            );
+        }}
     }}
     {{
-        name    ring{i};
+        name    group{i};
         type    cellZoneSet;
         action  new;
         source  setToCellZone;
-        sourceInfo {{ set ring{i}Set; }}
+        sourceInfo {{ set group{i}Set; }}
     }}""")
-    return ("// Column groups of equal length (by column-centre radius); run after subsetMesh.\n"
+    return ("// The columns of each length (cells above a face of the bottom patch); run after subsetMesh.\n"
             "actions\n(\n" + "\n".join(acts) + "\n);\n")
 
 
@@ -325,15 +345,15 @@ def _probe_locations(layout: Layout) -> str:
 def control_dict(layout: Layout, mesh: MeshPreset, control: RunControl) -> str:
     lib = '("libfieldFunctionObjects.so")'
     probes = _probe_locations(layout)
-    rings = []
-    for i in range(len(layout.rings)):
-        rings.append(f"""    ring{i}
+    groups = []
+    for i, (n_cells, _n) in enumerate(layout.groups):
+        groups.append(f"""    group{i}
     {{
-        // max over the columns of ring{i} (all {layout.rings[i][2]} cells long) of their mean alpha
+        // max over the columns of group{i} (all {n_cells} cells long) of their mean alpha
         type            volFieldValue;
         libs            {lib};
         regionType      cellZone;
-        name            ring{i};
+        name            group{i};
         operation       max;
         fields          (columns:columnAverage(alpha.water));
 {_EVERY_STEP}    }}
@@ -381,7 +401,7 @@ functions
         writeInterval   100000000;
     }}
 
-{''.join(rings)}
+{''.join(groups)}
     wallColumns
     {{
         // The column average at the bottom cell of each wall column and of its neighbour
@@ -495,7 +515,7 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
             shutil.copy2(src, dst)
     _write(case_dir / "system/blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(layout))
     _write(case_dir / "system/topoSetDict", "dictionary", "topoSetDict", topo_set_dict(layout))
-    _write(case_dir / "system/topoSetDict.rings", "dictionary", "topoSetDict", topo_set_rings(layout))
+    _write(case_dir / "system/topoSetDict.groups", "dictionary", "topoSetDict", topo_set_groups(layout))
     _write(case_dir / "system/setFieldsDict", "dictionary", "setFieldsDict", set_fields_dict(layout))
     _write(case_dir / "system/fvSolution", "dictionary", "fvSolution", fv_solution(layout))
     _write(case_dir / "system/controlDict", "dictionary", "controlDict", control_dict(layout, mesh, control))
@@ -516,6 +536,6 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
     else:
         write_table(table, case_dir / "constant/acceleration-terms.dat")
     spec = CaseSpec(geometry.as_dict(), asdict(mesh), asdict(control), layout.cells, layout.dx, layout.n,
-                    layout.rings, layout.liquid_volume(), layout.pref_point(), (t0, t1), *wall_columns(layout))
+                    layout.groups, layout.liquid_volume(), layout.pref_point(), (t0, t1), *wall_columns(layout))
     (case_dir / CASE_JSON).write_text(spec.to_json() + "\n")
     return spec

@@ -19,12 +19,19 @@ Three shapes:
   radius at the cut (the widest point: every mesh column starts at the cut),
   ``height`` the last row's z (the mouth), ``neck_radius`` the narrowest radius;
   shoulder fields unused.  Config: ``geometry: {profile: PATH, rest_level: M}``.
+* ``surface``: any bottle, axisymmetric or not, as a closed triangulated surface
+  (STL and the other formats of ``foam.surface``), read by ``read_surface``.
+  ``body_radius`` is the half-width W of the mesh box (the largest |x| or |y|),
+  ``height`` the surface's highest z (the mouth), ``radius(z)`` the radius of
+  the circle of the same area as the section at z (what the linear model and the
+  features take; the mesher asks the surface itself, ``wall_gap``).
+  Config: ``geometry: {surface: PATH, rest_level: M}``.
 
 A profile CSV has the header ``z_m,r_m`` and one row per height, z from 0 (the
 cut through the liquid) strictly up to the mouth, r > 0 and nowhere above the
 radius at the cut; lines starting with ``#`` are comments.  Example files:
-``cases/profiles/``; ``docs/bottles.md`` says how to make one and how a bottle
-that is not axisymmetric could come in.
+``cases/profiles/``; ``docs/bottles.md`` says how to make one, and how to give a
+bottle as a surface (``cases/surfaces/``).
 """
 
 from __future__ import annotations
@@ -34,9 +41,12 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["BottleGeometry", "GeometryError", "DEFAULT_BOTTLE", "cylinder", "read_profile", "PROFILE_HEADER"]
+__all__ = ["BottleGeometry", "GeometryError", "DEFAULT_BOTTLE", "cylinder", "read_profile", "read_surface",
+           "read_bottle", "PROFILE_HEADER"]
 
-SHAPES = ("bottle", "cylinder", "profile")
+SHAPES = ("bottle", "cylinder", "profile", "surface")
+SECTION_STEP = 2.5e-4
+"""m: spacing of the sections at which a surface bottle's equal-area radius is tabulated."""
 PROFILE_HEADER = "z_m,r_m"
 
 
@@ -56,13 +66,19 @@ class BottleGeometry:
     shoulder_end: float = 0.060  # m, bottle only
     height: float = 0.075  # m, the mouth (top of the domain)
     profile: str | None = None  # profile only: the CSV it was read from (for messages and records)
-    profile_points: tuple = ()  # profile only: ((z, r), ...) in m, as read
+    profile_points: tuple = ()  # profile: ((z, r), ...) in m, as read; surface: (z, equal-area radius) sections
+    surface: str | None = None  # surface only: the file it was read from
+    surface_sha256: str = ""  # surface only: of the file's bytes (a changed file is refused)
 
     def __post_init__(self):
         if self.shape not in SHAPES:
             raise GeometryError(f"geometry.shape must be one of {', '.join(SHAPES)}, got {self.shape!r}")
         if self.shape == "profile":
             self._check_profile()
+            return
+        if self.shape == "surface":
+            object.__setattr__(self, "profile_points", tuple(tuple(float(v) for v in p) for p in self.profile_points))
+            self._check_rest_level()
             return
         for name in ("body_radius", "neck_radius", "rest_level", "shoulder_start", "shoulder_end", "height"):
             value = getattr(self, name)
@@ -88,8 +104,8 @@ class BottleGeometry:
 
     @property
     def source(self) -> str:
-        """What error messages name: the profile's file, else ``geometry``."""
-        return self.profile or "geometry"
+        """What error messages name: the profile's or the surface's file, else ``geometry``."""
+        return self.profile or self.surface or "geometry"
 
     def _check_profile(self):
         z, r = _profile_arrays(self.profile_points)
@@ -99,6 +115,10 @@ class BottleGeometry:
         if self.body_radius != r[0] or self.height != z[-1] or self.neck_radius != r.min():
             raise GeometryError(f"{where}: body_radius, height and neck_radius of a profile come from its points "
                                 f"(use BottleGeometry.from_profile)")
+        self._check_rest_level()
+
+    def _check_rest_level(self):
+        where = self.source
         if not (isinstance(self.rest_level, (int, float)) and np.isfinite(self.rest_level)):
             raise GeometryError(f"{where}: rest_level must be a finite number, got {self.rest_level!r}")
         if not 0.0 < self.rest_level < self.height:
@@ -121,10 +141,11 @@ class BottleGeometry:
         return self.height - self.rest_level
 
     def radius(self, z) -> np.ndarray:
-        """Inner radius (m) at height ``z`` (m), any shape; NaN outside [0, height]."""
+        """Inner radius (m) at height ``z`` (m), any shape (a surface's: of the circle of its section's area);
+        NaN outside [0, height]."""
         z = np.asarray(z, dtype=float)
         r = np.full(z.shape, float(self.body_radius))
-        if self.shape == "profile":
+        if self.shape in ("profile", "surface"):
             zp, rp = _profile_arrays(self.profile_points)
             r = np.interp(z, zp, rp)
         elif self.shape == "bottle":
@@ -134,6 +155,28 @@ class BottleGeometry:
                 r = self.neck_radius + (self.body_radius - self.neck_radius) * 0.5 * (1.0 + np.cos(np.pi * s))
             r = np.where(z >= z1, self.neck_radius, r)
         return np.where((z < 0) | (z > self.height), np.nan, r)
+
+    def wall_gap(self, x, y, z) -> np.ndarray:
+        """How far inside the wall (m, > 0 inside, < 0 outside) the points x, y, z (m, broadcast together) lie:
+        radius(z) - sqrt(x^2 + y^2) for the axisymmetric shapes, the distance to the surface for a surface.
+        The mesher keeps the cells whose centres have a gap > 0."""
+        x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, y, z)))
+        if self.shape != "surface":
+            return self.radius(z) - np.hypot(x, y)
+        from .surface import wall_gap
+
+        points = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+        return wall_gap(self.load_surface(), points).reshape(x.shape)
+
+    def load_surface(self):
+        """The checked surface of a ``surface`` bottle (``foam.surface.Surface``); GeometryError if the file
+        changed since it was read."""
+        from .surface import read_surface_file
+
+        surface = read_surface_file(self.surface)
+        if surface.sha256 != self.surface_sha256:
+            raise GeometryError(f"{self.surface}: the file changed since this bottle was read from it; read it again")
+        return surface
 
     def liquid_volume(self, n: int = 20001) -> float:
         """Volume (m^3) of the smooth profile below the rest level."""
@@ -145,19 +188,27 @@ class BottleGeometry:
 
     @classmethod
     def from_dict(cls, data: dict) -> "BottleGeometry":
-        """A geometry from config data: the built-in shapes' fields, or ``{profile: PATH, rest_level: M}``
-        (PATH a profile CSV, relative to the working directory)."""
+        """A geometry from config data: the built-in shapes' fields, ``{profile: PATH, rest_level: M}`` (a
+        profile CSV) or ``{surface: PATH, rest_level: M}`` (a surface file); PATH relative to the working
+        directory.  A recorded surface bottle (``as_dict``) is read from its file again, which must not have
+        changed."""
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:
             raise GeometryError(f"unknown geometry field(s): {', '.join(sorted(unknown))}")
-        if data.get("profile") is None or data.get("profile_points"):  # built-in, or a recorded profile (as_dict)
+        if data.get("surface") is not None and data.get("surface_sha256"):  # a recorded surface bottle
+            geometry = read_surface(data["surface"], data.get("rest_level"))
+            if geometry.surface_sha256 != data["surface_sha256"]:
+                raise GeometryError(f"{data['surface']}: the file changed since this bottle was recorded")
+            return geometry
+        key = "profile" if data.get("profile") is not None else "surface" if data.get("surface") is not None else None
+        if key is None or data.get("profile_points"):  # built-in, or a recorded profile (as_dict)
             return cls(**data)
-        extra = set(data) - {"profile", "rest_level", "shape"}
-        if extra or data.get("shape", "profile") != "profile":
-            raise GeometryError(f"geometry.profile gives the whole shape; drop {', '.join(sorted(extra)) or 'shape'}")
+        extra = set(data) - {key, "rest_level", "shape"}
+        if extra or data.get("shape", key) != key:
+            raise GeometryError(f"geometry.{key} gives the whole shape; drop {', '.join(sorted(extra)) or 'shape'}")
         if "rest_level" not in data:
-            raise GeometryError(f"geometry.profile {data['profile']}: rest_level (m above the cut) is required")
-        return read_profile(data["profile"], data["rest_level"])
+            raise GeometryError(f"geometry.{key} {data[key]}: rest_level (m above the cut) is required")
+        return (read_profile if key == "profile" else read_surface)(data[key], data["rest_level"])
 
 
 DEFAULT_BOTTLE = BottleGeometry()
@@ -201,16 +252,21 @@ def _check_points(z: np.ndarray, r: np.ndarray, where: str, rows=None):
         raise GeometryError(f"{where}: the mouth must be at most 2 m above the cut, got {z[-1]:g} m")
 
 
+def read_bottle_file(path: str | Path, kind: str) -> bytes:
+    """The bytes of a bottle's ``kind`` ("profile", "surface") file; GeometryError naming it if it cannot be read."""
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise GeometryError(f"{path}: no such {kind} file") from None
+    except OSError as exc:
+        raise GeometryError(f"{path}: cannot read the {kind} ({exc.strerror or exc})") from None
+
+
 def read_profile(path: str | Path, rest_level: float) -> BottleGeometry:
     """A ``profile`` bottle from a CSV ``z_m,r_m`` (see the module docstring); GeometryError naming the file
     and the problem (the line, for a bad row) otherwise."""
     where = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise GeometryError(f"{where}: no such profile file") from None
-    except OSError as exc:
-        raise GeometryError(f"{where}: cannot read the profile ({exc.strerror or exc})") from None
+    raw = read_bottle_file(path, "profile")
     try:
         if b"\0" in raw:
             raise UnicodeDecodeError("utf-8", raw, 0, 1, "NUL byte")
@@ -237,6 +293,30 @@ def read_profile(path: str | Path, rest_level: float) -> BottleGeometry:
     pts = np.array(values, dtype=float).reshape(-1, 2)
     rows = [f"line {n}" for n, _ in lines[1:]]
     return BottleGeometry.from_profile(pts[:, 0], pts[:, 1], rest_level, where, rows)
+
+
+def read_surface(path: str | Path, rest_level: float) -> BottleGeometry:
+    """A ``surface`` bottle from a closed surface file (``foam.surface``); GeometryError naming the file and the
+    problem otherwise."""
+    from .surface import equal_area_radii, read_surface_file
+
+    surface = read_surface_file(path)
+    n = max(2, int(np.ceil(surface.height / SECTION_STEP)) + 1)
+    z = np.linspace(0.0, surface.height, n)
+    # The first and last sections just inside the caps (float32 vertices lie within ~1e-9 m of them).
+    r = equal_area_radii(surface, np.clip(z, 1e-2 * SECTION_STEP, surface.height - 1e-2 * SECTION_STEP))
+    return BottleGeometry(shape="surface", body_radius=surface.half_width, neck_radius=float(r.min()),
+                          rest_level=rest_level, shoulder_start=surface.height, shoulder_end=surface.height,
+                          height=surface.height, profile_points=tuple(zip(z.tolist(), r.tolist())),
+                          surface=str(path), surface_sha256=surface.sha256)
+
+
+def read_bottle(path: str | Path, rest_level: float) -> BottleGeometry:
+    """A bottle from a file: a surface (``foam.surface.SURFACE_SUFFIXES``), else a profile CSV."""
+    from .surface import SURFACE_SUFFIXES
+
+    reader = read_surface if Path(path).suffix.lower() in SURFACE_SUFFIXES else read_profile
+    return reader(path, rest_level)
 
 
 def _is_float(text: str) -> bool:

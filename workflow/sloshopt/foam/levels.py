@@ -137,7 +137,7 @@ def _wall_monitor(case_dir: Path, spec: CaseSpec, t: np.ndarray) -> np.ndarray:
     """Rise (m) at the highest wall face at times ``t``, from the ``wallColumns`` probes."""
     t_probes, _, rise = wall_face_levels(case_dir, spec)
     if t_probes.size != t.size or np.any(t_probes != t):
-        raise MonitorMissing("monitor wallColumns has different times from ring0")
+        raise MonitorMissing("monitor wallColumns has different times from group0")
     return rise.max(axis=1)
 
 
@@ -153,24 +153,24 @@ def monitor_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelS
     -------
     LevelSeries: ``t`` (m,) s, ``h`` (m,) m rise above rest; ``extra``:
     ``liquid_volume`` (m,) m^3, ``top_alpha`` (m,) max alpha on the mouth patch,
-    ``ring_levels`` (k, m) m, the rise per group of equal-length columns,
+    ``group_levels`` (k, m) m, the rise per group of equal-length columns,
     ``wall_level`` (m,) m, the rise at the highest wall face.
 
     Raises
     ------
-    MonitorMissing if a ring or wall monitor's output is missing or empty.
+    MonitorMissing if a group or wall monitor's output is missing or empty.
     """
     case_dir = Path(case_dir)
     spec = spec or read_case_spec(case_dir)
     rest = spec.geometry["rest_level"]
-    rings = [_read_dat(_dat(case_dir, f"ring{i}", "volFieldValue.dat")) for i in range(len(spec.rings))]
-    t = rings[0][:, 0]
-    for i, r in enumerate(rings[1:], start=1):
-        if r.shape != rings[0].shape or np.any(r[:, 0] != t):
-            raise MonitorMissing(f"monitor ring{i} has different times from ring0")
-    levels = np.array([r[:, 1] * n * spec.dx for r, (_, _, n) in zip(rings, spec.rings)]) - rest
+    groups = [_read_dat(_dat(case_dir, f"group{i}", "volFieldValue.dat")) for i in range(len(spec.groups))]
+    t = groups[0][:, 0]
+    for i, g in enumerate(groups[1:], start=1):
+        if g.shape != groups[0].shape or np.any(g[:, 0] != t):
+            raise MonitorMissing(f"monitor group{i} has different times from group0")
+    levels = np.array([g[:, 1] * n * spec.dx for g, (n, _) in zip(groups, spec.groups)]) - rest
     wall = _wall_monitor(case_dir, spec, t)
-    extra = {"ring_levels": levels, "wall_level": wall}
+    extra = {"group_levels": levels, "wall_level": wall}
     for name, kind, key in (("liquidVolume", "volFieldValue.dat", "liquid_volume"),
                             ("topContact", "surfaceFieldValue.dat", "top_alpha")):
         try:

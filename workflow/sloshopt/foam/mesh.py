@@ -2,12 +2,14 @@
 
 Debian's OpenFOAM v1912 runs interFoam reliably only on axis-aligned hex
 grids, so the bottle is castellated: a blockMesh box of cubes of side
-``cell_size`` spanning [-R, R]^2 x [0, height], of which topoSet keeps every
-cell whose centre lies inside the profile (r_centre < R(z_centre)), and
-subsetMesh turns the exposed faces into the ``walls`` patch.  The layout
-computed here is exactly what topoSet keeps (the tests compare the cell count
-with subsetMesh's), so the column structure needed to turn column averages into levels
-is known without reading the mesh.
+``cell_size`` spanning [-R, R]^2 x [0, height] (R the body radius, or a
+surface's half-width), of which the cells whose centres lie inside the wall are
+kept (the radius at the centre's height against its distance from the axis, or
+the surface itself), and subsetMesh turns the exposed faces into the ``walls``
+patch.  topoSet selects the kept cells as boxes of whole columns
+(``Layout.column_boxes``), so what it keeps is this layout exactly (the tests
+compare the cell count with subsetMesh's), and the column structure needed to
+turn column averages into levels is known without reading the mesh.
 
 Presets (cells across the body radius), measured for the modified sine on the
 default bottle, one core, full 1.5 s cycle (``benchmarks/cfd_mesh_convergence.py``,
@@ -38,13 +40,14 @@ sharpens with resolution.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .geometry import BottleGeometry, GeometryError
 
-__all__ = ["MeshPreset", "PRESETS", "preset", "Layout", "castellate", "MIN_CELLS_ACROSS"]
+__all__ = ["MeshPreset", "PRESETS", "preset", "Layout", "castellate", "cells_across", "MIN_CELLS_ACROSS"]
 
 
 @dataclass(frozen=True)
@@ -97,18 +100,17 @@ class Layout:
     """The castellated bottle on the box grid.
 
     ``n`` = (nx, ny, nz) box cells; ``keep`` (nz, ny, nx) bool, the cells kept;
-    ``column_cells`` (ny, nx) the number of kept cells in each column (all
-    columns start at the bottom patch); ``layers`` lists (z0, z1, radius) of the
-    topoSet cylinders; ``rings`` lists (r_inner, r_outer, n_cells) groups of
-    columns with the same length, by their centre radius.
+    ``column_cells`` (ny, nx) the number of kept cells in each column (every
+    column starts at the bottom patch and has no gap); ``groups`` lists
+    (n_cells, n_columns) for each length of column, shortest first: the cellZones
+    the level monitor takes its maxima over.
     """
 
     geometry: BottleGeometry
     dx: float
     n: tuple[int, int, int]
     keep: np.ndarray = field(repr=False)
-    layers: tuple = field(repr=False)
-    rings: tuple = field(repr=False)
+    groups: tuple = field(repr=False)
 
     @property
     def cells(self) -> int:
@@ -154,10 +156,21 @@ class Layout:
         return (j - 1) * self.n[0] + (i - 1)
 
     def pref_point(self) -> tuple[float, float, float]:
-        """A cell centre in the top layer next to the axis: strictly inside a kept cell, in the air."""
+        """A cell centre in the top layer, the kept one nearest the axis: strictly inside a kept cell, in the air."""
         x, y, z = self.centres()
-        nx = self.n[0]
-        return (float(x[nx // 2]), float(y[nx // 2]), float(z[-1]))
+        j, i = np.nonzero(self.keep[-1])
+        k = int(np.argmin(np.hypot(x[i], y[j])))
+        return (float(x[i[k]]), float(y[j[k]]), float(z[-1]))
+
+    def column_boxes(self, n_cells: int) -> list[tuple[float, float, float, float]]:
+        """The columns ``n_cells`` long as boxes in the horizontal plane, (x0, y0, x1, y1) m each: one per run of
+        such columns along x in a row of the grid (box edges on cell faces)."""
+        mask = np.pad(self.column_cells == n_cells, ((0, 0), (1, 1)))
+        edges = np.diff(mask.astype(np.int8), axis=1)  # +1 where a run starts, -1 after it ends
+        R = self.geometry.body_radius
+        starts, ends = np.nonzero(edges == 1), np.nonzero(edges == -1)
+        return [(-R + i0 * self.dx, -R + j * self.dx, -R + i1 * self.dx, -R + (j + 1) * self.dx)
+                for j, i0, i1 in zip(starts[0], starts[1], ends[1])]
 
 
 MIN_CELLS_ACROSS = 4
@@ -173,24 +186,34 @@ def _rest_on_grid(geometry: BottleGeometry, dx: float, mesh: MeshPreset) -> None
                             f"{mesh.cells_per_radius}), e.g. {lo:.6g} or {hi:.6g} m")
 
 
+def cells_across(keep: np.ndarray) -> np.ndarray:
+    """Kept cells across the bottle in each layer (nz,): the most in any row or column of the grid (the row
+    next to the axis for an axisymmetric bottle)."""
+    return np.maximum(keep.sum(axis=2).max(axis=1), keep.sum(axis=1).max(axis=1))
+
+
 def _check_cells_across(geometry: BottleGeometry, keep: np.ndarray, z: np.ndarray, dx: float, mesh: MeshPreset):
-    """GeometryError if a layer keeps fewer than MIN_CELLS_ACROSS cells along the diameter next to the axis."""
-    across = keep[:, keep.shape[1] // 2, :].sum(axis=1)  # (nz,)
+    """GeometryError if a layer keeps fewer than MIN_CELLS_ACROSS cells across the bottle."""
+    across = cells_across(keep)
     k = int(np.argmin(across))
     if across[k] < MIN_CELLS_ACROSS:
-        raise GeometryError(f"{geometry.source}: at z = {z[k]:.4g} m (radius {geometry.radius(z[k]):.4g} m) the "
+        kind = "equal-area radius" if geometry.shape == "surface" else "radius"
+        raise GeometryError(f"{geometry.source}: at z = {z[k]:.4g} m ({kind} {geometry.radius(z[k]):.4g} m) the "
                             f"mesh {mesh.name!r} keeps {int(across[k])} cells across the bottle, at least "
                             f"{MIN_CELLS_ACROSS} are needed: a radius >= {2 * dx:.4g} m there, or a finer mesh")
 
 
+@functools.lru_cache(maxsize=16)
 def castellate(geometry: BottleGeometry, mesh: MeshPreset) -> Layout:
-    """The kept cells of the bottle on the box grid of ``mesh``.
+    """The kept cells of the bottle on the box grid of ``mesh``: those whose centres lie inside the wall
+    (``BottleGeometry.wall_gap`` > 0).
 
     The box spans [0, nz dx] in z with nz = floor(height / dx): a mouth between
     cell faces is rounded down to the face below it (less than a cell).
     GeometryError (naming ``geometry.source``) when the rest level is not on a
     cell face, a neck keeps fewer than MIN_CELLS_ACROSS cells across, a column
-    does not start at the cut, or a cell centre lies on the wall.
+    does not start at the cut or has a gap, or a cell centre lies on the wall.
+    Cached (a surface bottle's test takes seconds): the layout's ``keep`` is read-only.
     """
     dx = mesh.cell_size(geometry)
     nr = mesh.cells_per_radius
@@ -203,37 +226,24 @@ def castellate(geometry: BottleGeometry, mesh: MeshPreset) -> Layout:
     nx = ny = 2 * nr
     x = -geometry.body_radius + (np.arange(nx) + 0.5) * dx
     z = (np.arange(nz) + 0.5) * dx
-    r_col = np.hypot(x[None, :], x[:, None])  # (ny, nx)
-    r_layer = geometry.radius(z)  # (nz,)
-    keep = r_col[None, :, :] < r_layer[:, None, None]
-    # A centre within 1e-6 dx of the profile would make topoSet's choice a coin toss.
-    margin = np.abs(r_col[None, :, :] - r_layer[:, None, None]).min()
-    if margin < 1e-6 * dx:
+    gap = geometry.wall_gap(x[None, None, :], x[None, :, None], z[:, None, None])  # (nz, ny, nx)
+    keep = gap > 0
+    # A centre within 1e-6 dx of the wall would make the choice a coin toss.
+    if np.abs(gap).min() < 1e-6 * dx:
         raise GeometryError(f"{geometry.source}: a cell centre of mesh {mesh.name!r} lies on the bottle wall; change "
                             f"a radius or height of the shape slightly")
     _check_cells_across(geometry, keep, z, dx, mesh)
-    # topoSet cylinders: runs of consecutive layers with the same radius.
-    layers = []
-    k = 0
-    while k < nz:
-        k1 = k
-        while k1 + 1 < nz and r_layer[k1 + 1] == r_layer[k]:
-            k1 += 1
-        layers.append((k * dx, (k1 + 1) * dx, float(r_layer[k])))
-        k = k1 + 1
     ncol = keep.sum(axis=0)
     if np.any((ncol > 0) & ~keep[0]):
         raise GeometryError(f"{geometry.source}: every column of mesh {mesh.name!r} must start at the bottom cut; "
                             f"the bottle must not be wider above z = 0 than just above the cut")
-    # Columns of equal length, grouped by centre radius (rings; radii halfway between centres).
-    radii = np.unique(np.round(r_col[ncol > 0], 12))
-    lengths = {float(r): int(ncol[np.isclose(r_col, r, rtol=0, atol=1e-11)].max()) for r in radii}
-    rings = []
-    start = 0
-    for i in range(1, len(radii) + 1):
-        if i == len(radii) or lengths[float(radii[i])] != lengths[float(radii[start])]:
-            inner = 0.0 if start == 0 else 0.5 * (radii[start - 1] + radii[start])
-            outer = 0.5 * (radii[i - 1] + radii[i]) if i < len(radii) else radii[-1] + 0.5 * dx
-            rings.append((float(inner), float(outer), lengths[float(radii[start])]))
-            start = i
-    return Layout(geometry, dx, (nx, ny, nz), keep, tuple(layers), tuple(rings))
+    restart = keep[1:] & ~keep[:-1]  # a column kept again above a layer where it was not
+    if restart.any():
+        k = int(np.nonzero(restart.any(axis=(1, 2)))[0][0]) + 1
+        raise GeometryError(f"{geometry.source}: the bottle widens again above a narrowing, at z = {k * dx:.4g} m "
+                            f"on mesh {mesh.name!r}: a column of cells would have a gap (a level is a column's "
+                            f"liquid from the cut up), so cut the bottle below the widening")
+    lengths, counts = np.unique(ncol[ncol > 0], return_counts=True)
+    groups = tuple((int(n), int(c)) for n, c in zip(lengths, counts))
+    keep.flags.writeable = False
+    return Layout(geometry, dx, (nx, ny, nz), keep, groups)

@@ -1,7 +1,7 @@
 """Run a written case: mesh, fill, solve; keep the logs; give a verdict.
 
 ``run_case`` runs blockMesh, topoSet, subsetMesh (bottle, exposed faces to
-``walls``), topoSet (column rings), setFields and interFoam, serial or
+``walls``), topoSet (column groups), setFields and interFoam, serial or
 decomposed (``method simple``) on N MPI ranks, under one wall-time limit.
 It never raises for a bad run: the verdict is ``ok``, ``diverged`` (floating
 point exception, NaN, or solver abort mid-run), ``timeout`` (wall limit) or
@@ -31,7 +31,7 @@ MESH_STEPS = (
     ("blockMesh", ()),
     ("topoSet", ()),
     ("subsetMesh", ("bottle", "-patch", "walls", "-overwrite")),
-    ("topoSet", ("-dict", "system/topoSetDict.rings")),
+    ("topoSet", ("-dict", "system/topoSetDict.groups")),
     ("setFields", ()),
 )
 
