@@ -103,7 +103,10 @@ def _machine(args):
     args.mesh = args.mesh or cfd.get("mesh", "study")
     geometry = dict(cfd.get("geometry", {}))
     if args.bottle is not None:
-        geometry = {"profile": args.bottle, "rest_level": geometry.get("rest_level", 0.025)}
+        from .foam.surface import SURFACE_SUFFIXES
+
+        key = "surface" if Path(args.bottle).suffix.lower() in SURFACE_SUFFIXES else "profile"
+        geometry = {key: args.bottle, "rest_level": geometry.get("rest_level", 0.025)}
     if args.rest_level is not None:
         geometry["rest_level"] = args.rest_level
     if geometry:
@@ -300,10 +303,10 @@ def cmd_plot(args) -> int:
     try:
         if args.bottle is not None:
             from .bottle_figure import plot_bottle
-            from .foam.geometry import read_profile
+            from .foam.geometry import read_bottle
             from .foam.mesh import PRESETS
 
-            plot_bottle(read_profile(args.bottle, args.rest_level), PRESETS[args.mesh], args.output, title=args.title)
+            plot_bottle(read_bottle(args.bottle, args.rest_level), PRESETS[args.mesh], args.output, title=args.title)
             return 0
         check_curve_count(len(args.specs))
         plot_curves([_checked(spec, args.points) for spec in args.specs], args.output, title=args.title)
@@ -334,7 +337,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mesh", choices=("smoke", "study", "fine"), default=None,
                    help="CFD mesh preset (default study, or the --config file's cfd.mesh)")
     p.add_argument("--bottle", metavar="PATH", default=None,
-                   help="CFD bottle: a profile CSV z_m,r_m from the cut to the mouth (docs/bottles.md)")
+                   help="CFD bottle: a profile CSV z_m,r_m from the cut to the mouth, or a closed surface "
+                        "(.stl, .obj, .ply, .off, .vtk, .vtu; metres) (docs/bottles.md)")
     p.add_argument("--rest-level", type=float, default=None,
                    help="CFD rest level, m above the cut (default 0.025, or the --config file's)")
     p.add_argument("--config", metavar="CONFIGFILE", default=None,
@@ -383,7 +387,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
                    help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
     p.add_argument("--bottle", metavar="PATH", default=None,
-                   help="instead of curves: a bottle profile CSV, drawn with its mesh cut and rest level")
+                   help="instead of curves: a bottle profile CSV or surface file, drawn with its mesh cut(s) "
+                        "and rest level")
     p.add_argument("--rest-level", type=float, default=0.025, help="with --bottle: rest level, m above the cut")
     p.add_argument("--mesh", choices=("smoke", "study", "fine"), default="study", help="with --bottle: mesh preset")
     p.set_defaults(func=cmd_plot)

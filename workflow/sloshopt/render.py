@@ -199,39 +199,49 @@ def instant_of(result: Result, which: str, t_r: float = 0.6) -> float:
 
 
 def _outline(geometry: BottleGeometry):
-    """The bottle wall as a surface of revolution (m), its rest-level ring, and an arrow along +y."""
+    """The bottle's side wall (m: a surface of revolution, or a surface bottle's own triangles without its caps),
+    its rings at the cut, the rest level and the mouth, and an arrow along +y."""
     import pyvista as pv
 
-    z = np.linspace(0.0, geometry.height, 61)
-    phi = np.linspace(0.0, 2 * math.pi, 73)
-    r = geometry.radius(z)
-    wall = pv.StructuredGrid(r[:, None] * np.cos(phi), r[:, None] * np.sin(phi),
-                             np.repeat(z[:, None], phi.size, axis=1)).extract_surface(algorithm="dataset_surface")
-    rings = [pv.Circle(radius=float(geometry.radius(h)), resolution=120).translate((0, 0, h)).extract_feature_edges(
-        boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False)
-        for h in (0.0, geometry.rest_level, geometry.height)]
+    H = geometry.height
+    if geometry.shape == "surface":
+        poly = geometry.load_surface().poly
+        wall = poly.extract_cells(np.abs(poly.cell_data["Normals"][:, 2]) < 0.999).extract_surface(
+            algorithm="dataset_surface")
+        rings = [poly.slice(normal="z", origin=(0.0, 0.0, h)) for h in (1e-6 * H, geometry.rest_level, H * (1 - 1e-6))]
+    else:
+        z = np.linspace(0.0, H, 61)
+        phi = np.linspace(0.0, 2 * math.pi, 73)
+        r = geometry.radius(z)
+        wall = pv.StructuredGrid(r[:, None] * np.cos(phi), r[:, None] * np.sin(phi),
+                                 np.repeat(z[:, None], phi.size, axis=1)).extract_surface(algorithm="dataset_surface")
+        rings = [pv.Circle(radius=float(geometry.radius(h)), resolution=120).translate((0, 0, h)).extract_feature_edges(
+            boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False)
+            for h in (0.0, geometry.rest_level, H)]
     R = geometry.body_radius
     arrow = pv.Arrow(start=(1.3 * R, -0.6 * R, 0.0), direction=(0, 1, 0), scale=1.2 * R, tip_length=0.3,
                      tip_radius=0.07, shaft_radius=0.025)
     return wall, rings, arrow
 
 
+def _gap(points, geometry: BottleGeometry) -> np.ndarray:
+    """How far inside the smooth wall ``points`` (n, 3) m lie (m, ``BottleGeometry.wall_gap``)."""
+    return geometry.wall_gap(points[:, 0], points[:, 1], points[:, 2])
+
+
 def _inside(surf, geometry: BottleGeometry):
     """``surf`` clipped to the smooth bottle wall (the castellated cells reach half a cell past it)."""
-    p = surf.points
-    surf.point_data["wall_gap"] = geometry.radius(p[:, 2]) - np.hypot(p[:, 0], p[:, 1])
+    surf.point_data["wall_gap"] = _gap(surf.points, geometry)
     out = surf.clip_scalar(scalars="wall_gap", value=0.0, invert=False)
     out.point_data.remove("wall_gap")
     return out
 
 
-def _wetted_wall(surf, geometry: BottleGeometry, n_phi: int = 72):
-    """The wall below the surface's edge, azimuth by azimuth: the liquid's side (StructuredGrid, m)."""
-    import pyvista as pv
-
+def _wetted_wall(surf, wall, geometry: BottleGeometry, n_phi: int = 72):
+    """The side ``wall`` below the free surface ``surf``'s edge, azimuth by azimuth: the liquid's side (m)."""
     p = surf.points
     phi_p = np.arctan2(p[:, 1], p[:, 0])
-    edge = np.hypot(p[:, 0], p[:, 1]) > geometry.radius(p[:, 2]) - 0.1 * geometry.body_radius
+    edge = _gap(p, geometry) < 0.1 * geometry.body_radius
     bins = np.linspace(-math.pi, math.pi, n_phi + 1)
     k = np.clip(np.digitize(phi_p[edge], bins) - 1, 0, n_phi - 1)
     count = np.bincount(k, minlength=n_phi)
@@ -240,11 +250,10 @@ def _wetted_wall(surf, geometry: BottleGeometry, n_phi: int = 72):
     have = count > 0
     h = np.interp(centres, centres[have], top[have], period=2 * math.pi) if have.any() else np.full(n_phi,
                                                                                                   geometry.rest_level)
-    phi = np.append(centres, centres[0] + 2 * math.pi)
-    h = np.append(h, h[0])
-    z = np.linspace(0.0, 1.0, 12)[:, None] * h[None, :]
-    r = geometry.radius(z)
-    return pv.StructuredGrid(r * np.cos(phi), r * np.sin(phi), z)
+    wet = wall.copy()
+    q = wet.points
+    wet.point_data["below_edge"] = np.interp(np.arctan2(q[:, 1], q[:, 0]), centres, h, period=2 * math.pi) - q[:, 2]
+    return wet.clip_scalar(scalars="below_edge", value=0.0, invert=False)
 
 
 def _panel(plotter, geometry: BottleGeometry, surf, caption: str, clim: float, scalar_bar: bool,
@@ -254,7 +263,7 @@ def _panel(plotter, geometry: BottleGeometry, surf, caption: str, clim: float, s
     surf = _inside(surf, geometry)
     wall, rings, arrow = _outline(geometry)
     plotter.add_mesh(wall, color="#a9c1d6", opacity=0.14, smooth_shading=True)
-    plotter.add_mesh(_wetted_wall(surf, geometry), color="#3d7fc1", opacity=0.22, smooth_shading=True)
+    plotter.add_mesh(_wetted_wall(surf, wall, geometry), color="#3d7fc1", opacity=0.22, smooth_shading=True)
     plotter.add_silhouette(wall, color="#4a5a68", line_width=1.5)
     bottom, rest, mouth = rings
     for ring in (bottom, mouth):
