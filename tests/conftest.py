@@ -70,7 +70,7 @@ def foam():
 
 @pytest.fixture(scope="session")
 def default_bottle_stl(tmp_path_factory):
-    """The built-in bottle lofted into an STL through the default profile's rows, 720 facets around."""
+    """The built-in bottle lofted into an STL through the default profile's rows, 360 facets around."""
     from sloshopt.foam import DEFAULT_BOTTLE
     from sloshopt.foam.geometry import read_profile
     from sloshopt.foam.loft import loft, write_surface
@@ -78,7 +78,7 @@ def default_bottle_stl(tmp_path_factory):
     profile = read_profile(Path(__file__).resolve().parents[1] / "cases/profiles/default_bottle.csv",
                            DEFAULT_BOTTLE.rest_level)
     z, r = np.asarray(profile.profile_points).T
-    return write_surface(tmp_path_factory.mktemp("surfaces") / "default.stl", *loft(z, r, r, 2.0, n_phi=720))
+    return write_surface(tmp_path_factory.mktemp("surfaces") / "default.stl", *loft(z, r, r, 2.0, n_phi=360))
 
 
 def subset_cells(result) -> int:

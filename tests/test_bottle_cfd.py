@@ -1,6 +1,7 @@
 """Bottles given as files, in CFD (smoke mesh, the modified sine): the built-in bottle as a profile CSV
-and as an STL gives the built-in's H1, H2 (the same cells: identical, held within 2 %), and the example
-bottles run with topoSet keeping the mesher's layout, cell for cell in number."""
+gives the built-in's H1, H2 (the same cells: identical, held within 2 %; as an STL it writes the very
+same case, ``test_bottle_surface``), and the example bottles run with topoSet keeping the mesher's
+layout, cell for cell in number."""
 
 from __future__ import annotations
 
@@ -17,21 +18,15 @@ pytestmark = pytest.mark.cfd
 CASES = Path(__file__).resolve().parents[1] / "cases"
 
 
-@pytest.fixture(scope="module")
-def built_in(tmp_path_factory):
-    from sloshopt.foam import INSTALL_HINT, have_interfoam
-
-    if not have_interfoam():
-        pytest.skip(f"interFoam is not installed; {INSTALL_HINT}")
+@pytest.fixture
+def built_in(foam, tmp_path_factory):
     return smoke_run(DEFAULT_BOTTLE, tmp_path_factory.mktemp("built-in"))
 
 
-@pytest.mark.parametrize("kind", ["profile", "surface"])
-def test_default_bottle_from_a_file_gives_the_built_in_h1_h2(kind, built_in, default_bottle_stl, tmp_path):
-    path = CASES / "profiles" / "default_bottle.csv" if kind == "profile" else default_bottle_stl
-    r = smoke_run(read_bottle(path, DEFAULT_BOTTLE.rest_level), tmp_path)
+def test_default_profile_gives_the_built_in_h1_h2(built_in, tmp_path):
+    r = smoke_run(read_bottle(CASES / "profiles" / "default_bottle.csv", DEFAULT_BOTTLE.rest_level), tmp_path)
     print(f"\nbuilt-in H1 {1e3 * built_in.H1:.3f} mm H2 {1e3 * built_in.H2:.3f} mm; "
-          f"{kind} H1 {1e3 * r.H1:.3f} mm H2 {1e3 * r.H2:.3f} mm")
+          f"profile H1 {1e3 * r.H1:.3f} mm H2 {1e3 * r.H2:.3f} mm")
     assert built_in.status == r.status == "ok", (built_in.message, r.message)
     assert r.info["cells"] == built_in.info["cells"] == subset_cells(r)
     assert r.H1 == pytest.approx(built_in.H1, rel=0.02)

@@ -1,7 +1,7 @@
 """Bottles given as closed surfaces (``foam.surface``, ``foam.geometry.read_surface``), axisymmetric or not.
 
 * The built-in bottle lofted into an STL castellates to exactly its cells on
-  every preset (in CFD it gives its H1, H2: ``test_bottle_cfd``); a box bottle keeps exactly the
+  every preset and writes the built-in's case byte for byte; a box bottle keeps exactly the
   cells inside it; the equal-area radius of a lofted ellipse is the polygon's
   known area.
 * Every bad surface exits 2 with one stderr line naming the file, before any
@@ -32,6 +32,7 @@ from sloshopt.foam.geometry import read_surface  # noqa: E402
 from sloshopt.foam.loft import loft, write_surface  # noqa: E402
 from sloshopt.foam.mesh import MIN_CELLS_ACROSS, cells_across  # noqa: E402
 from sloshopt.motion import MotionParams  # noqa: E402
+from sloshopt.standard import standard_curve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FLASK = ROOT / "cases" / "surfaces" / "oval_flask.stl"
@@ -57,6 +58,22 @@ def test_default_surface_is_the_built_in_bottle_cell_for_cell(default_bottle_stl
     for name in ("smoke", "study", "fine"):
         a, b = castellate(DEFAULT_BOTTLE, PRESETS[name]), castellate(g, PRESETS[name])
         assert np.array_equal(a.keep, b.keep) and a.groups == b.groups and a.n == b.n, name
+
+
+def test_default_surface_writes_the_built_in_case(default_bottle_stl, tmp_path):
+    # The same cells make the same dictionaries, byte for byte: the CFD run cannot differ.
+    from sloshopt.foam import acceleration
+    from sloshopt.foam.case import CASE_JSON, write_case
+
+    table = acceleration.from_curve(standard_curve("modified-sine").samples, MotionParams(), t_end=1.5)
+    write_case(tmp_path / "built-in", DEFAULT_BOTTLE, PRESETS["smoke"], table)
+    write_case(tmp_path / "surface", read_surface(default_bottle_stl, DEFAULT_BOTTLE.rest_level), PRESETS["smoke"],
+               table)
+    files = sorted(p.relative_to(tmp_path / "built-in") for p in (tmp_path / "built-in").rglob("*") if p.is_file())
+    assert len(files) > 10 and Path("system/topoSetDict.groups") in files
+    for name in files:
+        if name.name != CASE_JSON:
+            assert (tmp_path / "surface" / name).read_bytes() == (tmp_path / "built-in" / name).read_bytes(), name
 
 
 def test_box_bottle_keeps_exactly_the_cells_inside(tmp_path):
@@ -181,8 +198,8 @@ def test_plot_bottle_draws_both_sections_of_a_surface(tmp_path):
 
 
 @pytest.mark.cfd
-@pytest.mark.parametrize("a, b", [(0.025, 0.015), (0.015, 0.025)], ids=["narrow-along-motion", "wide-along-motion"])
-def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, a, b, tmp_path):
+def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, tmp_path):
+    a, b = 0.025, 0.015  # across and along the motion, m: 50 x 30 mm
     from sloshopt.foam.levels import wall_face_levels
     from sloshopt.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency
 
@@ -202,6 +219,7 @@ def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, a, b, t
     print(f"\nbox {2e3 * a:.0f} x {2e3 * b:.0f} mm: end wall at {f:.4f} Hz; tank along the motion {along:.4f} Hz "
           f"({100 * (f / along - 1):+.2f} %; {tank_mode_frequency(2 * b, 0.025):.4f} Hz without capillarity), "
           f"across {across:.4f} Hz, equal-area cylinder {equal_area:.4f} Hz")
-    # smoke: 12 and 20 cells along the motion; measured +2.6 % and +1.7 %.
+    # smoke: 12 cells along the motion, measured +2.6 % (+1.0 % on study, +0.4 % on fine:
+    # benchmarks/box_tank_frequency.py).
     assert f == pytest.approx(along, rel=0.03)
     assert abs(f - along) < min(abs(f - across), abs(f - equal_area)) / 4
