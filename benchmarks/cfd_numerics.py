@@ -69,6 +69,7 @@ VARIANTS = {
     "euler-calpha2-gamg": ("default Euler;", 0.5, None, {"cAlpha": "2"}),
     "euler-calpha2-gamg-ncorr2": ("default Euler;", 0.5, None, {"cAlpha": "2", "nCorrectors": "2"}),
     "euler-calpha2-gamg-co1": ("default Euler;", (1.0, 0.5), None, {"cAlpha": "2"}),  # maxCo 1, maxAlphaCo 0.5
+    "euler-calpha2-gamg-co0.7": ("default Euler;", (0.7, 0.5), None, {"cAlpha": "2"}),  # maxCo 0.7, maxAlphaCo 0.5
     "euler-calpha2-gamg-dt0.6ms": ("default Euler;", 0.5, 6e-4, {"cAlpha": "2"}),  # the shipped case at a 0.6 ms step
     # the shipped case with its step capped at 1.2 and 0.3 ms: with 0.6 ms, a step series in a ratio of 2
     "euler-calpha2-gamg-dt1.2ms": ("default Euler;", 0.5, 1.2e-3, {"cAlpha": "2"}),
