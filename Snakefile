@@ -16,7 +16,8 @@ from snakemake.utils import min_version
 min_version("9.0")
 
 sys.path.insert(0, str(Path(workflow.basedir) / "workflow"))
-from sloshopt.config import ConfigError, StudySettings, validate_config
+from sloshopt.figures.offscreen import check_render_setting
+from sloshopt.study.config import ConfigError, StudySettings, validate_config
 
 configfile: Path(workflow.basedir) / "config" / "config.yaml"
 
@@ -25,6 +26,7 @@ try:
     SETTINGS = StudySettings.from_config(config)
     if workflow.is_main_process:  # not again in every job (a cluster node may lack off-screen OpenGL)
         SETTINGS.check_inputs()
+        check_render_setting(SETTINGS.renders)
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sloshopt.universal import UNIVERSAL_PRESETS, universal_curve
+from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve
 
 MODIFIED_SINE = UNIVERSAL_PRESETS["modified-sine"]
 
@@ -93,7 +93,7 @@ def subset_cells(result) -> int:
 def smoke_run(geometry, work_dir, motion=None):
     """The modified sine on ``geometry``, CFD on the smoke mesh (the default motion unless given)."""
     from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
-    from sloshopt.standard import standard_curve
+    from sloshopt.curves.standard import standard_curve
 
     extra = {} if motion is None else {"motion": motion}
     settings = CFDSettings(mesh="smoke", geometry=geometry, work_dir=work_dir, **extra)

@@ -169,7 +169,7 @@ def test_neck_limit_is_the_stated_cell_count():
 
 
 def test_plot_bottle_draws_the_kept_cells(tmp_path):
-    from sloshopt.bottle_figure import half_section
+    from sloshopt.figures.bottle import half_section
 
     out = tmp_path / "tall.png"
     assert main(["plot", "--bottle", str(TALL_CSV), "--rest-level", "0.03", "--mesh", "smoke", "-o", str(out)]) == 0
@@ -192,9 +192,9 @@ def test_evaluate_config_takes_the_machine_from_the_study_config(tmp_path, capsy
     assert main(["evaluate", "modified-sine", "--json"]) == 0
     default = json.loads(capsys.readouterr().out)
     from sloshopt.evaluators import SurrogateEvaluator
-    from sloshopt.motion import MotionParams
-    from sloshopt.pendulum import PendulumParams
-    from sloshopt.standard import standard_curve
+    from sloshopt.physics.motion import MotionParams
+    from sloshopt.physics.pendulum import PendulumParams
+    from sloshopt.curves.standard import standard_curve
 
     direct = SurrogateEvaluator(MotionParams(R_w=0.3, theta_f=0.2), PendulumParams(), 0.8).evaluate(
         [standard_curve("modified-sine")])[0]

@@ -31,8 +31,8 @@ from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, BottleGeometry, GeometryError
 from sloshopt.foam.geometry import read_surface  # noqa: E402
 from sloshopt.foam.loft import loft, write_surface  # noqa: E402
 from sloshopt.foam.mesh import MIN_CELLS_ACROSS, cells_across  # noqa: E402
-from sloshopt.motion import MotionParams  # noqa: E402
-from sloshopt.standard import standard_curve  # noqa: E402
+from sloshopt.physics.motion import MotionParams  # noqa: E402
+from sloshopt.curves.standard import standard_curve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FLASK = ROOT / "cases" / "surfaces" / "oval_flask.stl"
@@ -182,7 +182,7 @@ def test_evaluate_config_takes_a_surface_bottle(tmp_path, capsys):
 
 
 def test_plot_bottle_draws_both_sections_of_a_surface(tmp_path):
-    from sloshopt.bottle_figure import plot_bottle, section
+    from sloshopt.figures.bottle import plot_bottle, section
 
     g = read_surface(FLASK, 0.025)
     drawn = plot_bottle(g, PRESETS["smoke"], tmp_path / "flask.png")
@@ -201,7 +201,7 @@ def test_plot_bottle_draws_both_sections_of_a_surface(tmp_path):
 def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, tmp_path):
     a, b = 0.025, 0.015  # across and along the motion, m: 50 x 30 mm
     from sloshopt.foam.levels import wall_face_levels
-    from sloshopt.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency
+    from sloshopt.physics.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency
 
     geometry = read_surface(_box(tmp_path / "box.stl", a, b, 0.06), 0.025)
     r = smoke_run(geometry, tmp_path / "run", MotionParams(theta_f=0.01))

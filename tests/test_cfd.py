@@ -38,8 +38,8 @@ from sloshopt.foam import (
 )
 from sloshopt.foam.levels import column_levels, wall_face_levels
 from sloshopt.foam.run import _solver_verdict, run_case
-from sloshopt.spectra import cylinder_mode_frequency, dominant_frequency
-from sloshopt.universal import universal_curve
+from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
+from sloshopt.curves.universal import universal_curve
 
 pytestmark = pytest.mark.cfd
 
@@ -164,7 +164,7 @@ def test_residual_sloshing_has_the_cylinder_mode_frequency(modified_sine_result)
 
 
 def test_evaluator_trims_the_case(foam, tmp_path):
-    from sloshopt.motion import MotionParams
+    from sloshopt.physics.motion import MotionParams
 
     settings = CFDSettings(mesh="smoke", motion=MotionParams(t_c=0.5), t_r=0.45, work_dir=tmp_path)
     r = CFDEvaluator(settings).evaluate([universal_curve(MODIFIED_SINE)])[0]

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sloshopt.curves import write_curve_csv
-from sloshopt.universal import UNIVERSAL_PRESETS, universal_curve
+from sloshopt.curves.curve import write_curve_csv
+from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve
 
 SLOSHOPT = Path(sys.executable).with_name("sloshopt")
 PROGRESS = re.compile(r"interFoam: t = ([0-9.]+) / ([0-9.]+) s \(([0-9]+) %\), ([0-9]+) s elapsed")
@@ -52,7 +52,7 @@ def test_csv_with_only_T_and_S_gets_accurate_derivatives(tmp_path):
     w = 2 * np.pi
     path = tmp_path / "cyc.csv"
     np.savetxt(path, np.column_stack([T, T - np.sin(w * T) / w]), delimiter=",", header="T,S", comments="")
-    from sloshopt.curves import read_curve_csv
+    from sloshopt.curves.curve import read_curve_csv
 
     c = read_curve_csv(path)
     Tg = c.T
@@ -243,7 +243,7 @@ def test_every_option_help_gives_its_default():
 def test_points_are_honoured_for_csv_curves(tmp_path):
     """A curve CSV is resampled onto --points: on 33 points (a subset of the CSV's 1025) its H1 is
     the standard curve's on 33 points, which differs from the 1025-point H1 by 4.5e-4 rad."""
-    from sloshopt.standard import standard_curve
+    from sloshopt.curves.standard import standard_curve
 
     name = "modified-constant-velocity"
     path = write_curve_csv(standard_curve(name), tmp_path / "mcv.csv")
@@ -272,8 +272,8 @@ def test_cubic_evaluates_marked_infeasible_as_in_a_study():
 
 
 def test_plot_keeps_the_legend_of_twenty_curves_off_the_panels(tmp_path):
-    from sloshopt.plots import MAX_CURVES, plot_curves
-    from sloshopt.standard import STANDARD_CURVES, standard_curve
+    from sloshopt.figures.plots import MAX_CURVES, plot_curves
+    from sloshopt.curves.standard import STANDARD_CURVES, standard_curve
 
     curves = [standard_curve(n) for n in STANDARD_CURVES] + [universal_curve(b) for b in UNIVERSAL_PRESETS.values()]
     assert len(curves) == MAX_CURVES == 20

@@ -2,7 +2,7 @@
 
 import pytest
 
-from sloshopt.config import ConfigError, StudySettings, validate_config
+from sloshopt.study.config import ConfigError, StudySettings, validate_config
 
 
 def test_defaults_are_the_paper():

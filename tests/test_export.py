@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sloshopt.curves import Curve, CurveError
+from sloshopt.curves.curve import Curve, CurveError
 from sloshopt.evaluators import SurrogateEvaluator
-from sloshopt.export import cam_table, cycle_samples, format_csv, motion_table, read_export, write_export
-from sloshopt.genetics import crossover, mutate
-from sloshopt.motion import MotionParams
-from sloshopt.standard import standard_curve
+from sloshopt.study.export import cam_table, cycle_samples, format_csv, motion_table, read_export, write_export
+from sloshopt.optimize.genetics import crossover, mutate
+from sloshopt.physics.motion import MotionParams
+from sloshopt.curves.standard import standard_curve
 
 SLOSHOPT = Path(sys.executable).with_name("sloshopt")
 MOTION = MotionParams()

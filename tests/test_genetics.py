@@ -1,7 +1,7 @@
 import numpy as np
 
-from sloshopt.curves import grid
-from sloshopt.genetics import MIN_V_ROUNDING, breed, crossover, initial_population, mutate
+from sloshopt.curves.curve import grid
+from sloshopt.optimize.genetics import MIN_V_ROUNDING, breed, crossover, initial_population, mutate
 
 
 def test_crossover_with_constant_weight_is_the_blend(preset_samples):
@@ -29,7 +29,7 @@ def test_operators_keep_end_conditions_to_1e12(preset_samples, rng):
 
 
 def test_exact_derivatives_agree_with_finite_differences(preset_samples, rng):
-    from sloshopt.universal import universal_curve
+    from sloshopt.curves.universal import universal_curve
 
     fine = np.stack([universal_curve(b, 20001).samples for b in [(0.1, 0.2, 0.45, 0.5, 0.8, 0.9), (0.25, 0.25, 0.5, 0.5, 0.75, 0.75)]])
     child = crossover(fine[0], fine[1], 1.7, -0.4)
@@ -65,7 +65,7 @@ def test_pymoo_operators_run_inside_nsga2(preset_samples):
     from pymoo.optimize import minimize
 
     from sloshopt.evaluators import SurrogateEvaluator
-    from sloshopt.pymoo_ops import CurveCrossover, CurveMutation, CurveProblem, SeedSampling
+    from sloshopt.optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling
 
     problem = CurveProblem(SurrogateEvaluator(), preset_samples.shape[-1])
     algo = NSGA2(pop_size=8, sampling=SeedSampling(preset_samples), crossover=CurveCrossover(1.0),
@@ -77,8 +77,8 @@ def test_pymoo_operators_run_inside_nsga2(preset_samples):
 
 
 def test_only_the_cubic_breaks_the_shape_constraints():
-    from sloshopt.genetics import shape_violations
-    from sloshopt.standard import standard_curves
+    from sloshopt.optimize.genetics import shape_violations
+    from sloshopt.curves.standard import standard_curves
 
     curves = standard_curves()
     bad = [c.name for c, v in zip(curves, shape_violations(np.stack([c.samples for c in curves]))) if np.any(v > 0)]

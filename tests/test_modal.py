@@ -1,4 +1,4 @@
-"""The linear sloshing model of an upright cylinder (``sloshopt.modal``) against closed-form
+"""The linear sloshing model of an upright cylinder (``sloshopt.physics.modal``) against closed-form
 results, and the CFD evaluator against it at small amplitude.
 
 Analytic checks (exact up to the stated discretisation):
@@ -38,10 +38,10 @@ import numpy as np
 import pytest
 from scipy import special
 
-from sloshopt.modal import Modes, cylinder_modes, linear_levels, wall_rise
-from sloshopt.motion import MotionParams, bottle_accelerations, wheel_kinematics
-from sloshopt.spectra import cylinder_mode_frequency, dominant_frequency
-from sloshopt.standard import standard_curve
+from sloshopt.physics.modal import Modes, cylinder_modes, linear_levels, wall_rise
+from sloshopt.physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
+from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
+from sloshopt.curves.standard import standard_curve
 
 G = 9.81
 R = H = 0.025

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from sloshopt.curves import DEFAULT_POINTS
+from sloshopt.curves.curve import DEFAULT_POINTS
 from sloshopt.evaluators import SurrogateEvaluator
-from sloshopt.motion import MotionParams, wheel_kinematics
-from sloshopt.pendulum import PendulumParams, simulate
-from sloshopt.universal import UNIVERSAL_PRESETS, universal_curve, universal_samples
+from sloshopt.physics.motion import MotionParams, wheel_kinematics
+from sloshopt.physics.pendulum import PendulumParams, simulate
+from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve, universal_samples
 
 from conftest import random_breakpoints
 

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sloshopt.plots import plot_convergence, plot_curves, plot_pareto, plot_series
-from sloshopt.standard import standard_curve
+from sloshopt.figures.plots import plot_convergence, plot_curves, plot_pareto, plot_series
+from sloshopt.curves.standard import standard_curve
 
 SLOSHOPT = Path(sys.executable).with_name("sloshopt")
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -65,7 +65,7 @@ def test_convergence_returns_its_columns(tmp_path):
 
 def test_cli_plot(tmp_path):
     csv = tmp_path / "ms.csv"
-    from sloshopt.curves import write_curve_csv
+    from sloshopt.curves.curve import write_curve_csv
 
     write_curve_csv(standard_curve("modified-sine"), csv)
     out = tmp_path / "plot.png"

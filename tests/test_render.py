@@ -23,10 +23,11 @@ import pytest
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
 from sloshopt.foam.case import read_case_spec
-from sloshopt.standard import standard_curve
+from sloshopt.curves.standard import standard_curve
 
-pv = pytest.importorskip("pyvista")
-render = pytest.importorskip("sloshopt.render")
+pv = pytest.importorskip("pyvista", reason="rendering needs pyvista and vtk: pip install 'sloshopt[fields]'")
+
+from sloshopt.figures import offscreen, render  # noqa: E402 (after the skip: render draws with pyvista)
 
 T_C = 1.5
 T_R = 0.6
@@ -127,4 +128,4 @@ def test_without_opengl_render_stops_with_one_line(tmp_path):
 
 def test_offscreen_works_here():
     """The probe renders on this machine (the pictures above need it): it names the VTK window that worked."""
-    assert render.check_offscreen() in ("vtkEGLRenderWindow", "vtkOSOpenGLRenderWindow", "vtkXOpenGLRenderWindow")
+    assert offscreen.check_offscreen() in ("vtkEGLRenderWindow", "vtkOSOpenGLRenderWindow", "vtkXOpenGLRenderWindow")

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sloshopt.optimum import OptimumError, check_optimum_config, choose_optimum, knee_index
+from sloshopt.optimize.optimum import OptimumError, check_optimum_config, choose_optimum, knee_index
 
 from conftest import read_csv, run_snakemake
 
@@ -79,7 +79,7 @@ def _tables(tmp_path, reference_status="ok", reference_H1="4.0"):
 
 
 def test_margin_rule_at_the_end_of_a_study_never_stops_it(tmp_path):
-    from sloshopt.optimum import optimum_step
+    from sloshopt.optimize.optimum import optimum_step
 
     pareto, history, verdicts = _tables(tmp_path)
     rule = {"rule": "min_H2_with_H1_margin", "H1_margin": 0.25}

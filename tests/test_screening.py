@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 from scipy.stats import spearmanr
 
-from sloshopt.config import ConfigError, StudySettings, validate_config
-from sloshopt.confirm import slot_ids, spread_along_front
-from sloshopt.features import FEATURE_NAMES, FeatureSettings, curve_features
-from sloshopt.modal import cylinder_modes, linear_levels
-from sloshopt.model import fit_model
-from sloshopt.motion import MotionParams
-from sloshopt.screening import select_by_features, select_by_model
-from sloshopt.standard import standard_curves
+from sloshopt.study.config import ConfigError, StudySettings, validate_config
+from sloshopt.study.confirm import slot_ids, spread_along_front
+from sloshopt.optimize.features import FEATURE_NAMES, FeatureSettings, curve_features
+from sloshopt.physics.modal import cylinder_modes, linear_levels
+from sloshopt.optimize.model import fit_model
+from sloshopt.physics.motion import MotionParams
+from sloshopt.optimize.screening import select_by_features, select_by_model
+from sloshopt.curves.standard import standard_curves
 
 R, DEPTH = 0.025, 0.025
 
@@ -45,7 +45,7 @@ def test_tuned_pendulum_is_the_first_mode_at_small_amplitude(standards):
 def test_fitted_pendulum_features_follow_the_fitted_mode_and_the_others_do_not(standards):
     from dataclasses import replace
 
-    from sloshopt.pendulum import PendulumParams, simulate
+    from sloshopt.physics.pendulum import PendulumParams, simulate
 
     motion = MotionParams()
     plain = FeatureSettings(motion, R, DEPTH, 0.6)
@@ -171,7 +171,7 @@ def test_confirmation_spreads_along_the_front_and_fills_by_rank():
 
 
 def test_confirmation_under_the_margin_rule_takes_the_least_H2_near_the_bound():
-    from sloshopt.confirm import H1_SLACK
+    from sloshopt.study.confirm import H1_SLACK
 
     h1 = np.linspace(1, 10, 10)
     F = np.column_stack([h1, 11 - h1])  # H2 falls as H1 rises
@@ -220,29 +220,29 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
     """Every run of generation 0 failed: the model cannot be fitted, the fallback picks and says why."""
     import csv
 
-    from sloshopt import study
+    from sloshopt.study import records, steps
 
     s = StudySettings.from_config({"evaluator": "surrogate", "mode": "screened", "generations": 2, "population": 16,
                                    "screening": {"evaluations": 5, "pool": 20}})
     seeds, pop0, pool1 = tmp_path / "seeds.npz", tmp_path / "pop0.npz", tmp_path / "pool1.npz"
     b = s.breeding()
-    study.write_seeds(s.extra_seeds, s.n_points, seeds, tmp_path / "seeds.csv")
-    study.seed_step(b, seeds, pop0, tmp_path / "pop0.csv")
+    steps.write_seeds(s.extra_seeds, s.n_points, seeds, tmp_path / "seeds.csv")
+    steps.seed_step(b, seeds, pop0, tmp_path / "pop0.csv")
     ver0 = tmp_path / "ver0.csv"
     with ver0.open("w", newline="") as fh:  # what gather writes when every CFD job was lost
         w = csv.writer(fh)
-        w.writerow(study.VERDICT_HEADER)
-        w.writerows([i, "failed", "nan", "nan", "m", "node lost"] for i in study.individual_ids(0, 16))
+        w.writerow(records.VERDICT_HEADER)
+        w.writerows([i, "failed", "nan", "nan", "m", "node lost"] for i in records.individual_ids(0, 16))
     surv0 = tmp_path / "surv0.npz"
-    study.survive_step(0, b, s.evaluation(), s.loop_budget, pop0, ver0, [], [], surv0, tmp_path / "surv0.csv",
+    steps.survive_step(0, b, s.evaluation(), s.loop_budget, pop0, ver0, [], [], surv0, tmp_path / "surv0.csv",
                        tmp_path / "sum0.json")
-    study.breed_step(b, 1, surv0, seeds, pool1, tmp_path / "pool1.csv")
+    steps.breed_step(b, 1, surv0, seeds, pool1, tmp_path / "pool1.csv")
     log = tmp_path / "screen.log"
-    study.screen_step(1, s.screening, s.feature_settings(), b, s.optimum, pool1, [pop0], [ver0], surv0,
+    steps.screen_step(1, s.screening, s.feature_settings(), b, s.optimum, pool1, [pop0], [ver0], surv0,
                       tmp_path / "pop1.npz", tmp_path / "pop1.csv", tmp_path / "pred1.csv", log)
     assert "fallback rule" in log.read_text() and "0 usable results" in log.read_text()
     assert "features at the cylinder's first mode 4.172 Hz" in log.read_text()  # nothing to fit the mode to
-    picks = study.read_predictions(tmp_path / "pred1.csv")
+    picks = records.read_predictions(tmp_path / "pred1.csv")
     assert len(picks) == 5 and {p["model"] for p in picks.values()} == {"fallback"}
     f1 = cylinder_modes(R, DEPTH, n_modes=1).frequency[0]
     assert all(p["f1_Hz"] == pytest.approx(f1, rel=1e-9) for p in picks.values())

@@ -21,7 +21,7 @@ import pytest
 
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
-from sloshopt.standard import standard_curve
+from sloshopt.curves.standard import standard_curve
 
 pytestmark = pytest.mark.cfd
 

@@ -1,4 +1,4 @@
-"""Frequencies of sloshing signals (``sloshopt.spectra``): the fit against synthetic signals of known
+"""Frequencies of sloshing signals (``sloshopt.physics.spectra``): the fit against synthetic signals of known
 frequency, the tank modes against the deep- and shallow-water limits of the dispersion relation."""
 
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sloshopt.spectra import fitted_frequency, tank_mode_frequency
+from sloshopt.physics.spectra import fitted_frequency, tank_mode_frequency
 
 
 @pytest.mark.parametrize("f, gamma", [(5.2769, 0.6), (3.8393, 0.0), (10.55, 1.5)])

@@ -3,8 +3,8 @@ import re
 import numpy as np
 import pytest
 
-from sloshopt.curves import CurveError, check_curve
-from sloshopt.standard import (
+from sloshopt.curves.curve import CurveError, check_curve
+from sloshopt.curves.standard import (
     CONFIDENCE_LEVELS,
     GUTMAN_F3,
     GUTMAN_F5,
@@ -13,7 +13,7 @@ from sloshopt.standard import (
     standard_curve,
     standard_curves,
 )
-from sloshopt.universal import UNIVERSAL_PRESETS
+from sloshopt.curves.universal import UNIVERSAL_PRESETS
 
 TABLE_I = [
     "cubic", "poly5", "cycloidal", "gutman-f3", "gutman-f5", "modified-trapezoid", "modified-sine",

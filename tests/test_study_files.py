@@ -7,12 +7,12 @@ import subprocess
 import numpy as np
 import pytest
 
-from sloshopt.study import StudyFileError, _save_npz, _write_csv, read_population, read_predictions, read_verdicts
+from sloshopt.study.records import StudyFileError, read_population, read_predictions, read_verdicts, save_npz, write_csv
 
 
 def test_truncated_npz_names_the_file_and_the_rebuild(tmp_path):
     good = tmp_path / "survivors.npz"
-    _save_npz(good, ids=np.array(["a", "b"]), F=np.ones((2, 2)))
+    save_npz(good, ids=np.array(["a", "b"]), F=np.ones((2, 2)))
     assert list(read_population(good)["ids"]) == ["a", "b"]
     bad = tmp_path / "gen004" / "survivors.npz"
     bad.parent.mkdir()
@@ -58,8 +58,8 @@ def full_disk(tmp_path):
 def test_full_disk_gives_one_line_and_leaves_nothing(full_disk):
     big = np.zeros((4, 4, 4097))  # 512 KiB
     with pytest.raises(StudyFileError) as err:
-        _save_npz(full_disk / "population.npz", samples=big)
+        save_npz(full_disk / "population.npz", samples=big)
     assert "population.npz: cannot write" in str(err.value) and "\n" not in str(err.value)
     with pytest.raises(StudyFileError):
-        _write_csv(full_disk / "verdicts.csv", ["a"], ([str(k) * 100] for k in range(2000)))
+        write_csv(full_disk / "verdicts.csv", ["a"], ([str(k) * 100] for k in range(2000)))
     assert list(full_disk.iterdir()) == []

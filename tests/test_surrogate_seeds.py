@@ -8,12 +8,13 @@ import pytest
 import yaml
 
 from conftest import REPO, run_snakemake
-from sloshopt.config import ConfigError, StudySettings, validate_config
-from sloshopt.curves import read_curve_csv
+from sloshopt.study.config import ConfigError, StudySettings, validate_config
+from sloshopt.curves.curve import read_curve_csv
 from sloshopt.evaluators import SurrogateEvaluator
-from sloshopt.pendulum import PendulumParams
-from sloshopt.study import read_population, write_seeds
-from sloshopt.surrogate_seeds import SurrogateSeeding, seeds_step, tuned_pendulum
+from sloshopt.physics.pendulum import PendulumParams
+from sloshopt.study.records import read_population
+from sloshopt.study.steps import write_seeds
+from sloshopt.study.surrogate_seeds import SurrogateSeeding, seeds_step, tuned_pendulum
 
 J11 = 1.8411837813406593  # first zero of J1'
 

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from sloshopt.curves import CurveError
-from sloshopt.universal import UNIVERSAL_PRESETS, universal_curve, universal_samples
+from sloshopt.curves.curve import CurveError
+from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve, universal_samples
 
 from conftest import random_breakpoints
 

@@ -224,8 +224,8 @@ def test_screened_study_spends_its_stated_budget(screened_study):
     # whose frequency sqrt(g / l) / 2 pi is 5.50 Hz, not the 25 mm cylinder's 4.17 Hz.  The fit
     # is on a grid of 1 % of the cylinder's mode, and its pendulum's damping is not the paper's
     # (c/m 2 zeta omega = 1.4 against 0.05 1/s): within one grid step.
-    from sloshopt.frequency_fit import SCALES
-    from sloshopt.modal import cylinder_modes
+    from sloshopt.optimize.frequency_fit import SCALES
+    from sloshopt.physics.modal import cylinder_modes
 
     step = float(SCALES[1] - SCALES[0]) * float(cylinder_modes(0.025, 0.025, n_modes=1).frequency[0])
     for h in history[1:]:

@@ -19,7 +19,7 @@ if SURROGATE_SEEDING is not None:
             f"{RESULTS}/logs/surrogate_seeds.log",
         localrule: True
         run:
-            from sloshopt.surrogate_seeds import seeds_step
+            from sloshopt.study.surrogate_seeds import seeds_step
 
             seeds_step(params.seeding, input.extra, params.n_points, output.npz, output.csv, output.curves, log[0])
 
@@ -37,7 +37,7 @@ rule seeds:
         f"{RESULTS}/logs/seeds.log",
     localrule: True
     run:
-        study.write_seeds(params.extra, params.n_points, output.npz, output.csv, log[0], (input.surrogate or [None])[0])
+        steps.write_seeds(params.extra, params.n_points, output.npz, output.csv, log[0], (input.surrogate or [None])[0])
 
 
 rule initial_population:
@@ -52,7 +52,7 @@ rule initial_population:
         f"{RESULTS}/gen000/breed.log",
     localrule: True
     run:
-        study.seed_step(params.breeding, input.seeds, output.npz, output.csv, log[0])
+        steps.seed_step(params.breeding, input.seeds, output.npz, output.csv, log[0])
 
 
 if SETTINGS.mode == "plain":
@@ -72,7 +72,7 @@ if SETTINGS.mode == "plain":
             f"{RESULTS}/gen{{gen}}/breed.log",
         localrule: True
         run:
-            study.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+            steps.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
 
 else:
     # Screened: breed a pool, then the model fitted to every earlier result picks
@@ -93,7 +93,7 @@ else:
             f"{RESULTS}/gen{{gen}}/breed.log",
         localrule: True
         run:
-            study.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+            steps.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
 
     rule screen:
         input:
@@ -116,4 +116,4 @@ else:
             f"{RESULTS}/gen{{gen}}/screen.log",
         localrule: True
         run:
-            study.screen_step(int(wildcards.gen), **params, **input, **output, log=log[0])
+            steps.screen_step(int(wildcards.gen), **params, **input, **output, log=log[0])

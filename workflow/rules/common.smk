@@ -1,6 +1,6 @@
 # Paths and helpers shared by the study rules.
 
-from sloshopt import study
+from sloshopt.study import records, steps
 
 RESULTS = f"results/{SETTINGS.study}"
 LAST = SETTINGS.generations - 1

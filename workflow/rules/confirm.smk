@@ -2,7 +2,7 @@
 # modified sine again on the finer `confirm.mesh`; the optimum comes from these values.
 # The CFD job settings (resources, attempts) are those of evaluate_individual.
 
-from sloshopt import confirm as confirmation
+from sloshopt.study import confirm as confirmation
 
 CONFIRM = f"{RESULTS}/confirm"
 
@@ -54,7 +54,7 @@ if SETTINGS.confirming:
             f"{CONFIRM}/gather.log",
         localrule: True
         run:
-            study.gather_step(input, output.verdicts, log[0])
+            steps.gather_step(input, output.verdicts, log[0])
 
     rule confirm_table:
         input:

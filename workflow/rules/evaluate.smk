@@ -13,7 +13,7 @@ if SETTINGS.evaluator == "surrogate":
         params:
             evaluation=EVALUATION,
         run:
-            study.evaluate_step(params.evaluation, input.population, output.verdicts, log[0])
+            steps.evaluate_step(params.evaluation, input.population, output.verdicts, log[0])
 
 else:
     RES = config["resources"]
@@ -52,11 +52,11 @@ else:
 
     rule gather_verdicts:
         input:
-            lambda w: [gen_path(w.gen, f"eval/{i}.json") for i in study.individual_ids(int(w.gen), SETTINGS.generation_size(int(w.gen)))],
+            lambda w: [gen_path(w.gen, f"eval/{i}.json") for i in records.individual_ids(int(w.gen), SETTINGS.generation_size(int(w.gen)))],
         output:
             verdicts=f"{RESULTS}/gen{{gen}}/verdicts.csv",
         log:
             f"{RESULTS}/gen{{gen}}/gather.log",
         localrule: True
         run:
-            study.gather_step(input, output.verdicts, log[0])
+            steps.gather_step(input, output.verdicts, log[0])

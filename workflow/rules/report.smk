@@ -2,14 +2,14 @@
 #   snakemake --report report.html   (or report.zip)
 # Captions: workflow/report/*.rst.  The optimum rule: sloshopt/optimum.py.
 
-from snakemake.exceptions import WorkflowError
-
-from sloshopt import optimum as optimum_rule
 import shutil
 import sys
 from pathlib import Path
 
-from sloshopt import report_steps
+from snakemake.exceptions import WorkflowError
+
+from sloshopt.figures import report as report_steps
+from sloshopt.optimize import optimum as optimum_rule
 
 try:
     OPTIMUM_RULE = optimum_rule.check_optimum_config(SETTINGS.optimum)
@@ -17,12 +17,12 @@ except optimum_rule.OptimumError as exc:
     raise WorkflowError(str(exc)) from None
 
 REPORT = f"{RESULTS}/report"
-_MS_SEED = study.seed_index("modified-sine")
+_MS_SEED = records.seed_index("modified-sine")
 # The table and row of the modified sine's H1, which the margin rule measures against.
 if SETTINGS.confirming:
     OPTIMUM_REFERENCE = (rules.confirm_table.output.csv, "modified-sine")
 elif _MS_SEED < SETTINGS.population:
-    OPTIMUM_REFERENCE = (gen_path(0, "verdicts.csv"), study.individual_ids(0, SETTINGS.population)[_MS_SEED])
+    OPTIMUM_REFERENCE = (gen_path(0, "verdicts.csv"), records.individual_ids(0, SETTINGS.population)[_MS_SEED])
 else:
     OPTIMUM_REFERENCE = None
 if OPTIMUM_RULE.needs_reference and OPTIMUM_REFERENCE is None and workflow.is_main_process:
@@ -36,7 +36,7 @@ if SETTINGS.evaluator != "cfd":
 elif SETTINGS.confirming:
     REFERENCE_RESULT = [f"{RESULTS}/confirm/eval/modified-sine.json"]
 elif _MS_SEED < SETTINGS.population:
-    REFERENCE_RESULT = [gen_path(0, f"eval/{study.individual_ids(0, SETTINGS.population)[_MS_SEED]}.json")]
+    REFERENCE_RESULT = [gen_path(0, f"eval/{records.individual_ids(0, SETTINGS.population)[_MS_SEED]}.json")]
 else:
     REFERENCE_RESULT = []
 

@@ -19,7 +19,7 @@ rule survive:
         budget=SETTINGS.loop_budget,
     localrule: True
     run:
-        study.survive_step(int(wildcards.gen), **params, **input, **output, log=log[0])
+        steps.survive_step(int(wildcards.gen), **params, **input, **output, log=log[0])
 
 
 rule pareto:
@@ -34,4 +34,4 @@ rule pareto:
         f"{RESULTS}/logs/pareto.log",
     localrule: True
     run:
-        study.finalize_step(SETTINGS, input.survivors, input.summaries, output.pareto, output.curves, output.history, log[0])
+        steps.finalize_step(SETTINGS, input.survivors, input.summaries, output.pareto, output.curves, output.history, log[0])

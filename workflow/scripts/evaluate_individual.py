@@ -40,8 +40,8 @@ import sys
 from pathlib import Path
 
 from sloshopt.evaluators.base import Result, Status, write_result
-from sloshopt.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
-from sloshopt.study import evaluate_one_step
+from sloshopt.study.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
+from sloshopt.study.steps import evaluate_one_step
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 ATTEMPT = int(sm.resources.get("attempt", 1))

@@ -1,7 +1,7 @@
 """sloshopt: CFD-in-the-loop optimization of motion curves for bottling machines."""
 
-from .curves import DEFAULT_POINTS, Curve, CurveCheck, CurveError, check_curve, grid, read_curve_csv, write_curve_csv
-from .universal import universal_curve
+from .curves.curve import DEFAULT_POINTS, Curve, CurveCheck, CurveError, check_curve, grid, read_curve_csv, write_curve_csv
+from .curves.universal import universal_curve
 
 __all__ = [
     "DEFAULT_POINTS",

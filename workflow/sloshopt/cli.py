@@ -14,10 +14,10 @@ import signal
 import sys
 from pathlib import Path
 
-from .curves import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
+from .curves.curve import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
 from .evaluators.base import MEASURED
-from .export import MAX_RATE, MIN_RATE
-from .signals import Interrupted, raising_stop_signals, signal_name
+from .study.export import MAX_RATE, MIN_RATE
+from .study.signals import Interrupted, raising_stop_signals, signal_name
 
 __all__ = ["main"]
 
@@ -72,7 +72,7 @@ def _fmt(x: float, digits: int = 6) -> str:
 
 
 def cmd_curves(args) -> int:
-    from .standard import STANDARD_CURVES, standard_curve
+    from .curves.standard import STANDARD_CURVES, standard_curve
 
     rows = []
     for name, entry in STANDARD_CURVES.items():
@@ -91,7 +91,7 @@ def cmd_curves(args) -> int:
 def _machine(args):
     """The motion and ``cfd`` section of ``evaluate``: a study config's (``--config``, else the schema's
     defaults), then the flags given; fills in ``args.evaluator``, ``args.t_r`` and ``args.mesh``."""
-    from .export import motion_from_config
+    from .study.export import motion_from_config
 
     try:
         motion, config = motion_from_config(args.config)
@@ -117,7 +117,7 @@ def _machine(args):
 
 
 def _evaluator(args, motion, cfd: dict):
-    from .pendulum import PendulumParams
+    from .physics.pendulum import PendulumParams
 
     if args.evaluator == "surrogate":
         from .evaluators import SurrogateEvaluator
@@ -140,7 +140,8 @@ def _render_settings(args) -> dict:
     """CFD settings that keep the fields for ``--render``; UsageError before any run if it cannot render."""
     if args.evaluator != "cfd":
         raise UsageError("--render needs --evaluator cfd")
-    from .render import FIELD_SETTINGS, OffscreenUnavailable, check_offscreen
+    from .figures.offscreen import OffscreenUnavailable, check_offscreen
+    from .figures.render import FIELD_SETTINGS
 
     try:
         check_offscreen()
@@ -152,7 +153,7 @@ def _render_settings(args) -> dict:
 def _write_evaluation(curve, result, out_dir, t_f: float, t_r: float) -> Path:
     """The result JSON, its series CSV and a plot of the series in ``out_dir``."""
     from .evaluators.base import write_result
-    from .plots import plot_series
+    from .figures.plots import plot_series
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -166,7 +167,7 @@ def _write_evaluation(curve, result, out_dir, t_f: float, t_r: float) -> Path:
 
 def _broken_constraints(curve) -> list[str]:
     """The study's shape constraints the curve breaks (a study counts it infeasible, whatever H1, H2)."""
-    from .genetics import DEFAULT_MAX_END_A, shape_violations
+    from .optimize.genetics import DEFAULT_MAX_END_A, shape_violations
 
     monotone, end_A = shape_violations(curve.samples, DEFAULT_MAX_END_A)[0]
     broken = []
@@ -178,7 +179,7 @@ def _broken_constraints(curve) -> list[str]:
 
 
 def cmd_evaluate(args) -> int:
-    from .specs import resolve_spec
+    from .curves.specs import resolve_spec
 
     curve = resolve_spec(args.spec, args.points)
     check = curve.check()
@@ -201,7 +202,7 @@ def cmd_evaluate(args) -> int:
     if args.out is not None:
         summary["result_json"] = str(_write_evaluation(curve, result, args.out, t_f, args.t_r))
     if args.render and result.status in MEASURED:
-        from .render import render_evaluation
+        from .figures.render import render_evaluation
 
         stem = Path(summary["result_json"]).stem
         summary["rendered"] = [str(p) for p in render_evaluation(curve.name, result, args.out, stem, args.t_r)]
@@ -230,8 +231,8 @@ def cmd_paper_section4(args) -> int:
 
     import numpy as np
 
-    from .paper import PAPER_RESULTS, Section4Settings, run_section4, summarize
-    from .pendulum import PendulumParams
+    from .optimize.paper import PAPER_RESULTS, Section4Settings, run_section4, summarize
+    from .physics.pendulum import PendulumParams
 
     settings = Section4Settings(monotone=args.monotone)
 
@@ -260,7 +261,7 @@ def cmd_paper_section4(args) -> int:
 
 def _checked(spec: str, points: int):
     """The curve of a SPEC, with its dwell-rise-dwell warnings on stderr; CurveError if unusable."""
-    from .specs import resolve_spec
+    from .curves.specs import resolve_spec
 
     curve = resolve_spec(spec, points)
     check = curve.check()
@@ -272,7 +273,7 @@ def _checked(spec: str, points: int):
 
 
 def cmd_export(args) -> int:
-    from .export import format_csv, format_json, motion_from_config
+    from .study.export import format_csv, format_json, motion_from_config
 
     motion, config = motion_from_config(args.config)
     curve = _checked(args.spec, config["n_points"])
@@ -294,7 +295,7 @@ def cmd_export(args) -> int:
 def cmd_plot(args) -> int:
     from pathlib import Path
 
-    from .plots import check_curve_count, plot_curves
+    from .figures.plots import check_curve_count, plot_curves
 
     if Path(args.output).suffix.lower() != ".png":
         raise UsageError(f"-o must name a .png file, got {args.output}")
@@ -302,7 +303,7 @@ def cmd_plot(args) -> int:
         raise UsageError("give curve SPECs or --bottle PATH (not both)")
     try:
         if args.bottle is not None:
-            from .bottle_figure import plot_bottle
+            from .figures.bottle import plot_bottle
             from .foam.geometry import read_bottle
             from .foam.mesh import PRESETS
 

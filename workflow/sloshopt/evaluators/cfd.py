@@ -22,13 +22,13 @@ from typing import Sequence
 
 import numpy as np
 
-from ..curves import Curve
+from ..curves.curve import Curve
 from ..foam import acceleration, levels
 from ..foam.case import CASE_JSON, RunControl, write_case
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError
 from ..foam.mesh import MeshPreset, castellate, preset
 from ..foam.run import run_case, trim_case
-from ..motion import MotionParams
+from ..physics.motion import MotionParams
 from .base import MEASURED, Result, Status
 
 __all__ = ["CFDSettings", "CFDEvaluator", "TOP_ALPHA"]

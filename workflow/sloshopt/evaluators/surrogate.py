@@ -7,9 +7,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..curves import Curve
-from ..motion import MotionParams
-from ..pendulum import PendulumParams, simulate
+from ..curves.curve import Curve
+from ..physics.motion import MotionParams
+from ..physics.pendulum import PendulumParams, simulate
 from .base import Result, Status
 
 __all__ = ["SurrogateEvaluator"]

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..motion import MotionParams, bottle_accelerations, wheel_kinematics
+from ..physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
 
 __all__ = ["AccelerationTable", "WheelAngleTable", "from_curve", "lateral", "at_rest", "write_table",
            "wheel_angle", "write_motion_table"]

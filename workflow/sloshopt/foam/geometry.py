@@ -41,6 +41,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .bottle_files import GeometryError, read_bottle_file
+from .surface import SURFACE_SUFFIXES, equal_area_radii, read_surface_file
+from .surface import wall_gap as surface_wall_gap
+
 __all__ = ["BottleGeometry", "GeometryError", "DEFAULT_BOTTLE", "cylinder", "read_profile", "read_surface",
            "read_bottle", "PROFILE_HEADER"]
 
@@ -48,10 +52,6 @@ SHAPES = ("bottle", "cylinder", "profile", "surface")
 SECTION_STEP = 2.5e-4
 """m: spacing of the sections at which a surface bottle's equal-area radius is tabulated."""
 PROFILE_HEADER = "z_m,r_m"
-
-
-class GeometryError(ValueError):
-    """A geometry field is out of its allowed range."""
 
 
 @dataclass(frozen=True)
@@ -163,16 +163,12 @@ class BottleGeometry:
         x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, y, z)))
         if self.shape != "surface":
             return self.radius(z) - np.hypot(x, y)
-        from .surface import wall_gap
-
         points = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
-        return wall_gap(self.load_surface(), points).reshape(x.shape)
+        return surface_wall_gap(self.load_surface(), points).reshape(x.shape)
 
     def load_surface(self):
         """The checked surface of a ``surface`` bottle (``foam.surface.Surface``); GeometryError if the file
         changed since it was read."""
-        from .surface import read_surface_file
-
         surface = read_surface_file(self.surface)
         if surface.sha256 != self.surface_sha256:
             raise GeometryError(f"{self.surface}: the file changed since this bottle was read from it; read it again")
@@ -252,16 +248,6 @@ def _check_points(z: np.ndarray, r: np.ndarray, where: str, rows=None):
         raise GeometryError(f"{where}: the mouth must be at most 2 m above the cut, got {z[-1]:g} m")
 
 
-def read_bottle_file(path: str | Path, kind: str) -> bytes:
-    """The bytes of a bottle's ``kind`` ("profile", "surface") file; GeometryError naming it if it cannot be read."""
-    try:
-        return Path(path).read_bytes()
-    except FileNotFoundError:
-        raise GeometryError(f"{path}: no such {kind} file") from None
-    except OSError as exc:
-        raise GeometryError(f"{path}: cannot read the {kind} ({exc.strerror or exc})") from None
-
-
 def read_profile(path: str | Path, rest_level: float) -> BottleGeometry:
     """A ``profile`` bottle from a CSV ``z_m,r_m`` (see the module docstring); GeometryError naming the file
     and the problem (the line, for a bad row) otherwise."""
@@ -298,8 +284,6 @@ def read_profile(path: str | Path, rest_level: float) -> BottleGeometry:
 def read_surface(path: str | Path, rest_level: float) -> BottleGeometry:
     """A ``surface`` bottle from a closed surface file (``foam.surface``); GeometryError naming the file and the
     problem otherwise."""
-    from .surface import equal_area_radii, read_surface_file
-
     surface = read_surface_file(path)
     n = max(2, int(np.ceil(surface.height / SECTION_STEP)) + 1)
     z = np.linspace(0.0, surface.height, n)
@@ -313,8 +297,6 @@ def read_surface(path: str | Path, rest_level: float) -> BottleGeometry:
 
 def read_bottle(path: str | Path, rest_level: float) -> BottleGeometry:
     """A bottle from a file: a surface (``foam.surface.SURFACE_SUFFIXES``), else a profile CSV."""
-    from .surface import SURFACE_SUFFIXES
-
     reader = read_surface if Path(path).suffix.lower() in SURFACE_SUFFIXES else read_profile
     return reader(path, rest_level)
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .geometry import GeometryError, read_bottle_file
+from .bottle_files import GeometryError, read_bottle_file
 
 __all__ = ["Surface", "read_surface_file", "SURFACE_SUFFIXES", "equal_area_radii", "wall_gap"]
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .features import FeatureSettings, feature_pendulum
-from .pendulum import simulate
+from ..physics.pendulum import simulate
 
 __all__ = ["SCALES", "FrequencyFit", "fit_frequency"]
 

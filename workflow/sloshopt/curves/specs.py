@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .curves import DEFAULT_POINTS, Curve, CurveError, read_curve_csv
+from .curve import DEFAULT_POINTS, Curve, CurveError, read_curve_csv
+from .standard import STANDARD_CURVES, standard_curve
 from .universal import universal_curve
 
 __all__ = ["resolve_spec"]
@@ -18,8 +19,6 @@ UNIVERSAL_PREFIX = "universal:"
 
 def resolve_spec(spec: str, n_points: int = DEFAULT_POINTS) -> Curve:
     """The curve a SPEC names; raises CurveError saying what is wrong."""
-    from .standard import STANDARD_CURVES, standard_curve
-
     if spec.startswith(UNIVERSAL_PREFIX):
         body = spec[len(UNIVERSAL_PREFIX):]
         try:

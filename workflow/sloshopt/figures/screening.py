@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
-from .plots import _figure, _save
+from .style import figure, save
 
 __all__ = ["plot_model_accuracy", "plot_confirmation"]
 
@@ -30,7 +30,7 @@ def plot_model_accuracy(history: list[dict], path, title: str = "") -> dict:
     data = {k: _column(history, k) for k in ("model_rho_H1", "model_rho_H2", "surrogate_rho_H1", "surrogate_rho_H2",
                                               "model_rel_err_H1", "model_rel_err_H2", "cumulative_rho_H1",
                                               "cumulative_rho_H2")}
-    fig = _figure(8.0, 6.0)
+    fig = figure(8.0, 6.0)
     ax_rho, ax_err = fig.subplots(2, 1, sharex=True)
     for j, (obj, color) in enumerate((("H1", "C0"), ("H2", "C3"))):
         ax_rho.plot(g, data[f"model_rho_{obj}"], "o-", color=color, label=f"model, {obj}: this generation")
@@ -50,13 +50,13 @@ def plot_model_accuracy(history: list[dict], path, title: str = "") -> dict:
     for ax in (ax_rho, ax_err):
         ax.grid(True, alpha=0.3)
     ax_rho.set_title(title or "held-out accuracy of the model", fontsize=11)
-    _save(fig, path)
+    save(fig, path)
     return {"generation": g, **data}
 
 
 def plot_confirmation(rows: list[dict], loop_mesh: str, confirm_mesh: str, path, optimum: str | None = None) -> dict:
     """Loop (``loop_mesh``) and confirmed (``confirm_mesh``) H1, H2 in mm of each confirmed curve."""
-    fig = _figure(7.5, 5.5)
+    fig = figure(7.5, 5.5)
     ax = fig.subplots()
     pairs = []
     for r in rows:
@@ -79,5 +79,5 @@ def plot_confirmation(rows: list[dict], loop_mesh: str, confirm_mesh: str, path,
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"the Pareto set re-evaluated on the {confirm_mesh} mesh", fontsize=11)
-    _save(fig, path)
+    save(fig, path)
     return {"pairs": pairs}

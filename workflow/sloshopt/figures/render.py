@@ -19,24 +19,19 @@ on the pictures are rises above the rest level in mm.
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import os
-import re
-import subprocess
-import sys
-from functools import lru_cache
 from pathlib import Path
 from typing import Sequence
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .evaluators.base import Result
-from .foam.case import read_case_spec
-from .foam.geometry import BottleGeometry
+from ..evaluators.base import Result
+from ..foam.case import read_case_spec
+from ..foam.geometry import BottleGeometry
+from .offscreen import check_offscreen
 
-__all__ = ["FIELD_SETTINGS", "ISO", "OffscreenUnavailable", "check_offscreen", "free_surface", "surface_series",
+__all__ = ["FIELD_SETTINGS", "ISO", "free_surface", "surface_series",
            "read_series_times", "instant_of", "render_instants", "frame_strip", "render_evaluation"]
 
 WRITE_INTERVAL = 0.01
@@ -48,58 +43,11 @@ FIELD_SETTINGS = {"keep_time_dirs": True, "write_interval": WRITE_INTERVAL}
 ISO = 0.5
 """The volume fraction of the free surface."""
 
-INSTALL = "install EGL (Debian: libegl1 libgl1-mesa-dri, in envs/apt-cfd.txt) or OSMesa (libosmesa6)"
-
-_PROBE = """
-import pyvista as pv
-p = pv.Plotter(off_screen=True, window_size=(16, 16))
-p.add_mesh(pv.Sphere(), color="red")
-img = p.screenshot(return_img=True)
-assert img.shape == (16, 16, 3) and img.std() > 0, "blank picture"
-print(p.ren_win.GetClassName())
-"""
-
 PANEL = (620, 560)
 """pixels (width, height) of one panel of ``render_instants``."""
 
 FRAME = (440, 470)
 """pixels (width, height) of one frame of ``frame_strip``."""
-
-
-class OffscreenUnavailable(RuntimeError):
-    """No off-screen OpenGL (or no pyvista): the one-line message says what to install."""
-
-
-@lru_cache(maxsize=1)
-def check_offscreen() -> str:
-    """Render a tiny picture in a child process; the VTK window class that worked.
-
-    A child, since VTK crashes the process when no OpenGL library loads.  The
-    class found is then used by this process too (``VTK_DEFAULT_OPENGL_WINDOW``).
-    Raises ``OffscreenUnavailable`` with one line.
-    """
-    if importlib.util.find_spec("pyvista") is None:
-        raise OffscreenUnavailable("rendering needs pyvista and vtk: pip install 'sloshopt[fields]'")
-    try:
-        proc = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=120)
-    except subprocess.TimeoutExpired:
-        raise OffscreenUnavailable(f"off-screen rendering is not available (a test picture took > 120 s); {INSTALL}")
-    if proc.returncode != 0:
-        raise OffscreenUnavailable(
-            f"off-screen rendering is not available{_vtk_reason(proc.stderr)}; {INSTALL}")
-    window = proc.stdout.strip().splitlines()[-1]
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", window)
-    return window
-
-
-def _vtk_reason(stderr: str) -> str:
-    """The first sentence of the probe's first EGL/OSMesa warning or Python error, as ' (VTK: ...)' (or '')."""
-    for line in stderr.splitlines():
-        if "EGL" in line or "OSMesa" in line or "Error" in line:
-            text = re.sub(r"\x1b\[[0-9;]*m", "", line.split("| ", 1)[-1]).strip()
-            first = re.split(r"(?<=[.!])\s", text, maxsplit=1)[0]
-            return f" (VTK: {first[:80]})"
-    return ""
 
 
 class _Case:

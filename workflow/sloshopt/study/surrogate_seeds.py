@@ -17,13 +17,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.optimize import minimize
 
 from .confirm import spread_along_front
-from .curves import Curve, write_curve_csv
-from .evaluators.surrogate import SurrogateEvaluator
-from .modal import cylinder_modes
-from .motion import MotionParams
-from .pendulum import PendulumParams
+from ..curves.curve import Curve, write_curve_csv
+from ..evaluators.surrogate import SurrogateEvaluator
+from ..physics.modal import cylinder_modes
+from ..physics.motion import MotionParams
+from ..optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
+from ..physics.pendulum import PendulumParams
+from .records import load_seeds, save_npz, write_csv, write_log
 
 __all__ = ["SurrogateSeeding", "tuned_pendulum", "surrogate_front", "seeds_step"]
 
@@ -55,11 +59,6 @@ def surrogate_front(s: SurrogateSeeding, seeds: np.ndarray):
 
     Returns (samples (m, 4, n), F (m, 2) in rad, G (m, 3), rank (m,)) of its final population.
     """
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.optimize import minimize
-
-    from .pymoo_ops import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
-
     problem = CurveProblem(SurrogateEvaluator(s.motion, s.pendulum, s.t_r), seeds.shape[-1])
     algorithm = NSGA2(pop_size=s.population, sampling=SeedSampling(seeds, s.sigma_c, s.sigma_m),
                       crossover=CurveCrossover(s.sigma_c), mutation=CurveMutation(seeds, s.sigma_m),
@@ -73,20 +72,18 @@ def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv
     """surrogate_seeds.npz (names, samples, F): ``count`` curves spread along the front of a surrogate
     study seeded like the CFD study (standard curves and ``extra_seeds`` on ``n_points`` samples);
     out_csv lists them with their pendulum H1, H2 (rad); one curve CSV each in ``out_curves``."""
-    from .study import _report, _save_npz, _write_csv, load_seeds
-
     _, seeds = load_seeds(extra_seeds, n_points)
     samples, F, G, rank = surrogate_front(s, seeds)
     rows = spread_along_front(F, G, rank, s.count)
     names = [f"surrogate-{k + 1}" for k in range(len(rows))]
     for out in (out_npz, out_csv):
         Path(out).parent.mkdir(parents=True, exist_ok=True)
-    _save_npz(out_npz, names=np.array(names), samples=samples[rows], F=F[rows])
-    _write_csv(out_csv, ["name", "pendulum_H1_rad", "pendulum_H2_rad"],
+    save_npz(out_npz, names=np.array(names), samples=samples[rows], F=F[rows])
+    write_csv(out_csv, ["name", "pendulum_H1_rad", "pendulum_H2_rad"],
                ([n, repr(float(f[0])), repr(float(f[1]))] for n, f in zip(names, F[rows])))
     Path(out_curves).mkdir(parents=True, exist_ok=True)
     for name, x in zip(names, samples[rows]):
         write_curve_csv(Curve(x, name), Path(out_curves) / f"{name}.csv")
-    _report(log, f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
+    write_log(log, f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
                  f"(the bottle's first mode), c/m = {s.pendulum.c_m:g} 1/s; {len(rows)} seeds from its front: "
                  + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} rad)" for n, f in zip(names, F[rows])))

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 import numba
 import numpy as np
 
-__all__ = ["MotionParams", "Kinematics", "wheel_kinematics", "bottle_accelerations"]
+__all__ = ["MotionParams", "Kinematics", "reference_motion", "kinematics", "wheel_kinematics", "bottle_accelerations"]
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,7 @@ def _hermite3(y0, d0, y1, d1, s, h):
 
 
 @numba.njit(cache=True)
-def _reference(samples, t, theta_f, t_f):
+def reference_motion(samples, t, theta_f, t_f):
     """theta_ref, theta_ref', theta_ref'' at time t for one curve ``samples`` (4, n).
 
     S comes from quintic Hermite interpolation of (S, V, A), V from (V, A, J)
@@ -89,7 +89,7 @@ def _reference(samples, t, theta_f, t_f):
 
 
 @numba.njit(cache=True)
-def _kinematics(samples, theta_f, t_f, tau, h, n_steps, out):
+def kinematics(samples, theta_f, t_f, tau, h, n_steps, out):
     """Fill ``out`` (3, n_steps + 1) with theta, theta', theta'' at t = k h.
 
     With tau > 0 the lag tau theta' = theta_ref - theta is integrated by RK4
@@ -97,10 +97,10 @@ def _kinematics(samples, theta_f, t_f, tau, h, n_steps, out):
     solved exactly during the dwell; theta' and theta'' then follow from the
     lag law, consistent with theta.
     """
-    r0, w0, a0 = _reference(samples, 0.0, theta_f, t_f)
+    r0, w0, a0 = reference_motion(samples, 0.0, theta_f, t_f)
     if tau == 0.0:
         for k in range(n_steps + 1):
-            r, w, a = _reference(samples, k * h, theta_f, t_f)
+            r, w, a = reference_motion(samples, k * h, theta_f, t_f)
             out[0, k], out[1, k], out[2, k] = r, w, a
         return
     y = r0
@@ -114,8 +114,8 @@ def _kinematics(samples, theta_f, t_f, tau, h, n_steps, out):
         if k * h >= t_f:  # dwell: the lag relaxes exactly as exp(-t / tau)
             y = theta_f + (y - theta_f) * decay
             continue
-        um = _reference(samples, (k + 0.5) * h, theta_f, t_f)[0]
-        u1, du1, _ = _reference(samples, (k + 1) * h, theta_f, t_f)
+        um = reference_motion(samples, (k + 0.5) * h, theta_f, t_f)[0]
+        u1, du1, _ = reference_motion(samples, (k + 1) * h, theta_f, t_f)
         k1 = (u0 - y) / tau
         k2 = (um - (y + 0.5 * h * k1)) / tau
         k3 = (um - (y + 0.5 * h * k2)) / tau
@@ -129,7 +129,7 @@ def _kinematics_batch(samples, theta_f, t_f, tau, h, n_steps):
     B = samples.shape[0]
     out = np.empty((B, 3, n_steps + 1))
     for b in numba.prange(B):
-        _kinematics(samples[b], theta_f, t_f, tau, h, n_steps, out[b])
+        kinematics(samples[b], theta_f, t_f, tau, h, n_steps, out[b])
     return out
 
 

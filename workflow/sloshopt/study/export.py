@@ -29,9 +29,11 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from .curves import DEFAULT_POINTS, Curve, CurveError, read_curve_csv
-from .motion import MotionParams, _reference
+from ..curves.curve import DEFAULT_POINTS, Curve, CurveError, read_curve_csv
+from ..physics.motion import MotionParams, reference_motion
+from .config import validate_config
 
 __all__ = ["UNITS", "TABLES", "cycle_samples", "motion_table", "cam_table", "format_csv", "format_json",
            "write_export", "read_export", "motion_from_config"]
@@ -48,10 +50,6 @@ MAX_RATE = 1e5
 
 def motion_from_config(config_path=None) -> tuple[MotionParams, dict]:
     """Machine parameters of a study config file (defaults of the schema when None), and the full config."""
-    import yaml
-
-    from .config import validate_config
-
     raw = {}
     if config_path is not None:
         path = Path(config_path)
@@ -102,7 +100,7 @@ def motion_table(curve: Curve, motion: MotionParams, rate: float, units: str = "
         if abs(ti - motion.t_f) <= 1e-9 * max(1.0, motion.t_f):
             out[:, i] = end  # the end of the move, its left limit
         elif ti < motion.t_f:
-            out[:, i] = _reference(samples, float(ti), motion.theta_f, motion.t_f)
+            out[:, i] = reference_motion(samples, float(ti), motion.theta_f, motion.t_f)
         else:
             out[:, i] = (motion.theta_f, 0.0, 0.0)
     return {"time_s": t, f"theta_ref_{units}": k * out[0], f"velocity_{units}_per_s": k * out[1],

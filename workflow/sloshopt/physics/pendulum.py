@@ -22,14 +22,19 @@ through its neighbours.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import asdict, dataclass
 
 import numba
 import numpy as np
 
-from .motion import MotionParams, _kinematics
+from .motion import MotionParams, kinematics
 
-__all__ = ["PendulumParams", "READINGS", "Simulation", "simulate"]
+__all__ = ["PendulumParams", "READINGS", "NUMBA_LOCK", "Simulation", "simulate"]
+
+NUMBA_LOCK = threading.Lock()
+"""Held around numba kernels run from threads of one process (jobs may share one): numba's default
+threading layer is not re-entrant."""
 
 READINGS = ("physical", "paper")
 
@@ -83,7 +88,7 @@ def _simulate_one(samples, theta_f, t_f, tau, radius, l, g, cm, n_steps, h, k_r,
     only they are converted and refined.  The sines and cosines of a step's
     first stage give q of the state it starts from.
     """
-    _kinematics(samples, theta_f, t_f, tau, 0.5 * h, 2 * n_steps, kin)
+    kinematics(samples, theta_f, t_f, tau, 0.5 * h, 2 * n_steps, kin)
     kr, kg = radius / l, g / l
     px = wx = py = wy = 0.0
     hh = 0.5 * h

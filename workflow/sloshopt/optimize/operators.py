@@ -12,7 +12,7 @@ from pymoo.core.mutation import Mutation
 from pymoo.core.problem import Problem
 from pymoo.core.sampling import Sampling
 
-from .curves import Curve
+from ..curves.curve import Curve
 from .genetics import DEFAULT_MAX_END_A, crossover, draw_crossover_weights, draw_mutation, initial_population, mutate, shape_violations
 
 __all__ = ["CurveProblem", "SeedSampling", "CurveCrossover", "CurveMutation", "to_samples", "objectives_and_constraints"]

@@ -24,8 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .nsga import constraint_violation, non_dominated
-from .optimum import check_optimum_config, choose_optimum
+from ..curves.curve import Curve, write_curve_csv
+from ..optimize.nsga import constraint_violation, non_dominated
+from ..optimize.optimum import check_optimum_config, choose_optimum
+from .records import float_repr, read_population, read_seeds, read_verdicts, seed_result, write_csv, write_population
 
 __all__ = ["REFERENCE", "slot_ids", "spread_along_front", "select_step", "table_step"]
 
@@ -74,9 +76,6 @@ def select_step(settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_ve
                 log=None):
     """Write the confirmation slots: curves (npz, and one curve CSV each in ``out_curves``), the study ids
     and their loop values."""
-    from .curves import Curve, write_curve_csv
-    from .study import _read_seeds, _write_population, read_population, seed_result
-
     surv = read_population(survivors_npz)
     F, G = surv["F"], surv["G"]
     feasible = constraint_violation(G) <= 0
@@ -91,12 +90,12 @@ def select_step(settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_ve
         must = None
     rows = spread_along_front(F, G, surv["rank"], settings.confirm["count"], must,
                               rule.bound(ms_H1) if rule.needs_reference else None)
-    names, seeds = _read_seeds(seeds_npz)
+    names, seeds = read_seeds(seeds_npz)
     ids = slot_ids(settings.confirm["count"])[: len(rows)] + [REFERENCE]
     samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
     sources = [str(surv["ids"][k]) for k in rows] + [ms_id or REFERENCE]
     loop_F = np.vstack([F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]])
-    _write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
+    write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
     Path(out_curves).mkdir(parents=True, exist_ok=True)
     for ident, x in zip(ids, samples):
         write_curve_csv(Curve(x, ident), Path(out_curves) / f"{ident}.csv")
@@ -110,17 +109,15 @@ TABLE_HEADER = ["slot", "id", "status", "loop_H1", "loop_H2", "H1", "H2", "units
 
 def table_step(settings, population_npz, verdicts_csv, out_csv, log=None) -> list[dict]:
     """confirmed.csv: per slot the loop's and the confirmation's H1, H2 (the optimum rule reads H1, H2)."""
-    from .study import _num, _write_csv, read_population, read_verdicts
-
     pop = read_population(population_npz)
     results = {r.info["id"]: r for r in read_verdicts(verdicts_csv)}
     rows = []
     for slot, source, (l1, l2) in zip(pop["ids"], pop["parents"][:, 0], pop["loop_F"]):
         r = results[str(slot)]
         curve_csv = "" if slot == REFERENCE else f"confirm/curves/{slot}.csv"
-        rows.append([str(slot), str(source), r.status, _num(l1), _num(l2), _num(r.H1), _num(r.H2), r.units, curve_csv,
+        rows.append([str(slot), str(source), r.status, float_repr(l1), float_repr(l2), float_repr(r.H1), float_repr(r.H2), r.units, curve_csv,
                      f"confirm/eval/{slot}.json"])
-    _write_csv(out_csv, TABLE_HEADER, rows)
+    write_csv(out_csv, TABLE_HEADER, rows)
     if log is not None:
         Path(log).write_text("".join(f"{r[0]} {r[1]}: loop {r[3]} / {r[4]}, confirmed {r[5]} / {r[6]} {r[7]} ({r[2]})\n"
                                      for r in rows))

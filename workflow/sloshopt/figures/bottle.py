@@ -18,9 +18,9 @@ import numpy as np
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.patches import Rectangle
 
-from .foam.geometry import BottleGeometry
-from .foam.mesh import Layout, MeshPreset, castellate, cells_across
-from .plots import _figure, _save
+from ..foam.geometry import BottleGeometry
+from ..foam.mesh import Layout, MeshPreset, castellate, cells_across
+from .style import figure, save
 
 __all__ = ["section", "half_section", "plot_bottle"]
 
@@ -93,9 +93,9 @@ def plot_bottle(geometry: BottleGeometry, mesh: MeshPreset, path, title: str = "
     across = cells_across(layout.keep)
     views = ("x", "y") if geometry.shape == "surface" else ("r",)
     if len(views) == 1:
-        fig = _figure(4.6, np.clip(2.0 + 5.0 * geometry.height / R / 3.0, 4.0, 9.0))
+        fig = figure(4.6, np.clip(2.0 + 5.0 * geometry.height / R / 3.0, 4.0, 9.0))
     else:  # two panels 2.2 R wide each, at equal aspect
-        fig = _figure(7.6, np.clip(1.4 + 3.2 * 1.06 * geometry.height / (2.2 * R), 4.0, 9.0))
+        fig = figure(7.6, np.clip(1.4 + 3.2 * 1.06 * geometry.height / (2.2 * R), 4.0, 9.0))
     axes = fig.subplots(1, len(views), squeeze=False)[0]
     drawn = 0
     for ax, view in zip(axes, views):
@@ -122,6 +122,6 @@ def plot_bottle(geometry: BottleGeometry, mesh: MeshPreset, path, title: str = "
     name = title or (Path(geometry.source).name if geometry.source != "geometry" else f"built-in {geometry.shape}")
     fig.suptitle(f"{name}\nmesh {mesh.name}: {layout.cells:,} cells of {MM * dx:.3g} mm, "
                  f"≥ {int(across.min())} across", fontsize=8)
-    _save(fig, path)
+    save(fig, path)
     return {"cells": layout.cells, "dx": dx, "section_cells": int(drawn), "min_cells_across": int(across.min()),
             "top": layout.top}

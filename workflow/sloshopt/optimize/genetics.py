@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .curves import grid
+from ..curves.curve import grid
 
 __all__ = ["crossover", "mutate", "draw_crossover_weights", "draw_mutation", "shape_violations", "breed", "initial_population"]
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .curves import DEFAULT_POINTS, Curve, CurveError, grid
+from .curve import DEFAULT_POINTS, Curve, CurveError, grid
 
 __all__ = ["universal_curve", "universal_samples", "universal_samples_batch", "validate_breakpoints", "UNIVERSAL_PRESETS"]
 

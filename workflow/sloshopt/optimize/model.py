@@ -19,8 +19,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.stats import spearmanr
 
-__all__ = ["ObjectiveModel", "fit_model", "Prediction"]
+__all__ = ["ObjectiveModel", "fit_model", "Prediction", "accuracy"]
 
 
 @dataclass(frozen=True)
@@ -97,3 +98,14 @@ def fit_model(X: np.ndarray, H: np.ndarray, seed: int) -> ObjectiveModel:
             pipe.fit(X[use], np.log(H[use, j]))
             pipes.append(pipe)
     return ObjectiveModel(tuple(pipes), int(use.sum()))
+
+
+def accuracy(predicted: np.ndarray, actual: np.ndarray) -> dict:
+    """Spearman rank correlation and median relative error of predicted vs actual (B, 2), ok rows only."""
+    out = {}
+    for j, name in enumerate(("H1", "H2")):
+        use = np.isfinite(predicted[:, j]) & np.isfinite(actual[:, j])
+        rho = spearmanr(predicted[use, j], actual[use, j]).statistic if use.sum() >= 3 else np.nan
+        out[f"rho_{name}"] = None if not np.isfinite(rho) else float(rho)
+        out[f"rel_err_{name}"] = (float(np.median(np.abs(predicted[use, j] / actual[use, j] - 1))) if use.any() else None)
+    return out

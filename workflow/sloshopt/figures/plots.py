@@ -9,36 +9,22 @@ steps that read a study's files and call them are in ``report_steps``.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+import matplotlib as mpl
+from matplotlib.patches import Rectangle
 
-from .curves import Curve
+from ..curves.curve import Curve
+from .style import figure, save
 
 __all__ = [
     "quantity_label", "legend_maxima", "plot_curves", "plot_series", "plot_pareto", "plot_convergence",
 ]
 
-DPI = 150
 QUANTITIES = ("S", "V", "A", "J")
 QUANTITY_NAMES = {"S": "displacement S", "V": "velocity V = dS/dT", "A": "acceleration A = d²S/dT²",
                   "J": "jerk J = d³S/dT³"}
-
-
-def _figure(width: float, height: float) -> Figure:
-    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _save(fig: Figure, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png", dpi=DPI)
-    return path
 
 
 def quantity_label(units: str) -> str:
@@ -79,7 +65,7 @@ def plot_curves(curves: Sequence[Curve], path, labels: Sequence[str] | None = No
     check_curve_count(len(curves))
     labels = list(labels) if labels is not None else [c.name or f"curve {k + 1}" for k, c in enumerate(curves)]
     on_top = len(curves) <= TOP_LEGEND_CURVES
-    fig = _figure(8.0 if on_top else 13.0, 9.0 if on_top else 10.0)
+    fig = figure(8.0 if on_top else 13.0, 9.0 if on_top else 10.0)
     axes = fig.subplots(4, 1, sharex=True)
     legend = [legend_maxima(lab, c) for lab, c in zip(labels, curves)]
     for k, (c, text) in enumerate(zip(curves, legend)):
@@ -94,7 +80,7 @@ def plot_curves(curves: Sequence[Curve], path, labels: Sequence[str] | None = No
     axes[-1].set_xlim(0.0, 1.0)
     box = fig.legend(loc="outside upper center" if on_top else "outside right upper", ncols=1, fontsize=9,
                      frameon=False, title=title or None, title_fontsize=10.5)
-    _save(fig, path)
+    save(fig, path)
     inches = fig.dpi_scale_trans.inverted()
     boxes = [tuple(artist.get_window_extent().transformed(inches).extents) for artist in (box, *axes)]
     return {"legend": legend, "maxima": [c.maxima() for c in curves],
@@ -111,7 +97,7 @@ def plot_series(series: Sequence[tuple[str, np.ndarray, np.ndarray]], units: str
     samples), else the maxima of the series over the cycle and over t >= t_r.
     Returns the labels, arrays and those H1, H2.
     """
-    fig = _figure(8.0, 5.2)
+    fig = figure(8.0, 5.2)
     ax = fig.subplots()
     out = {"labels": [], "t": [], "value": [], "H1": [], "H2": []}
     t_end = max(float(t[-1]) for _, t, _ in series) if series else t_r
@@ -134,7 +120,7 @@ def plot_series(series: Sequence[tuple[str, np.ndarray, np.ndarray]], units: str
     fig.legend(loc="outside lower center", ncols=2, fontsize=8.5, frameon=False)
     if title:
         ax.set_title(title, fontsize=11)
-    _save(fig, path)
+    save(fig, path)
     return out
 
 
@@ -213,9 +199,6 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
     -------
     dict with the plotted arrays, the zoom limits and the labels placed on each panel.
     """
-    import matplotlib as mpl
-    from matplotlib.patches import Rectangle
-
     gens = [np.asarray(F, float).reshape(-1, 2) for F in generations]
     front = np.asarray(front, float).reshape(-1, 2)
     bad = np.asarray(infeasible if infeasible is not None else np.empty((0, 2)), float).reshape(-1, 2)
@@ -232,7 +215,7 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
     cmap = mpl.colormaps["viridis"]
     norm = (mpl.colors.BoundaryNorm(np.arange(-0.5, n_gen + 0.5), cmap.N) if n_gen <= 20
             else mpl.colors.Normalize(0, n_gen - 1))
-    fig = _figure(14.0, 6.2)
+    fig = figure(14.0, 6.2)
     ax_all, ax_zoom = fig.subplots(1, 2)
 
     def draw(ax):
@@ -288,7 +271,7 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
                   and not (key == "all" and zx[0] <= p[0] <= zx[1] and zy[0] <= p[1] <= zy[1])]  # labelled in the zoom
         placed[key] = _place_labels(ax, np.array([p for _, p in inside]).reshape(-1, 2), [lab for lab, _ in inside],
                                     avoid, legend=ax.get_legend()) if inside else []
-    _save(fig, path)
+    save(fig, path)
     return {"generations": gens, "front": front, "standards": std, "optimum": optimum, "infeasible": bad,
             "zoom": (zx, zy), "labels": placed}
 
@@ -298,7 +281,7 @@ def plot_convergence(generation, hypervolume, best_H1, best_H2, units: str, path
     g = np.asarray(generation, float)
     data = {"generation": g, "hypervolume": np.asarray(hypervolume, float),
             "best_H1": np.asarray(best_H1, float), "best_H2": np.asarray(best_H2, float)}
-    fig = _figure(8.0, 7.0)
+    fig = figure(8.0, 7.0)
     axes = fig.subplots(3, 1, sharex=True)
     rows = (("hypervolume", f"hypervolume ({units}²)", "C0"), ("best_H1", f"best H1 ({units})", "C1"),
             ("best_H2", f"best H2 ({units})", "C2"))
@@ -310,5 +293,5 @@ def plot_convergence(generation, hypervolume, best_H1, best_H2, units: str, path
     axes[-1].set_xlabel("generation")
     if len(g) and g.max() < 30:
         axes[-1].set_xticks(np.arange(0, g.max() + 1, max(1, int(np.ceil((g.max() + 1) / 12)))))
-    _save(fig, path)
+    save(fig, path)
     return data

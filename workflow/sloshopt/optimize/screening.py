@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .nsga import hypervolume, non_dominated, survive
-from .pymoo_ops import N_CONSTRAINTS
+from .operators import N_CONSTRAINTS
 
 __all__ = ["Selection", "select_by_model", "select_by_features"]
 

@@ -19,7 +19,7 @@ from pymoo.operators.selection.tournament import TournamentSelection
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-from .pymoo_ops import N_CONSTRAINTS
+from .operators import N_CONSTRAINTS
 
 __all__ = ["survive", "select_parents", "hypervolume", "non_dominated", "constraint_violation"]
 

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .modal import cylinder_modes, linear_levels
-from .motion import MotionParams, bottle_accelerations, wheel_kinematics
-from .pendulum import PendulumParams, simulate
+from ..physics.modal import cylinder_modes, linear_levels
+from ..physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
+from ..physics.pendulum import PendulumParams, simulate
 
 __all__ = ["FEATURE_NAMES", "FeatureSettings", "feature_pendulum", "curve_features"]
 

@@ -1,17 +1,4 @@
-"""The steps of a study, one function per workflow rule.
-
-Files between steps (all under ``results/<study>/``):
-
-``seeds.npz`` / ``seeds.csv``
-    the initial individuals mutation mixes in (16 standard curves + extras).
-``genNNN/population.npz`` / ``population.csv``
-    the individuals of generation NNN: ids, samples ``(m, 4, n)``, parents.
-``genNNN/verdicts.csv``
-    one row per individual: id, status, H1, H2, units, message.
-``genNNN/survivors.npz`` / ``survivors.csv``
-    the NSGA-II survivors after generation NNN, with F, G, rank, crowding.
-``genNNN/summary.json``
-    the progress line: evaluations so far, best H1 and H2, hypervolume.
+"""The steps of a study, one function per workflow rule (the files they read and write: ``records``).
 
 Every random draw comes from ``Breeding.rng(generation, step)``, so a step
 gives the same output whenever and wherever it runs.  Each step takes the
@@ -21,123 +8,41 @@ plain data, the screening section, the features' inputs), not the whole study.
 
 from __future__ import annotations
 
-import csv
 import json
-import threading
-import zipfile
-from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from ..curves.curve import Curve, write_curve_csv
+from ..evaluators import CFDEvaluator, CFDSettings, SurrogateEvaluator
+from ..evaluators.base import Result, read_result, write_result
+from ..optimize.features import FEATURE_NAMES, curve_features
+from ..optimize.frequency_fit import fit_frequency
+from ..optimize.genetics import breed, initial_population, shape_violations
+from ..optimize.model import accuracy, fit_model
+from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
+from ..optimize.operators import objectives_and_constraints
+from ..optimize.optimum import check_optimum_config
+from ..optimize.screening import select_by_features, select_by_model
+from ..physics.motion import MotionParams
+from ..physics.pendulum import NUMBA_LOCK, PendulumParams
 from .config import Breeding, StudySettings
-from .curves import Curve, read_curve_csv, write_curve_csv
-from .evaluators.base import Result, read_result
-from .genetics import breed, initial_population, shape_violations
-from .nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
-from .pymoo_ops import objectives_and_constraints
+from .confirm import REFERENCE
+from .records import (PREDICTION_HEADER, VERDICT_HEADER, float_repr, individual_ids, load_seeds, read_population,
+                      read_predictions, read_seeds, read_verdicts, result_json, save_npz, seed_result, verdict_row,
+                      write_csv, write_log, write_population, curve_rows)
 
 __all__ = [
-    "StudyFileError", "individual_ids", "seed_index", "result_json", "load_seeds", "write_seeds", "seed_step", "breed_step", "evaluate_step",
-    "evaluate_one_step", "gather_step", "survive_step", "finalize_step",
+    "STEP_SEED", "STEP_BREED", "STEP_SURVIVE", "STEP_SCREEN", "write_seeds", "seed_step", "breed_step",
+    "training_data", "fitted_mode", "screen_step", "evaluator_from", "make_evaluator", "evaluate_step",
+    "evaluate_one_step", "gather_step", "survive_step", "progress_line", "finalize_step",
 ]
 
 STEP_SEED, STEP_BREED, STEP_SURVIVE, STEP_SCREEN = 0, 1, 2, 3
-_NUMBA_LOCK = threading.Lock()  # jobs may share one process; numba's default threading layer is not re-entrant
-
-
-def _report(log_path, line: str, echo: bool = False) -> None:
-    """Write a step's one-line report to its log (and to stdout when ``echo``)."""
-    if log_path is not None:
-        Path(log_path).write_text(line + "\n")
-    if echo:
-        print(line, flush=True)
-
-
-def individual_ids(generation: int, count: int, kind: str = "i") -> list[str]:
-    """Ids of generation ``generation``'s ``count`` individuals (kind ``i``) or pool candidates (``p``),
-    known before it is bred."""
-    return [f"g{generation:03d}-{kind}{k:03d}" for k in range(count)]
-
-
-class StudyFileError(RuntimeError):
-    """A study file cannot be read or written; the message names it and how to recover."""
-
-
-@contextmanager
-def _writing(path: Path):
-    """Write through ``path``'s temporary sibling (yielded), renamed over ``path`` only when complete; on any
-    error (a full disk) the temporary file is removed and one line names the file."""
-    tmp = path.with_name(path.name + (".tmp.npz" if path.suffix == ".npz" else ".tmp"))
-    try:
-        yield tmp
-        tmp.replace(path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise StudyFileError(f"{path}: cannot write ({exc.strerror or exc}); nothing was left behind") from None
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-@contextmanager
-def _reading(path):
-    """Turn any failure to read study file ``path`` into one line that names it and the rebuild command."""
-    try:
-        yield
-    except (OSError, ValueError, KeyError, EOFError, csv.Error, zipfile.BadZipFile) as exc:
-        raise StudyFileError(f"{path}: cannot be read ({type(exc).__name__}: {exc}); rebuild it and what follows "
-                             f"from it with: snakemake --cores 2 --forcerun {path}") from None
-
-
-def result_json(ident: str) -> str:
-    """Where an individual's one-job evaluation result lies, relative to ``results/<study>/``."""
-    return f"gen{ident[1:4]}/eval/{ident}.json"
-
-
-def _save_npz(path, **arrays) -> None:
-    with _writing(Path(path)) as tmp:
-        np.savez(tmp, **arrays)
-
-
-def _write_csv(path, header, rows) -> None:
-    with _writing(Path(path)) as tmp, tmp.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(header)
-        writer.writerows(rows)
-
-
-def _num(x) -> str:
-    """A float written so that reading it back gives the same bits."""
-    return repr(float(x))
-
-
-def _curve_rows(ids, samples):
-    for ident, s in zip(ids, samples):
-        c = Curve(s)
-        m = c.maxima()
-        yield [ident, f"{c.check().min_V:.6g}", f"{m['Vm']:.6g}", f"{m['Am']:.6g}", f"{m['Am-']:.6g}", f"{m['Jm']:.6g}"]
 
 
 # -- seeds ---------------------------------------------------------------------------
-
-def seed_index(name: str) -> int:
-    """Position of standard curve ``name`` among the seeds (Table I order), so in generation 0."""
-    from .standard import STANDARD_CURVES
-
-    return list(STANDARD_CURVES).index(name)
-
-
-def load_seeds(extra_seeds, n_points: int) -> tuple[list[str], np.ndarray]:
-    """Names and samples ``(K, 4, n)`` of the standard curves plus the extra seed CSVs."""
-    from .standard import standard_curves
-
-    curves = standard_curves(n_points) + [read_curve_csv(p, n_points) for p in extra_seeds]
-    for c in curves:
-        check = c.check()
-        if not check.ok:
-            raise ValueError(f"seed curve rejected: {'; '.join(check.errors)}")
-    return [c.name for c in curves], np.stack([c.samples for c in curves])
 
 
 def write_seeds(extra_seeds, n_points: int, out_npz, out_csv, log=None, surrogate_npz=None) -> None:
@@ -145,41 +50,24 @@ def write_seeds(extra_seeds, n_points: int, out_npz, out_csv, log=None, surrogat
     the surrogate study's seeds (``surrogate_seeds.seeds_step``), if given."""
     names, samples = load_seeds(extra_seeds, n_points)
     if surrogate_npz is not None:
-        more_names, more = _read_seeds(surrogate_npz)
+        more_names, more = read_seeds(surrogate_npz)
         names, samples = names + [str(n) for n in more_names], np.concatenate([samples, more])
-    _save_npz(out_npz, names=np.array(names), samples=samples)
-    _write_csv(out_csv, ["name", "min_V", "Vm", "Am", "Am-", "Jm"], _curve_rows(names, samples))
-    _report(log, f"{len(names)} seed curves: {', '.join(names)}")
-
-
-def _read_seeds(path) -> tuple[np.ndarray, np.ndarray]:
-    with _reading(path), np.load(path) as z:
-        return z["names"], z["samples"]
+    save_npz(out_npz, names=np.array(names), samples=samples)
+    write_csv(out_csv, ["name", "min_V", "Vm", "Am", "Am-", "Jm"], curve_rows(names, samples))
+    write_log(log, f"{len(names)} seed curves: {', '.join(names)}")
 
 
 # -- population ----------------------------------------------------------------------
 
-def _write_population(out_npz, out_csv, ids, samples, parents, draws, **extra) -> None:
-    """population.npz (ids, samples, parents, draws and any ``extra`` arrays) and its CSV summary."""
-    _save_npz(out_npz, ids=np.array(ids), samples=samples, parents=np.array(parents), draws=np.asarray(draws), **extra)
-    rows = ([*r[:1], p1, p2, d, *r[1:]] for r, (p1, p2), d in zip(_curve_rows(ids, samples), parents, draws))
-    _write_csv(out_csv, ["id", "parent1", "parent2", "draws", "min_V", "Vm", "Am", "Am-", "Jm"], rows)
-
-
-def read_population(path) -> dict:
-    """The arrays of a population.npz, pool.npz or survivors.npz."""
-    with _reading(path), np.load(path) as z:
-        return {k: z[k] for k in z.files}
-
 
 def seed_step(b: Breeding, seeds_npz, out_npz, out_csv, log=None) -> None:
     """Generation 0: the seed curves, filled up with children bred from them."""
-    names, seeds = _read_seeds(seeds_npz)
+    names, seeds = read_seeds(seeds_npz)
     size = b.population
     samples = initial_population(seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A)
     parents = [(str(n), "") for n in names[: min(size, len(names))]] + [("bred", "seeds")] * max(size - len(names), 0)
-    _write_population(out_npz, out_csv, individual_ids(0, size), samples, parents, [0] * size)
-    _report(log, f"generation 0: {min(size, len(names))} seed curves + {max(size - len(names), 0)} bred from them")
+    write_population(out_npz, out_csv, individual_ids(0, size), samples, parents, [0] * size)
+    write_log(log, f"generation 0: {min(size, len(names))} seed curves + {max(size - len(names), 0)} bred from them")
 
 
 def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, out_csv, log=None) -> None:
@@ -189,25 +77,22 @@ def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, 
     candidates, ids ``gNNN-pKKK``) that ``screen_step`` picks from.
     """
     surv = read_population(survivors_npz)
-    _, seeds = _read_seeds(seeds_npz)
+    _, seeds = read_seeds(seeds_npz)
     rng = b.rng(generation, STEP_BREED)
     size, kind = (b.population, "i") if b.pool is None else (b.pool, "p")
     pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], size, rng)
     children, draws = breed(surv["samples"][pairs[:, 0]], surv["samples"][pairs[:, 1]], seeds,
                             b.sigma_c, b.sigma_m, rng, b.redraws, b.max_end_A)
     parents = [(str(surv["ids"][a]), str(surv["ids"][b])) for a, b in pairs]
-    _write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
+    write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
     infeasible = int(np.sum(np.any(shape_violations(children, b.max_end_A) > 0, axis=1)))
-    _report(log, f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, {infeasible} still violating eq 4 or 24")
+    write_log(log, f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, {infeasible} still violating eq 4 or 24")
 
 
 # -- pre-screening -------------------------------------------------------------------
 
-PREDICTION_HEADER = ["id", "candidate", "reason", "model", "n_train", "pred_H1", "pred_H2", "std_log_H1", "std_log_H2",
-                     "f1_Hz"]
 
-
-def _training_data(max_end_A: float, population_npzs, verdicts_csvs):
+def training_data(max_end_A: float, population_npzs, verdicts_csvs):
     """Samples (N, 4, n), objectives F (N, 2) (+inf where not ok) and ids of every result so far."""
     samples, F, ids = [], [], []
     for pop_path, ver_path in zip(population_npzs, verdicts_csvs):
@@ -219,17 +104,13 @@ def _training_data(max_end_A: float, population_npzs, verdicts_csvs):
     return np.concatenate(samples), np.concatenate(F), ids
 
 
-def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
+def fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
     """``fs`` with the fitted-pendulum features' mode fitted to the results (``frequency_fit``) and a
     line saying what was used.
 
     The cylinder's own frequency stays when ``screening.fit_frequency`` is off, with fewer than
     ``screening.min_results`` usable results, or when the fit fails.
     """
-    from dataclasses import replace
-
-    from .frequency_fit import fit_frequency
-
     cylinder = f"fitted-pendulum features at the cylinder's first mode {fs.cylinder_mode_hz:.3f} Hz"
     if not screening["fit_frequency"]:
         return fs, cylinder + " (screening.fit_frequency is off)"
@@ -249,9 +130,6 @@ def _fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
 def _focus_bound(optimum: dict, gen0_population_npz, gen0_verdicts_csv) -> tuple[float | None, str]:
     """The H1 bound of the focus picks on the loop mesh (None without the margin rule or a measured
     modified sine in generation 0) and what the log says of it."""
-    from .confirm import REFERENCE
-    from .optimum import check_optimum_config
-
     rule = check_optimum_config(optimum)
     if not rule.needs_reference:
         return None, ""
@@ -275,14 +153,10 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
     generation's ``population`` (npz), ``population_csv`` and ``predictions`` (CSV).
     """
     sc, fs, b = screening, features, breeding
-    from .features import FEATURE_NAMES, curve_features
-    from .model import fit_model
-    from .screening import select_by_features, select_by_model
-
     cand = read_population(pool)
-    train_samples, train_F, _ = _training_data(b.max_end_A, populations, verdicts)
-    with _NUMBA_LOCK:
-        fs, mode_line = _fitted_mode(fs, train_samples, train_F, sc)
+    train_samples, train_F, _ = training_data(b.max_end_A, populations, verdicts)
+    with NUMBA_LOCK:
+        fs, mode_line = fitted_mode(fs, train_samples, train_F, sc)
         X_pool = curve_features(cand["samples"], fs)
         X_train = curve_features(train_samples, fs)
     eligible = np.isfinite(X_pool).all(axis=1) & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1)
@@ -321,48 +195,22 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
     k = sel.index
     ids = individual_ids(generation, len(k))
     parents = [(str(p1), str(p2)) for p1, p2 in cand["parents"][k]]
-    _write_population(population, population_csv, ids, cand["samples"][k], parents, cand["draws"][k])
+    write_population(population, population_csv, ids, cand["samples"][k], parents, cand["draws"][k])
     rows = ([i, str(cand["ids"][j]), r, "fallback" if model is None else "gp", 0 if model is None else model.n_train,
-             _num(np.exp(mean[j, 0])), _num(np.exp(mean[j, 1])), _num(std[j, 0]), _num(std[j, 1]),
-             _num(fs.first_mode_hz)]
+             float_repr(np.exp(mean[j, 0])), float_repr(np.exp(mean[j, 1])), float_repr(std[j, 0]), float_repr(std[j, 1]),
+             float_repr(fs.first_mode_hz)]
             for i, j, r in zip(ids, k, sel.reason))
-    _write_csv(predictions, PREDICTION_HEADER, rows)
-    _report(log, line)
-
-
-def read_predictions(path) -> dict[str, dict]:
-    """The rows of a predictions.csv by individual id, numbers as floats."""
-    with _reading(path), open(path, newline="") as fh:
-        return {r["id"]: {**r, **{k: float(r[k]) for k in PREDICTION_HEADER[5:]}} for r in csv.DictReader(fh)}
-
-
-def _accuracy(predicted: np.ndarray, actual: np.ndarray) -> dict:
-    """Spearman rank correlation and median relative error of predicted vs actual (B, 2), ok rows only."""
-    from scipy.stats import spearmanr
-
-    out = {}
-    for j, name in enumerate(("H1", "H2")):
-        use = np.isfinite(predicted[:, j]) & np.isfinite(actual[:, j])
-        rho = spearmanr(predicted[use, j], actual[use, j]).statistic if use.sum() >= 3 else np.nan
-        out[f"rho_{name}"] = None if not np.isfinite(rho) else float(rho)
-        out[f"rel_err_{name}"] = (float(np.median(np.abs(predicted[use, j] / actual[use, j] - 1))) if use.any() else None)
-    return out
+    write_csv(predictions, PREDICTION_HEADER, rows)
+    write_log(log, line)
 
 
 # -- evaluation ----------------------------------------------------------------------
 
 def evaluator_from(evaluation: dict):
     """The evaluator that ``StudySettings.evaluation()`` describes."""
-    from .motion import MotionParams
-    from .pendulum import PendulumParams
-
     if evaluation["evaluator"] == "surrogate":
-        from .evaluators import SurrogateEvaluator
-
         return SurrogateEvaluator(MotionParams(**evaluation["motion"]), PendulumParams(**evaluation["pendulum"]),
                                   evaluation["t_r"])
-    from .evaluators.cfd import CFDEvaluator, CFDSettings
-
     return CFDEvaluator(CFDSettings.from_dict(evaluation["cfd"]))
 
 
@@ -371,27 +219,18 @@ def make_evaluator(settings: StudySettings, mesh: str | None = None):
     return evaluator_from(settings.evaluation(mesh))
 
 
-VERDICT_HEADER = ["id", "status", "H1", "H2", "units", "message"]
-
-
-def _verdict_row(ident, r: Result):
-    return [ident, r.status, _num(r.H1), _num(r.H2), r.units, r.message]
-
-
 def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:
     """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``: ``StudySettings.evaluation()``."""
     pop = read_population(population_npz)
-    with _NUMBA_LOCK:
+    with NUMBA_LOCK:
         results = evaluator_from(evaluation).evaluate([Curve(s, str(i)) for i, s in zip(pop["ids"], pop["samples"])])
-    _write_csv(out_csv, VERDICT_HEADER, (_verdict_row(i, r) for i, r in zip(pop["ids"], results)))
+    write_csv(out_csv, VERDICT_HEADER, (verdict_row(i, r) for i, r in zip(pop["ids"], results)))
     counts = {s: sum(r.status == s for r in results) for s in sorted({r.status for r in results})}
-    _report(log, f"{len(results)} evaluations ({evaluation['evaluator']}): " + ", ".join(f"{n} {s}" for s, n in counts.items()))
+    write_log(log, f"{len(results)} evaluations ({evaluation['evaluator']}): " + ", ".join(f"{n} {s}" for s, n in counts.items()))
 
 
 def evaluate_one_step(evaluation: dict, population_npz, ident: str, out_json) -> None:
     """Evaluate one individual (the CFD path: one job per individual); ``evaluation``: ``StudySettings.evaluation()``."""
-    from .evaluators.base import write_result
-
     pop = read_population(population_npz)
     k = list(pop["ids"]).index(ident)
     case_dir = Path(out_json).with_suffix(".case")
@@ -401,25 +240,9 @@ def evaluate_one_step(evaluation: dict, population_npz, ident: str, out_json) ->
 
 def gather_step(result_jsons, out_csv, log=None) -> None:
     """Collect per-individual results into the generation's verdicts.csv."""
-    rows = [_verdict_row(Path(p).stem, read_result(p)) for p in result_jsons]
-    _write_csv(out_csv, VERDICT_HEADER, rows)
-    _report(log, f"gathered {len(rows)} results: {sum(r[1] == 'ok' for r in rows)} ok")
-
-
-def read_verdicts(path) -> list[Result]:
-    """The rows of a verdicts.csv as Results (ids in ``info["id"]``)."""
-    with _reading(path), open(path, newline="") as fh:
-        return [Result(r["status"], float(r["H1"]), float(r["H2"]), r["units"], message=r["message"], info={"id": r["id"]})
-                for r in csv.DictReader(fh)]
-
-
-def seed_result(gen0_population_npz, gen0_verdicts_csv, name: str) -> tuple[str | None, Result | None]:
-    """Generation 0's id of the seed curve ``name`` and its result (None for either if not there)."""
-    pop = read_population(gen0_population_npz)
-    ids = [str(i) for i, (p1, _) in zip(pop["ids"], pop["parents"]) if str(p1) == name]
-    if not ids:
-        return None, None
-    return ids[0], next((r for r in read_verdicts(gen0_verdicts_csv) if r.info["id"] == ids[0]), None)
+    rows = [verdict_row(Path(p).stem, read_result(p)) for p in result_jsons]
+    write_csv(out_csv, VERDICT_HEADER, rows)
+    write_log(log, f"gathered {len(rows)} results: {sum(r[1] == 'ok' for r in rows)} ok")
 
 
 # -- survival ------------------------------------------------------------------------
@@ -460,10 +283,10 @@ def survive_step(
     idx, rank, crowding = survive(F, G, b.population, b.rng(generation, STEP_SURVIVE))
     Fs, Gs = F[idx], G[idx]
     feasible = constraint_violation(Gs) <= 0
-    _save_npz(survivors, ids=all_ids[idx], samples=samples[idx], F=Fs, G=Gs, rank=rank, crowding=crowding,
+    save_npz(survivors, ids=all_ids[idx], samples=samples[idx], F=Fs, G=Gs, rank=rank, crowding=crowding,
               hv_ref=ref, evaluations=evaluations)
-    _write_csv(survivors_csv, ["id", "H1", "H2", "min_V_violation", "end_A_violation", "failed", "rank", "crowding"],
-               ([i, _num(f[0]), _num(f[1]), _num(max(g[0], 0.0)), _num(max(g[1], 0.0)), int(g[2] > 0), r, _num(c)]
+    write_csv(survivors_csv, ["id", "H1", "H2", "min_V_violation", "end_A_violation", "failed", "rank", "crowding"],
+               ([i, float_repr(f[0]), float_repr(f[1]), float_repr(max(g[0], 0.0)), float_repr(max(g[1], 0.0)), int(g[2] > 0), r, float_repr(c)]
                 for i, f, g, r, c in zip(all_ids[idx], Fs, Gs, rank, crowding)))
     record = {
         "generation": generation,
@@ -479,7 +302,7 @@ def survive_step(
         **_generation_accuracy(evaluation, pop, results, predictions_csv),
     }
     Path(summary).write_text(json.dumps(record, indent=2) + "\n")
-    _report(log, progress_line(record), echo=True)
+    write_log(log, progress_line(record), echo=True)
     return record
 
 
@@ -494,12 +317,12 @@ def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], pre
         out["model_f1_Hz"] = rows[0]["f1_Hz"] if rows else None
         if all(r["model"] == "gp" for r in rows):
             predicted = np.array([[r["pred_H1"], r["pred_H2"]] for r in rows])
-            out.update({f"model_{k}": v for k, v in _accuracy(predicted, actual).items()})
-    with _NUMBA_LOCK:
+            out.update({f"model_{k}": v for k, v in accuracy(predicted, actual).items()})
+    with NUMBA_LOCK:
         pend = evaluator_from({**evaluation, "evaluator": "surrogate"}).evaluate(
             [Curve(x) for x in pop["samples"]], with_series=False)
     surrogate = np.array([[r.H1, r.H2] for r in pend], dtype=float)
-    acc = _accuracy(surrogate, actual)
+    acc = accuracy(surrogate, actual)
     return {**out, "surrogate_rho_H1": acc["rho_H1"], "surrogate_rho_H2": acc["rho_H2"]}
 
 
@@ -531,12 +354,12 @@ def finalize_step(settings: StudySettings, survivors_npz, summaries, out_pareto_
     for k in front:
         ident = str(surv["ids"][k])
         write_curve_csv(Curve(surv["samples"][k], ident), out_dir / f"{ident}.csv")
-        rows.append([ident, _num(surv["F"][k, 0]), _num(surv["F"][k, 1]), f"pareto/{ident}.csv",
+        rows.append([ident, float_repr(surv["F"][k, 0]), float_repr(surv["F"][k, 1]), f"pareto/{ident}.csv",
                      result_json(ident) if settings.evaluator == "cfd" else ""])
-    _write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv", "result_json"], rows)
+    write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv", "result_json"], rows)
     history = [json.loads(Path(p).read_text()) for p in summaries]
     keys = ["generation", "evaluations", "budget", "best_H1", "best_H2", "hypervolume", "feasible_survivors",
             "failed_this_generation", "units", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
             "surrogate_rho_H1", "surrogate_rho_H2", "model_f1_Hz"]
-    _write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
-    _report(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)
+    write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
+    write_log(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)

@@ -7,14 +7,21 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import jsonschema
+import numpy as np
 import yaml
 
-from .motion import MotionParams
-from .pendulum import PendulumParams
+from ..evaluators.cfd import CFDSettings
+from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry
+from ..optimize.features import FeatureSettings
+from ..physics.motion import MotionParams
+from ..physics.pendulum import PendulumParams
+from .records import load_seeds
+from .surrogate_seeds import SurrogateSeeding, tuned_pendulum
 
 __all__ = ["ConfigError", "SCHEMA_PATH", "validate_config", "Breeding", "StudySettings", "step_rng"]
 
-SCHEMA_PATH = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
 
 
 class ConfigError(ValueError):
@@ -80,8 +87,6 @@ def _check_finite(value, path: str = "") -> None:
 
 def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     """Return ``config`` with defaults filled in, or raise ConfigError on the first bad field."""
-    import jsonschema
-
     schema = _load_schema(schema_path)
     if not isinstance(config, dict):
         raise ConfigError("the configuration must be a mapping of fields to values")
@@ -120,8 +125,6 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
 
 def step_rng(seed: int, generation: int, step: int):
     """Independent generator for one step of one generation (order of execution is irrelevant)."""
-    import numpy as np
-
     return np.random.default_rng([seed, generation, step])
 
 
@@ -189,8 +192,6 @@ class StudySettings:
         ranks per run (``resources.threads``) and, unless ``cfd.wall_limit_s`` is
         set, a wall limit of 90 % of ``resources.runtime`` come from the study.
         """
-        from .evaluators.cfd import CFDSettings
-
         res = self.resources
         data = {"mesh": "study", "wall_limit_s": 0.9 * 60 * res["runtime"], **self.cfd, **({"mesh": mesh} if mesh else {}),
                 "motion": self.motion, "t_r": self.t_r, "threads": res["threads"]}
@@ -203,25 +204,22 @@ class StudySettings:
                 "pendulum": self.pendulum.as_dict(),
                 "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None}
 
+    @property
+    def renders(self) -> bool:
+        """Whether the report renders the liquid (``render`` on a CFD study): it needs off-screen OpenGL."""
+        return self.evaluator == "cfd" and self.render
+
     def check_inputs(self) -> None:
         """Build everything a job would build from the config, so a bad value stops the study before its
-        first job: the CFD settings (loop and confirmation mesh) and the extra seed curves.
+        first job: the CFD settings (loop and confirmation mesh) and the extra seed curves (off-screen
+        rendering, which ``render`` needs: ``figures.offscreen.check_render_setting``).
         Raises ConfigError naming the field or file."""
-        from .study import load_seeds
-
         if self.evaluator == "cfd":
             for mesh, field_name in ((None, "cfd"), (self.confirm["mesh"] if self.confirming else None, "confirm.mesh")):
                 try:
                     self.cfd_settings(mesh)
                 except ValueError as exc:
                     raise ConfigError(f"config field '{field_name}': {exc}") from None
-        if self.evaluator == "cfd" and self.render:
-            from .render import OffscreenUnavailable, check_offscreen
-
-            try:
-                check_offscreen()
-            except OffscreenUnavailable as exc:
-                raise ConfigError(f"config field 'render': {exc}; or set render: false") from None
         try:
             load_seeds(self.extra_seeds, self.n_points)
         except (OSError, ValueError) as exc:
@@ -248,15 +246,11 @@ class StudySettings:
 
     def bottle(self):
         """The bottle of the ``cfd`` section (``foam.geometry.BottleGeometry``; the default bottle if none is given)."""
-        from .foam.geometry import DEFAULT_BOTTLE, BottleGeometry
-
         data = self.cfd.get("geometry")
         return BottleGeometry.from_dict(data) if isinstance(data, dict) else DEFAULT_BOTTLE
 
     def feature_settings(self):
         """Inputs of the learning model's features: machine, liquid of the bottle, t_r, zeta."""
-        from .features import FeatureSettings
-
         bottle = self.bottle()
         return FeatureSettings(self.motion, float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.t_r,
                                self.screening["zeta"], self.pendulum.g)
@@ -265,8 +259,6 @@ class StudySettings:
         """What the surrogate seed study reads (``surrogate_seeds.SurrogateSeeding``; a rule's ``params``),
         its pendulum retuned to the bottle's liquid; None when ``surrogate_seeds.count`` is 0 or the study's
         evaluator is the surrogate itself."""
-        from .surrogate_seeds import SurrogateSeeding, tuned_pendulum
-
         s = self.surrogate_seeds
         if not s.get("count") or self.evaluator != "cfd":
             return None

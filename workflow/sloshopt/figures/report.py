@@ -7,15 +7,26 @@ of ``plots`` or ``screening_figures``.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 
-from .curves import Curve
-from .evaluators.base import Status
+from ..curves.curve import Curve, write_curve_csv
+from ..curves.standard import STANDARD_CURVES
+from ..evaluators import CFDEvaluator, CFDSettings
+from ..evaluators.base import Status, read_result
+from ..foam.run import trim_case
+from ..optimize.genetics import shape_violations
+from ..optimize.model import accuracy
+from ..physics.pendulum import NUMBA_LOCK
+from ..study.records import (float_repr, read_population, read_predictions, read_seeds, read_verdicts, write_csv,
+                              write_log)
+from ..study.steps import make_evaluator
+from . import render
 from .plots import plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
-from .screening_figures import plot_confirmation, plot_model_accuracy
+from .screening import plot_confirmation, plot_model_accuracy
 
 __all__ = [
     "STANDARDS_HEADER", "ACCURACY_HEADER", "infeasibility", "standards_step", "pareto_step", "curves_step",
@@ -28,19 +39,7 @@ def _read_csv(path) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
-def _log(log, line: str) -> None:
-    if log is not None:
-        Path(log).write_text(line + "\n")
-
-
-def _seeds(seeds_npz):
-    with np.load(seeds_npz) as z:
-        return [str(n) for n in z["names"]], z["samples"]
-
-
 def _standard_numbers() -> dict[str, int]:
-    from .standard import STANDARD_CURVES
-
     return {name: entry.number for name, entry in STANDARD_CURVES.items()}
 
 
@@ -73,10 +72,8 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
     confirmation's table, or None): the optimum was chosen from it, so its row is compared
     with the modified sine confirmed on the same mesh, not with the loop's.
     """
-    from .genetics import shape_violations
-    from .study import _NUMBA_LOCK, make_evaluator
-
-    names, samples = _seeds(seeds_npz)
+    names, samples = read_seeds(seeds_npz)
+    names = [str(n) for n in names]
     pop = _read_csv(population_csv)
     verdicts = {r["id"]: r for r in _read_csv(verdicts_csv)}
     opt = json.loads(Path(optimum_json).read_text())
@@ -90,7 +87,7 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
             sources[name] = f"generation 0 ({by_name[name]}, {v['status']})"
     missing = [k for k, n in enumerate(names) if n not in values]
     if missing and settings.evaluator == "surrogate":
-        with _NUMBA_LOCK:
+        with NUMBA_LOCK:
             results = make_evaluator(settings).evaluate([Curve(samples[k], names[k]) for k in missing])
         for k, r in zip(missing, results):
             values[names[k]] = (r.H1, r.H2) if r.ok else (np.nan, np.nan)
@@ -126,15 +123,12 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
         writer = csv.DictWriter(fh, STANDARDS_HEADER)
         writer.writeheader()
         writer.writerows(rows)
-    _log(log, f"{len(rows)} rows: optimum and {len(names)} seed curves ({len(missing)} not in generation 0)")
+    write_log(log, f"{len(rows)} rows: optimum and {len(names)} seed curves ({len(missing)} not in generation 0)")
     return rows
 
 
 def _generation_points(settings, population_npzs, verdicts_csvs):
     """Per generation: (feasible ok points (m, 2)); and all infeasible ok points."""
-    from .genetics import shape_violations
-    from .study import read_population
-
     gens, bad = [], []
     for pop_path, ver_path in zip(population_npzs, verdicts_csvs):
         pop = read_population(pop_path)
@@ -157,35 +151,32 @@ def pareto_step(settings, population_npzs, verdicts_csvs, pareto_csv, standards_
     data = plot_pareto(gens, front, out_png, units=opt["units"], standards=std, optimum=(opt["id"], opt["H1"], opt["H2"]),
                        infeasible=bad, rule=opt["rule"],
                        title=f"study {settings.study}: {len(gens)} generations × {settings.population} ({settings.evaluator})")
-    _log(log, f"Pareto figure: {sum(len(g) for g in gens)} feasible points, front of {len(front)}, {len(std)} seed curves")
+    write_log(log, f"Pareto figure: {sum(len(g) for g in gens)} feasible points, front of {len(front)}, {len(std)} seed curves")
     return data
 
 
 def _optimum_curve(optimum_json, survivors_npz) -> tuple[dict, Curve]:
     """The optimum's record and its curve, found by id among the last generation's survivors."""
-    from .study import read_population
-
     opt = json.loads(Path(optimum_json).read_text())
     surv = read_population(survivors_npz)
     return opt, Curve(surv["samples"][list(surv["ids"]).index(opt["id"])], opt["id"])
 
 
 def _modified_sine(seeds_npz) -> Curve:
-    names, samples = _seeds(seeds_npz)
+    names, samples = read_seeds(seeds_npz)
+    names = [str(n) for n in names]
     return Curve(samples[names.index("modified-sine")], "modified-sine")
 
 
 def curves_step(settings, optimum_json, survivors_npz, seeds_npz, out_png, out_csv=None, log=None) -> dict:
     """The paper's Fig. 6: S, V, A, J of the optimum and the modified sine; the optimum's curve CSV."""
-    from .curves import write_curve_csv
-
     opt, curve = _optimum_curve(optimum_json, survivors_npz)
     ms = _modified_sine(seeds_npz)
     data = plot_curves([curve, ms], out_png, [f"optimum {opt['id']}", "modified sine"],
                        title=f"optimum ({opt['rule']}) and the modified sine")
     if out_csv is not None:
         write_curve_csv(curve, out_csv)
-    _log(log, "; ".join(data["legend"]))
+    write_log(log, "; ".join(data["legend"]))
     return data
 
 
@@ -197,14 +188,11 @@ def series_step(settings, optimum_json, survivors_npz, seeds_npz, reference_json
     ``results_dir``), the modified sine's is ``reference_json`` (None when the
     study has no run of it).
     """
-    from .evaluators.base import read_result
-    from .study import _NUMBA_LOCK, make_evaluator
-
     opt, curve = _optimum_curve(optimum_json, survivors_npz)
     ms = _modified_sine(seeds_npz)
     labels = [f"optimum {opt['id']}", "modified sine"]
     if settings.evaluator == "surrogate":
-        with _NUMBA_LOCK:
+        with NUMBA_LOCK:
             results = make_evaluator(settings).evaluate([curve, ms])
     else:
         paths = [Path(results_dir) / opt["result_json"]] + ([Path(reference_json)] if reference_json else [])
@@ -214,7 +202,7 @@ def series_step(settings, optimum_json, survivors_npz, seeds_npz, reference_json
     units = results[0].units if results else opt["units"]
     data = plot_series([(lab, r.t, r.series) for lab, r in kept], units, settings.motion.t_f, settings.t_r, out_png,
                        title=f"{quantity_label(units)} over one cycle", objectives=[(r.H1, r.H2) for _, r in kept])
-    _log(log, "; ".join(f"{lab}: H1 {h1:.6g} H2 {h2:.6g} {units}" for lab, h1, h2 in zip(data["labels"], data["H1"], data["H2"])))
+    write_log(log, "; ".join(f"{lab}: H1 {h1:.6g} H2 {h2:.6g} {units}" for lab, h1, h2 in zip(data["labels"], data["H1"], data["H2"])))
     return data
 
 
@@ -228,7 +216,7 @@ def convergence_step(settings, history_csv, out_png, log=None) -> dict:
     units = rows[-1]["units"] if rows else ""
     data = plot_convergence(col("generation"), col("hypervolume"), col("best_H1"), col("best_H2"), units, out_png,
                             title=f"study {settings.study}: convergence over {len(rows)} generations")
-    _log(log, f"convergence: {len(rows)} generations, final hypervolume {data['hypervolume'][-1]:.6g} {units}²")
+    write_log(log, f"convergence: {len(rows)} generations, final hypervolume {data['hypervolume'][-1]:.6g} {units}²")
     return data
 
 
@@ -245,8 +233,6 @@ def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, 
     ``predictions_csvs``, ``verdicts_csvs``: generations 1 .. last (the screened ones).  A
     prediction counts when the model (not the fallback rule) made it and the run is ok.
     """
-    from .study import _accuracy, _num, _write_csv, read_predictions, read_verdicts
-
     history = {int(r["generation"]): r for r in _read_csv(history_csv)}
     rows, pred_all, true_all = [], [], []
     for pred_path, ver_path in zip(predictions_csvs, verdicts_csvs):
@@ -257,14 +243,14 @@ def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, 
                 pred_all.append([p["pred_H1"], p["pred_H2"]])
                 true_all.append([r.H1, r.H2] if r.ok else [np.nan, np.nan])
         g = int(Path(ver_path).parent.name.removeprefix("gen"))
-        cum = _accuracy(np.array(pred_all).reshape(-1, 2), np.array(true_all).reshape(-1, 2))
+        cum = accuracy(np.array(pred_all).reshape(-1, 2), np.array(true_all).reshape(-1, 2))
         h = history[g]
         rows.append({"generation": g, "evaluated": len(pred), **{k: h.get(k) for k in ACCURACY_HEADER[2:6]},
                      "cumulative_rho_H1": cum["rho_H1"], "cumulative_rho_H2": cum["rho_H2"],
                      "cumulative_n": int(np.isfinite(np.array(true_all).reshape(-1, 2)).all(axis=1).sum()),
                      "surrogate_rho_H1": h.get("surrogate_rho_H1"), "surrogate_rho_H2": h.get("surrogate_rho_H2"),
                      "model_f1_Hz": h.get("model_f1_Hz")})
-    _write_csv(out_csv, ACCURACY_HEADER, ([r[k] if not isinstance(r[k], float) else _num(r[k]) for k in ACCURACY_HEADER]
+    write_csv(out_csv, ACCURACY_HEADER, ([r[k] if not isinstance(r[k], float) else float_repr(r[k]) for k in ACCURACY_HEADER]
                                           for r in rows))
     plot_model_accuracy([{k: ("" if v is None else str(v)) for k, v in r.items()} for r in rows], out_png,
                         title=f"study {settings.study}: held-out accuracy of the model")
@@ -295,12 +281,6 @@ def liquid_step(evaluation: dict, optimum_json, survivors_npz, seeds_npz, t_r: f
     draw the liquid: each at its own H1, H2 instants (``out_pair``), both at the modified sine's
     (``out_same``), the optimum over one cycle (``out_frames``); the free-surface series of both and the
     trimmed cases go to ``out_dir``.  ``evaluation``: ``StudySettings.evaluation()`` of the mesh to show."""
-    import dataclasses
-
-    from . import render
-    from .evaluators.cfd import CFDEvaluator, CFDSettings
-    from .foam.run import trim_case
-
     opt, curve = _optimum_curve(optimum_json, survivors_npz)
     ms = _modified_sine(seeds_npz)
     out_dir = Path(out_dir)
@@ -321,5 +301,5 @@ def liquid_step(evaluation: dict, optimum_json, survivors_npz, seeds_npz, t_r: f
         render.surface_series(case, out_dir / f"{name}.surface.pvd")
         trim_case(case)
     line = "; ".join(f"{lab}: H1 {r.H1 * 1e3:.2f} mm H2 {r.H2 * 1e3:.2f} mm ({r.info.get('mesh')})" for lab, _, r in runs)
-    _log(log, line)
+    write_log(log, line)
     return {"runs": [(lab, str(case), r.H1, r.H2) for lab, case, r in runs]}

@@ -25,11 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .curves import grid
+from ..curves.curve import grid
 from .genetics import crossover, mutate
-from .motion import MotionParams
-from .pendulum import PendulumParams, simulate
-from .universal import universal_samples_batch
+from ..physics.motion import MotionParams
+from ..physics.pendulum import PendulumParams, simulate
+from ..curves.universal import universal_samples_batch
 
 __all__ = ["Section4Settings", "PAPER_RESULTS", "run_section4", "summarize"]
 

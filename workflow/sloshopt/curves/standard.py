@@ -26,7 +26,7 @@ import numpy as np
 from numpy.polynomial import Polynomial
 from scipy.special import expit
 
-from .curves import DEFAULT_POINTS, Curve, CurveError, grid
+from .curve import DEFAULT_POINTS, Curve, CurveError, grid
 from .universal import UNIVERSAL_PRESETS, universal_samples, validate_breakpoints
 
 __all__ = [
