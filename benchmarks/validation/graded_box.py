@@ -13,7 +13,7 @@ neighbour with their actual widths, capped at the column's top (the evaluator's 
 on uniform cells).  The uniform variant also gives the monitors' values, the check of
 this extraction.  A row per run is appended to ``--out``.
 
-    .venv/bin/python benchmarks/graded_box.py [--curve modified-sine] [--variants uniform band5 band6]
+    .venv/bin/python benchmarks/validation/graded_box.py [--curve modified-sine] [--variants uniform band5 band6]
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 # name: (study cells in each wall band, cells across the middle); None: the study box as shipped

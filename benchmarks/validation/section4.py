@@ -1,6 +1,6 @@
 """The paper's Section IV experiment at full size: wall time and the table.
 
-    .venv/bin/python benchmarks/section4.py [--runs 1000] [--seed 1]
+    .venv/bin/python benchmarks/validation/section4.py [--runs 1000] [--seed 1]
 
 Target: 1000 runs of both algorithms in <= 60 s on 2 cores.  Writes
 benchmarks/results/section4.csv (both readings).
@@ -28,7 +28,7 @@ def main():
         for algo, (lo, mean, hi) in table.items():
             print(f"  {algo:<9} min {lo:.4f}  mean {mean:.4f}  max {hi:.4f}   paper: {PAPER_RESULTS[algo]}")
             lines.append(f"{reading},{algo},{lo:.6g},{mean:.6g},{hi:.6g},{wall:.2f}")
-    out = Path(__file__).with_name("results") / "section4.csv"
+    out = Path(__file__).resolve().parents[1] / "results" / "section4.csv"
     out.parent.mkdir(exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
 

@@ -1,6 +1,6 @@
 """Which features the model should get from the fitted first mode: held-out accuracy per generation.
 
-    .venv/bin/python benchmarks/model_features.py [LABEL=]RESULTS_DIR ... [--config config/config.yaml]
+    .venv/bin/python benchmarks/studies/model_features.py [LABEL=]RESULTS_DIR ... [--config config/config.yaml]
         [--out benchmarks/results/model_features.csv]
 
 Each RESULTS_DIR is a finished study's ``results/<study>/`` (LABEL names it in the table;
@@ -22,13 +22,15 @@ from __future__ import annotations
 
 import argparse
 import csv
+import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from frequency_fit import study_results
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+from frequency_fit import study_results  # noqa: E402  (benchmarks/validation/frequency_fit.py)
 
 from sloshopt.config import StudySettings, validate_config
 from sloshopt.features import FEATURE_NAMES, curve_features
@@ -36,7 +38,7 @@ from sloshopt.frequency_fit import fit_frequency
 from sloshopt.modal import linear_levels
 from sloshopt.model import fit_model
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ("cylinder", "replaced", "added")
 
 

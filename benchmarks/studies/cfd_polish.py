@@ -10,7 +10,12 @@ evaluation is appended to ``OUT.csv`` as it finishes (nothing lost on a stop); t
 best feasible curve is written to ``OUT-best.csv`` (``sloshopt evaluate`` takes it)
 and the runs are drawn in ``OUT.png`` (``--plot`` redraws it from ``OUT.csv``).
 
-    benchmarks/cfd_polish.py START.csv --h1-bound-mm 14.56 --evaluations 60 --out benchmarks/results/cfd_polish
+    benchmarks/studies/cfd_polish.py START.csv --h1-bound-mm 14.56 --evaluations 60
+    benchmarks/studies/cfd_polish.py START.csv --mesh study --h1-bound-mm 13.93 --evaluations 24
+
+``--out`` defaults to ``benchmarks/results/cfd_polish/MESH`` (``smoke.csv``, ``smoke-best.csv``,
+``smoke.png`` for the loop mesh; ``study.*`` with ``--mesh study``); a rerun on a mesh replaces
+that mesh's files.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 
@@ -77,23 +82,30 @@ def main(argv=None) -> int:
     ap.add_argument("--evaluations", type=int, default=60, help="CFD runs to spend")
     ap.add_argument("--step", type=float, default=0.05, help="COBYLA's first step in each weight")
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/cfd_polish"))
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "cfd_polish")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="OUT: writes OUT.csv, OUT-best.csv, OUT.png (default: benchmarks/results/cfd_polish/MESH)")
     ap.add_argument("--plot", action="store_true", help="run nothing: redraw OUT.png from OUT.csv")
     args = ap.parse_args(argv)
+
+    import yaml
+
+    from sloshopt.config import StudySettings
+
+    settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
+    mesh = args.mesh or settings.cfd.get("mesh")
+    if args.out is None:
+        args.out = ROOT / "benchmarks" / "results" / "cfd_polish" / mesh
     if args.plot:
         plot(args.out.with_suffix(".csv"), args.h1_bound_mm, args.out.with_suffix(".png"))
         return 0
 
-    import yaml
     from scipy.optimize import minimize
 
-    from sloshopt.config import StudySettings
     from sloshopt.curves import Curve, read_curve_csv, write_curve_csv
     from sloshopt.evaluators.cfd import CFDEvaluator
     from sloshopt.genetics import DEFAULT_MAX_END_A
 
-    settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
-    cfd = replace(settings.cfd_settings(args.mesh or settings.cfd.get("mesh")), work_dir=args.workdir)
+    cfd = replace(settings.cfd_settings(mesh), work_dir=args.workdir)
     evaluator = CFDEvaluator(cfd)
     x0 = read_curve_csv(args.start).samples
     names, D = directions(x0, DEFAULT_MAX_END_A)

@@ -1,6 +1,6 @@
 """What is still reachable after a finished screened study: its model's front, and linear theory's.
 
-    .venv/bin/python benchmarks/model_front.py RESULTS_DIR [--config config/config.yaml]
+    .venv/bin/python benchmarks/studies/model_front.py RESULTS_DIR [--config config/config.yaml]
         [--predictor model|linear] [--generations 40] [--population 64] [--cfd K]
         [--out benchmarks/results/model_front]
 
@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class PredictingEvaluator:

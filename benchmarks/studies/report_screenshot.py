@@ -4,10 +4,10 @@ Runs a plain surrogate study (the paper's layout: breed, evaluate, survive per
 generation) in a fresh directory with the repository's workflow, builds
 its Snakemake report (one self-contained HTML file) and opens it in headless
 Chromium (Debian: ``apt-get install chromium``) at a laptop's window size; writes
-``benchmarks/results/report_landing.png``.  Chromium exits by itself once the
+``benchmarks/results/report_screenshot.png``.  Chromium exits by itself once the
 picture is taken (it is killed, with its children, if it has not after 2 min).
 
-    .venv/bin/python benchmarks/report_screenshot.py [--generations 50] [--population 8]
+    .venv/bin/python benchmarks/studies/report_screenshot.py [--generations 50] [--population 8]
         [--size 1400x1000] [--work-dir DIR] [--out PNG]
 
 What to see: the study's result (its Pareto front and response figures) at the top
@@ -25,8 +25,8 @@ import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-REPO = HERE.parent
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 
 
@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     ap.add_argument("--population", type=int, default=8)
     ap.add_argument("--size", default="1400x1000", help="browser window, WxH pixels")
     ap.add_argument("--work-dir", default="/tmp/sloshopt-report-screenshot")
-    ap.add_argument("--out", default=str(HERE / "results" / "report_landing.png"))
+    ap.add_argument("--out", default=str(RESULTS / "report_screenshot.png"))
     args = ap.parse_args(argv)
     work = Path(args.work_dir)
     if work.exists():

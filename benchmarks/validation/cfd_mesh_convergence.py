@@ -11,7 +11,7 @@ ratio that is not constant: the observed order p solves
 not converge monotonically or p falls outside [0.8, 4], the range of the schemes'
 formal orders, where the meshes are not yet in the asymptotic range).
 
-    .venv/bin/python benchmarks/cfd_mesh_convergence.py [--curves modified-sine cycloidal modified-trapezoid]
+    .venv/bin/python benchmarks/validation/cfd_mesh_convergence.py [--curves modified-sine cycloidal modified-trapezoid]
         [--presets smoke study fine] [--geometry bottle|cylinder] [--drive acceleration|moving-mesh]
         [--merge | --report] [--work-dir DIR] [--out CSV]
 
@@ -38,7 +38,7 @@ from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, cylinder, have_interfoam
 from sloshopt.foam.mesh import PRESETS
 from sloshopt.standard import standard_curve
 
-HERE = Path(__file__).resolve().parent
+RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("curve", "preset", "drive", "geometry", "cells", "dx_mm", "H1_mm", "H2_mm", "status", "wall_time_s",
           "load", "volume_drift", "h1_vs_finest_pct", "h2_vs_finest_pct", "h1_richardson_mm", "h2_richardson_mm",
           "h1_order", "h2_order")
@@ -107,7 +107,7 @@ def main(argv=None) -> int:
     ap.add_argument("--presets", nargs="+", default=["smoke", "study", "fine"], choices=list(PRESETS))
     ap.add_argument("--geometry", choices=("bottle", "cylinder"), default="bottle")
     ap.add_argument("--work-dir", default="/tmp/sloshopt-cfd-convergence")
-    ap.add_argument("--out", default=str(HERE / "results" / "cfd_mesh_convergence.csv"))
+    ap.add_argument("--out", default=str(RESULTS / "cfd_mesh_convergence.csv"))
     ap.add_argument("--wall-limit", type=float, default=7200.0)
     ap.add_argument("--drive", choices=("acceleration", "moving-mesh"), default="acceleration",
                     help="moving-mesh: cross-check of the body-acceleration input (rows keyed by preset and drive)")

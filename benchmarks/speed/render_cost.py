@@ -8,7 +8,7 @@ are made.  Wall and CPU seconds (this process and its children: interFoam and
 the tools) are recorded, since the machine may be shared; sizes are what stays
 on disk.  Writes ``benchmarks/results/render_cost.csv``, one row per run.
 
-    .venv/bin/python benchmarks/render_cost.py [--meshes smoke study] [--plain smoke]
+    .venv/bin/python benchmarks/speed/render_cost.py [--meshes smoke study] [--plain smoke]
         [--write-intervals 0.01] [--work-dir DIR] [--out CSV]
 
 ``--write-intervals 0.005 0.01 0.02`` measures the choice of the interval (on smoke).
@@ -34,7 +34,7 @@ from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
 from sloshopt.standard import standard_curve
 
-HERE = Path(__file__).resolve().parent
+RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("mesh", "mode", "write_interval_s", "cells", "H1_mm", "H2_mm", "evaluation_wall_s", "evaluation_cpu_s",
           "pictures_wall_s", "series_wall_s", "case_MB", "series_MB", "pictures_MB", "series_times")
 
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     ap.add_argument("--plain", nargs="*", default=["smoke"], help="meshes also evaluated without rendering")
     ap.add_argument("--write-intervals", nargs="+", type=float, default=[render.FIELD_SETTINGS["write_interval"]])
     ap.add_argument("--work-dir", default="/tmp/sloshopt-render-cost")
-    ap.add_argument("--out", default=str(HERE / "results" / "render_cost.csv"))
+    ap.add_argument("--out", default=str(RESULTS / "render_cost.csv"))
     args = ap.parse_args(argv)
     if not have_interfoam():
         print(f"interFoam is not installed; {INSTALL_HINT}", file=sys.stderr)

@@ -1,6 +1,6 @@
 """h_max(t) of the modified sine (CFD) against the surrogate's phi(t) as a level, r tan phi.
 
-    .venv/bin/python benchmarks/cfd_vs_surrogate.py [--mesh study]
+    .venv/bin/python benchmarks/validation/cfd_vs_surrogate.py [--mesh study]
 
 Same motion for both (Table II, lag included).  The surrogate tilt becomes a
 level rise at the wall, r tan phi, with r the bottle radius at the rest level.
@@ -25,7 +25,7 @@ from sloshopt.plots import plot_series
 from sloshopt.spectra import cylinder_mode_frequency, dominant_frequency
 from sloshopt.standard import standard_curve
 
-OUT = Path(__file__).with_name("results")
+OUT = Path(__file__).resolve().parents[1] / "results"
 
 
 def main():

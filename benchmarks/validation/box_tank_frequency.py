@@ -11,7 +11,7 @@ tanh(k h), k = pi / 2b (``spectra.tank_mode_frequency``).  One row per mesh goes
 ``benchmarks/results/box_tank_frequency.csv`` as each run ends (a (a, b, mesh) already there
 is not run again).
 
-    .venv/bin/python benchmarks/box_tank_frequency.py [--a 0.025] [--b 0.015] [--meshes smoke study fine]
+    .venv/bin/python benchmarks/validation/box_tank_frequency.py [--a 0.025] [--b 0.015] [--meshes smoke study fine]
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings  # noqa: E402

@@ -1,6 +1,6 @@
 """Surrogate throughput: evaluations per second per core at the default accuracy.
 
-    .venv/bin/python benchmarks/surrogate_speed.py [--batch 2000]
+    .venv/bin/python benchmarks/speed/surrogate_speed.py [--batch 2000]
 
 Runs the batch on one numba thread (per-core figure) and on all threads, and
 writes benchmarks/results/surrogate_speed.csv.  Target: >= 10,000 per second
@@ -43,7 +43,7 @@ def main():
         r = rate(samples, threads)
         rows.append({"threads": threads, "evaluations_per_s": round(r), "per_core": round(r / threads)})
         print(f"threads {threads}: {r:,.0f} evaluations/s ({r / threads:,.0f} per core); step {PendulumParams().step * 1e3:g} ms")
-    out = Path(__file__).with_name("results") / "surrogate_speed.csv"
+    out = Path(__file__).resolve().parents[1] / "results" / "surrogate_speed.csv"
     out.parent.mkdir(exist_ok=True)
     with out.open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))

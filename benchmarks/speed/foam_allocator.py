@@ -9,7 +9,7 @@ that the slow drift of this machine's speed falls on both sides.  It records H1,
 (they must be identical: the allocator changes no arithmetic) and the wall times in ``benchmarks/results/foam_allocator.csv``, a row
 as soon as a run ends.
 
-    .venv/bin/python benchmarks/foam_allocator.py [--curves modified-sine modified-trapezoid ...]
+    .venv/bin/python benchmarks/speed/foam_allocator.py [--curves modified-sine modified-trapezoid ...]
         [--mesh study] [--out CSV] [--work-dir DIR]
 
 ``load`` is the 1-minute load average when the run started (2 cores: a run alone
@@ -30,7 +30,7 @@ from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
 from sloshopt.standard import standard_curve
 
-HERE = Path(__file__).resolve().parent
+RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("curve", "mesh", "allocator", "pair", "status", "H1_mm", "H2_mm", "wall_time_s", "solver_s", "load")
 CURVES = ("modified-sine", "modified-trapezoid", "gutman-f5", "cycloidal", "poly5")
 TCMALLOC = ctypes.util.find_library("tcmalloc_minimal")
@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--curves", nargs="+", default=list(CURVES))
     ap.add_argument("--mesh", default="study")
-    ap.add_argument("--out", default=str(HERE / "results" / "foam_allocator.csv"))
+    ap.add_argument("--out", default=str(RESULTS / "foam_allocator.csv"))
     ap.add_argument("--work-dir", default="/tmp/sloshopt-foam-allocator")
     args = ap.parse_args(argv)
     if not have_interfoam():

@@ -1,10 +1,10 @@
 """How well the tuned pendulum ranks a study's CFD results, against the first mode's frequency.
 
-    .venv/bin/python benchmarks/frequency_fit.py RESULTS_DIR [RESULTS_DIR ...] [--config config/config.yaml]
+    .venv/bin/python benchmarks/validation/frequency_fit.py RESULTS_DIR [RESULTS_DIR ...] [--config config/config.yaml]
         [--out benchmarks/results/frequency_fit]
 
 Each RESULTS_DIR is a finished study's ``results/<study>/`` (its ``genNNN/population.npz``
-and ``verdicts.csv``), for example the two CFD studies of ``benchmarks/cfd_study.py``.
+and ``verdicts.csv``), for example the two CFD studies of ``benchmarks/studies/cfd_study.py``.
 For every factor of ``sloshopt.frequency_fit.SCALES`` on the cylinder's frequencies
 (bottle and machine from ``--config``), the Spearman coefficient of the features'
 pendulum H1, H2 against the results' H1, H2; the fit's choice marked.  Writes
@@ -28,7 +28,7 @@ from sloshopt.pendulum import simulate
 from sloshopt.pymoo_ops import objectives_and_constraints
 from sloshopt.study import read_population, read_verdicts
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def study_results(root: Path, with_generation: bool = False):

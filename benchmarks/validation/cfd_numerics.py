@@ -8,13 +8,13 @@ and the wall time in ``benchmarks/results/cfd_numerics.csv`` (one row per run,
 appended as soon as it ends; a (curve, cells, variant) already there is not run
 again).  The h_max(t) series go to ``benchmarks/results/cfd_numerics/``.
 
-    .venv/bin/python benchmarks/cfd_numerics.py [--curve modified-sine|CURVE.csv] [--cells 15] [--small]
+    .venv/bin/python benchmarks/validation/cfd_numerics.py [--curve modified-sine|CURVE.csv] [--cells 15] [--small]
         [--variants euler euler-dt0.6ms cn0.9 cn0.9-dt0.6ms backward cn0.9-outer2 cn0.9-predictor
                     cn0.9-slip euler-alpha-subcycles3 euler-linear-momentum
                     euler-lust-momentum euler-calpha2 euler-calpha0.5 ... (VARIANTS below;
                     the euler-calpha2-gamg* ones change the case as shipped now)]
         [--work-dir DIR]
-    .venv/bin/python benchmarks/cfd_numerics.py --plot     # cfd_numerics.png from the recorded series
+    .venv/bin/python benchmarks/validation/cfd_numerics.py --plot     # cfd_numerics.png from the recorded series
 
 ``load`` is the 1-minute load average when the run started (2 cores: above 1.5,
 wall times are upper bounds).  Each variant changes the case as shipped when its row
@@ -45,7 +45,7 @@ from sloshopt.motion import MotionParams
 from sloshopt.specs import resolve_spec
 from sloshopt.standard import standard_curve
 
-HERE = Path(__file__).resolve().parent
+RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("case", "curve", "cells_per_radius", "variant", "ddt", "max_co", "max_delta_t_s", "cells", "status", "H1_mm", "H2_mm",
           "steps", "median_dt_s", "wall_time_s", "load", "H1_linear_mm", "H2_linear_mm")
 
@@ -133,7 +133,7 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
         mon = levels.monitor_series(case_dir, spec)
         H1, H2 = levels.objectives(mon, motion.t_c, t_r)
         t, h = levels.resample(mon, motion.t_c, 0.002)
-        series = HERE / "results" / "cfd_numerics" / f"{'small-' if small else ''}{curve}-{cells}-{variant}.csv"
+        series = RESULTS / "cfd_numerics" / f"{'small-' if small else ''}{curve}-{cells}-{variant}.csv"
         series.parent.mkdir(parents=True, exist_ok=True)
         np.savetxt(series, np.c_[t, 1e3 * h], delimiter=",", header="t_s,h_max_mm", comments="", fmt="%.6g")
     linear = linear_levels(samples[None], motion, 0.025, 0.025, t_r) if small else None
@@ -158,7 +158,7 @@ def plot(out_png: Path) -> None:
     from sloshopt.modal import cylinder_modes, wall_rise
     from sloshopt.motion import bottle_accelerations, wheel_kinematics
 
-    series = HERE / "results" / "cfd_numerics"
+    series = RESULTS / "cfd_numerics"
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(10, 7.5), constrained_layout=True)
     for variant in ("euler", "euler-dt0.6ms", "cn0.9", "cn0.9-dt0.6ms"):
         path = series / f"modified-sine-15-{variant}.csv"
@@ -193,7 +193,7 @@ def main(argv=None) -> int:
     ap.add_argument("--small", action="store_true", help="the small-amplitude cylinder instead of the bottle")
     ap.add_argument("--variants", nargs="+", default=["euler", "euler-dt0.6ms", "cn0.9", "cn0.9-dt0.6ms"], choices=list(VARIANTS))
     ap.add_argument("--work-dir", type=Path, default=Path("/tmp/sloshopt-cfd-numerics"))
-    ap.add_argument("--out", type=Path, default=HERE / "results" / "cfd_numerics.csv")
+    ap.add_argument("--out", type=Path, default=RESULTS / "cfd_numerics.csv")
     ap.add_argument("--plot", action="store_true", help="run nothing: draw cfd_numerics.png from the recorded series")
     args = ap.parse_args(argv)
     if args.plot:

@@ -1,7 +1,7 @@
 """What running a study through Slurm costs, on the one-node cluster of scripts/slurm/.
 
     scripts/slurm/start.sh
-    .venv/bin/python benchmarks/slurm_overhead.py [--generations 3] [--population 8] [--skip-cfd]
+    .venv/bin/python benchmarks/speed/slurm_overhead.py [--generations 3] [--population 8] [--skip-cfd]
 
 Runs in fresh temporary directories, each locally (`--cores 2`) and through
 `--executor slurm` (profiles/slurm + profiles/slurm-local):
@@ -30,7 +30,7 @@ import threading
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SLURM = ["--workflow-profile", str(REPO / "profiles/slurm"), "--profile", str(REPO / "profiles/slurm-local")]
 CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "render=false", "generations=1", "population=4", "study=c", "t_c=0.9", "cfd={mesh: smoke}", "surrogate_seeds={count: 0}"]

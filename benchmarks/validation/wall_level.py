@@ -1,6 +1,6 @@
 """What reading the level at the wall adds to H2, mesh by mesh.
 
-    .venv/bin/python benchmarks/wall_level.py [--curve SPEC] [--meshes study fine]
+    .venv/bin/python benchmarks/validation/wall_level.py [--curve SPEC] [--meshes study fine]
         [--variant euler] [--t-end 0.8] [--work-dir /tmp/sloshopt-wall-level]
 
 A column's level stands for the surface at the column's centre, half a cell from
@@ -10,7 +10,7 @@ highest level extrapolated to a wall face (``sloshopt.foam.levels``).  Each mesh
 case (default bottle; ``--curve``: a standard curve's name, universal:..., or a
 curve CSV, as ``sloshopt evaluate`` takes) runs serially up to ``--t-end`` with the
 fields written every 5 ms (``--variant``: the numerics of a
-``benchmarks/cfd_numerics.py`` variant; ``euler`` is the shipped case); over the
+``benchmarks/validation/cfd_numerics.py`` variant; ``euler`` is the shipped case); over the
 written times from t_r = 0.6 s on, ``levels.field_series`` gives the highest column
 level and the highest wall level, added to ``benchmarks/results/wall_level.csv``.
 A case that has run (``done`` in its directory) is not run again.  Rows before
@@ -35,7 +35,7 @@ from sloshopt.foam.run import run_case
 from sloshopt.motion import MotionParams
 from sloshopt.specs import resolve_spec
 
-HERE = Path(__file__).resolve().parent
+RESULTS = Path(__file__).resolve().parents[1] / "results"
 T_R = 0.6  # s, the residual window's start, as in the studies
 
 
@@ -65,10 +65,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--curve", default="modified-sine")
     ap.add_argument("--meshes", nargs="+", default=["study", "fine"], choices=list(PRESETS))
-    ap.add_argument("--variant", default="euler", help="a variant of benchmarks/cfd_numerics.py")
+    ap.add_argument("--variant", default="euler", help="a variant of benchmarks/validation/cfd_numerics.py")
     ap.add_argument("--t-end", type=float, default=0.8, help="s; the modified sine's H2 crest is at 0.70 s")
     ap.add_argument("--work-dir", type=Path, default=Path("/tmp/sloshopt-wall-level"))
-    ap.add_argument("--out", type=Path, default=HERE / "results" / "wall_level.csv")
+    ap.add_argument("--out", type=Path, default=RESULTS / "wall_level.csv")
     args = ap.parse_args(argv)
     if not have_interfoam():
         print(f"interFoam not found: {INSTALL_HINT}", file=sys.stderr)

@@ -1,6 +1,6 @@
 """Wall time and quality of the paper's 50 x 36 study on the surrogate.
 
-    .venv/bin/python benchmarks/study_wall.py [--cores 2]
+    .venv/bin/python benchmarks/speed/study_wall.py [--cores 2]
 
 Runs `snakemake --cores N` in a fresh temporary directory, then compares the
 final Pareto set with the modified sine (Table I No. 7) evaluated alike.
@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def main():

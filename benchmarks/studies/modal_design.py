@@ -24,11 +24,11 @@ wall faces, ``levels.wall_face_levels``, fitted by cos/sin(m phi), m = 0..3, at 
 the largest amplitude of each over [t_r, t_c]) and ``modal_design.png`` (CFD against linear
 H2; the residual's spectrum; its azimuthal modes).
 
-    .venv/bin/python benchmarks/modal_design.py [--designs 12:10:11.5 16:10:11.5 20:10:11.5 20:none:11.5]
+    .venv/bin/python benchmarks/studies/modal_design.py [--designs 12:10:11.5 16:10:11.5 20:10:11.5 20:none:11.5]
         [--mesh study] [--work-dir DIR]
-    .venv/bin/python benchmarks/modal_design.py --azimuthal   # only the modes, from the cases left in DIR
-    .venv/bin/python benchmarks/modal_design.py --plot        # only the figure
-    .venv/bin/python benchmarks/modal_design.py --modes-of CASE_DIR ...   # the modes of any run case
+    .venv/bin/python benchmarks/studies/modal_design.py --azimuthal   # only the modes, from the cases left in DIR
+    .venv/bin/python benchmarks/studies/modal_design.py --plot        # only the figure
+    .venv/bin/python benchmarks/studies/modal_design.py --modes-of CASE_DIR ...   # the modes of any run case
 
 A design is ``K:amax:h1`` (harmonics, peak |A| or ``none``, linear H1 bound in mm).
 """
@@ -55,12 +55,12 @@ from sloshopt.modal import linear_levels
 from sloshopt.motion import MotionParams
 from sloshopt.specs import resolve_spec
 
-HERE = Path(__file__).resolve().parent
-OUT = HERE / "results" / "modal_design"
-OPTIMUM = HERE / "results" / "cfd_study_optimum.csv"
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+OUT = RESULTS / "modal_design"
+OPTIMUM = RESULTS / "cfd_study_optimum.csv"
 FIELDS = ("curve", "harmonics", "amax", "h1_bound_mm", "peak_A", "linear_H1_mm", "linear_H2_mm", "status",
           "H1_mm", "H2_mm", "H1_vs_ms_pct", "H2_vs_ms_pct", "wall_time_s", "load")
-AZIMUTHAL = HERE / "results" / "modal_design_azimuthal.csv"
+AZIMUTHAL = RESULTS / "modal_design_azimuthal.csv"
 MODES = (0, 1, 2, 3)
 SCALES = (0.95, 1.0, 1.05)
 T_R = 0.6
@@ -211,7 +211,7 @@ def plot(out_png: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = list(csv.DictReader(open(HERE / "results" / "modal_design.csv")))
+    rows = list(csv.DictReader(open(RESULTS / "modal_design.csv")))
     fig, (left, right, modes) = plt.subplots(1, 3, figsize=(17, 4.8), constrained_layout=True)
     for k, r in enumerate(rows):
         x, y = float(r["linear_H2_mm"]), float(r["H2_mm"])
@@ -274,10 +274,10 @@ def main(argv=None) -> int:
             print(case, " ".join(f"{k} {v}" for k, v in azimuthal_modes(case).items()))
         return 0
     if args.azimuthal:
-        names = [r["curve"] for r in csv.DictReader(open(HERE / "results" / "modal_design.csv"))]
+        names = [r["curve"] for r in csv.DictReader(open(RESULTS / "modal_design.csv"))]
         write_azimuthal(Path(args.work_dir), names)
     if args.plot or args.azimuthal:
-        plot(HERE / "results" / "modal_design.png")
+        plot(RESULTS / "modal_design.png")
         return 0
     if not have_interfoam():
         print(f"interFoam not found: {INSTALL_HINT}", file=sys.stderr)
@@ -296,7 +296,7 @@ def main(argv=None) -> int:
         print(f"designed {name} in {time.monotonic() - t0:.0f} s: a = {np.round(a, 3).tolist()}", flush=True)
         todo.append((curve, {"harmonics": K, "amax": "" if amax is None else amax, "h1_bound_mm": h1}))
     todo += [(resolve_spec(str(OPTIMUM)), {}), (resolve_spec("modified-sine"), {})]
-    out = HERE / "results" / "modal_design.csv"
+    out = RESULTS / "modal_design.csv"
     rows = []
     for curve, extra in todo:
         lin = linear_levels(curve.samples[None], motion, RADIUS, DEPTH, T_R)
@@ -316,7 +316,7 @@ def main(argv=None) -> int:
         print(f"{curve.name}: linear {rows[-1]['linear_H1_mm']} / {rows[-1]['linear_H2_mm']} mm, CFD {cfd['status']} "
               f"{cfd['H1_mm']} / {cfd['H2_mm']} mm, {cfd['wall_time_s']} s", flush=True)
     write_azimuthal(Path(args.work_dir), [r["curve"] for r in rows])
-    plot(HERE / "results" / "modal_design.png")
+    plot(RESULTS / "modal_design.png")
     print(f"written {out}")
     return 0
 

@@ -10,7 +10,7 @@ model features take it (``sloshopt.modal``).  Rows
 are appended to ``OUT.csv`` as each run ends (a (curve, scale, mesh) already there is
 not run again); ``OUT.png`` draws H/theta_f against theta_f (``--plot`` redraws it).
 
-    benchmarks/amplitude_scaling.py benchmarks/results/cfd_study_optimum.csv modified-sine \\
+    benchmarks/validation/amplitude_scaling.py benchmarks/results/cfd_study_optimum.csv modified-sine \\
         --mesh study --scales 1 0.5 0.25 --out benchmarks/results/amplitude_scaling
 """
 
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "workflow"))
 
 FIELDS = ("curve", "mesh", "scale", "theta_f_rad", "status", "H1_mm", "H2_mm", "H1_linear_mm", "H2_linear_mm", "wall_s")

@@ -1,6 +1,6 @@
 """The default CFD study (screened, CFD in the loop) against plain NSGA-II on the same CFD budget.
 
-    .venv/bin/python benchmarks/cfd_study.py [--workdir DIR] [--out benchmarks/results]
+    .venv/bin/python benchmarks/studies/cfd_study.py [--workdir DIR] [--out benchmarks/results]
         [--reuse plain pendulum --reuse-from OLD.json]
 
 Stages (each resumable: the studies are Snakemake workflows, the extra runs are
@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "2"]
 
 
@@ -193,9 +193,12 @@ def run_pendulum(work: Path, summary: dict, log: Path) -> None:
 def write_table(s: dict, path: Path) -> None:
     ms = s["modified_sine_study_mesh"]
     rows = [("modified sine", ms["H1"], ms["H2"]),
-            (f"screened optimum {s['screened']['optimum']['id']}", s["screened"]["optimum"]["H1"], s["screened"]["optimum"]["H2"]),
-            (f"plain NSGA-II optimum {s['plain']['optimum']['id']}", s["plain"]["study_mesh"]["H1"], s["plain"]["study_mesh"]["H2"]),
-            ("retuned-pendulum surrogate pick", s["pendulum"]["study_mesh"]["H1"], s["pendulum"]["study_mesh"]["H2"])]
+            (f"screened optimum {s['screened']['optimum']['id']} ({s['screened']['optimum']['rule']})",
+             s["screened"]["optimum"]["H1"], s["screened"]["optimum"]["H2"]),
+            (f"plain NSGA-II optimum {s['plain']['optimum']['id']} ({s['plain']['optimum']['rule']})",
+             s["plain"]["study_mesh"]["H1"], s["plain"]["study_mesh"]["H2"]),
+            (f"retuned-pendulum surrogate pick {s['pendulum']['optimum']['id']} ({s['pendulum']['optimum']['rule']})",
+             s["pendulum"]["study_mesh"]["H1"], s["pendulum"]["study_mesh"]["H2"])]
     confirmed = [r for r in s["screened"]["confirmed"] if r["slot"] != "modified-sine" and r["status"] == "ok"]
     low_h2 = min(confirmed, key=lambda r: float(r["H2"]), default=None)
     bounded = [r for r in confirmed if float(r["H1"]) <= 0.75 * ms["H1"]]
