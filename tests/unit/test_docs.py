@@ -1,0 +1,330 @@
+"""The README and docs/ against the repository: links resolve, numbers match the result files.
+
+Links: every relative markdown link and image in README.md and docs/**/*.md must point at
+an existing file or folder (resolved from the page's folder); a ``#anchor`` into a page
+must name one of its headings.  Numbers: each result table preceded by
+``<!-- checked: NAME -->`` is compared, row by row and at the precision it is printed,
+with the committed file it quotes (the CHECKERS below); the README must have the default
+study's table.  A number in such a table that disagrees with its file, or a row the
+checker does not know, fails.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+import subprocess
+import sys
+import unicodedata
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+RESULTS = ROOT / "benchmarks" / "results"
+STUDY = RESULTS / "cfd_study" / "screened"
+
+FENCE = re.compile(r"^(```|~~~).*?^\1[^\n]*$", re.S | re.M)
+CODE_SPAN = re.compile(r"(`+)(?:(?!\1).)+?\1")
+LINK = re.compile(r"!?\[(?:[^\[\]]|\[[^\]]*\])*\]\(\s*<?([^)\s>]*)>?(?:\s+\"[^\"]*\")?\s*\)")
+REF_DEF = re.compile(r"^\s{0,3}\[[^\]]+\]:\s*<?(\S+?)>?(?:\s+.*)?$", re.M)
+HEADING = re.compile(r"^(#{1,6})\s+(.*?)\s*#*\s*$", re.M)
+MARKER = re.compile(r"<!--\s*checked:\s*([\w-]+)")
+ID = re.compile(r"\bg\d{3}-i\d{3}\b")
+
+
+def _prose(text: str) -> str:
+    """The page without fenced code blocks and code spans (links there are examples)."""
+    return CODE_SPAN.sub("", FENCE.sub("", text))
+
+
+def _targets(page: Path) -> list[str]:
+    text = _prose(page.read_text(encoding="utf-8"))
+    return LINK.findall(text) + REF_DEF.findall(text)
+
+
+def _is_external(target: str) -> bool:
+    return re.match(r"^[a-zA-Z][a-zA-Z0-9+.-]*:", target) is not None  # http:, https:, mailto:, ...
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, markup and punctuation dropped, spaces to dashes."""
+    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", heading)  # a link keeps its text
+    text = text.replace("`", "").replace("*", "").strip().lower()
+    text = "".join(ch for ch in text if ch in " -_" or unicodedata.category(ch)[0] in "LN")
+    return text.replace(" ", "-")
+
+
+def _anchors(page: Path) -> set[str]:
+    seen: dict[str, int] = {}
+    anchors = set()
+    for _, title in HEADING.findall(FENCE.sub("", page.read_text(encoding="utf-8"))):
+        slug = _slug(title)
+        n = seen.get(slug, 0)
+        seen[slug] = n + 1
+        anchors.add(slug if n == 0 else f"{slug}-{n}")
+    return anchors
+
+
+def _page_id(page: Path) -> str:
+    return str(page.relative_to(ROOT))
+
+
+def test_pages_exist():
+    assert (ROOT / "README.md").is_file()
+    assert (ROOT / "docs" / "index.md").is_file()
+    assert len(PAGES) > 2
+
+
+@pytest.mark.parametrize("page", PAGES, ids=_page_id)
+def test_relative_links_and_images_resolve(page):
+    broken = []
+    for target in _targets(page):
+        if not target or _is_external(target) or target.startswith("#"):
+            continue
+        path = target.split("#", 1)[0].split("?", 1)[0]
+        if not (page.parent / path).exists():
+            broken.append(target)
+    assert not broken, f"{_page_id(page)}: links to missing files: {broken}"
+
+
+@pytest.mark.parametrize("page", PAGES, ids=_page_id)
+def test_anchors_name_headings(page):
+    broken = []
+    for target in _targets(page):
+        if _is_external(target) or "#" not in target:
+            continue
+        path, anchor = target.split("#", 1)
+        dest = (page.parent / path) if path else page
+        if dest.suffix != ".md" or not dest.is_file():
+            continue  # a missing file is the other test's failure
+        if anchor not in _anchors(dest):
+            broken.append(target)
+    assert not broken, f"{_page_id(page)}: anchors that name no heading: {broken}"
+
+
+def test_readme_is_short():
+    lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= 250, f"README.md has {len(lines)} lines; at most 250"
+
+
+# --- result tables ------------------------------------------------------------------------
+
+
+def _cells(line: str) -> list[str]:
+    line = line.strip()
+    if line.startswith("|"):
+        line = line[1:]
+    if line.endswith("|") and not line.endswith("\\|"):
+        line = line[:-1]
+    return [c.strip() for c in re.split(r"(?<!\\)\|", line)]
+
+
+def _tables(page: Path) -> list[tuple[str, list[str], list[list[str]], int]]:
+    """Every ``(checker name, header, rows, line number)`` of a table after a checked marker."""
+    lines = page.read_text(encoding="utf-8").splitlines()
+    found = []
+    for i, line in enumerate(lines):
+        m = MARKER.search(line)
+        if not m:
+            continue
+        j = i + 1
+        while j < len(lines) and not lines[j].strip():
+            j += 1
+        block = []
+        while j < len(lines) and lines[j].lstrip().startswith("|"):
+            block.append(_cells(lines[j]))
+            j += 1
+        assert len(block) >= 3 and set("".join(block[1])) <= set("-: "), \
+            f"{_page_id(page)}:{i + 1}: a '<!-- checked: {m.group(1)} -->' marker must be followed by a table"
+        found.append((m.group(1), block[0], block[2:], i + 1))
+    return found
+
+
+def _plain(cell: str) -> str:
+    return cell.replace("**", "").replace("`", "").replace("\\|", "|").strip()
+
+
+def _number(cell: str) -> tuple[float, int]:
+    """A printed number and its decimals: ``'−30 %'`` -> (-30.0, 0), ``'12.96'`` -> (12.96, 2)."""
+    text = _plain(cell).replace("−", "-").replace("%", "").replace(",", "").replace("*", "").strip()
+    m = re.fullmatch(r"[-+]?\d+(?:\.(\d+))?", text)
+    assert m, f"not a number: {cell!r}"
+    return float(text), len(m.group(1) or "")
+
+
+def _agrees(cell: str, value: float, what: str) -> None:
+    shown, decimals = _number(cell)
+    assert abs(value - shown) <= 0.5 * 10.0 ** -decimals + 1e-9, \
+        f"{what}: the page says {_plain(cell)}, the result file gives {value:.6g}"
+
+
+def _percent(value: float, reference: float) -> float:
+    return 100.0 * (value / reference - 1.0)
+
+
+def _read_csv(path: Path) -> list[dict]:
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def _study_json() -> dict:
+    return json.loads((RESULTS / "cfd_study.json").read_text())
+
+
+def _check_levels(header, rows, values: dict, reference: tuple[float, float], where: str) -> int:
+    """Rows naming an id (or the modified sine) against ``values[id] = {H1, H2[, loop_H1, loop_H2]}`` in m."""
+    checked = 0
+    for row in rows:
+        label = _plain(row[0])
+        m = ID.search(label)
+        key = m.group(0) if m else ("modified-sine" if "modified sine" in label.lower() else None)
+        assert key in values, f"{where}: row {label!r} names no curve of the result file"
+        v = values[key]
+        for name, cell in zip(header[1:], row[1:]):
+            name = _plain(name)
+            if not _plain(cell) or not re.search(r"\d", cell):
+                continue
+            what = f"{where}, {label}, {name}"
+            if "smoke" in name and "/" in name:
+                loop = [c.strip() for c in _plain(cell).split("/")]
+                _agrees(loop[0], 1e3 * v["loop_H1"], what + " (H1)")
+                _agrees(loop[1], 1e3 * v["loop_H2"], what + " (H2)")
+            elif re.fullmatch(r"H[12] \(mm\)", name):
+                _agrees(cell, 1e3 * v[name[:2]], what)
+            elif re.fullmatch(r"H[12] vs modified sine", name):
+                k = name[:2]
+                _agrees(cell, _percent(v[k], reference[0 if k == "H1" else 1]), what)
+            elif name == "H1 / H2 (mm)" or name.endswith("H1 / H2 (mm)"):
+                pair = [c.strip() for c in _plain(cell).split("/")]
+                _agrees(pair[0], 1e3 * v["H1"], what + " (H1)")
+                _agrees(pair[1], 1e3 * v["H2"], what + " (H2)")
+            else:
+                raise AssertionError(f"{what}: column unknown to the checker")
+        checked += 1
+    return checked
+
+
+def _confirmed_values() -> tuple[dict, tuple[float, float]]:
+    values = {}
+    for r in _read_csv(STUDY / "confirm" / "confirmed.csv"):
+        assert r["units"] == "m"
+        key = "modified-sine" if r["slot"] == "modified-sine" else r["id"]
+        values[key] = {k: float(r[k]) for k in ("H1", "H2", "loop_H1", "loop_H2")}
+    ms = values["modified-sine"]
+    return values, (ms["H1"], ms["H2"])
+
+
+def check_confirmed(header, rows, where):
+    """The confirmation table of the default study (``confirm/confirmed.csv``, metres)."""
+    values, reference = _confirmed_values()
+    return _check_levels(header, rows, values, reference, where)
+
+
+def check_alternatives(header, rows, where):
+    """Each arm's pick on the study mesh (``cfd_study.json``, metres)."""
+    d = _study_json()
+    ms = d["modified_sine_study_mesh"]
+    values = {"modified-sine": ms,
+              d["screened"]["optimum"]["id"]: d["screened"]["optimum"],
+              d["plain"]["optimum"]["id"]: d["plain"]["study_mesh"],
+              d["pendulum"]["optimum"]["id"]: d["pendulum"]["study_mesh"]}
+    return _check_levels(header, rows, values, (ms["H1"], ms["H2"]), where)
+
+
+def check_loop(header, rows, where):
+    """The loop fronts on the smoke mesh (``cfd_study.json`` ``loop_smoke``: m, m²)."""
+    d = _study_json()
+    runs = {"screened": d["screened"]["evaluations_loop"], "plain": d["plain"]["evaluations_loop"]}
+    columns = {"best H1 (mm)": ("best_H1", 1e3), "best H2 (mm)": ("best_H2", 1e3), "hypervolume (mm²)": ("hypervolume", 1e6)}
+    checked = 0
+    for row in rows:
+        label = _plain(row[0]).lower()
+        arm = "plain" if "plain" in label else "screened" if "screened" in label else None
+        assert arm, f"{where}: row {row[0]!r} is neither the screened nor the plain arm"
+        for name, cell in zip(header[1:], row[1:]):
+            name = _plain(name)
+            if name == "CFD runs":
+                _agrees(cell, runs[arm], f"{where}, {arm}, {name}")
+            else:
+                key, scale = columns[name]
+                _agrees(cell, scale * d["loop_smoke"][arm][key], f"{where}, {arm}, {name}")
+        checked += 1
+    return checked
+
+
+def check_mesh_convergence(header, rows, where):
+    """The mesh-convergence table (``cfd_mesh_convergence.csv``, mm and s)."""
+    data = {(r["curve"], r["preset"]): r for r in _read_csv(RESULTS / "cfd_mesh_convergence.csv")
+            if r["drive"] == "acceleration" and r["geometry"] == "bottle"}
+    columns = {"cells": "cells", "H1 (mm)": "H1_mm", "H2 (mm)": "H2_mm", "wall (s)": "wall_time_s"}
+    curve = None
+    checked = 0
+    for row in rows:
+        curve = _plain(row[0]).lower().replace(" ", "-") or curve
+        key = (curve, _plain(row[1]))
+        assert key in data, f"{where}: no run {key} in cfd_mesh_convergence.csv"
+        for name, cell in zip(header[2:], row[2:]):
+            _agrees(cell, float(data[key][columns[_plain(name)]]), f"{where}, {key}, {_plain(name)}")
+        checked += 1
+    return checked
+
+
+def check_standard_curves(header, rows, where):
+    """Table I's characteristic values against ``sloshopt curves``."""
+    out = subprocess.run([sys.executable, "-m", "sloshopt.cli", "curves"], capture_output=True, text=True, check=True,
+                         cwd=ROOT).stdout
+    values = {}
+    for line in out.splitlines()[1:]:
+        parts = line.split()
+        if len(parts) >= 5 and parts[0].isdigit():
+            values[int(parts[0])] = {"name": parts[1], "Vm": float(parts[2]), "Am": float(parts[3]), "Jm": float(parts[4])}
+    checked = 0
+    for row in rows:
+        number = int(_plain(row[0]))
+        assert _plain(row[1]).split()[0] == values[number]["name"], f"{where}: No. {number} is not {row[1]!r}"
+        for name, cell in zip(header[2:], row[2:]):
+            if _plain(name) in ("Vm", "Am", "Jm"):
+                _agrees(cell, values[number][_plain(name)], f"{where}, No. {number}, {_plain(name)}")
+        checked += 1
+    assert checked == 16, f"{where}: {checked} of the 16 standard curves"
+    return checked
+
+
+CHECKERS = {
+    "confirmed": check_confirmed,
+    "alternatives": check_alternatives,
+    "loop": check_loop,
+    "mesh_convergence": check_mesh_convergence,
+    "standard_curves": check_standard_curves,
+}
+
+TABLES = [(page, *t) for page in PAGES for t in _tables(page)]
+
+
+@pytest.mark.parametrize("page,name,header,rows,line", TABLES,
+                         ids=[f"{_page_id(p)}:{line}:{n}" for p, n, _, _, line in TABLES])
+def test_result_table_matches_its_file(page, name, header, rows, line):
+    assert name in CHECKERS, f"{_page_id(page)}:{line}: no checker {name!r} (known: {', '.join(CHECKERS)})"
+    assert CHECKERS[name](header, rows, f"{_page_id(page)}:{line}") == len(rows) > 0
+
+
+def test_readme_result_table_is_the_default_study():
+    """The README shows the modified sine and the committed optimum, with its ratios, on the study mesh."""
+    tables = [t for t in _tables(ROOT / "README.md") if t[0] == "confirmed"]
+    assert len(tables) == 1, "README.md needs one '<!-- checked: confirmed -->' result table"
+    _, header, rows, _ = tables[0]
+    optimum = json.loads((STUDY / "report" / "optimum.json").read_text())
+    labels = [_plain(r[0]) for r in rows]
+    assert any("modified sine" in x.lower() for x in labels), "the README's table lacks the modified sine"
+    row = next((r for r in rows if optimum["id"] in r[0]), None)
+    assert row is not None, f"the README's table lacks the optimum {optimum['id']} of report/optimum.json"
+    assert "optimum" in _plain(row[0]).lower()
+    assert [_plain(h) for h in header[1:]] == ["H1 (mm)", "H2 (mm)", "H1 vs modified sine", "H2 vs modified sine"]
+    # the ratios agree with the report's own table of the standard curves as well
+    opt = next(r for r in _read_csv(STUDY / "report" / "standards.csv") if r["no"] == "opt")
+    assert optimum["id"] in opt["curve"]
+    _agrees(row[3], 100 * (float(opt["H1_vs_modified_sine"]) - 1), "README, optimum, H1 vs standards.csv")
+    _agrees(row[4], 100 * (float(opt["H2_vs_modified_sine"]) - 1), "README, optimum, H2 vs standards.csv")
