@@ -53,7 +53,7 @@ pendulum_l: 0.0082
 gravity: 9.81
 c_m: 0.05
 reading: physical
-# the CFD evaluator: mesh preset and bottle (README, "The CFD evaluator")
+# the CFD evaluator: mesh preset and bottle (docs/cfd.md, docs/bottles.md)
 cfd:
   mesh: smoke
 resources:

@@ -44,7 +44,7 @@ def test_breed_redraws_until_monotone(preset_samples, rng):
     i = np.array([rng.choice(len(P), 2, replace=False) for _ in range(400)])
     free, _ = breed(P[i[:, 0]], P[i[:, 1]], P, 1.0, 0.1, np.random.default_rng(1), redraws=0)
     kept, draws = breed(P[i[:, 0]], P[i[:, 1]], P, 1.0, 0.1, np.random.default_rng(1), redraws=100)
-    # With sigma_c = 1 a sizeable share of free children is non-monotone (the README: about a quarter).
+    # With sigma_c = 1 a sizeable share of free children is non-monotone (docs/study.md: about a quarter).
     share = np.mean(free[:, 1].min(axis=1) < -1e-9)
     assert 0.1 < share < 0.5, share
     assert np.all(kept[:, 1].min(axis=1) >= -MIN_V_ROUNDING)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
-from sloshopt.standard import standard_curve
+from sloshopt.curves.standard import standard_curve
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("curve", "mesh", "allocator", "pair", "status", "H1_mm", "H2_mm", "wall_time_s", "solver_s", "load")

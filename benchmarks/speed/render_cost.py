@@ -29,10 +29,10 @@ import sys
 import time
 from pathlib import Path
 
-from sloshopt import render
+from sloshopt.figures import offscreen, render
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
-from sloshopt.standard import standard_curve
+from sloshopt.curves.standard import standard_curve
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("mesh", "mode", "write_interval_s", "cells", "H1_mm", "H2_mm", "evaluation_wall_s", "evaluation_cpu_s",
@@ -74,7 +74,7 @@ def run_one(mesh: str, work: Path, write_interval: float | None) -> dict:
            "H1_mm": round(result.H1 * 1e3, 3), "H2_mm": round(result.H2 * 1e3, 3),
            "evaluation_wall_s": round(wall, 2), "evaluation_cpu_s": round(cpu, 2), "case_MB": _mb(work / "case")}
     if write_interval is not None:
-        render.check_offscreen()
+        offscreen.check_offscreen()
         t0 = time.perf_counter()
         pair = render.render_instants([("modified sine", work / "case", result)], work / "render.png")
         strip = render.frame_strip(work / "case", work / "frames.png", result=result)

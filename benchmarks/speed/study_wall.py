@@ -25,7 +25,7 @@ def main():
     parser.add_argument("--cores", type=int, default=2)
     args = parser.parse_args()
     from sloshopt.evaluators import SurrogateEvaluator
-    from sloshopt.standard import standard_curve
+    from sloshopt.curves.standard import standard_curve
 
     with tempfile.TemporaryDirectory() as work:
         start = time.perf_counter()

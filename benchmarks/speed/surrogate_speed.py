@@ -15,10 +15,10 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from sloshopt.motion import MotionParams
-from sloshopt.pendulum import PendulumParams, simulate
-from sloshopt.universal import universal_samples_batch
-from sloshopt.curves import grid
+from sloshopt.physics.motion import MotionParams
+from sloshopt.physics.pendulum import PendulumParams, simulate
+from sloshopt.curves.universal import universal_samples_batch
+from sloshopt.curves.curve import grid
 
 
 def rate(samples, threads, repeats=3):

@@ -35,8 +35,8 @@ sys.path.insert(0, str(ROOT / "workflow"))
 
 def directions(start: np.ndarray, max_end_A: float) -> tuple[list[str], np.ndarray]:
     """The standard curves usable as directions (their ends are dwell-rise-dwell) and s_k - x, (K, 4, n)."""
-    from sloshopt.genetics import shape_violations
-    from sloshopt.standard import standard_curves
+    from sloshopt.optimize.genetics import shape_violations
+    from sloshopt.curves.standard import standard_curves
 
     curves = [c for c in standard_curves(start.shape[-1]) if shape_violations(c.samples, max_end_A)[0, 1] <= 0]
     return [c.name for c in curves], np.stack([c.samples - start for c in curves])
@@ -89,7 +89,7 @@ def main(argv=None) -> int:
 
     import yaml
 
-    from sloshopt.config import StudySettings
+    from sloshopt.study.config import StudySettings
 
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
     mesh = args.mesh or settings.cfd.get("mesh")
@@ -101,9 +101,9 @@ def main(argv=None) -> int:
 
     from scipy.optimize import minimize
 
-    from sloshopt.curves import Curve, read_curve_csv, write_curve_csv
+    from sloshopt.curves.curve import Curve, read_curve_csv, write_curve_csv
     from sloshopt.evaluators.cfd import CFDEvaluator
-    from sloshopt.genetics import DEFAULT_MAX_END_A
+    from sloshopt.optimize.genetics import DEFAULT_MAX_END_A
 
     cfd = replace(settings.cfd_settings(mesh), work_dir=args.workdir)
     evaluator = CFDEvaluator(cfd)

@@ -54,7 +54,7 @@ def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float:
 
 def study_mesh_result(workdir: Path, name: str, curve_csv: Path) -> dict:
     """H1, H2 (m) of one curve with the CFD evaluator on the study mesh (cached as JSON)."""
-    from sloshopt.curves import read_curve_csv
+    from sloshopt.curves.curve import read_curve_csv
     from sloshopt.evaluators.base import read_result, write_result
     from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 
@@ -177,8 +177,8 @@ def run_plain(work: Path, p_res: Path, summary: dict, out: Path, log: Path) -> N
 def run_pendulum(work: Path, summary: dict, log: Path) -> None:
     """The 50 x 36 surrogate study with the pendulum retuned to the bottle's first mode; its pick on the study mesh."""
     from sloshopt.foam import DEFAULT_BOTTLE
-    from sloshopt.pendulum import PendulumParams
-    from sloshopt.surrogate_seeds import tuned_pendulum
+    from sloshopt.physics.pendulum import PendulumParams
+    from sloshopt.study.surrogate_seeds import tuned_pendulum
 
     b = DEFAULT_BOTTLE
     l_tuned = tuned_pendulum(float(b.radius(b.rest_level)), b.rest_level, PendulumParams()).l

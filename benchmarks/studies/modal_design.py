@@ -47,13 +47,13 @@ from scipy import special
 from scipy.linalg import null_space
 from scipy.optimize import minimize
 
-from sloshopt.curves import Curve, grid, write_curve_csv
+from sloshopt.curves.curve import Curve, grid, write_curve_csv
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, have_interfoam
 from sloshopt.foam.levels import wall_face_levels
-from sloshopt.modal import linear_levels
-from sloshopt.motion import MotionParams
-from sloshopt.specs import resolve_spec
+from sloshopt.physics.modal import linear_levels
+from sloshopt.physics.motion import MotionParams
+from sloshopt.curves.specs import resolve_spec
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 OUT = RESULTS / "modal_design"

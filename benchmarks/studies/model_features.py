@@ -32,11 +32,11 @@ import yaml
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
 from frequency_fit import study_results  # noqa: E402  (benchmarks/validation/frequency_fit.py)
 
-from sloshopt.config import StudySettings, validate_config
-from sloshopt.features import FEATURE_NAMES, curve_features
-from sloshopt.frequency_fit import fit_frequency
-from sloshopt.modal import linear_levels
-from sloshopt.model import fit_model
+from sloshopt.study.config import StudySettings, validate_config
+from sloshopt.optimize.features import FEATURE_NAMES, curve_features
+from sloshopt.optimize.frequency_fit import fit_frequency
+from sloshopt.physics.modal import linear_levels
+from sloshopt.optimize.model import fit_model
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ("cylinder", "replaced", "added")

@@ -51,12 +51,12 @@ class PredictingEvaluator:
 
 def predictor(name: str, samples: np.ndarray, F: np.ndarray, settings):
     """predict(samples (B, 4, n)) -> H (B, 2) in m: the study's model fitted to (samples, F), or linear theory."""
-    from sloshopt.features import curve_features
-    from sloshopt.modal import linear_levels
-    from sloshopt.model import fit_model
-    from sloshopt.study import _fitted_mode
+    from sloshopt.optimize.features import curve_features
+    from sloshopt.physics.modal import linear_levels
+    from sloshopt.optimize.model import fit_model
+    from sloshopt.study.steps import fitted_mode
 
-    fs, mode_line = _fitted_mode(settings.feature_settings(), samples, F, settings.screening)
+    fs, mode_line = fitted_mode(settings.feature_settings(), samples, F, settings.screening)
     print(mode_line)
     if name == "linear":
         def linear(x):
@@ -73,18 +73,19 @@ def predicted_front(results: Path, settings, name: str, generations: int, popula
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
 
-    from sloshopt.nsga import non_dominated
-    from sloshopt.pymoo_ops import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
-    from sloshopt.study import _read_seeds, _training_data, read_population
+    from sloshopt.optimize.nsga import non_dominated
+    from sloshopt.optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
+    from sloshopt.study.records import read_population, read_seeds
+    from sloshopt.study.steps import training_data
 
     b = settings.breeding()
     pops = sorted(results.glob("gen[0-9][0-9][0-9]/population.npz"))
     if not pops:
         raise SystemExit(f"{results}: no genNNN/population.npz (not a finished study's results directory)")
-    samples, F, ids = _training_data(b.max_end_A, pops, [p.parent / "verdicts.csv" for p in pops])
+    samples, F, ids = training_data(b.max_end_A, pops, [p.parent / "verdicts.csv" for p in pops])
     predict = predictor(name, samples, F, settings)
     survivors = read_population(pops[-1].parent / "survivors.npz")
-    _, seeds = _read_seeds(results / "seeds.npz")
+    _, seeds = read_seeds(results / "seeds.npz")
     algorithm = NSGA2(pop_size=population, sampling=SeedSampling(survivors["samples"], settings.sigma_c, settings.sigma_m),
                       crossover=CurveCrossover(settings.sigma_c), mutation=CurveMutation(seeds, settings.sigma_m),
                       eliminate_duplicates=False)
@@ -98,8 +99,8 @@ def predicted_front(results: Path, settings, name: str, generations: int, popula
 
 def cfd_check(samples: np.ndarray, settings) -> np.ndarray:
     """H1, H2 (m) of curves (K, 4, n) from interFoam on the study's loop mesh, (K, 2)."""
-    from sloshopt.curves import Curve
-    from sloshopt.study import make_evaluator
+    from sloshopt.curves.curve import Curve
+    from sloshopt.study.steps import make_evaluator
 
     results = make_evaluator(settings).evaluate([Curve(x, f"check{k}") for k, x in enumerate(samples)])
     return np.array([[r.H1, r.H2] if r.ok else [np.nan, np.nan] for r in results])
@@ -112,7 +113,7 @@ def plot(out_png: Path, F, Fm, checked, ms, label: str) -> None:
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FormatStrFormatter
 
-    from sloshopt.nsga import non_dominated
+    from sloshopt.optimize.nsga import non_dominated
 
     ok = np.isfinite(F).all(axis=1)
     front = non_dominated(F, ok)
@@ -148,9 +149,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     import yaml
 
-    from sloshopt.config import StudySettings
-    from sloshopt.confirm import REFERENCE
-    from sloshopt.study import individual_ids, seed_index
+    from sloshopt.study.config import StudySettings
+    from sloshopt.study.confirm import REFERENCE
+    from sloshopt.study.records import individual_ids, seed_index
 
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
     F, ids, X, Fm = predicted_front(args.results, settings, args.predictor, args.generations, args.population)
@@ -166,7 +167,7 @@ def main(argv=None) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     np.savetxt(out.with_suffix(".csv"), np.column_stack([1e3 * Fm, 1e3 * cfd]), delimiter=",", fmt="%.6g",
                comments="", header="predicted_H1_mm,predicted_H2_mm,cfd_H1_mm,cfd_H2_mm")
-    from sloshopt.curves import Curve, write_curve_csv
+    from sloshopt.curves.curve import Curve, write_curve_csv
 
     for rank, k in enumerate(picks):  # the checked curves, to run on another mesh (sloshopt evaluate CSV)
         write_curve_csv(Curve(X[k], f"{args.predictor}-check{rank}"), out.parent / f"{out.name}-check{rank}.csv")

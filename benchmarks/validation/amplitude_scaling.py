@@ -6,7 +6,7 @@ nonlinear one?  And what does that do to a margin stated against the modified si
 Each curve runs on the study config's bottle and motion, theta_f scaled by each of
 ``--scales``, on one mesh; beside each run, the linear wall rise of the upright
 cylinder of the bottle's radius at the rest level and the rest depth, as the study's
-model features take it (``sloshopt.modal``).  Rows
+model features take it (``sloshopt.physics.modal``).  Rows
 are appended to ``OUT.csv`` as each run ends (a (curve, scale, mesh) already there is
 not run again); ``OUT.png`` draws H/theta_f against theta_f (``--plot`` redraws it).
 
@@ -84,10 +84,10 @@ def main(argv=None) -> int:
 
     import yaml
 
-    from sloshopt.config import StudySettings
+    from sloshopt.study.config import StudySettings
     from sloshopt.evaluators.cfd import CFDEvaluator
-    from sloshopt.modal import linear_levels
-    from sloshopt.specs import resolve_spec
+    from sloshopt.physics.modal import linear_levels
+    from sloshopt.curves.specs import resolve_spec
 
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
     base = replace(settings.cfd_settings(args.mesh), work_dir=args.workdir)

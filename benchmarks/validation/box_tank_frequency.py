@@ -33,9 +33,9 @@ from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings  # noqa: E402
 from sloshopt.foam import INSTALL_HINT, have_interfoam  # noqa: E402
 from sloshopt.foam.geometry import read_surface  # noqa: E402
 from sloshopt.foam.levels import wall_face_levels  # noqa: E402
-from sloshopt.motion import MotionParams  # noqa: E402
-from sloshopt.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency  # noqa: E402
-from sloshopt.standard import standard_curve  # noqa: E402
+from sloshopt.physics.motion import MotionParams  # noqa: E402
+from sloshopt.physics.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency  # noqa: E402
+from sloshopt.curves.standard import standard_curve  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "box_tank_frequency.csv"
 FIELDS = ("a_m", "b_m", "mesh", "cells", "cells_along_motion", "status", "f_measured_hz", "f_tank_hz",

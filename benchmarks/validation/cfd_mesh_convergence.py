@@ -36,7 +36,7 @@ from scipy.optimize import brentq
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, cylinder, have_interfoam
 from sloshopt.foam.mesh import PRESETS
-from sloshopt.standard import standard_curve
+from sloshopt.curves.standard import standard_curve
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("curve", "preset", "drive", "geometry", "cells", "dx_mm", "H1_mm", "H2_mm", "status", "wall_time_s",

@@ -40,10 +40,10 @@ from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, acceleration, cylinder, 
 from sloshopt.foam.case import RunControl, write_case
 from sloshopt.foam.mesh import MeshPreset
 from sloshopt.foam.run import run_case
-from sloshopt.modal import linear_levels
-from sloshopt.motion import MotionParams
-from sloshopt.specs import resolve_spec
-from sloshopt.standard import standard_curve
+from sloshopt.physics.modal import linear_levels
+from sloshopt.physics.motion import MotionParams
+from sloshopt.curves.specs import resolve_spec
+from sloshopt.curves.standard import standard_curve
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("case", "curve", "cells_per_radius", "variant", "ddt", "max_co", "max_delta_t_s", "cells", "status", "H1_mm", "H2_mm",
@@ -155,8 +155,8 @@ def plot(out_png: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sloshopt.modal import cylinder_modes, wall_rise
-    from sloshopt.motion import bottle_accelerations, wheel_kinematics
+    from sloshopt.physics.modal import cylinder_modes, wall_rise
+    from sloshopt.physics.motion import bottle_accelerations, wheel_kinematics
 
     series = RESULTS / "cfd_numerics"
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(10, 7.5), constrained_layout=True)

@@ -21,9 +21,9 @@ import numpy as np
 
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
-from sloshopt.plots import plot_series
-from sloshopt.spectra import cylinder_mode_frequency, dominant_frequency
-from sloshopt.standard import standard_curve
+from sloshopt.figures.plots import plot_series
+from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
+from sloshopt.curves.standard import standard_curve
 
 OUT = Path(__file__).resolve().parents[1] / "results"
 

@@ -5,7 +5,7 @@
 
 Each RESULTS_DIR is a finished study's ``results/<study>/`` (its ``genNNN/population.npz``
 and ``verdicts.csv``), for example the two CFD studies of ``benchmarks/studies/cfd_study.py``.
-For every factor of ``sloshopt.frequency_fit.SCALES`` on the cylinder's frequencies
+For every factor of ``sloshopt.optimize.frequency_fit.SCALES`` on the cylinder's frequencies
 (bottle and machine from ``--config``), the Spearman coefficient of the features'
 pendulum H1, H2 against the results' H1, H2; the fit's choice marked.  Writes
 ``frequency_fit.csv`` and ``frequency_fit.png`` in ``--out``.
@@ -21,12 +21,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sloshopt.config import StudySettings, validate_config
-from sloshopt.frequency_fit import SCALES, fit_frequency
-from sloshopt.features import feature_pendulum
-from sloshopt.pendulum import simulate
-from sloshopt.pymoo_ops import objectives_and_constraints
-from sloshopt.study import read_population, read_verdicts
+from sloshopt.study.config import StudySettings, validate_config
+from sloshopt.optimize.frequency_fit import SCALES, fit_frequency
+from sloshopt.optimize.features import feature_pendulum
+from sloshopt.physics.pendulum import simulate
+from sloshopt.optimize.operators import objectives_and_constraints
+from sloshopt.study.records import read_population, read_verdicts
 
 ROOT = Path(__file__).resolve().parents[2]
 

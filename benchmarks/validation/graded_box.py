@@ -103,8 +103,8 @@ def run(curve: str, variant: str, work_dir: Path) -> dict:
     from sloshopt.foam.case import RunControl, write_case
     from sloshopt.foam.mesh import preset
     from sloshopt.foam.run import run_case
-    from sloshopt.motion import MotionParams
-    from sloshopt.standard import standard_curve
+    from sloshopt.physics.motion import MotionParams
+    from sloshopt.curves.standard import standard_curve
 
     case_dir = work_dir / f"{curve}-{variant}"
     shutil.rmtree(case_dir, ignore_errors=True)

@@ -10,8 +10,8 @@ import argparse
 import time
 from pathlib import Path
 
-from sloshopt.paper import PAPER_RESULTS, run_section4, summarize
-from sloshopt.pendulum import PendulumParams
+from sloshopt.optimize.paper import PAPER_RESULTS, run_section4, summarize
+from sloshopt.physics.pendulum import PendulumParams
 
 
 def main():

@@ -32,8 +32,8 @@ from sloshopt.foam import levels as lv
 from sloshopt.foam.case import RunControl, write_case
 from sloshopt.foam.mesh import PRESETS
 from sloshopt.foam.run import run_case
-from sloshopt.motion import MotionParams
-from sloshopt.specs import resolve_spec
+from sloshopt.physics.motion import MotionParams
+from sloshopt.curves.specs import resolve_spec
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 T_R = 0.6  # s, the residual window's start, as in the studies

@@ -1,6 +1,6 @@
 # The report: figures and tables under results/<study>/report/, collected by
 #   snakemake --report report.html   (or report.zip)
-# Captions: workflow/report/*.rst.  The optimum rule: sloshopt/optimum.py.
+# Captions: workflow/report/*.rst.  The optimum rule: sloshopt/optimize/optimum.py.
 
 import shutil
 import sys

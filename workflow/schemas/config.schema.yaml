@@ -78,7 +78,7 @@ properties:
       study run first (seconds): NSGA-II on the dual pendulum
       retuned to the bottle's first sloshing mode; `count` curves spread along its
       front join the standard curves and `extra_seeds` in generation 0, so
-      `population` must hold 16 + extra seeds + count (README, "Screened studies")
+      `population` must hold 16 + extra seeds + count (docs/study.md, "Screened studies")
     properties:
       count: {type: integer, minimum: 0, maximum: 100, default: 0, description: "seed curves taken from the surrogate's front; 0: no surrogate study"}
       generations: {type: integer, minimum: 1, maximum: 1000, default: 50, description: "generations of the surrogate study"}
@@ -139,7 +139,7 @@ properties:
   reading:
     enum: [physical, paper]
     default: physical
-    description: surrogate reading of eq 15 (README, "The surrogate")
+    description: surrogate reading of eq 15 (docs/method.md, "The dual-pendulum surrogate")
   step:
     type: number
     exclusiveMinimum: 0
@@ -152,7 +152,7 @@ properties:
     description: >
       plain: NSGA-II with an evaluation of every child (the paper); screened:
       each generation breeds a pool of candidates and evaluates only the most
-      promising by a model fitted to the study's own results (README, "Screened studies")
+      promising by a model fitted to the study's own results (docs/study.md, "Screened studies")
   screening:
     type: object
     additionalProperties: false
@@ -185,7 +185,7 @@ properties:
   cfd:
     type: object
     default: {}
-    description: settings of the CFD evaluator (README, "The CFD evaluator")
+    description: settings of the CFD evaluator (docs/cfd.md)
   resources:
     type: object
     additionalProperties: false

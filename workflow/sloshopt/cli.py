@@ -334,7 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--evaluator", choices=("surrogate", "cfd"), default=None,
                    help="default surrogate, or the --config file's evaluator")
     p.add_argument("--reading", choices=("physical", "paper"), default="physical",
-                   help="surrogate model reading (see README)")
+                   help="surrogate model reading (see docs/method.md)")
     p.add_argument("--mesh", choices=("smoke", "study", "fine"), default=None,
                    help="CFD mesh preset (default study, or the --config file's cfd.mesh)")
     p.add_argument("--bottle", metavar="PATH", default=None,

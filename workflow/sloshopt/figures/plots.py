@@ -3,7 +3,7 @@
 Each ``plot_*`` function takes plain arrays and an output path, draws one PNG
 (matplotlib's Agg canvas, no pyplot state, so jobs may draw in parallel
 threads) and returns the data it plotted, for tests.  The report's workflow
-steps that read a study's files and call them are in ``report_steps``.
+steps that read a study's files and call them are in ``figures.report``.
 """
 
 from __future__ import annotations

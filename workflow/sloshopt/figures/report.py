@@ -1,7 +1,7 @@
 """The report's workflow steps: a study's files in, a figure or table out.
 
 Each ``*_step`` receives the paths its rule declares and calls a plot function
-of ``plots`` or ``screening_figures``.
+of ``plots`` or ``screening``.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Figures of the screened loop and the confirmation (their report steps: ``report_steps``).
+"""Figures of the screened loop and the confirmation (their report steps: ``figures.report``).
 
 ``plot_model_accuracy``: the model's held-out accuracy per generation (rank
 correlation and median relative error of the predictions made before the

@@ -29,7 +29,7 @@ is damped numerically on coarse meshes): ``smoke`` is 20 % below ``fine``.
 All use maxCo = maxAlphaCo = 0.5 and a maximum time step of 5 ms capped at
 0.8 x the capillary-wave limit (3.3 / 1.8 / 1.2 ms), with implicit Euler time
 stepping.  Measured alternatives (``benchmarks/cfd_numerics.py``, with the case of before
-the level at the wall, cAlpha 2 and GAMG; README, "Mesh convergence"): a 3 x smaller
+the level at the wall, cAlpha 2 and GAMG; docs/cfd.md, "Mesh convergence"): a 3 x smaller
 step raises H2 on ``study`` by 9.5 % at 2.4 x the cost; Crank-Nicolson raises it
 by 22 % at the same cost, but it (and backward) makes the free residual wave of
 the small-amplitude cylinder grow (H2 +60 % over linear theory), so neither is

@@ -16,7 +16,7 @@ become differences):
     (``frequency_scale`` x the cylinder's, ``frequency_fit``; equal to the
     previous two before a fit).  Added to the cylinder's features, not in their
     place: the model's per-feature length scales weigh them (replacing them
-    cost the H2 model in the first screened generation, README).
+    cost the H2 model in the first screened generation, docs/method.md).
 ``peak_acceleration``
     the largest lateral acceleration of the bottle, |(R theta'', R theta'^2)|, m/s^2.
 """

@@ -5,7 +5,7 @@ the tangential acceleration R theta'' and phi_y by the centripetal R theta'^2
 (eq 15), with viscous damping c/m.  The tilt of the combined pendulum is
 phi = arctan sqrt(tan^2 phi_x + tan^2 phi_y) (eq 14).
 
-Two readings of the printed model (see README, "The surrogate"):
+Two readings of the printed model (see docs/method.md, "The dual-pendulum surrogate"):
 
 ``physical``
     Units as printed: theta' and theta'' are time derivatives of the wheel.

@@ -3,8 +3,8 @@
 A CFD study's generation 0 holds the 16 standard curves.  None of them is
 close to the front, and the loop's budget is too small to walk far from them.
 A surrogate study costs seconds: NSGA-II (pymoo, with the paper's operators of
-``pymoo_ops``) on the dual pendulum retuned to the bottle's first sloshing mode
-(l = g / omega_1^2, omega_1 of ``modal.cylinder_modes`` for the liquid's radius
+``optimize.operators``) on the dual pendulum retuned to the bottle's first sloshing mode
+(l = g / omega_1^2, omega_1 of ``physics.modal.cylinder_modes`` for the liquid's radius
 and depth; the study's c/m).  ``count`` curves spread along its Pareto front
 join the standard curves as seeds, so the CFD loop starts from the surrogate's
 answer and corrects it.  The paper's own pendulum length (8.2 mm) is not used
