@@ -27,6 +27,7 @@ try:
     if workflow.is_main_process:  # not again in every job (a cluster node may lack off-screen OpenGL)
         SETTINGS.check_inputs()
         check_render_setting(SETTINGS.renders)
+        print(SETTINGS.summary_line(), file=sys.stderr)
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
 

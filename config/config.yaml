@@ -13,11 +13,11 @@
 # The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
 #   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}' 'surrogate_seeds={count: 0}'
 # The one-minute first try on the surrogate:
-#   snakemake --cores 2 --config evaluator=surrogate mode=plain generations=5 population=12 study=first 'confirm={mesh: none}'
+#   snakemake --cores 2 --config evaluator=surrogate generations=5 population=12 study=first
 # Every field, its unit and allowed range: workflow/schemas/config.schema.yaml.
 study: cfd-screened
 evaluator: cfd
-mode: screened
+mode: auto  # screened for the CFD evaluator, plain (the paper's study) for the surrogate
 generations: 9
 population: 20
 surrogate_seeds:

@@ -1,9 +1,14 @@
+"""Helpers and fixtures of the whole suite; the tiers are folders (unit, workflow, cfd, slurm), each
+test marked with its folder's name, so ``-m`` selects what a folder holds."""
+
 import csv
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +38,31 @@ def random_breakpoints(rng, count):
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+SLOSHOPT = Path(sys.executable).with_name("sloshopt")
+TIERS = ("unit", "workflow", "cfd", "slurm")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark each test with its tier, the folder under tests/ that holds it."""
+    tests = Path(__file__).resolve().parent
+    for item in items:
+        tier = Path(item.fspath).resolve().relative_to(tests).parts[0]
+        if tier in TIERS:
+            item.add_marker(getattr(pytest.mark, tier))
+
+
+def run_sloshopt(*args):
+    """The ``sloshopt`` command of this environment with ``args``: the finished process, output captured."""
+    return subprocess.run([str(SLOSHOPT), *args], capture_output=True, text=True, timeout=300)
+
+
+def write_box_stl(path: Path, a: float, b: float, height: float, shift=(0.0, 0.0, 0.0)) -> Path:
+    """A closed box bottle of half-widths a (x) and b (y), m, from z = 0 to ``height`` (m), as a surface file."""
+    import pyvista as pv  # the fields extra; the tests that call this skip without it
+
+    box = pv.Box(bounds=(-a, a, -b, b, 0.0, height)).triangulate().translate(shift)
+    box.save(str(path))
+    return path
 
 
 def run_snakemake(workdir, *args, check=True, timeout=600):
@@ -47,6 +77,78 @@ def run_snakemake(workdir, *args, check=True, timeout=600):
 def read_csv(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
+
+
+# -- the one-node Slurm cluster (scripts/slurm/) ---------------------------------------
+
+SCRIPTS = REPO / "scripts" / "slurm"
+STATE_DIR = Path(os.environ.get("SLOSHOPT_SLURM_DIR", "/tmp/sloshopt-slurm"))
+BINARIES = ("munged", "slurmctld", "slurmd", "sinfo", "sbatch", "srun", "squeue", "scontrol")
+
+
+def _have_binary(binary: str) -> bool:
+    return shutil.which(binary) is not None or os.access(f"/usr/sbin/{binary}", os.X_OK)
+
+
+def loud_skip(request: pytest.FixtureRequest, reason: str) -> None:
+    """Skip, and make sure the reason is seen even without -rs."""
+    msg = f"SLURM TESTS SKIPPED: {reason}"
+    reporter = request.config.pluginmanager.getplugin("terminalreporter")
+    capman = request.config.pluginmanager.getplugin("capturemanager")
+    if reporter is not None and capman is not None:
+        with capman.global_and_fixture_disabled():
+            reporter.write_line("")
+            reporter.write_line(msg, red=True, bold=True)
+    warnings.warn(msg, stacklevel=2)
+    pytest.skip(msg)
+
+
+def _cluster_running(env: dict) -> bool:
+    if not (STATE_DIR / "run" / "slurmctld.pid").exists():
+        return False
+    r = subprocess.run(["scontrol", "ping"], env=env, capture_output=True, text=True, timeout=20)
+    return r.returncode == 0 and "UP" in r.stdout
+
+
+def run_cmd(cmd, env, timeout=60, cwd=None, check=False):
+    """Run ``cmd`` with ``env``, output captured; with ``check`` an AssertionError shows both streams on failure."""
+    r = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    if check and r.returncode != 0:
+        raise AssertionError(f"{cmd} -> {r.returncode}\nstdout:\n{r.stdout}\nstderr:\n{r.stderr}")
+    return r
+
+
+@pytest.fixture(scope="module")
+def slurm_env(request):
+    """The environment of a running one-node cluster: started by scripts/slurm/start.sh for the module and
+    stopped after it (left as found when it was already running); a loud skip without the binaries or root."""
+    missing = [b for b in BINARIES if not _have_binary(b)]
+    if missing:
+        loud_skip(
+            request,
+            f"Slurm/munge binaries missing ({', '.join(missing)}); "
+            "install them as root with scripts/slurm/install.sh",
+        )
+    if os.geteuid() != 0:
+        loud_skip(request, "scripts/slurm/start.sh must run as root (daemons, /etc/slurm)")
+
+    env = dict(os.environ)
+    env["PATH"] = env.get("PATH", "") + ":/usr/sbin:/sbin"
+    env["SLOSHOPT_SLURM_DIR"] = str(STATE_DIR)
+    env["SLURM_CONF"] = str(STATE_DIR / "slurm.conf")
+
+    was_running = _cluster_running(env)
+    t0 = time.monotonic()
+    r = run_cmd(["bash", str(SCRIPTS / "start.sh")], env, timeout=90)
+    elapsed = time.monotonic() - t0
+    assert r.returncode == 0, f"start.sh failed ({r.returncode}):\n{r.stdout}\n{r.stderr}"
+    print(f"start.sh took {elapsed:.2f} s (cluster was {'already' if was_running else 'not'} running)")
+    try:
+        yield env
+    finally:
+        if not was_running:
+            s = run_cmd(["bash", str(SCRIPTS / "stop.sh")], env, timeout=120)
+            assert s.returncode == 0, f"stop.sh failed:\n{s.stdout}\n{s.stderr}"
 
 
 # -- the suite leaves no process running -----------------------------------------------

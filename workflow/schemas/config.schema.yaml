@@ -147,12 +147,13 @@ properties:
     default: 0.003
     description: RK4 step of the surrogate, s
   mode:
-    enum: [screened, plain]
-    default: plain
+    enum: [auto, screened, plain]
+    default: auto
     description: >
       plain: NSGA-II with an evaluation of every child (the paper); screened:
       each generation breeds a pool of candidates and evaluates only the most
-      promising by a model fitted to the study's own results (docs/study.md, "Screened studies")
+      promising by a model fitted to the study's own results (docs/study.md, "Screened studies");
+      auto: screened for the CFD evaluator (its runs are dear), plain for the surrogate
   screening:
     type: object
     additionalProperties: false

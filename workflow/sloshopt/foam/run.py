@@ -25,7 +25,7 @@ from typing import Callable
 
 from .environment import FoamNotFound, foam_env
 
-__all__ = ["RunOutcome", "run_case", "remove_time_dirs", "MESH_STEPS"]
+__all__ = ["RunOutcome", "run_case", "solver_verdict", "remove_time_dirs", "MESH_STEPS"]
 
 MESH_STEPS = (
     ("blockMesh", ()),
@@ -219,7 +219,7 @@ def _tail(text: str, n: int = 6) -> str:
     return " | ".join(lines[-n:])
 
 
-def _solver_verdict(text: str, rc: int | None, end_time: float) -> tuple[str, str]:
+def solver_verdict(text: str, rc: int | None, end_time: float) -> tuple[str, str]:
     last = _last_time(text)
     if rc is None:
         return "timeout", f"wall-time limit hit at t = {last:g} s"
@@ -315,7 +315,7 @@ def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0
     if reason and reason != "timeout":
         outcome.status, outcome.message = "diverged", f"{reason} (stopped at t = {outcome.last_time:g} s)"
     else:
-        outcome.status, outcome.message = _solver_verdict(text, rc, end_time)
+        outcome.status, outcome.message = solver_verdict(text, rc, end_time)
     if threads > 1 and outcome.status == "ok":
         rc, log = step("reconstructPar", ())
         if rc != 0:

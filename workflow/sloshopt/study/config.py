@@ -86,7 +86,8 @@ def _check_finite(value, path: str = "") -> None:
 
 
 def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
-    """Return ``config`` with defaults filled in, or raise ConfigError on the first bad field."""
+    """Return ``config`` with defaults filled in and ``mode: auto`` resolved (screened for the CFD
+    evaluator, plain for the surrogate), or raise ConfigError on the first bad field."""
     schema = _load_schema(schema_path)
     if not isinstance(config, dict):
         raise ConfigError("the configuration must be a mapping of fields to values")
@@ -104,6 +105,8 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
             spec = spec.get("properties", {}).get(part, spec.get("items", {}))
         raise ConfigError(f"config field '{path}': got {err.instance!r}, allowed: {_allowed(spec)}")
     _check_finite(full)
+    if full["mode"] == "auto":
+        full["mode"] = "screened" if full["evaluator"] == "cfd" else "plain"
     if full["screening"]["pool"] < full["screening"]["evaluations"]:
         raise ConfigError(f"config field 'screening.pool': got {full['screening']['pool']!r}, "
                           f"allowed: integer >= screening.evaluations = {full['screening']['evaluations']}")
@@ -224,6 +227,16 @@ class StudySettings:
             load_seeds(self.extra_seeds, self.n_points)
         except (OSError, ValueError) as exc:
             raise ConfigError(f"config field 'extra_seeds': {exc}") from None
+
+    def summary_line(self) -> str:
+        """One line saying what the study runs: evaluator, mode (and why), generations and its budget."""
+        why = ("a model picks which children get a CFD run" if self.mode == "screened"
+               else "every child is evaluated, as in the paper")
+        line = (f"sloshopt: study '{self.study}': {self.evaluator} evaluator, mode {self.mode} ({why}); "
+                f"{self.generations} generations of {self.population}: {self.loop_budget} evaluations in the loop")
+        if self.confirming:
+            line += f" + {self.confirm_budget} confirmation runs on mesh {self.confirm['mesh']}"
+        return line
 
     def generation_size(self, generation: int) -> int:
         """Evaluations of one generation: the population at first, then ``screening.evaluations`` when screened."""

@@ -327,14 +327,17 @@ def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], pre
 
 
 def progress_line(summary: dict) -> str:
-    def f(x):
-        return "-" if x is None else f"{x:.6g}"
+    """The generation's one-line report; levels in mm (hypervolume in mm²) when the evaluator's unit is m."""
+    scale, units = (1e3, "mm") if summary["units"] == "m" else (1.0, summary["units"])
+
+    def f(x, k=1):
+        return "-" if x is None else f"{x * scale ** k:.4g}"
 
     line = (f"generation {summary['generation']:>3}  evaluations {summary['evaluations']:>5}/{summary['budget']}  "
-            f"best H1 {f(summary['best_H1'])} best H2 {f(summary['best_H2'])} {summary['units']}  "
-            f"hypervolume {summary['hypervolume']:.6g}")
+            f"best H1 {f(summary['best_H1'])} best H2 {f(summary['best_H2'])} {units}  "
+            f"hypervolume {f(summary['hypervolume'], 2)} {units}²")
     if summary.get("model_rho_H1") is not None or summary.get("model_rho_H2") is not None:
-        line += f"  model rho H1 {f(summary['model_rho_H1'])} H2 {f(summary['model_rho_H2'])}"
+        line += f"  model rho H1 {f(summary['model_rho_H1'], 0)} H2 {f(summary['model_rho_H2'], 0)}"
     return line
 
 

@@ -29,18 +29,16 @@ import os
 import signal
 import re
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_slurm_cluster import _loud_skip, _run, _snakemake, slurm_env  # noqa: E402,F401 (fixture)
+from conftest import SNAKEMAKE, loud_skip, run_cmd
 
 pytestmark = pytest.mark.slurm
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SNAKEFILE = REPO / "Snakefile"
 SLURM_PROFILES = ["--workflow-profile", str(REPO / "profiles" / "slurm"), "--profile", str(REPO / "profiles" / "slurm-local")]
 SURROGATE = ["evaluator=surrogate", "mode=plain", "generations=2", "population=4", "study=s"]
@@ -62,7 +60,7 @@ def _study(wf: Path, config: list[str], env: dict, slurm: bool, resources: dict 
         extra = ["--configfile", str(cfg)]
     mode = SLURM_PROFILES if slurm else ["--cores", "2"]
     # targets first: --configfile and --config take every word after them
-    cmd = ["timeout", "-k", "10", str(TIMEOUT), _snakemake(), *targets, "--snakefile", str(SNAKEFILE),
+    cmd = ["timeout", "-k", "10", str(TIMEOUT), str(SNAKEMAKE), *targets, "--snakefile", str(SNAKEFILE),
            "--directory", str(wf), *mode, *extra, "--config", *config]
     log = open(wf / "snakemake.log", "w")
     proc = subprocess.Popen(cmd, cwd=wf, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
@@ -105,7 +103,7 @@ def openfoam(request):
     from sloshopt.foam.environment import have_interfoam
 
     if not have_interfoam():
-        _loud_skip(request, "interFoam not found (scripts/install-openfoam.sh)")
+        loud_skip(request, "interFoam not found (scripts/install-openfoam.sh)")
 
 
 @pytest.fixture(scope="module")
@@ -142,11 +140,11 @@ def test_cancelled_surrogate_batch_is_retried(slurm_env, tmp_path):
         deadline, jobid = time.monotonic() + 120, None
         while jobid is None and time.monotonic() < deadline:
             assert proc.poll() is None, (tmp_path / "slurm/snakemake.log").read_text()[-4000:]
-            out = _run(["squeue", "-h", "-t", "RUNNING", "-o", "%i|%k"], slurm_env, check=True).stdout
+            out = run_cmd(["squeue", "-h", "-t", "RUNNING", "-o", "%i|%k"], slurm_env, check=True).stdout
             jobid = next((ln.split("|")[0] for ln in out.splitlines() if "rule_evaluate_generation" in ln), None)
             time.sleep(0.3)
         assert jobid, "no running evaluate_generation job"
-        _run(["scancel", jobid], slurm_env, check=True)
+        run_cmd(["scancel", jobid], slurm_env, check=True)
         text = _finish(proc, tmp_path / "slurm")
     finally:
         if proc.poll() is None:
@@ -158,7 +156,7 @@ def test_cancelled_surrogate_batch_is_retried(slurm_env, tmp_path):
 
 
 def _slurm_states(env: dict) -> dict[str, str]:
-    out = _run(["squeue", "-h", "-t", "all", "-o", "%i %T"], env, check=True).stdout
+    out = run_cmd(["squeue", "-h", "-t", "all", "-o", "%i %T"], env, check=True).stdout
     return dict(line.split() for line in out.splitlines() if line.strip())
 
 
@@ -194,7 +192,7 @@ def _wait_running_evaluation(env: dict, wf: Path, proc: subprocess.Popen, exclud
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline:
         assert proc.poll() is None, (wf / "snakemake.log").read_text()[-4000:]
-        out = _run(["squeue", "-h", "-t", "RUNNING", "-o", "%i|%M|%k"], env, check=True).stdout
+        out = run_cmd(["squeue", "-h", "-t", "RUNNING", "-o", "%i|%M|%k"], env, check=True).stdout
         for line in out.splitlines():
             jobid, elapsed, comment = line.split("|", 2)
             m = re.search(r"rule_evaluate_individual_wildcards_000_(g\d{3}-i\d{3})", comment)
@@ -214,7 +212,7 @@ def test_cancelled_evaluation_is_retried(slurm_env, local_cfd, tmp_path):
     proc = _study(tmp_path, CFD, slurm_env, slurm=True, background=True)
     try:
         jobid, ident = _wait_running_evaluation(slurm_env, tmp_path, proc)
-        _run(["scancel", jobid], slurm_env, check=True)
+        run_cmd(["scancel", jobid], slurm_env, check=True)
         text = _finish(proc, tmp_path)
     finally:
         if proc.poll() is None:
@@ -240,7 +238,7 @@ def test_lost_last_attempt_gives_failed_verdict(slurm_env, local_cfd, tmp_path):
     try:
         for _ in range(2):
             jobid, ident = _wait_running_evaluation(slurm_env, tmp_path, proc, exclude=set(cancelled.values()))
-            _run(["scancel", jobid], slurm_env, check=True)
+            run_cmd(["scancel", jobid], slurm_env, check=True)
             cancelled[jobid] = ident
         text = _finish(proc, tmp_path)
     finally:
@@ -273,7 +271,7 @@ def test_mpi_evaluation_inside_slurm_job(slurm_env, local_cfd, tmp_path):
                   targets=(f"results/c/gen000/eval/{ident}.json",))
     jobs = _slurm_jobs(text)
     assert list(jobs.values()) == ["evaluate_individual"], jobs
-    show = _run(["scontrol", "show", "job", *jobs], slurm_env, check=True).stdout
+    show = run_cmd(["scontrol", "show", "job", *jobs], slurm_env, check=True).stdout
     assert re.search(r"NumNodes=1 NumCPUs=2 NumTasks=2 CPUs/Task=1", show), show
     data = json.loads((_results(tmp_path, "c") / f"gen000/eval/{ident}.json").read_text())
     assert data["status"] == "ok", data
@@ -349,13 +347,13 @@ def test_node_lost_mid_evaluation(slurm_env, local_cfd, tmp_path):
     proc = _study(tmp_path, CFD, slurm_env, slurm=True, background=True)
     try:
         jobid, ident = _wait_running_evaluation(slurm_env, tmp_path, proc)
-        _run(["scontrol", "update", "nodename=localhost", "state=down", "reason=sloshopt-node-loss-test"],
+        run_cmd(["scontrol", "update", "nodename=localhost", "state=down", "reason=sloshopt-node-loss-test"],
              slurm_env, check=True)
         time.sleep(2)
         text = _finish(proc, tmp_path)
     finally:
-        if "down" in _run(["sinfo", "-h", "-N", "-o", "%T"], slurm_env).stdout:
-            _run(["scontrol", "update", "nodename=localhost", "state=resume"], slurm_env)
+        if "down" in run_cmd(["sinfo", "-h", "-N", "-o", "%T"], slurm_env).stdout:
+            run_cmd(["scontrol", "update", "nodename=localhost", "state=resume"], slurm_env)
         if proc.poll() is None:
             proc.kill()
     assert len(_slurm_jobs(text)) == 4  # requeued by Slurm, not resubmitted

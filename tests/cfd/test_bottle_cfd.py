@@ -15,7 +15,7 @@ from sloshopt.foam.geometry import read_bottle
 
 pytestmark = pytest.mark.cfd
 
-CASES = Path(__file__).resolve().parents[1] / "cases"
+CASES = Path(__file__).resolve().parents[2] / "cases"
 
 
 @pytest.fixture

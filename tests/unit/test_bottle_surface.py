@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import assert_bottle_refused, smoke_run, subset_cells
+from conftest import assert_bottle_refused, write_box_stl
 
 pv = pytest.importorskip("pyvista", reason="surface bottles need the fields extra (pyvista, meshio)")
 pytest.importorskip("meshio", reason="surface bottles need the fields extra (pyvista, meshio)")
@@ -34,15 +34,8 @@ from sloshopt.foam.mesh import MIN_CELLS_ACROSS, cells_across  # noqa: E402
 from sloshopt.physics.motion import MotionParams  # noqa: E402
 from sloshopt.curves.standard import standard_curve  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FLASK = ROOT / "cases" / "surfaces" / "oval_flask.stl"
-
-
-def _box(path: Path, a: float, b: float, height: float, shift=(0.0, 0.0, 0.0)) -> Path:
-    """A closed box bottle of half-widths a (x) and b (y), m, from z = 0 to ``height``."""
-    box = pv.Box(bounds=(-a, a, -b, b, 0.0, height)).triangulate().translate(shift)
-    box.save(str(path))
-    return path
 
 
 def _round(path: Path, z, r, n_phi: int = 96) -> Path:
@@ -78,7 +71,7 @@ def test_default_surface_writes_the_built_in_case(default_bottle_stl, tmp_path):
 
 def test_box_bottle_keeps_exactly_the_cells_inside(tmp_path):
     # Half-widths 25 x 15 mm, 60 mm tall: on smoke (2.5 mm cells) 20 x 12 columns of 24 cells.
-    g = read_surface(_box(tmp_path / "box.stl", 0.025, 0.015, 0.060), 0.025)
+    g = read_surface(write_box_stl(tmp_path / "box.stl", 0.025, 0.015, 0.060), 0.025)
     layout = castellate(g, PRESETS["smoke"])
     assert layout.n == (20, 20, 24) and layout.cells == 20 * 12 * 24
     assert layout.groups == ((24, 240),)
@@ -120,9 +113,9 @@ def _bad(kind: str, tmp_path: Path) -> Path:
         one = pv.Box(bounds=(-0.02, 0.0, -0.02, 0.0, 0.0, 0.06)).triangulate()
         (one + one.translate((0.02, 0.02, 0.0))).save(str(path))
     elif kind == "lifted":
-        _box(path, 0.025, 0.025, 0.06, shift=(0.0, 0.0, 0.001))
+        write_box_stl(path, 0.025, 0.025, 0.06, shift=(0.0, 0.0, 0.001))
     elif kind == "millimetres":
-        _box(path, 25.0, 25.0, 60.0)
+        write_box_stl(path, 25.0, 25.0, 60.0)
     elif kind == "narrow_neck":
         _round(path, [0.0, 0.03, 0.04, 0.05], [0.025, 0.025, 0.0035, 0.0035])
     elif kind == "waist":
@@ -131,7 +124,7 @@ def _bad(kind: str, tmp_path: Path) -> Path:
         _round(path, [0.0, 0.03, 0.06], [0.02, 0.025, 0.025])
     else:
         assert kind in ("rest_above_mouth", "rest_off_grid"), kind
-        _box(path, 0.025, 0.025, 0.06)
+        write_box_stl(path, 0.025, 0.025, 0.06)
     return path
 
 
@@ -160,13 +153,13 @@ def test_bad_surface_exits_2_with_one_line_before_any_case(kind, rest, words, tm
 
 def test_surface_in_a_config_is_relative_and_its_record_is_checked(tmp_path, monkeypatch):
     (tmp_path / "bottles").mkdir()
-    _box(tmp_path / "bottles" / "box.stl", 0.025, 0.015, 0.06)
+    write_box_stl(tmp_path / "bottles" / "box.stl", 0.025, 0.015, 0.06)
     monkeypatch.chdir(tmp_path)
     s = CFDSettings.from_dict({"mesh": "smoke", "geometry": {"surface": "bottles/box.stl", "rest_level": 0.025}})
     assert s.geometry.shape == "surface" and castellate(s.geometry, PRESETS["smoke"]).cells == 20 * 12 * 24
     record = json.loads(json.dumps(s.geometry.as_dict()))
     assert BottleGeometry.from_dict(record) == s.geometry
-    _box(tmp_path / "bottles" / "box.stl", 0.025, 0.0125, 0.06)  # the file changes under the record
+    write_box_stl(tmp_path / "bottles" / "box.stl", 0.025, 0.0125, 0.06)  # the file changes under the record
     with pytest.raises(GeometryError, match="changed since this bottle was recorded"):
         BottleGeometry.from_dict(record)
     with pytest.raises(GeometryError, match=re.escape("geometry.surface gives the whole shape; drop height")):
@@ -195,31 +188,3 @@ def test_plot_bottle_draws_both_sections_of_a_surface(tmp_path):
     assert liquid_x.sum() == 20 * 10 and liquid_y.sum() == 12 * 10
     assert main(["plot", "--bottle", str(FLASK), "--rest-level", "0.025", "--mesh", "smoke",
                  "-o", str(tmp_path / "cli.png")]) == 0
-
-
-@pytest.mark.cfd
-def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, tmp_path):
-    a, b = 0.025, 0.015  # across and along the motion, m: 50 x 30 mm
-    from sloshopt.foam.levels import wall_face_levels
-    from sloshopt.physics.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency
-
-    geometry = read_surface(_box(tmp_path / "box.stl", a, b, 0.06), 0.025)
-    r = smoke_run(geometry, tmp_path / "run", MotionParams(theta_f=0.01))
-    assert r.status == "ok", r.message
-    assert r.info["cells"] == castellate(geometry, PRESETS["smoke"]).cells == subset_cells(r)
-    # The rise at the middle of the end wall ahead (y = +b, the two faces at x = +-dx/2): the lateral forcing
-    # excites the modes cos(n pi (y + b) / 2b) there; the frame's turning excites modes odd in x, zero there.
-    t, xy, rise = wall_face_levels(r.info["case_dir"])
-    middle = np.isclose(xy[:, 1], xy[:, 1].max()) & (np.abs(xy[:, 0]) < geometry.body_radius / 10)
-    assert middle.sum() == 2
-    f = fitted_frequency(t, rise[:, middle].mean(axis=1), 0.6)
-    along = tank_mode_frequency(2 * b, 0.025, sigma=0.0728)
-    across = tank_mode_frequency(2 * a, 0.025, sigma=0.0728)
-    equal_area = cylinder_mode_frequency(float(geometry.radius(0.025)), 0.025)
-    print(f"\nbox {2e3 * a:.0f} x {2e3 * b:.0f} mm: end wall at {f:.4f} Hz; tank along the motion {along:.4f} Hz "
-          f"({100 * (f / along - 1):+.2f} %; {tank_mode_frequency(2 * b, 0.025):.4f} Hz without capillarity), "
-          f"across {across:.4f} Hz, equal-area cylinder {equal_area:.4f} Hz")
-    # smoke: 12 cells along the motion, measured +2.6 % (+1.0 % on study, +0.4 % on fine:
-    # benchmarks/box_tank_frequency.py).
-    assert f == pytest.approx(along, rel=0.03)
-    assert abs(f - along) < min(abs(f - across), abs(f - equal_area)) / 4

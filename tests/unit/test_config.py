@@ -38,3 +38,11 @@ def test_settings_carry_table_ii_into_the_models():
     s = StudySettings.from_config({"R_w": 0.5, "pendulum_l": 0.01, "reading": "paper"})
     assert s.motion.R_w == 0.5 and s.pendulum.l == 0.01 and s.pendulum.reading == "paper"
     assert s.breeding().rng(3, 1).random() == StudySettings.from_config({}).breeding().rng(3, 1).random()
+
+
+def test_auto_mode_is_screened_for_cfd_and_the_papers_plain_study_for_the_surrogate():
+    assert validate_config({"evaluator": "surrogate"})["mode"] == "plain"
+    assert validate_config({"evaluator": "cfd"})["mode"] == "screened"
+    assert validate_config({"evaluator": "surrogate", "mode": "screened"})["mode"] == "screened"
+    line = StudySettings.from_config({"evaluator": "surrogate", "generations": 5, "population": 12}).summary_line()
+    assert "mode plain (every child is evaluated, as in the paper)" in line and "60 evaluations" in line

@@ -37,7 +37,7 @@ from sloshopt.foam import (
     at_rest, castellate, cylinder, field_series, have_interfoam, lateral, monitor_series, write_case,
 )
 from sloshopt.foam.levels import column_levels, wall_face_levels
-from sloshopt.foam.run import _solver_verdict, run_case
+from sloshopt.foam.run import solver_verdict, run_case
 from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
 from sloshopt.curves.universal import universal_curve
 
@@ -242,14 +242,14 @@ def test_collapsing_time_step_is_stopped_as_diverged(foam, tmp_path):
 def test_solver_verdicts_from_logs():
     banner = "trapFpe: Floating point exception trapping enabled (FOAM_SIGFPE).\n"
     ok = banner + "Time = 0.5\n\nExecutionTime = 1 s\n\nEnd\n"
-    assert _solver_verdict(ok, 0, 0.5)[0] == "ok"
+    assert solver_verdict(ok, 0, 0.5)[0] == "ok"
     fpe = banner + "Time = 0.1\n#0  Foam::error::printStack(Foam::Ostream&)\n#1  Foam::sigFpe::sigHandler(int)\n"
-    assert _solver_verdict(fpe, -8, 0.5) == ("diverged", "solver diverged at t = 0.1 s (sigFpe::sigHandler)")
-    assert _solver_verdict(banner + "Time = 0.2\nCourant Number mean: nan max: nan\n", 1, 0.5)[0] == "diverged"
-    assert _solver_verdict(banner + "Time = 0.3\n", None, 0.5)[0] == "timeout"
+    assert solver_verdict(fpe, -8, 0.5) == ("diverged", "solver diverged at t = 0.1 s (sigFpe::sigHandler)")
+    assert solver_verdict(banner + "Time = 0.2\nCourant Number mean: nan max: nan\n", 1, 0.5)[0] == "diverged"
+    assert solver_verdict(banner + "Time = 0.3\n", None, 0.5)[0] == "timeout"
     fatal = banner + "Time = 0\n--> FOAM FATAL ERROR:\ncannot find file\n"
-    assert _solver_verdict(fatal, 1, 0.5)[0] == "failed"
-    assert _solver_verdict(banner + "Time = 0.4\n\nEnd\n", 0, 0.5)[0] == "failed"  # stopped short of endTime
+    assert solver_verdict(fatal, 1, 0.5)[0] == "failed"
+    assert solver_verdict(banner + "Time = 0.4\n\nEnd\n", 0, 0.5)[0] == "failed"  # stopped short of endTime
 
 
 def test_settings_from_dict():

@@ -25,7 +25,7 @@ from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, BottleGeometry, GeometryError
 from sloshopt.foam.geometry import read_profile
 from sloshopt.foam.mesh import MIN_CELLS_ACROSS
 
-PROFILES = Path(__file__).resolve().parents[1] / "cases" / "profiles"
+PROFILES = Path(__file__).resolve().parents[2] / "cases" / "profiles"
 DEFAULT_CSV = PROFILES / "default_bottle.csv"
 TALL_CSV = PROFILES / "tall_neck.csv"
 GOOD_ROWS = "0,0.025\n0.03,0.025\n0.05,0.0125\n0.075,0.0125\n"

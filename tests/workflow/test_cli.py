@@ -1,49 +1,41 @@
 """The sloshopt command line: output and every bad-input case."""
 
 import json
-import re
 import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SLOSHOPT, run_sloshopt
 
 from sloshopt.curves.curve import write_curve_csv
 from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve
 
-SLOSHOPT = Path(sys.executable).with_name("sloshopt")
-PROGRESS = re.compile(r"interFoam: t = ([0-9.]+) / ([0-9.]+) s \(([0-9]+) %\), ([0-9]+) s elapsed")
-
-
-def run(*args):
-    return subprocess.run([str(SLOSHOPT), *args], capture_output=True, text=True, timeout=300)
 
 
 def test_curves_lists_all_sixteen_with_maxima():
-    proc = run("curves", "--json")
+    proc = run_sloshopt("curves", "--json")
     assert proc.returncode == 0, proc.stderr
     rows = json.loads(proc.stdout)
     assert [r["number"] for r in rows] == list(range(1, 17))
     ms = next(r for r in rows if r["name"] == "modified-sine")
     assert ms["Vm"] == pytest.approx(1.7596, abs=1e-4) and ms["Am"] == pytest.approx(5.528, abs=1e-3)
     assert all({"source", "confidence", "Jm"} <= set(r) for r in rows)
-    table = run("curves")
+    table = run_sloshopt("curves")
     assert table.returncode == 0 and "modified-trapezoid" in table.stdout
 
 
 def test_evaluate_standard_universal_and_csv_agree(tmp_path):
     b = UNIVERSAL_PRESETS["modified-sine"]
-    by_name = json.loads(run("evaluate", "modified-sine", "--json").stdout)
-    by_vector = json.loads(run("evaluate", "universal:" + ",".join(map(str, b)), "--json").stdout)
+    by_name = json.loads(run_sloshopt("evaluate", "modified-sine", "--json").stdout)
+    by_vector = json.loads(run_sloshopt("evaluate", "universal:" + ",".join(map(str, b)), "--json").stdout)
     path = write_curve_csv(universal_curve(b), tmp_path / "ms.csv")
-    by_csv = json.loads(run("evaluate", str(path), "--json").stdout)
+    by_csv = json.loads(run_sloshopt("evaluate", str(path), "--json").stdout)
     assert by_name["status"] == "ok" and by_name["units"] == "rad"
     assert by_vector["H1"] == pytest.approx(by_name["H1"], abs=1e-12)
     assert by_csv["H1"] == pytest.approx(by_name["H1"], abs=1e-9)
     assert by_csv["H2"] == pytest.approx(by_name["H2"], abs=1e-9)
-    paper = json.loads(run("evaluate", "modified-sine", "--reading", "paper", "--json").stdout)
+    paper = json.loads(run_sloshopt("evaluate", "modified-sine", "--reading", "paper", "--json").stdout)
     assert paper["H1"] < by_name["H1"]  # R_w t_f^2 < R_w
 
 
@@ -201,7 +193,7 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, monkeypatc
 
 
 def test_no_arguments_prints_the_usage_and_exits_2():
-    proc = run()
+    proc = run_sloshopt()
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.startswith("usage: sloshopt") and "evaluate" in proc.stderr and "--version" in proc.stderr
 
@@ -209,7 +201,7 @@ def test_no_arguments_prints_the_usage_and_exits_2():
 def test_version_comes_from_the_package_metadata():
     from importlib.metadata import version
 
-    proc = run("--version")
+    proc = run_sloshopt("--version")
     assert proc.returncode == 0 and proc.stdout.strip() == f"sloshopt {version('sloshopt')}"
 
 
@@ -249,7 +241,7 @@ def test_points_are_honoured_for_csv_curves(tmp_path):
     path = write_curve_csv(standard_curve(name), tmp_path / "mcv.csv")
 
     def h1(spec, *more):
-        return json.loads(run("evaluate", spec, "--json", *more).stdout)["H1"]
+        return json.loads(run_sloshopt("evaluate", spec, "--json", *more).stdout)["H1"]
 
     coarse = h1(str(path), "--points", "33")
     assert coarse == pytest.approx(h1(name, "--points", "33"), abs=1e-9)
@@ -259,16 +251,16 @@ def test_points_are_honoured_for_csv_curves(tmp_path):
 
 def test_cubic_evaluates_marked_infeasible_as_in_a_study():
     """The cubic's A(0) = 6, A(1) = -6 break eq 4: evaluated, but marked as a study would count it."""
-    proc = run("evaluate", "cubic", "--json")
+    proc = run_sloshopt("evaluate", "cubic", "--json")
     assert proc.returncode == 0
     assert "not dwell-rise-dwell" in proc.stderr
     out = json.loads(proc.stdout)
     assert out["status"] == "ok" and out["feasible"] is False
     assert out["broken_constraints"] == ["eq 4: A(0) = 6, A(1) = -6, allowed |A| <= 1e-06"]
-    text = run("evaluate", "cubic").stdout
+    text = run_sloshopt("evaluate", "cubic").stdout
     assert "shape   INFEASIBLE in a study: breaks eq 4: A(0) = 6, A(1) = -6" in text
-    assert "shape   feasible (eqs 4, 24)" in run("evaluate", "modified-sine").stdout
-    assert json.loads(run("evaluate", "modified-sine", "--json").stdout)["feasible"] is True
+    assert "shape   feasible (eqs 4, 24)" in run_sloshopt("evaluate", "modified-sine").stdout
+    assert json.loads(run_sloshopt("evaluate", "modified-sine", "--json").stdout)["feasible"] is True
 
 
 def test_plot_keeps_the_legend_of_twenty_curves_off_the_panels(tmp_path):
@@ -286,7 +278,7 @@ def test_plot_keeps_the_legend_of_twenty_curves_off_the_panels(tmp_path):
 
 
 def test_paper_section4_reports_both_algorithms():
-    proc = run("paper-section4", "--runs", "20", "--seed", "4", "--json")
+    proc = run_sloshopt("paper-section4", "--runs", "20", "--seed", "4", "--json")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     for algo in ("proposed", "existing"):
@@ -296,7 +288,7 @@ def test_paper_section4_reports_both_algorithms():
 
 
 def test_evaluate_out_writes_result_series_and_plot(tmp_path):
-    proc = run("evaluate", "cycloidal", "--out", str(tmp_path), "--json")
+    proc = run_sloshopt("evaluate", "cycloidal", "--out", str(tmp_path), "--json")
     assert proc.returncode == 0, proc.stderr
     from sloshopt.evaluators import read_result
 
@@ -317,24 +309,3 @@ def test_cfd_without_openfoam_exits_2_saying_how_to_install(tmp_path):
                           text=True, env=env, cwd=tmp_path, timeout=120)
     assert proc.returncode == 2 and "install-openfoam.sh" in proc.stderr
     assert list(tmp_path.iterdir()) == []
-
-
-@pytest.mark.cfd
-def test_cfd_evaluation_reports_the_solver_time_on_stderr(tmp_path):
-    from sloshopt.foam import have_interfoam
-    from sloshopt.foam.run import PROGRESS_INTERVAL_S
-
-    if not have_interfoam():
-        pytest.skip("interFoam is not installed")
-    start = time.monotonic()
-    proc = run("evaluate", "modified-sine", "--evaluator", "cfd", "--mesh", "smoke", "--out", str(tmp_path))
-    wall = time.monotonic() - start
-    assert proc.returncode == 0, proc.stderr
-    lines = [m.groups() for m in map(PROGRESS.fullmatch, proc.stderr.splitlines()) if m]
-    assert lines, proc.stderr
-    t = [float(g[0]) for g in lines]
-    elapsed = [float(g[3]) for g in lines]
-    assert all(g[1] == "1.50" and abs(int(g[2]) - 100 * float(g[0]) / 1.5) <= 1 for g in lines)
-    assert t == sorted(t) and 0 < t[0] and t[-1] <= 1.5
-    assert all(b - a >= PROGRESS_INTERVAL_S - 1 for a, b in zip(elapsed, elapsed[1:]))
-    assert len(lines) <= wall / PROGRESS_INTERVAL_S + 1
