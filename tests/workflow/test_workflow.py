@@ -263,7 +263,7 @@ def test_too_few_results_fall_back_to_the_stated_rule_and_the_study_goes_on(tmp_
 
 @pytest.mark.parametrize("override, words", [
     ("screening={pool: 2}", ["screening.pool", ">= screening.evaluations = 16"]),
-    ("mode=clever", ["mode", "one of screened, plain"]),
+    ("mode=clever", ["mode", "one of auto, screened, plain"]),
     ("confirm={mesh: sm0ke}", ["confirm.mesh", "none, smoke, study, fine"]),
 ])
 def test_bad_screening_config_stops_before_any_job(tmp_path, override, words):
