@@ -1,14 +1,16 @@
 """Write an interFoam case directory from the template, a geometry, a mesh preset
 and an acceleration table.
 
-The template (``cases/bottle_top``) holds what never changes (fields, phases,
-schemes, the fvOption); this module writes what depends on the parameters:
-``system/blockMeshDict``, ``system/topoSetDict`` (the castellated bottle),
-``system/topoSetDict.groups`` (columns of each length, for the level monitor),
-``system/setFieldsDict``, ``system/fvSolution`` (pRefPoint),
-``system/controlDict`` (times, function objects), ``system/decomposeParDict``
-and ``constant/acceleration-terms.dat``, plus ``sloshopt-case.json`` with the
-layout that ``levels`` needs.
+The template (``cases/bottle_top``) holds the OpenFOAM settings: fields, phases,
+``system/controlDict``, ``fvSolution``, ``fvSchemes``, ``decomposeParDict``,
+``setFieldsDict`` and the fvOption, copied as they are.  This module writes what
+depends on the parameters: ``system/caseParameters`` (the ``$case...`` values
+those dictionaries include: times, Courant limits, pRefPoint, fill box, ranks,
+wall probes), ``system/levelGroups`` (one column-group monitor per length of
+column), ``system/blockMeshDict``, ``system/topoSetDict`` (the castellated
+bottle), ``system/topoSetDict.groups`` (columns of each length, for the level
+monitor) and ``constant/acceleration-terms.dat``, plus ``sloshopt-case.json``
+with the layout that ``levels`` needs.
 """
 
 from __future__ import annotations
@@ -25,17 +27,23 @@ from .acceleration import AccelerationTable, WheelAngleTable, write_motion_table
 from .geometry import BottleGeometry
 from .mesh import Layout, MeshPreset, castellate
 
-__all__ = ["TEMPLATE_DIR", "RunControl", "CaseSpec", "write_case", "read_case_spec", "CASE_JSON"]
+__all__ = ["TEMPLATE_DIR", "RunControl", "CaseSpec", "write_case", "read_case_spec", "read_end_time",
+           "CASE_JSON"]
 
 TEMPLATE_DIR = Path(__file__).resolve().parents[3] / "cases" / "bottle_top"
 CASE_JSON = "sloshopt-case.json"
 _TEMPLATE_ITEMS = ("0.orig", "constant/transportProperties", "constant/turbulenceProperties", "constant/g",
-                   "constant/fvOptions", "system/fvSchemes", "Allrun", "Allclean", "case.foam")
+                   "constant/fvOptions", "system/controlDict", "system/fvSolution", "system/fvSchemes",
+                   "system/decomposeParDict", "system/setFieldsDict", "Allrun", "Allclean", "case.foam")
+"""What a case copies from the template unchanged; ``write_case`` writes the rest."""
+PARAMETERS = "system/caseParameters"
+"""The per-run values the template's dictionaries read as ``$case...`` macros."""
 
-HEADER = """/*--------------------------------*- C++ -*----------------------------------*\\
+_BANNER = """/*--------------------------------*- C++ -*----------------------------------*\\
 | Written by sloshopt.foam.case: edits are overwritten                        |
 \\*---------------------------------------------------------------------------*/
-FoamFile
+"""
+HEADER = _BANNER + """FoamFile
 {{
     version     2.0;
     format      ascii;
@@ -46,6 +54,8 @@ FoamFile
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 """
+INCLUDED = _BANNER + "// {what}\n\n"
+"""Head of a file the template's dictionaries ``#include`` (no FoamFile header of its own)."""
 
 
 @dataclass(frozen=True)
@@ -107,6 +117,15 @@ def read_case_spec(case_dir: str | Path) -> CaseSpec:
     return CaseSpec(**data)
 
 
+def read_end_time(case_dir: str | Path) -> float:
+    """The run's end time (s), as ``system/caseParameters`` gives it to controlDict."""
+    path = Path(case_dir) / PARAMETERS
+    m = re.search(r"^caseEndTime\s+([0-9.eE+-]+);", path.read_text(), re.MULTILINE)
+    if m is None:
+        raise ValueError(f"{path}: no caseEndTime entry")
+    return float(m.group(1))
+
+
 def _vec(v) -> str:
     return "(" + " ".join(f"{x:.10g}" for x in v) + ")"
 
@@ -115,6 +134,10 @@ def _write(path: Path, cls: str, obj: str, body: str):
     path.parent.mkdir(parents=True, exist_ok=True)
     loc = path.parent.name
     path.write_text(HEADER.format(cls=cls, loc=loc, obj=obj) + body + "\n// " + "*" * 73 + " //\n")
+
+
+def _write_included(path: Path, what: str, body: str):
+    path.write_text(INCLUDED.format(what=what) + body)
 
 
 def block_mesh_dict(layout: Layout) -> str:
@@ -221,110 +244,6 @@ def topo_set_groups(layout: Layout) -> str:
             "actions\n(\n" + "\n".join(acts) + "\n);\n")
 
 
-def set_fields_dict(layout: Layout) -> str:
-    g = layout.geometry
-    R = g.body_radius
-    return f"""// Water below the rest level z = {g.rest_level:.6g} m (a cell face: the fill is exact).
-defaultFieldValues
-(
-    volScalarFieldValue alpha.water 0
-);
-
-regions
-(
-    boxToCell
-    {{
-        box {_vec((-2 * R, -2 * R, -1))} {_vec((2 * R, 2 * R, g.rest_level))};
-        fieldValues
-        (
-            volScalarFieldValue alpha.water 1
-        );
-    }}
-);
-"""
-
-
-def fv_solution(layout: Layout) -> str:
-    return f"""solvers
-{{
-    "alpha.water.*"
-    {{
-        nAlphaCorr      2;
-        nAlphaSubCycles 1;
-        // Interface compression 2 (the v1912 default is 1): a sharper crest at the wall,
-        // which the coarse meshes otherwise smear (the README's mesh table).
-        cAlpha          2;
-        MULESCorr       yes;
-        nLimiterIter    3;
-        solver          smoothSolver;
-        smoother        symGaussSeidel;
-        tolerance       1e-8;
-        relTol          0;
-    }}
-
-    "pcorr.*"
-    {{
-        solver          PCG;
-        preconditioner  DIC;
-        tolerance       1e-5;
-        relTol          0;
-    }}
-
-    p_rgh
-    {{
-        // Multigrid: the same converged pressure as conjugate gradients, in less time.
-        solver          GAMG;
-        smoother        DIC;
-        tolerance       1e-7;
-        relTol          0.05;
-    }}
-
-    p_rghFinal
-    {{
-        $p_rgh;
-        relTol          0;
-    }}
-
-    "U.*"
-    {{
-        solver          smoothSolver;
-        smoother        symGaussSeidel;
-        tolerance       1e-6;
-        relTol          0;
-    }}
-}}
-
-PIMPLE
-{{
-    momentumPredictor   no;
-    nOuterCorrectors    1;
-    nCorrectors         3;
-    nNonOrthogonalCorrectors 0;
-    // Closed bottle: p_rgh needs a reference.  A cell centre in the top layer
-    // next to the axis (strictly inside a cell, in the air).
-    pRefPoint           {_vec(layout.pref_point())};
-    pRefValue           0;
-}}
-
-relaxationFactors
-{{
-    equations
-    {{
-        ".*"            1;
-    }}
-}}
-"""
-
-
-_EVERY_STEP = """        writeFields     false;
-        log             false;
-        executeControl  timeStep;
-        writeControl    timeStep;
-        writeInterval   1;
-"""
-"""Output controls of a monitor that logs one value per time step."""
-
-
 def wall_columns(layout: Layout) -> tuple[tuple, tuple]:
     """The columns the wall probes sample, (flat index, cells) each, and the wall pairs as
     positions in that list (see ``CaseSpec``)."""
@@ -335,122 +254,41 @@ def wall_columns(layout: Layout) -> tuple[tuple, tuple]:
             tuple(tuple(int(v) for v in p) for p in positions.reshape(pairs.shape)))
 
 
-def _probe_locations(layout: Layout) -> str:
-    """Bottom cell centre of each wall-probe column, one ``(x y z)`` per line."""
+def case_parameters(layout: Layout, mesh: MeshPreset, control: RunControl) -> str:
+    """``system/caseParameters``: the ``$case...`` values of controlDict, fvSolution,
+    setFieldsDict and decomposeParDict (lengths in m, times in s)."""
+    g = layout.geometry
+    R = g.body_radius
+    write = control.end_time if control.write_interval is None else control.write_interval
     x, y, z = layout.centres()
     nx = layout.n[0]
-    return "\n".join("            " + _vec((x[c % nx], y[c // nx], z[0])) for c, _ in wall_columns(layout)[0])
-
-
-def control_dict(layout: Layout, mesh: MeshPreset, control: RunControl) -> str:
-    lib = '("libfieldFunctionObjects.so")'
-    probes = _probe_locations(layout)
-    groups = []
-    for i, (n_cells, _n) in enumerate(layout.groups):
-        groups.append(f"""    group{i}
-    {{
-        // max over the columns of group{i} (all {n_cells} cells long) of their mean alpha
-        type            volFieldValue;
-        libs            {lib};
-        regionType      cellZone;
-        name            group{i};
-        operation       max;
-        fields          (columns:columnAverage(alpha.water));
-{_EVERY_STEP}    }}
-""")
-    if control.write_interval is None:
-        write = f"writeControl    adjustableRunTime;\nwriteInterval   {control.end_time:.10g};"
-    else:
-        write = f"writeControl    adjustableRunTime;\nwriteInterval   {control.write_interval:.10g};"
-    return f"""application     interFoam;
-
-startFrom       startTime;
-startTime       0;
-stopAt          endTime;
-endTime         {control.end_time:.10g};
-deltaT          1e-4;
-
-{write}
-purgeWrite      0;
-writeFormat     binary;
-writePrecision  8;
-writeCompression off;
-timeFormat      general;
-timePrecision   8;
-runTimeModifiable false;
-
-adjustTimeStep  yes;
-maxCo           {mesh.max_co:.6g};
-maxAlphaCo      {mesh.max_alpha_co:.6g};
-maxDeltaT       {mesh.time_step_cap(layout.geometry):.6g};
-
-// Level monitors, every time step (v1912 only warns about an unknown type:
-// sloshopt.foam.levels checks that each output file exists).
-functions
-{{
-    columns
-    {{
-        // Mean alpha of each column of cells above a face of the bottom patch.
-        type            columnAverage;
-        libs            {lib};
-        patches         (bottom);
-        fields          (alpha.water);
-        executeControl  timeStep;
-        executeInterval 1;
-        writeControl    timeStep;
-        writeInterval   100000000;
-    }}
-
-{''.join(groups)}
-    wallColumns
-    {{
-        // The column average at the bottom cell of each wall column and of its neighbour
-        // inside (a column's average is the same in all its cells); the probes follow a
-        // moving mesh.
-        type            probes;
-        libs            ("libsampling.so");
-        fixedLocations  false;
-        fields          (columns:columnAverage(alpha.water));
-        probeLocations
-        (
+    probes = "\n".join("    " + _vec((x[c % nx], y[c // nx], z[0])) for c, _ in wall_columns(layout)[0])
+    return f"""caseEndTime         {control.end_time:.10g};
+caseWriteInterval   {write:.10g};
+// Mesh preset {mesh.name}: Courant limits; time-step cap (lowered to the capillary limit)
+caseMaxCo           {mesh.max_co:.6g};
+caseMaxAlphaCo      {mesh.max_alpha_co:.6g};
+caseMaxDeltaT       {mesh.time_step_cap(g):.6g};
+// p_rgh reference: a cell centre in the top layer next to the axis (in the air)
+casePRefPoint       {_vec(layout.pref_point())};
+// Box of the liquid: below the rest level z = {g.rest_level:.6g} m (a cell face)
+caseFillMin         {_vec((-2 * R, -2 * R, -1))};
+caseFillMax         {_vec((2 * R, 2 * R, g.rest_level))};
+// MPI ranks (decomposeParDict)
+caseSubdomains      {control.threads};
+// Wall probes: the bottom cell centre of each wall column and of its neighbour inside
+caseWallProbes
+(
 {probes}
-        );
-{_EVERY_STEP}    }}
-
-    liquidVolume
-    {{
-        type            volFieldValue;
-        libs            {lib};
-        regionType      all;
-        operation       volIntegrate;
-        fields          (alpha.water);
-{_EVERY_STEP}    }}
-
-    topContact
-    {{
-        // Liquid at the mouth: max alpha on the top patch.
-        type            surfaceFieldValue;
-        libs            {lib};
-        regionType      patch;
-        name            top;
-        operation       max;
-        fields          (alpha.water);
-{_EVERY_STEP}    }}
-}}
+);
 """
 
 
-def decompose_dict(threads: int) -> str:
-    return f"""// Only `method simple` works in Debian's v1912 (scotch and metis are stubs).
-numberOfSubdomains {threads};
-
-method          simple;
-
-coeffs
-{{
-    n           (1 {threads} 1);
-}}
-"""
+def level_groups(layout: Layout) -> str:
+    """``system/levelGroups``: one ``group<i>`` monitor (controlDict's ``groupMonitor``) per
+    cellZone of ``topoSetDict.groups``."""
+    return "".join(f"group{i} {{ $groupMonitor; name group{i}; }}  // {n_columns} columns of {n_cells} cells\n"
+                   for i, (n_cells, n_columns) in enumerate(layout.groups))
 
 
 MOVING_U = """dimensions      [0 1 -1 0 0 0 0];
@@ -490,6 +328,7 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
         acceleration, fixed mesh) or a ``WheelAngleTable`` (cross-check: moving
         mesh, no acceleration source).  Must cover [0, end_time].
     control : end time, field output, MPI ranks.
+    template : the template case whose settings the run copies.
     sigma : surface tension (N/m) to use instead of the template's water-air 0.0728
         (the physics checks switch it off to isolate the body force).
 
@@ -516,10 +355,10 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
     _write(case_dir / "system/blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(layout))
     _write(case_dir / "system/topoSetDict", "dictionary", "topoSetDict", topo_set_dict(layout))
     _write(case_dir / "system/topoSetDict.groups", "dictionary", "topoSetDict", topo_set_groups(layout))
-    _write(case_dir / "system/setFieldsDict", "dictionary", "setFieldsDict", set_fields_dict(layout))
-    _write(case_dir / "system/fvSolution", "dictionary", "fvSolution", fv_solution(layout))
-    _write(case_dir / "system/controlDict", "dictionary", "controlDict", control_dict(layout, mesh, control))
-    _write(case_dir / "system/decomposeParDict", "dictionary", "decomposeParDict", decompose_dict(control.threads))
+    _write_included(case_dir / PARAMETERS, "The values of this run that system/ reads as $case... macros.",
+                    case_parameters(layout, mesh, control))
+    _write_included(case_dir / "system/levelGroups", "The group<k> level monitors of controlDict's functions.",
+                    level_groups(layout))
     if sigma is not None:
         if not (isinstance(sigma, (int, float)) and 0.0 <= sigma <= 1.0):
             raise ValueError(f"sigma must be in [0, 1] N/m, got {sigma!r}")

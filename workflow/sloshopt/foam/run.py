@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+from .case import read_end_time
 from .environment import FoamNotFound, foam_env
 
 __all__ = ["RunOutcome", "run_case", "remove_time_dirs", "MESH_STEPS"]
@@ -247,7 +248,7 @@ def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0
     ----------
     threads : 1 for serial, N > 1 for decomposePar (method simple) and ``mpirun -np N``.
     wall_limit_s : limit for the whole run, meshing included; past it: ``timeout``.
-    end_time : the run's endTime (default: read from system/controlDict).
+    end_time : the run's endTime (default: read from system/caseParameters).
     min_delta_t : interFoam is stopped as ``diverged`` once its time step stays below this.
     progress : gets a line of the solver's simulated time every PROGRESS_INTERVAL_S s
         (default: stderr, which a study's job writes to its log); None: no progress.
@@ -263,8 +264,7 @@ def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0
     except FoamNotFound as exc:
         return RunOutcome("failed", str(exc))
     if end_time is None:
-        m = re.search(r"^endTime\s+([0-9.eE+-]+);", (case_dir / "system/controlDict").read_text(), re.MULTILINE)
-        end_time = float(m.group(1))
+        end_time = read_end_time(case_dir)
     outcome = RunOutcome("ok")
 
     def remaining():
