@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve
+from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, TEMPLATE_DIR, RunControl, at_rest, write_case
 
 MODIFIED_SINE = UNIVERSAL_PRESETS["modified-sine"]
 
@@ -77,6 +78,19 @@ def run_snakemake(workdir, *args, check=True, timeout=600):
 def read_csv(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
+
+
+TEMPLATE_SETTINGS = ("system/controlDict", "system/fvSolution", "system/fvSchemes", "system/decomposeParDict",
+                     "system/setFieldsDict")
+"""The template case's dictionaries of OpenFOAM settings, copied verbatim into every run."""
+
+
+def write_at_rest_case(tmp_path, name="case", mesh="study",
+                       control=RunControl(end_time=0.8, write_interval=0.02, threads=2), template=TEMPLATE_DIR):
+    """A case of the default bottle at rest written from ``template`` into ``tmp_path / name``: (case_dir, spec)."""
+    case_dir = tmp_path / name
+    spec = write_case(case_dir, DEFAULT_BOTTLE, PRESETS[mesh], at_rest(control.end_time), control, template=template)
+    return case_dir, spec
 
 
 # -- the one-node Slurm cluster (scripts/slurm/) ---------------------------------------

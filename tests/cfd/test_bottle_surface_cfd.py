@@ -38,6 +38,6 @@ def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, tmp_pat
           f"({100 * (f / along - 1):+.2f} %; {tank_mode_frequency(2 * b, 0.025):.4f} Hz without capillarity), "
           f"across {across:.4f} Hz, equal-area cylinder {equal_area:.4f} Hz")
     # smoke: 12 cells along the motion, measured +2.6 % (+1.0 % on study, +0.4 % on fine:
-    # benchmarks/box_tank_frequency.py).
+    # benchmarks/validation/box_tank_frequency.py).
     assert f == pytest.approx(along, rel=0.03)
     assert abs(f - along) < min(abs(f - across), abs(f - equal_area)) / 4

@@ -8,7 +8,7 @@ picture of a peak is then at most 5 ms from it (h_max changes there by at most
 3.6 % of the slosh amplitude at its 117 ms period; 0.1 mm for the modified sine),
 and the run costs what a plain one does on ``smoke`` and 110 MB of fields; every
 5 ms took 21 % more CPU and twice the disk, every 20 ms halves the disk but is
-up to 10 ms from a peak (``benchmarks/render_cost.py``).
+up to 10 ms from a peak (``benchmarks/speed/render_cost.py``).
 
 The pictures are drawn off-screen (EGL or OSMesa through VTK); without a
 working OpenGL stack the functions raise ``OffscreenUnavailable`` with one

@@ -12,7 +12,7 @@ compare the cell count with subsetMesh's), and the column structure needed to
 turn column averages into levels is known without reading the mesh.
 
 Presets (cells across the body radius), measured for the modified sine on the
-default bottle, one core, full 1.5 s cycle (``benchmarks/cfd_mesh_convergence.py``,
+default bottle, one core, full 1.5 s cycle (``benchmarks/validation/cfd_mesh_convergence.py``,
 results in ``benchmarks/results/cfd_mesh_convergence.csv``):
 
 * ``smoke``: 10 across the radius (2.5 mm), 7 044 cells, ~15-20 s: CI, wiring and the
@@ -28,7 +28,7 @@ is damped numerically on coarse meshes): ``smoke`` is 20 % below ``fine``.
 
 All use maxCo = maxAlphaCo = 0.5 and a maximum time step of 5 ms capped at
 0.8 x the capillary-wave limit (3.3 / 1.8 / 1.2 ms), with implicit Euler time
-stepping.  Measured alternatives (``benchmarks/cfd_numerics.py``, with the case of before
+stepping.  Measured alternatives (``benchmarks/validation/cfd_numerics.py``, with the case of before
 the level at the wall, cAlpha 2 and GAMG; docs/cfd.md, "Mesh convergence"): a 3 x smaller
 step raises H2 on ``study`` by 9.5 % at 2.4 x the cost; Crank-Nicolson raises it
 by 22 % at the same cost, but it (and backward) makes the free residual wave of

@@ -7,7 +7,7 @@ third of the radius (the paper's motion) lower the frequency at which it
 answers.  On the default bottle, over 288 smoke-mesh CFD results of two
 studies, the tuned pendulum's H2 ranks the CFD's H2 with a Spearman
 coefficient of 0.41 at the cylinder's 4.17 Hz and of 0.93 at 3.84 Hz
-(``benchmarks/frequency_fit.py``).
+(``benchmarks/validation/frequency_fit.py``).
 
 The fit is a grid search over factors ``s`` on the cylinder's frequencies: at
 each, the pendulum of the features (``features.feature_pendulum``) runs the

@@ -10,27 +10,17 @@ from __future__ import annotations
 
 import re
 import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
+from conftest import TEMPLATE_SETTINGS, write_at_rest_case
 
-from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, RunControl, TEMPLATE_DIR, at_rest, have_interfoam, write_case
+from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, RunControl, TEMPLATE_DIR
 from sloshopt.foam import case as case_module
 from sloshopt.foam.case import read_end_time
 
-SETTINGS = ("system/controlDict", "system/fvSolution", "system/fvSchemes", "system/decomposeParDict",
-            "system/setFieldsDict")
-"""The template's dictionaries of OpenFOAM settings."""
 PER_RUN = ("system/caseParameters", "system/levelGroups")
 """The files write_case writes that those dictionaries include."""
-
-
-def _write(tmp_path, name="case", mesh="study", control=RunControl(end_time=0.8, write_interval=0.02, threads=2),
-           template=TEMPLATE_DIR):
-    case_dir = tmp_path / name
-    spec = write_case(case_dir, DEFAULT_BOTTLE, PRESETS[mesh], at_rest(control.end_time), control, template=template)
-    return case_dir, spec
 
 
 def _entry(text: str, key: str) -> str:
@@ -46,15 +36,15 @@ def _keywords(text: str) -> set[str]:
 
 
 def test_the_settings_are_the_template_files_copied_verbatim(tmp_path):
-    case_dir, _ = _write(tmp_path)
-    for rel in SETTINGS:
+    case_dir, _ = write_at_rest_case(tmp_path)
+    for rel in TEMPLATE_SETTINGS:
         assert (case_dir / rel).read_bytes() == (TEMPLATE_DIR / rel).read_bytes(), rel
-    for rel in SETTINGS[:2] + SETTINGS[3:]:
+    for rel in TEMPLATE_SETTINGS[:2] + TEMPLATE_SETTINGS[3:]:
         assert '#include "caseParameters"' in (TEMPLATE_DIR / rel).read_text(), rel
 
 
 def test_case_parameters_hold_the_runs_values(tmp_path):
-    case_dir, spec = _write(tmp_path)
+    case_dir, spec = write_at_rest_case(tmp_path)
     text = (case_dir / "system/caseParameters").read_text()
     mesh = PRESETS["study"]
     assert float(_entry(text, "caseEndTime")) == 0.8 == read_end_time(case_dir)
@@ -73,7 +63,7 @@ def test_case_parameters_hold_the_runs_values(tmp_path):
 
 
 def test_field_output_at_the_end_only_without_a_write_interval(tmp_path):
-    case_dir, _ = _write(tmp_path, control=RunControl(end_time=1.2))
+    case_dir, _ = write_at_rest_case(tmp_path, control=RunControl(end_time=1.2))
     text = (case_dir / "system/caseParameters").read_text()
     assert float(_entry(text, "caseWriteInterval")) == 1.2
     assert int(_entry(text, "caseSubdomains")) == 1
@@ -87,16 +77,16 @@ def test_an_edited_template_setting_reaches_the_run(tmp_path):
         path = template / rel
         assert path.read_text().count(old) == 1, (rel, old)
         path.write_text(path.read_text().replace(old, new))
-    case_dir, _ = _write(tmp_path, template=template)
+    case_dir, _ = write_at_rest_case(tmp_path, template=template)
     assert "nAlphaCorr      1;" in (case_dir / "system/fvSolution").read_text()
     assert "maxCo           0.3;" in (case_dir / "system/controlDict").read_text()
 
 
 def test_python_writes_no_setting_the_template_holds(tmp_path):
-    case_dir, _ = _write(tmp_path)
+    case_dir, _ = write_at_rest_case(tmp_path)
     generic = {"FoamFile", "version", "format", "class", "location", "object", "type", "name"}
-    settings = set().union(*(_keywords((TEMPLATE_DIR / rel).read_text()) for rel in SETTINGS)) - generic
-    copied = {case_dir / rel for rel in SETTINGS} | set((case_dir / "0.orig").iterdir())
+    settings = set().union(*(_keywords((TEMPLATE_DIR / rel).read_text()) for rel in TEMPLATE_SETTINGS)) - generic
+    copied = {case_dir / rel for rel in TEMPLATE_SETTINGS} | set((case_dir / "0.orig").iterdir())
     written = [p for p in (case_dir / "system").iterdir() if p not in copied]
     assert {p.name for p in written} == {"caseParameters", "levelGroups", "blockMeshDict", "topoSetDict",
                                          "topoSetDict.groups"}
@@ -112,63 +102,3 @@ def test_python_writes_no_setting_the_template_holds(tmp_path):
 # -- as OpenFOAM reads the case --------------------------------------------------------
 
 
-def _value(case_dir: Path, dictionary: str, entry: str) -> str:
-    from sloshopt.foam.environment import foam_env
-
-    proc = subprocess.run(["foamDictionary", "-entry", entry, "-value", dictionary], cwd=case_dir,
-                          env=dict(foam_env(), PWD=str(case_dir)), capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return proc.stdout.strip()
-
-
-def _floats(value: str) -> tuple[float, ...]:
-    return tuple(float(x) for x in value.replace("(", " ").replace(")", " ").split())
-
-
-@pytest.fixture(scope="module")
-def expanded(tmp_path_factory):
-    if not have_interfoam():
-        pytest.skip("interFoam is not installed")
-    return _write(tmp_path_factory.mktemp("expanded"))
-
-
-@pytest.mark.cfd
-def test_openfoam_reads_the_runs_values_in_the_templates_settings(expanded):
-    case_dir, spec = expanded
-    assert float(_value(case_dir, "system/controlDict", "endTime")) == 0.8
-    assert float(_value(case_dir, "system/controlDict", "writeInterval")) == 0.02
-    assert float(_value(case_dir, "system/controlDict", "maxCo")) == PRESETS["study"].max_co
-    assert _floats(_value(case_dir, "system/fvSolution", "PIMPLE/pRefPoint")) == pytest.approx(spec.pref_point)
-    assert float(_value(case_dir, "system/fvSolution", 'solvers/"alpha.water.*"/cAlpha')) == 2
-    assert _value(case_dir, "system/fvSolution", "solvers/p_rgh/solver") == "GAMG"
-    assert int(_value(case_dir, "system/decomposeParDict", "numberOfSubdomains")) == 2
-    assert _floats(_value(case_dir, "system/decomposeParDict", "coeffs/n")) == (1, 2, 1)
-    box = _floats(re.search(r"box\s*(\([^;]*);", _value(case_dir, "system/setFieldsDict", "regions")).group(1))
-    assert box[5] == DEFAULT_BOTTLE.rest_level
-
-
-@pytest.mark.cfd
-def test_openfoam_sees_one_monitor_per_group_and_every_wall_probe(expanded):
-    case_dir, spec = expanded
-    functions = _value(case_dir, "system/controlDict", "functions").split()
-    names = [f"group{i}" for i in range(len(spec.groups))]
-    for name in names:
-        assert _value(case_dir, "system/controlDict", f"functions/{name}/type") == "volFieldValue"
-        assert _value(case_dir, "system/controlDict", f"functions/{name}/name") == name
-        assert _value(case_dir, "system/controlDict", f"functions/{name}/writeInterval") == "1"
-    assert f"group{len(names)}" not in functions
-    probes = _floats(_value(case_dir, "system/controlDict", "functions/wallColumns/probeLocations"))
-    assert len(probes) == 3 * len(spec.wall_columns)
-
-
-@pytest.mark.cfd
-def test_the_macros_do_not_stay_in_the_dictionaries(expanded):
-    case_dir, _ = expanded
-    from sloshopt.foam.environment import foam_env
-
-    for rel in SETTINGS:
-        proc = subprocess.run(["foamDictionary", "-keywords", rel], cwd=case_dir,
-                              env=dict(foam_env(), PWD=str(case_dir)), capture_output=True, text=True)
-        assert proc.returncode == 0, proc.stdout + proc.stderr
-        keys = proc.stdout.split()
-        assert keys and not [k for k in keys if k.startswith("case") or k == "groupMonitor"], (rel, keys)
