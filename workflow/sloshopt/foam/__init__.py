@@ -1,9 +1,10 @@
 """OpenFOAM (interFoam) cases of the bottle's top region driven by body acceleration.
 
-One job per module: ``environment`` (find OpenFOAM), ``geometry`` (bottle
-profile), ``mesh`` (presets and castellated layout), ``acceleration`` (the
-tabulatedAccelerationSource table), ``case`` (write a case), ``run`` (run it,
-verdict), ``levels`` (h_max(t) from the volume fraction).
+One job per module: ``environment`` (find OpenFOAM), ``bottle_files`` (read a bottle's
+file), ``surface`` (a bottle as a closed surface), ``loft`` (a surface from sections),
+``geometry`` (the bottle), ``mesh`` (presets and castellated layout), ``acceleration``
+(the tabulatedAccelerationSource table), ``case`` (a case from the template), ``run``
+(run it, verdict), ``levels`` (h_max(t) from the volume fraction).
 """
 
 from .acceleration import AccelerationTable, at_rest, from_curve, lateral, write_table
