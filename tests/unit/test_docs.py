@@ -279,8 +279,8 @@ def check_standard_curves(header, rows, where):
     values = {}
     for line in out.splitlines()[1:]:
         parts = line.split()
-        if len(parts) >= 5 and parts[0].isdigit():
-            values[int(parts[0])] = {"name": parts[1], "Vm": float(parts[2]), "Am": float(parts[3]), "Jm": float(parts[4])}
+        if len(parts) >= 7 and parts[0].isdigit():  # No, name, Vm, +A, -A, |J|, |A·V|, ...
+            values[int(parts[0])] = {"name": parts[1], "Vm": float(parts[2]), "Am": float(parts[3]), "Jm": float(parts[5])}
     checked = 0
     for row in rows:
         number = int(_plain(row[0]))

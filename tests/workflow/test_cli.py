@@ -258,8 +258,8 @@ def test_cubic_evaluates_marked_infeasible_as_in_a_study():
     assert out["status"] == "ok" and out["feasible"] is False
     assert out["broken_constraints"] == ["eq 4: A(0) = 6, A(1) = -6, allowed |A| <= 1e-06"]
     text = run_sloshopt("evaluate", "cubic").stdout
-    assert "shape   INFEASIBLE in a study: breaks eq 4: A(0) = 6, A(1) = -6" in text
-    assert "shape   feasible (eqs 4, 24)" in run_sloshopt("evaluate", "modified-sine").stdout
+    assert "limits  INFEASIBLE in a study: breaks eq 4: A(0) = 6, A(1) = -6" in text
+    assert "limits  feasible (eqs 4, 24)" in run_sloshopt("evaluate", "modified-sine").stdout
     assert json.loads(run_sloshopt("evaluate", "modified-sine", "--json").stdout)["feasible"] is True
 
 

@@ -35,7 +35,7 @@ if SETTINGS.confirming:
         log:
             f"{CONFIRM}/eval/{{ident}}.log",
         params:
-            evaluation=SETTINGS.evaluation(SETTINGS.confirm["mesh"]),
+            evaluation=SETTINGS.evaluation(SETTINGS.confirm["mesh"], drive=False),  # the modified sine runs whatever the limits
         threads: RES["threads"]
         resources:
             **CFD_RESOURCES,

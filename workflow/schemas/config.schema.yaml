@@ -197,6 +197,18 @@ properties:
       mem_mb: {type: integer, minimum: 100, default: 2000, description: memory per CFD job, MB}
       runtime: {type: integer, minimum: 1, default: 60, description: wall-time limit per CFD job, minutes}
       retries: {type: integer, minimum: 0, maximum: 10, default: 1, description: times a failed CFD job is retried}
+  drive:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      limits of the drive, in the curve's dimensionless units (T = t / t_f, S = theta / theta_f);
+      a curve over a limit is bred again and never evaluated (verdict invalid); a limit not given
+      is not checked. The modified sine: peak |A| 5.528, |J| 69.47, |A·V| 5.458 (docs/study.md, "Drive limits")
+    properties:
+      max_abs_A: {type: number, exclusiveMinimum: 0, description: "largest peak |A| = |d²S/dT²| (torque); on the wheel theta_f / t_f² times it, rad/s²"}
+      max_abs_J: {type: number, exclusiveMinimum: 0, description: "largest peak |J| = |d³S/dT³| (jerk); on the wheel theta_f / t_f³ times it, rad/s³"}
+      max_AV: {type: number, exclusiveMinimum: 0, description: "largest peak |A·V| (power per unit of inertia); on the wheel theta_f² / t_f³ times it, rad²/s³"}
   optimum:
     type: object
     additionalProperties: false

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from .curves.curve import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
+from .optimize.drive import DriveLimits, wheel_peaks
 from .evaluators.base import MEASURED
 from .study.export import MAX_RATE, MIN_RATE
 from .study.signals import Interrupted, raising_stop_signals, signal_name
@@ -71,20 +72,45 @@ def _fmt(x: float, digits: int = 6) -> str:
     return "nan" if x is None or not math.isfinite(x) else f"{x:.{digits}g}"
 
 
+def _drive_values(curve) -> dict:
+    """The characteristic values a drive must follow, with signs: Vm, peak +A, peak -A, peak |J|, peak |A·V|."""
+    m = curve.maxima()
+    return {"Vm": m["Vm"], "A_max": m["Am"], "A_min": -m["Am-"], "J_abs_max": m["Jm"], "AV_abs_max": m["AVm"]}
+
+
+def _drive_limits(config_path):
+    """The drive limits of a study config (none without one)."""
+    from .study.export import motion_from_config
+
+    if config_path is None:
+        return None, DriveLimits()
+    try:
+        motion, config = motion_from_config(config_path)
+    except ValueError as exc:
+        raise UsageError(f"{config_path}: {exc}") from None
+    return motion, DriveLimits.from_dict(config["drive"])
+
+
 def cmd_curves(args) -> int:
     from .curves.standard import STANDARD_CURVES, standard_curve
 
+    _, limits = _drive_limits(args.config)
     rows = []
     for name, entry in STANDARD_CURVES.items():
-        m = standard_curve(name, args.points).maxima()
-        rows.append({"number": entry.number, "name": name, "Vm": m["Vm"], "Am": m["Am"], "Jm": m["Jm"],
-                     "confidence": entry.confidence, "source": entry.source})
+        curve = standard_curve(name, args.points)
+        rows.append({"number": entry.number, "name": name, **_drive_values(curve),
+                     "over_drive_limits": limits.broken(curve.samples), "confidence": entry.confidence,
+                     "source": entry.source})
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
-    print(f"{'No':>2}  {'name':<28} {'Vm':>7} {'Am':>8} {'Jm':>8}  {'confidence':<10} source")
+    print(f"{'No':>2}  {'name':<28} {'Vm':>7} {'+A':>8} {'-A':>8} {'|J|':>8} {'|A·V|':>7}  {'confidence':<10} source")
     for r in rows:
-        print(f"{r['number']:>2}  {r['name']:<28} {r['Vm']:7.4f} {r['Am']:8.4f} {r['Jm']:8.2f}  {r['confidence']:<10} {r['source']}")
+        mark = "  OVER " + "; ".join(r["over_drive_limits"]) if r["over_drive_limits"] else ""
+        print(f"{r['number']:>2}  {r['name']:<28} {r['Vm']:7.4f} {r['A_max']:8.4f} {r['A_min']:8.4f} {r['J_abs_max']:8.2f} "
+              f"{r['AV_abs_max']:7.4f}  {r['confidence']:<10} {r['source']}{mark}")
+    if limits.active:
+        print("drive limits of " + str(args.config) + ": " + ", ".join(f"{k} {v:g}" for k, v in limits.as_dict().items()))
     return 0
 
 
@@ -98,6 +124,7 @@ def _machine(args):
     except ValueError as exc:
         raise UsageError(f"{args.config}: {exc}" if args.config else str(exc)) from None
     cfd = dict(config["cfd"]) if args.config else {}
+    args.drive = DriveLimits.from_dict(config["drive"] if args.config else {})
     args.evaluator = args.evaluator or config["evaluator"]
     args.t_r = config["t_r"] if args.t_r is None else args.t_r
     args.mesh = args.mesh or cfd.get("mesh", "study")
@@ -196,9 +223,14 @@ def cmd_evaluate(args) -> int:
     if args.render:
         cfd = {**cfd, **_render_settings(args)}
     result = _evaluator(args, motion, cfd).evaluate([curve])[0]
-    broken = _broken_constraints(curve)
+    broken = _broken_constraints(curve) + args.drive.broken(curve.samples)
+    drive = _drive_values(curve)
+    wheel = wheel_peaks({"A_plus": drive["A_max"], "A_minus": drive["A_min"], "max_abs_J": drive["J_abs_max"],
+                         "max_AV": drive["AV_abs_max"]}, motion.theta_f, motion.t_f)
     summary = {"curve": curve.name, **result.summary(), "min_V": check.min_V, "feasible": not broken,
-               "broken_constraints": broken}
+               "broken_constraints": broken, "drive": drive,
+               "drive_wheel": {"A_max_rad_s2": wheel["A_plus"], "A_min_rad_s2": wheel["A_minus"],
+                               "J_abs_max_rad_s3": wheel["max_abs_J"], "AV_abs_max_rad2_s3": wheel["max_AV"]}}
     if args.out is not None:
         summary["result_json"] = str(_write_evaluation(curve, result, args.out, t_f, args.t_r))
     if args.render and result.status in MEASURED:
@@ -214,7 +246,13 @@ def cmd_evaluate(args) -> int:
         print(f"H1      {_fmt(result.H1)} {result.units}   (max over [0, t_c])")
         print(f"H2      {_fmt(result.H2)} {result.units}   (max over [t_r, t_c], t_r = {args.t_r:g} s)")
         print(f"min V   {_fmt(check.min_V)}   (eq 24 wants >= 0)")
-        print("shape   " + ("feasible (eqs 4, 24)" if not broken else
+        print(f"drive   Vm {drive['Vm']:.4g}  +A {drive['A_max']:.4g}  -A {drive['A_min']:.4g}  |J| {drive['J_abs_max']:.4g}  "
+              f"|A·V| {drive['AV_abs_max']:.4g}   (dimensionless)")
+        print(f"wheel   +A {wheel['A_plus']:.4g}  -A {wheel['A_minus']:.4g} rad/s²  |J| {wheel['max_abs_J']:.4g} rad/s³  "
+              f"|A·V| {wheel['max_AV']:.4g} rad²/s³   (theta_f {motion.theta_f:g} rad in t_f {motion.t_f:g} s)")
+        limits = ("" if not args.drive.active else
+                  ", drive limits of " + ", ".join(f"{k} {v:g}" for k, v in args.drive.as_dict().items()))
+        print("limits  " + (f"feasible (eqs 4, 24{limits})" if not broken else
                             f"INFEASIBLE in a study: breaks {'; '.join(broken)}"))
         for key, label in (("cells", "cells"), ("wall_time_s", "wall s")):
             if key in result.info:
@@ -327,6 +365,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
                    help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
+    p.add_argument("--config", metavar="FILE", default=None,
+                   help="a study config: mark the curves over its drive limits (default: no limits)")
     p.set_defaults(func=cmd_curves)
 
     p = sub.add_parser("evaluate", help="evaluate one curve: H1, H2")

@@ -85,12 +85,14 @@ class Curve:
     J = property(lambda self: self.samples[3], doc="Jerk d3S/dT3.")
 
     def maxima(self) -> dict[str, float]:
-        """Characteristic values Vm = max|V|, Am = max A, Am- = -min A, Jm = max|J|."""
+        """Characteristic values Vm = max|V|, Am = max A (peak acceleration), Am- = -min A (peak
+        deceleration, as a magnitude), Jm = max|J| and AVm = max|A·V| (peak power)."""
         return {
             "Vm": float(np.max(np.abs(self.V))),
             "Am": float(np.max(self.A)),
             "Am-": float(-np.min(self.A)),
             "Jm": float(np.max(np.abs(self.J))),
+            "AVm": float(np.max(np.abs(self.A * self.V))),
         }
 
     def check(self, tol: float = END_TOLERANCE) -> "CurveCheck":

@@ -47,9 +47,10 @@ def _fnum(x) -> str:
     return "" if x is None or not np.isfinite(x) else f"{float(x):.6g}"
 
 
-def infeasibility(violations) -> str:
-    """Why a curve with shape-constraint values ``violations`` (min V, end A; feasible <= 0) is infeasible; "" if it is not."""
-    why = []
+def infeasibility(violations, over_drive=()) -> str:
+    """Why a curve with shape-constraint values ``violations`` (min V, end A; feasible <= 0) and the drive
+    limits it breaks (``DriveLimits.broken``) is infeasible; "" if it is not."""
+    why = list(over_drive)
     if violations[1] > 0:
         why.append("end acceleration ≠ 0 (eq 4)")
     if violations[0] > 0:
@@ -58,7 +59,7 @@ def infeasibility(violations) -> str:
 
 
 STANDARDS_HEADER = ["no", "curve", "H1", "H2", "units", "H1_vs_modified_sine", "H2_vs_modified_sine", "feasible",
-                    "Vm", "Am", "Jm", "source"]
+                    "Vm", "A_max", "A_min", "J_abs_max", "AV_abs_max", "source"]
 
 
 def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_json, survivors_npz, confirmed_csv,
@@ -95,7 +96,8 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
     for k in missing:
         values.setdefault(names[k], (np.nan, np.nan))
         sources.setdefault(names[k], "not evaluated (not in generation 0 of this study)")
-    feasible = [infeasibility(v) for v in shape_violations(samples, settings.max_end_A)]
+    feasible = [infeasibility(v, settings.drive.broken(x)) for v, x in zip(shape_violations(samples, settings.max_end_A),
+                                                                           samples)]
     ref = values.get("modified-sine", (np.nan, np.nan))
     numbers = _standard_numbers()
     opt_curve = _optimum_curve(optimum_json, survivors_npz)[1]
@@ -107,7 +109,8 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
                      "H1_vs_modified_sine": _fnum(h[0] / ref[0]) if np.isfinite(ref[0]) else "",
                      "H2_vs_modified_sine": _fnum(h[1] / ref[1]) if np.isfinite(ref[1]) else "",
                      "feasible": "yes" if not why else f"no: {why}",
-                     "Vm": f"{m['Vm']:.4f}", "Am": f"{m['Am']:.4f}", "Jm": f"{m['Jm']:.2f}", "source": source})
+                     "Vm": f"{m['Vm']:.4f}", "A_max": f"{m['Am']:.4f}", "A_min": f"{-m['Am-']:.4f}",
+                     "J_abs_max": f"{m['Jm']:.2f}", "AV_abs_max": f"{m['AVm']:.4f}", "source": source})
 
     if confirmed_csv is None:
         row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve, f"Pareto set, rule {opt['rule']}")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..curves.curve import grid
+from .drive import DriveLimits
 
 __all__ = ["crossover", "mutate", "draw_crossover_weights", "draw_mutation", "shape_violations", "breed", "initial_population"]
 
@@ -88,14 +89,15 @@ def breed(
     rng: np.random.Generator,
     redraws: int = 0,
     max_end_A: float = DEFAULT_MAX_END_A,
+    drive: DriveLimits = DriveLimits(),
 ) -> tuple[np.ndarray, np.ndarray]:
     """Crossover then mutation of parent pairs ``p1[i]``, ``p2[i]`` (each ``(m, 4, n)``).
 
     ``seeds`` ``(K, 4, n)`` are the initial individuals that mutation mixes in.
     With ``redraws > 0`` a child that violates a ``shape_violations``
-    constraint (min V >= 0, eq 24; zero end acceleration, eq 4) is drawn
-    again, up to ``redraws`` times, so no costly evaluation is spent on a
-    curve that the survival step would reject.
+    constraint (min V >= 0, eq 24; zero end acceleration, eq 4) or a limit of
+    ``drive`` is drawn again, up to ``redraws`` times, so no costly evaluation
+    is spent on a curve that the survival step would reject.
     Returns the children ``(m, 4, n)`` and how many draws each took ``(m,)``.
     """
     m = p1.shape[0]
@@ -107,7 +109,8 @@ def breed(
         idx, rm = draw_mutation(rng, todo.size, seeds.shape[0], sigma_m)
         children[todo] = mutate(crossover(p1[todo], p2[todo], rc1, rc2), seeds[idx], rm)
         draws[todo] += 1
-        todo = todo[np.any(shape_violations(children[todo], max_end_A) > 0, axis=1)]
+        bad = np.any(shape_violations(children[todo], max_end_A) > 0, axis=1) | (drive.violations(children[todo]) > 0)
+        todo = todo[bad]
         if todo.size == 0 or redraws == 0:
             break
     return children, draws
@@ -115,7 +118,7 @@ def breed(
 
 def initial_population(
     seeds: np.ndarray, size: int, sigma_c: float, sigma_m: float, rng: np.random.Generator, redraws: int = 100,
-    max_end_A: float = DEFAULT_MAX_END_A,
+    max_end_A: float = DEFAULT_MAX_END_A, drive: DriveLimits = DriveLimits(),
 ) -> np.ndarray:
     """``size`` curves ``(size, 4, n)``: the seeds (the first ``size`` of them if
     there are more), then children of uniformly drawn distinct seed pairs."""
@@ -124,5 +127,5 @@ def initial_population(
         return seeds[:size].copy()
     m = size - K
     pairs = np.array([rng.choice(K, 2, replace=False) for _ in range(m)])
-    children, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, sigma_c, sigma_m, rng, redraws, max_end_A)
+    children, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, sigma_c, sigma_m, rng, redraws, max_end_A, drive)
     return np.concatenate([seeds, children])

@@ -13,6 +13,7 @@ from pymoo.core.problem import Problem
 from pymoo.core.sampling import Sampling
 
 from ..curves.curve import Curve
+from .drive import DriveLimits
 from .genetics import DEFAULT_MAX_END_A, crossover, draw_crossover_weights, draw_mutation, initial_population, mutate, shape_violations
 
 __all__ = ["CurveProblem", "SeedSampling", "CurveCrossover", "CurveMutation", "to_samples", "objectives_and_constraints"]
@@ -24,20 +25,22 @@ def to_samples(X: np.ndarray) -> np.ndarray:
     return X.reshape(X.shape[:-1] + (4, X.shape[-1] // 4))
 
 
-N_CONSTRAINTS = 3
+N_CONSTRAINTS = 4
 
 
-def objectives_and_constraints(results, samples: np.ndarray, max_end_A: float = DEFAULT_MAX_END_A) -> tuple[np.ndarray, np.ndarray]:
-    """F ``(B, 2)`` = (H1, H2) and G ``(B, 3)`` for pymoo's constraint domination.
+def objectives_and_constraints(results, samples: np.ndarray, max_end_A: float = DEFAULT_MAX_END_A,
+                               drive: DriveLimits = DriveLimits()) -> tuple[np.ndarray, np.ndarray]:
+    """F ``(B, 2)`` = (H1, H2) and G ``(B, 4)`` for pymoo's constraint domination.
 
     G[:, :2] are the shape constraints of ``genetics.shape_violations``
     (min V >= 0, eq 24; zero end acceleration, eq 4); G[:, 2] = 1 for an
     evaluation whose status is not ``ok`` (its objectives are unknown), else
-    0.  F of such an individual is +inf.
+    0; G[:, 3] the drive limits' relative excess (``DriveLimits.violations``).
+    F of an individual that is not ``ok`` is +inf.
     """
     ok = np.array([r.ok for r in results], dtype=bool)
     F = np.array([[r.H1, r.H2] if r.ok else [np.inf, np.inf] for r in results], dtype=float).reshape(-1, 2)
-    G = np.column_stack([shape_violations(samples, max_end_A), (~ok).astype(float)])
+    G = np.column_stack([shape_violations(samples, max_end_A), (~ok).astype(float), drive.violations(samples)])
     return F, G
 
 

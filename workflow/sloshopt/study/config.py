@@ -13,6 +13,7 @@ import yaml
 
 from ..evaluators.cfd import CFDSettings
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry
+from ..optimize.drive import LIMITS, DriveLimits
 from ..optimize.features import FeatureSettings
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
@@ -142,6 +143,7 @@ class Breeding:
     sigma_m: float
     redraws: int
     max_end_A: float
+    drive: DriveLimits = DriveLimits()
 
     def rng(self, generation: int, step: int):
         return step_rng(self.seed, generation, step)
@@ -173,6 +175,7 @@ class StudySettings:
     screening: dict = field(default_factory=dict)
     confirm: dict = field(default_factory=dict)
     surrogate_seeds: dict = field(default_factory=dict)
+    drive: DriveLimits = DriveLimits()
 
     @classmethod
     def from_config(cls, config: dict) -> "StudySettings":
@@ -185,7 +188,7 @@ class StudySettings:
             pendulum=PendulumParams(l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]),
             extra_seeds=tuple(c["extra_seeds"]), cfd=dict(c["cfd"]), resources=dict(c["resources"]),
             optimum=dict(c["optimum"]), mode=c["mode"], render=c["render"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
-            surrogate_seeds=dict(c["surrogate_seeds"]),
+            surrogate_seeds=dict(c["surrogate_seeds"]), drive=DriveLimits.from_dict(c["drive"]),
         )
 
     def cfd_settings(self, mesh: str | None = None):
@@ -200,12 +203,15 @@ class StudySettings:
                 "motion": self.motion, "t_r": self.t_r, "threads": res["threads"]}
         return CFDSettings.from_dict(data)
 
-    def evaluation(self, mesh: str | None = None) -> dict:
-        """Everything an evaluation depends on, as plain data (a rule's ``params``; ``study.evaluator_from``
-        builds the evaluator from it): the evaluator, t_r, motion, pendulum and the typed CFD settings."""
+    def evaluation(self, mesh: str | None = None, drive: bool = True) -> dict:
+        """Everything an evaluation depends on, as plain data (a rule's ``params``; ``steps.evaluator_from``
+        builds the evaluator from it): the evaluator, t_r, motion, pendulum, the typed CFD settings and
+        the drive limits a curve must keep to be evaluated (none with ``drive=False``: the confirmation
+        runs the modified sine whatever the limits)."""
         return {"evaluator": self.evaluator, "t_r": self.t_r, "motion": self.motion.as_dict(),
                 "pendulum": self.pendulum.as_dict(),
-                "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None}
+                "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None,
+                "drive": self.drive.as_dict() if drive else {}}
 
     @property
     def renders(self) -> bool:
@@ -236,6 +242,8 @@ class StudySettings:
                 f"{self.generations} generations of {self.population}: {self.loop_budget} evaluations in the loop")
         if self.confirming:
             line += f" + {self.confirm_budget} confirmation runs on mesh {self.confirm['mesh']}"
+        if self.drive.active:
+            line += "; drive limits " + ", ".join(f"{LIMITS[k]} <= {v:g}" for k, v in self.drive.as_dict().items())
         return line
 
     def generation_size(self, generation: int) -> int:
@@ -283,4 +291,4 @@ class StudySettings:
     def breeding(self) -> Breeding:
         """The settings seeding, breeding, screening and survival read (a rule's ``params``)."""
         return Breeding(self.seed, self.population, self.screening["pool"] if self.mode == "screened" else None,
-                        self.sigma_c, self.sigma_m, self.redraws, self.max_end_A)
+                        self.sigma_c, self.sigma_m, self.redraws, self.max_end_A, self.drive)

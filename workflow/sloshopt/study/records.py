@@ -30,7 +30,7 @@ from ..curves.standard import STANDARD_CURVES, standard_curves
 from ..evaluators.base import Result
 
 __all__ = [
-    "StudyFileError", "write_log", "individual_ids", "result_json", "save_npz", "write_csv", "float_repr", "curve_rows",
+    "StudyFileError", "write_log", "individual_ids", "result_json", "save_npz", "write_csv", "float_repr", "CURVE_COLUMNS", "curve_rows",
     "seed_index", "load_seeds", "read_seeds", "write_population", "read_population", "PREDICTION_HEADER",
     "read_predictions", "VERDICT_HEADER", "verdict_row", "read_verdicts", "seed_result",
 ]
@@ -102,11 +102,17 @@ def float_repr(x) -> str:
     return repr(float(x))
 
 
+CURVE_COLUMNS = ["min_V", "Vm", "A_max", "A_min", "J_abs_max", "AV_abs_max"]
+"""A curve's row in seeds.csv and population.csv: min V (eq 24), peak V, peak A and its most negative
+value (signed), peak |J| and peak |A·V|, all dimensionless."""
+
+
 def curve_rows(ids, samples):
     for ident, s in zip(ids, samples):
         c = Curve(s)
         m = c.maxima()
-        yield [ident, f"{c.check().min_V:.6g}", f"{m['Vm']:.6g}", f"{m['Am']:.6g}", f"{m['Am-']:.6g}", f"{m['Jm']:.6g}"]
+        yield [ident, f"{c.check().min_V:.6g}", f"{m['Vm']:.6g}", f"{m['Am']:.6g}", f"{-m['Am-']:.6g}", f"{m['Jm']:.6g}",
+               f"{m['AVm']:.6g}"]
 
 
 def seed_index(name: str) -> int:
@@ -133,7 +139,7 @@ def write_population(out_npz, out_csv, ids, samples, parents, draws, **extra) ->
     """population.npz (ids, samples, parents, draws and any ``extra`` arrays) and its CSV summary."""
     save_npz(out_npz, ids=np.array(ids), samples=samples, parents=np.array(parents), draws=np.asarray(draws), **extra)
     rows = ([*r[:1], p1, p2, d, *r[1:]] for r, (p1, p2), d in zip(curve_rows(ids, samples), parents, draws))
-    write_csv(out_csv, ["id", "parent1", "parent2", "draws", "min_V", "Vm", "Am", "Am-", "Jm"], rows)
+    write_csv(out_csv, ["id", "parent1", "parent2", "draws", *CURVE_COLUMNS], rows)
 
 
 def read_population(path) -> dict:

@@ -16,11 +16,12 @@ import numpy as np
 
 from ..curves.curve import Curve, write_curve_csv
 from ..evaluators import CFDEvaluator, CFDSettings, SurrogateEvaluator
-from ..evaluators.base import Result, read_result, write_result
+from ..evaluators.base import Result, Status, read_result, write_result
 from ..optimize.features import FEATURE_NAMES, curve_features
 from ..optimize.frequency_fit import fit_frequency
 from ..optimize.genetics import breed, initial_population, shape_violations
 from ..optimize.model import accuracy, fit_model
+from ..optimize.drive import DriveLimits
 from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
 from ..optimize.operators import objectives_and_constraints
 from ..optimize.optimum import check_optimum_config
@@ -29,13 +30,13 @@ from ..physics.motion import MotionParams
 from ..physics.pendulum import NUMBA_LOCK, PendulumParams
 from .config import Breeding, StudySettings
 from .confirm import REFERENCE
-from .records import (PREDICTION_HEADER, VERDICT_HEADER, float_repr, individual_ids, load_seeds, read_population,
+from .records import (CURVE_COLUMNS, PREDICTION_HEADER, VERDICT_HEADER, float_repr, individual_ids, load_seeds, read_population,
                       read_predictions, read_seeds, read_verdicts, result_json, save_npz, seed_result, verdict_row,
                       write_csv, write_log, write_population, curve_rows)
 
 __all__ = [
     "STEP_SEED", "STEP_BREED", "STEP_SURVIVE", "STEP_SCREEN", "write_seeds", "seed_step", "breed_step",
-    "training_data", "fitted_mode", "screen_step", "evaluator_from", "make_evaluator", "evaluate_step",
+    "training_data", "fitted_mode", "screen_step", "evaluator_from", "make_evaluator", "over_the_drive", "evaluate_step",
     "evaluate_one_step", "gather_step", "survive_step", "progress_line", "finalize_step",
 ]
 
@@ -53,7 +54,7 @@ def write_seeds(extra_seeds, n_points: int, out_npz, out_csv, log=None, surrogat
         more_names, more = read_seeds(surrogate_npz)
         names, samples = names + [str(n) for n in more_names], np.concatenate([samples, more])
     save_npz(out_npz, names=np.array(names), samples=samples)
-    write_csv(out_csv, ["name", "min_V", "Vm", "Am", "Am-", "Jm"], curve_rows(names, samples))
+    write_csv(out_csv, ["name", *CURVE_COLUMNS], curve_rows(names, samples))
     write_log(log, f"{len(names)} seed curves: {', '.join(names)}")
 
 
@@ -64,7 +65,7 @@ def seed_step(b: Breeding, seeds_npz, out_npz, out_csv, log=None) -> None:
     """Generation 0: the seed curves, filled up with children bred from them."""
     names, seeds = read_seeds(seeds_npz)
     size = b.population
-    samples = initial_population(seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A)
+    samples = initial_population(seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A, b.drive)
     parents = [(str(n), "") for n in names[: min(size, len(names))]] + [("bred", "seeds")] * max(size - len(names), 0)
     write_population(out_npz, out_csv, individual_ids(0, size), samples, parents, [0] * size)
     write_log(log, f"generation 0: {min(size, len(names))} seed curves + {max(size - len(names), 0)} bred from them")
@@ -82,11 +83,13 @@ def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, 
     size, kind = (b.population, "i") if b.pool is None else (b.pool, "p")
     pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], size, rng)
     children, draws = breed(surv["samples"][pairs[:, 0]], surv["samples"][pairs[:, 1]], seeds,
-                            b.sigma_c, b.sigma_m, rng, b.redraws, b.max_end_A)
+                            b.sigma_c, b.sigma_m, rng, b.redraws, b.max_end_A, b.drive)
     parents = [(str(surv["ids"][a]), str(surv["ids"][b])) for a, b in pairs]
     write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
     infeasible = int(np.sum(np.any(shape_violations(children, b.max_end_A) > 0, axis=1)))
-    write_log(log, f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, {infeasible} still violating eq 4 or 24")
+    over = int(np.sum(b.drive.violations(children) > 0))
+    write_log(log, f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, {infeasible} still violating eq 4 or 24"
+                   + (f", {over} over the drive limits" if b.drive.active else ""))
 
 
 # -- pre-screening -------------------------------------------------------------------
@@ -159,7 +162,11 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
         fs, mode_line = fitted_mode(fs, train_samples, train_F, sc)
         X_pool = curve_features(cand["samples"], fs)
         X_train = curve_features(train_samples, fs)
-    eligible = np.isfinite(X_pool).all(axis=1) & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1)
+    within_drive = b.drive.violations(cand["samples"]) <= 0  # never evaluated otherwise
+    eligible = (np.isfinite(X_pool).all(axis=1) & within_drive
+                & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1))
+    if not eligible.any():
+        eligible = np.isfinite(X_pool).all(axis=1) & within_drive
     if not eligible.any():
         eligible = np.isfinite(X_pool).all(axis=1)
     rng = b.rng(generation, STEP_SCREEN)
@@ -219,11 +226,27 @@ def make_evaluator(settings: StudySettings, mesh: str | None = None):
     return evaluator_from(settings.evaluation(mesh))
 
 
+def over_the_drive(evaluation: dict, curve: Curve) -> Result | None:
+    """The ``invalid`` verdict of a curve over the evaluation's drive limits (None when it keeps them):
+    such a curve is never run."""
+    broken = DriveLimits.from_dict(evaluation.get("drive")).broken(curve.samples)
+    if not broken:
+        return None
+    units = "m" if evaluation["evaluator"] == "cfd" else "rad"
+    return Result(Status.INVALID, np.nan, np.nan, units, message="over the drive limits: " + "; ".join(broken),
+                  info={"evaluator": evaluation["evaluator"]})
+
+
 def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:
-    """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``: ``StudySettings.evaluation()``."""
+    """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``: ``StudySettings.evaluation()``.
+    Curves over the drive limits are not evaluated (``over_the_drive``)."""
     pop = read_population(population_npz)
+    curves = [Curve(s, str(i)) for i, s in zip(pop["ids"], pop["samples"])]
+    results = [over_the_drive(evaluation, c) for c in curves]
+    todo = [k for k, r in enumerate(results) if r is None]
     with NUMBA_LOCK:
-        results = evaluator_from(evaluation).evaluate([Curve(s, str(i)) for i, s in zip(pop["ids"], pop["samples"])])
+        for k, r in zip(todo, evaluator_from(evaluation).evaluate([curves[k] for k in todo]) if todo else []):
+            results[k] = r
     write_csv(out_csv, VERDICT_HEADER, (verdict_row(i, r) for i, r in zip(pop["ids"], results)))
     counts = {s: sum(r.status == s for r in results) for s in sorted({r.status for r in results})}
     write_log(log, f"{len(results)} evaluations ({evaluation['evaluator']}): " + ", ".join(f"{n} {s}" for s, n in counts.items()))
@@ -233,8 +256,9 @@ def evaluate_one_step(evaluation: dict, population_npz, ident: str, out_json) ->
     """Evaluate one individual (the CFD path: one job per individual); ``evaluation``: ``StudySettings.evaluation()``."""
     pop = read_population(population_npz)
     k = list(pop["ids"]).index(ident)
-    case_dir = Path(out_json).with_suffix(".case")
-    result = evaluator_from(evaluation).evaluate_one(Curve(pop["samples"][k], ident), case_dir=case_dir)
+    curve = Curve(pop["samples"][k], ident)
+    result = over_the_drive(evaluation, curve) or evaluator_from(evaluation).evaluate_one(
+        curve, case_dir=Path(out_json).with_suffix(".case"))
     write_result(result, out_json)
 
 
@@ -268,7 +292,7 @@ def survive_step(
     ids = [r.info["id"] for r in results]
     if ids != list(pop["ids"]):
         raise ValueError(f"{verdicts_csv}: ids do not match {population_npz}")
-    F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A)
+    F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A, b.drive)
     samples, all_ids, evaluations = pop["samples"], pop["ids"], len(ids)
     if previous_npz is not None:
         prev = read_population(previous_npz)
@@ -285,9 +309,10 @@ def survive_step(
     feasible = constraint_violation(Gs) <= 0
     save_npz(survivors, ids=all_ids[idx], samples=samples[idx], F=Fs, G=Gs, rank=rank, crowding=crowding,
               hv_ref=ref, evaluations=evaluations)
-    write_csv(survivors_csv, ["id", "H1", "H2", "min_V_violation", "end_A_violation", "failed", "rank", "crowding"],
-               ([i, float_repr(f[0]), float_repr(f[1]), float_repr(max(g[0], 0.0)), float_repr(max(g[1], 0.0)), int(g[2] > 0), r, float_repr(c)]
-                for i, f, g, r, c in zip(all_ids[idx], Fs, Gs, rank, crowding)))
+    write_csv(survivors_csv, ["id", "H1", "H2", "min_V_violation", "end_A_violation", "failed", "drive_violation", "rank",
+                              "crowding"],
+              ([i, float_repr(f[0]), float_repr(f[1]), float_repr(max(g[0], 0.0)), float_repr(max(g[1], 0.0)), int(g[2] > 0),
+                float_repr(max(g[3], 0.0)), r, float_repr(c)] for i, f, g, r, c in zip(all_ids[idx], Fs, Gs, rank, crowding)))
     record = {
         "generation": generation,
         "evaluations": evaluations,

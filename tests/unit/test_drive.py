@@ -1,0 +1,110 @@
+"""Drive limits (config ``drive``): peaks of the standard curves, the constraint, breeding and evaluation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sloshopt.curves.standard import standard_curve, standard_curves
+from sloshopt.optimize.drive import DriveLimits, drive_peaks, wheel_peaks
+from sloshopt.optimize.genetics import breed, shape_violations
+from sloshopt.study.config import ConfigError, StudySettings, validate_config
+from sloshopt.study.records import read_verdicts, save_npz
+from sloshopt.study.steps import evaluate_one_step, evaluate_step
+
+
+def test_peaks_of_the_cycloidal_are_its_closed_forms():
+    """S = T - sin(2 pi T) / (2 pi): |A| peaks at 2 pi, |J| at 4 pi^2, and A V = 2 pi sin x (1 - cos x)
+    at x = 2 pi / 3, 3 sqrt(3) pi / 2."""
+    p = drive_peaks(standard_curve("cycloidal", 20001).samples)
+    assert p["max_abs_A"][0] == pytest.approx(2 * math.pi, rel=1e-8)
+    assert p["A_minus"][0] == pytest.approx(-2 * math.pi, rel=1e-8)
+    assert p["max_abs_J"][0] == pytest.approx(4 * math.pi**2, rel=1e-8)
+    assert p["max_AV"][0] == pytest.approx(3 * math.sqrt(3) * math.pi / 2, rel=1e-6)
+
+
+def test_wheel_units_scale_by_the_index_angle_and_time():
+    p = {"max_abs_A": 5.528, "max_abs_J": 69.47, "max_AV": 5.458}
+    w = wheel_peaks(p, theta_f=0.35, t_f=0.45)
+    assert w["max_abs_A"] == pytest.approx(5.528 * 0.35 / 0.45**2)
+    assert w["max_abs_J"] == pytest.approx(69.47 * 0.35 / 0.45**3)
+    assert w["max_AV"] == pytest.approx(5.458 * 0.35**2 / 0.45**3)
+
+
+def test_violation_is_the_largest_relative_excess():
+    ms = standard_curve("modified-sine").samples  # peaks |A| 5.528, |J| 69.47 (Table I)
+    assert DriveLimits().violations(ms)[0] == 0.0
+    assert DriveLimits(max_abs_A=5.528 / 1.1).violations(ms)[0] == pytest.approx(0.1, rel=1e-3)
+    both = DriveLimits(max_abs_A=5.528 / 1.1, max_abs_J=69.47 / 1.5).violations(ms)[0]
+    assert both == pytest.approx(0.5, rel=1e-3)
+    assert DriveLimits(max_abs_A=6.0, max_abs_J=70.0).violations(ms)[0] < 0
+    assert DriveLimits(max_abs_A=5.0).broken(ms) == ["peak |A| 5.528 > drive.max_abs_A 5"]
+
+
+@pytest.mark.parametrize("drive, words", [
+    ({"max_abs_A": 0}, ["drive.max_abs_A", "> 0"]),
+    ({"max_abs_J": -5}, ["drive.max_abs_J", "> 0"]),
+    ({"max_AV": "fast"}, ["drive.max_AV", "number"]),
+    ({"max_A": 8}, ["max_A", "known fields: max_AV, max_abs_A, max_abs_J"]),
+])
+def test_bad_limits_name_the_field(drive, words):
+    with pytest.raises(ConfigError) as err:
+        validate_config({"drive": drive})
+    for word in words:
+        assert word in str(err.value)
+
+
+def test_breeding_draws_children_over_a_limit_again():
+    """Feasible parents (within the limits and eqs 4, 24, as a study's feasible survivors are), every seed
+    mixed in by mutation."""
+    seeds = np.stack([c.samples for c in standard_curves()])
+    limits = DriveLimits(max_abs_A=5.6, max_abs_J=10 * 69.47)  # the modified sine (5.528) and a little
+    within = np.flatnonzero((limits.violations(seeds) <= 0) & np.all(shape_violations(seeds) <= 0, axis=1))
+    assert 0 < len(within) < len(seeds)
+    pairs = within[np.random.default_rng(4).integers(0, len(within), (300, 2))]
+    free, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, np.random.default_rng(1), redraws=0)
+    kept, draws = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, np.random.default_rng(1),
+                        redraws=200, drive=limits)
+    assert np.mean(limits.violations(free) > 0) > 0.1  # without the limits, many children break them
+    assert np.all(limits.violations(kept) <= 0)
+    assert draws.max() > 1
+
+
+def _population(tmp_path, names):
+    path = tmp_path / "population.npz"
+    ids = np.array([f"g000-i{k:03d}" for k in range(len(names))])
+    save_npz(path, ids=ids, samples=np.stack([standard_curve(n).samples for n in names]))
+    return path, ids
+
+
+def test_a_surrogate_generation_evaluates_only_the_curves_within_the_limits(tmp_path):
+    # modified constant velocity: peak |A| 8.01 (Table I), over 6.5; the others are within it
+    names = ["modified-sine", "modified-constant-velocity", "cycloidal"]
+    pop, ids = _population(tmp_path, names)
+    evaluation = StudySettings.from_config({"evaluator": "surrogate", "drive": {"max_abs_A": 6.5}}).evaluation()
+    evaluate_step(evaluation, pop, tmp_path / "verdicts.csv")
+    verdicts = read_verdicts(tmp_path / "verdicts.csv")
+    assert [v.status for v in verdicts] == ["ok", "invalid", "ok"]
+    assert "over the drive limits: peak |A| 8.013 > drive.max_abs_A 6.5" in verdicts[1].message
+    free = StudySettings.from_config({"evaluator": "surrogate"}).evaluation()
+    evaluate_step(free, pop, tmp_path / "free.csv")
+    assert [v.H1 for v in read_verdicts(tmp_path / "free.csv")][::2] == [v.H1 for v in verdicts][::2]
+
+
+def test_a_cfd_candidate_over_a_limit_gets_no_run(tmp_path):
+    """No case is written and no tool starts: the verdict comes from the curve alone (no OpenFOAM needed)."""
+    pop, ids = _population(tmp_path, ["modified-constant-velocity"])
+    evaluation = StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"},
+                                            "drive": {"max_abs_J": 150}}).evaluation()
+    out = tmp_path / "eval" / f"{ids[0]}.json"
+    out.parent.mkdir()
+    evaluate_one_step(evaluation, pop, str(ids[0]), out)
+    text = out.read_text()
+    assert '"status": "invalid"' in text and "peak |J| 201.4 > drive.max_abs_J 150" in text
+    assert not out.with_suffix(".case").exists()
+
+
+def test_the_confirmation_runs_whatever_the_limits():
+    s = StudySettings.from_config({"evaluator": "cfd", "drive": {"max_abs_A": 5.0}})
+    assert s.evaluation()["drive"] == {"max_abs_A": 5.0}
+    assert s.evaluation("study", drive=False)["drive"] == {}
