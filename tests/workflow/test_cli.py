@@ -309,3 +309,18 @@ def test_cfd_without_openfoam_exits_2_saying_how_to_install(tmp_path):
                           text=True, env=env, cwd=tmp_path, timeout=120)
     assert proc.returncode == 2 and "install-openfoam.sh" in proc.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_speedup_prints_the_index_time_and_the_throughput_it_allows():
+    proc = run_sloshopt("speedup", "cycloidal", "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert {"t_f_s", "index_time_reduction", "throughput_gain", "evaluations"} <= set(out)
+    assert out["index_time_reduction"] == pytest.approx(1 - out["t_f_s"] / 0.45)
+    assert out["throughput_gain"] == pytest.approx(1.5 / (out["t_f_s"] + 1.05) - 1)
+    assert out["evaluations"] == len(out["probes"]) + 1
+    assert proc.stderr.count("sloshopt: cycloidal at t_f = ") == len(out["probes"])  # progress, one line a run
+    same = json.loads(run_sloshopt("speedup", "modified-sine", "--json").stdout)
+    assert same["t_f_s"] == pytest.approx(0.45) and same["throughput_gain"] == pytest.approx(0.0)
+    bad = run_sloshopt("speedup", "cycloidal", "--tol", "0")
+    assert bad.returncode == 2 and "--tol" in bad.stderr

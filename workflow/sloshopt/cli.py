@@ -143,19 +143,20 @@ def _machine(args):
     return motion, cfd
 
 
-def _evaluator(args, motion, cfd: dict):
+def _evaluator(args, motion, cfd: dict, t_r: float | None = None):
+    """The evaluator of ``args`` on ``motion`` (residual window from ``t_r``, default ``args.t_r``)."""
     from .physics.pendulum import PendulumParams
 
+    t_r = args.t_r if t_r is None else t_r
     if args.evaluator == "surrogate":
         from .evaluators import SurrogateEvaluator
 
-        return SurrogateEvaluator(motion, PendulumParams(reading=args.reading), args.t_r)
+        return SurrogateEvaluator(motion, PendulumParams(reading=args.reading), t_r)
     from .evaluators.cfd import CFDEvaluator, CFDSettings
     from .foam import FoamNotFound, find_openfoam
 
     # The settings first: a bad bottle is reported before anything else and before any case is written.
-    settings = CFDSettings.from_dict({**cfd, "mesh": args.mesh, "motion": motion, "t_r": args.t_r,
-                                      "work_dir": args.out})
+    settings = CFDSettings.from_dict({**cfd, "mesh": args.mesh, "motion": motion, "t_r": t_r, "work_dir": args.out})
     try:
         find_openfoam()
     except FoamNotFound as exc:
@@ -264,6 +265,43 @@ def cmd_evaluate(args) -> int:
     return 0 if result.status in MEASURED else 1
 
 
+def cmd_speedup(args) -> int:
+    from .curves.specs import resolve_spec
+    from .study.speedup import find_speedup
+
+    curve, reference = resolve_spec(args.spec, args.points), resolve_spec(args.reference, args.points)
+    for c in (curve, reference):
+        if not c.check().ok:
+            raise CurveError(f"{c.name}: " + "; ".join(c.check().errors))
+    motion, cfd = _machine(args)
+    if args.out is None and args.evaluator == "cfd":
+        args.out = "sloshopt-evaluations"
+
+    def evaluate(c, m, t_r):
+        result = _evaluator(args, m, cfd, t_r).evaluate([c])[0]
+        print(f"sloshopt: {c.name} at t_f = {m.t_f:.4g} s: {result.status}, H1 {_fmt(result.H1, 4)} "
+              f"H2 {_fmt(result.H2, 4)} {result.units}", file=sys.stderr, flush=True)
+        return result
+
+    found = find_speedup(evaluate, curve, reference, motion, args.t_r, rel_tol=args.tol)
+    out = {"curve": curve.name, "reference": reference.name, "evaluator": args.evaluator, **found.as_dict()}
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"curve      {curve.name} against {reference.name} ({args.evaluator})")
+        print(f"reference  H1 {_fmt(found.reference_H1)} H2 {_fmt(found.reference_H2)} {found.units} "
+              f"at t_f = {found.design_t_f_s:g} s, cycle {found.cycle_s:g} s")
+        if found.status == "found":
+            print(f"t_f        {found.t_f_s:.4g} s   ({found.message})")
+            print(f"index time {-100 * found.index_time_reduction:+.1f} %")
+            print(f"throughput {100 * found.throughput_gain:+.1f} %   (dwell t_c - t_f = "
+                  f"{found.cycle_s - found.design_t_f_s:g} s kept)")
+        else:
+            print(f"result     {found.status}: {found.message}")
+        print(f"runs       {found.evaluations}")
+    return 0 if found.status == "found" else 1
+
+
 def cmd_paper_section4(args) -> int:
     import time
 
@@ -354,23 +392,8 @@ def cmd_plot(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from importlib.metadata import version
-
-    parser = _Parser(prog="sloshopt", description="Optimize cam curves of bottling machines against liquid sloshing.")
-    parser.add_argument("--version", action="version", version=f"sloshopt {version('sloshopt')}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    p = sub.add_parser("curves", help="list the standard cam curves of Table I")
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
-                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
-    p.add_argument("--config", metavar="FILE", default=None,
-                   help="a study config: mark the curves over its drive limits (default: no limits)")
-    p.set_defaults(func=cmd_curves)
-
-    p = sub.add_parser("evaluate", help="evaluate one curve: H1, H2")
-    p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
+def _add_operating_point(p) -> None:
+    """The options that set where a curve is evaluated: evaluator, machine (--config), bottle, mesh, t_r."""
     p.add_argument("--evaluator", choices=("surrogate", "cfd"), default=None,
                    help="default surrogate, or the --config file's evaluator")
     p.add_argument("--reading", choices=("physical", "paper"), default="physical",
@@ -393,10 +416,39 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
                    help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from importlib.metadata import version
+
+    parser = _Parser(prog="sloshopt", description="Optimize cam curves of bottling machines against liquid sloshing.")
+    parser.add_argument("--version", action="version", version=f"sloshopt {version('sloshopt')}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("curves", help="list the standard cam curves of Table I")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
+                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
+    p.add_argument("--config", metavar="FILE", default=None,
+                   help="a study config: mark the curves over its drive limits (default: no limits)")
+    p.set_defaults(func=cmd_curves)
+
+    p = sub.add_parser("evaluate", help="evaluate one curve: H1, H2")
+    p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
+    _add_operating_point(p)
     p.add_argument("--render", action="store_true",
                    help="CFD: keep the fields every 10 ms and write pictures of the liquid at the H1 and H2 instants, "
                         "a frame strip of the cycle and the free surface as a ParaView series (.pvd)")
     p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("speedup", help="the shortest index time at which a curve sloshes no more than a reference")
+    p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
+    p.add_argument("--reference", metavar="SPEC", default="modified-sine",
+                   help="the curve to match at the config's t_f (default modified-sine)")
+    _add_operating_point(p)
+    p.add_argument("--tol", type=_bounded(float, 1e-4, 0.2), default=0.005,
+                   help="width of the final bracket as a fraction of t_f (default 0.005)")
+    p.set_defaults(func=cmd_speedup)
 
     p = sub.add_parser("paper-section4", help="rerun the paper's Section IV comparison (Table III)")
     p.add_argument("--runs", type=_bounded(int, 1, 100_000), default=1000, help="runs of each algorithm")
