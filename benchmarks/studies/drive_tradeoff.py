@@ -1,0 +1,110 @@
+"""What drive reserve sloshing is worth: the default study under limits on peak |A| (and |J|).
+
+    .venv/bin/python benchmarks/studies/drive_tradeoff.py [--factors 1.0 1.25 1.5] [--jerk-factor 10]
+        [--workdir .] [--out benchmarks/results]
+
+For each factor f the default study (``config/config.yaml``, same seed and budget) runs with
+``drive: {max_abs_A: f x 5.528}`` (the modified sine's peak |A|) and, with ``--jerk-factor k``,
+``max_abs_J: k x 69.47``; ``render: false`` (the pictures do not change the optimum).  Its
+optimum and the modified sine are read from the confirmation on the ``study`` mesh.  The
+unlimited row is the committed default study (``benchmarks/results/cfd_study/``).  The studies
+are Snakemake workflows under ``--workdir``/results/drive-*: a rerun resumes them.
+
+Writes ``drive_tradeoff.csv`` (one row per limit, replaced on a rerun) and ``drive_tradeoff.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+MS_PEAK_A, MS_PEAK_J = 5.528, 69.47
+COLUMNS = ["limit", "max_abs_A", "max_abs_J", "optimum", "H1_mm", "H2_mm", "ms_H1_mm", "ms_H2_mm", "H1_vs_ms", "H2_vs_ms",
+           "met_H1_margin", "peak_A", "peak_J", "peak_AV", "cfd_runs", "wall_s"]
+
+
+def study_row(results: Path, label: str, limits: dict, wall_s: float | None) -> dict:
+    """The optimum of a finished study (``results`` = results/<study>) against the confirmed modified sine."""
+    from sloshopt.curves.curve import read_curve_csv
+    from sloshopt.optimize.drive import drive_peaks
+
+    opt = json.loads((results / "report" / "optimum.json").read_text())
+    with (results / "confirm" / "confirmed.csv").open(newline="") as fh:
+        ms = next(r for r in csv.DictReader(fh) if r["slot"] == "modified-sine")
+    with (results / "history.csv").open(newline="") as fh:
+        runs = int(list(csv.DictReader(fh))[-1]["evaluations"])
+    peaks = drive_peaks(read_curve_csv(results / "report" / "optimum_curve.csv").samples)
+    H1, H2, m1, m2 = opt["H1"], opt["H2"], float(ms["H1"]), float(ms["H2"])
+    return {"limit": label, "max_abs_A": limits.get("max_abs_A", ""), "max_abs_J": limits.get("max_abs_J", ""),
+            "optimum": opt["id"], "H1_mm": f"{1e3 * H1:.2f}", "H2_mm": f"{1e3 * H2:.2f}", "ms_H1_mm": f"{1e3 * m1:.2f}",
+            "ms_H2_mm": f"{1e3 * m2:.2f}", "H1_vs_ms": f"{H1 / m1 - 1:+.3f}", "H2_vs_ms": f"{H2 / m2 - 1:+.3f}",
+            "met_H1_margin": opt.get("met", ""), "peak_A": f"{peaks['max_abs_A'][0]:.3f}",
+            "peak_J": f"{peaks['max_abs_J'][0]:.1f}", "peak_AV": f"{peaks['max_AV'][0]:.3f}", "cfd_runs": runs,
+            "wall_s": "" if wall_s is None else f"{wall_s:.0f}"}
+
+
+def run_limited(workdir: Path, factor: float, jerk: float | None, log: Path) -> dict:
+    limits = {"max_abs_A": round(factor * MS_PEAK_A, 4), **({"max_abs_J": round(jerk * MS_PEAK_J, 2)} if jerk else {})}
+    study = f"drive-A{factor:g}" + (f"-J{jerk:g}" if jerk else "")
+    drive = "{" + ", ".join(f"{k}: {v}" for k, v in limits.items()) + "}"
+    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--rerun-incomplete", "--config", f"study={study}",
+           f"drive={drive}", "render=false"]
+    t0 = time.monotonic()
+    with log.open("a") as fh:
+        fh.write(f"$ {' '.join(cmd)}\n")
+        fh.flush()
+        subprocess.run(cmd, cwd=workdir, stdout=fh, stderr=subprocess.STDOUT, check=True)
+    label = f"|A| <= {factor:g} x MS" + (f", |J| <= {jerk:g} x MS" if jerk else "")
+    return study_row(workdir / "results" / study, label, limits, time.monotonic() - t0)
+
+
+def write_outputs(rows: list[dict], out: Path) -> None:
+    from sloshopt.figures.style import figure, save
+
+    with (out / "drive_tradeoff.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    fig = figure(7.5, 4.8)
+    ax = fig.add_subplot()
+    for r in rows:
+        x = float(r["peak_A"]) / MS_PEAK_A
+        ax.scatter([x], [float(r["H2_mm"])], color="C0")
+        ax.scatter([x], [float(r["H1_mm"])], color="C1", marker="s")
+        ax.annotate(r["limit"], (x, float(r["H2_mm"])), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.axhline(float(rows[0]["ms_H2_mm"]), color="C0", ls=":", label="modified sine H2")
+    ax.axhline(float(rows[0]["ms_H1_mm"]), color="C1", ls=":", label="modified sine H1")
+    ax.scatter([], [], color="C0", label="optimum H2")
+    ax.scatter([], [], color="C1", marker="s", label="optimum H1")
+    ax.set_xlabel("optimum's peak |A| / modified sine's (5.528)")
+    ax.set_ylabel("mm on the study mesh")
+    ax.set_title("The default study under drive limits")
+    ax.legend(fontsize=8)
+    save(fig, out / "drive_tradeoff.png")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--factors", type=float, nargs="+", default=[1.0, 1.25, 1.5],
+                    help="limits on peak |A| as multiples of the modified sine's 5.528")
+    ap.add_argument("--jerk-factor", type=float, default=None, help="also limit peak |J| to this multiple of 69.47")
+    ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    args = ap.parse_args(argv)
+    log = args.out / "drive_tradeoff.log"
+    rows = [study_row(args.out / "cfd_study" / "screened", "none (the default study)", {}, None)]
+    for f in sorted(args.factors, reverse=True):
+        rows.append(run_limited(args.workdir, f, args.jerk_factor, log))
+        write_outputs(rows, args.out)  # each limit's row as soon as it exists
+        print(rows[-1], flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
