@@ -24,6 +24,7 @@ from sloshopt.evaluators.cfd import CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, BottleGeometry, GeometryError, castellate
 from sloshopt.foam.geometry import read_profile
 from sloshopt.foam.mesh import MIN_CELLS_ACROSS
+from sloshopt.physics.pendulum import PendulumParams
 
 PROFILES = Path(__file__).resolve().parents[2] / "cases" / "profiles"
 DEFAULT_CSV = PROFILES / "default_bottle.csv"
@@ -206,3 +207,14 @@ def test_evaluate_config_takes_the_machine_from_the_study_config(tmp_path, capsy
 def test_evaluate_bottle_needs_the_cfd_evaluator(capsys):
     assert main(["evaluate", "modified-sine", "--bottle", str(TALL_CSV)]) == 2
     assert "need --evaluator cfd" in capsys.readouterr().err
+
+
+def test_the_narrow_bottle_sloshes_at_the_pendulums_frequency():
+    """cases/profiles/narrow.csv at its rest level: the first mode of potential-flow theory,
+    f = sqrt(g k tanh(k h)) / (2 pi), k = 1.8412 / R, is the method's pendulum's sqrt(g / l) / (2 pi)."""
+    g = read_profile(PROFILES / "narrow.csv", 0.024)
+    assert g.shape == "profile" and g.body_radius == pytest.approx(0.015) and g.height == pytest.approx(0.045)
+    k = 1.8412 / 0.015
+    f_cylinder = np.sqrt(9.81 * k * np.tanh(k * 0.024)) / (2 * np.pi)
+    f_pendulum = np.sqrt(9.81 / PendulumParams().l) / (2 * np.pi)
+    assert f_cylinder == pytest.approx(f_pendulum, rel=0.005)
