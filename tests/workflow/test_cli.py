@@ -19,8 +19,10 @@ def test_curves_lists_all_sixteen_with_maxima():
     rows = json.loads(proc.stdout)
     assert [r["number"] for r in rows] == list(range(1, 17))
     ms = next(r for r in rows if r["name"] == "modified-sine")
-    assert ms["Vm"] == pytest.approx(1.7596, abs=1e-4) and ms["Am"] == pytest.approx(5.528, abs=1e-3)
-    assert all({"source", "confidence", "Jm"} <= set(r) for r in rows)
+    # Table I: Vm 1.7596, Am 5.528 (+) and the same deceleration (-), Jm 69.47
+    assert ms["Vm"] == pytest.approx(1.7596, abs=1e-4) and ms["A_max"] == pytest.approx(5.528, abs=1e-3)
+    assert ms["A_min"] == pytest.approx(-5.528, abs=1e-3) and ms["J_abs_max"] == pytest.approx(69.47, abs=1e-2)
+    assert all({"source", "confidence", "J_abs_max", "AV_abs_max", "over_drive_limits"} <= set(r) for r in rows)
     table = run_sloshopt("curves")
     assert table.returncode == 0 and "modified-trapezoid" in table.stdout
 
