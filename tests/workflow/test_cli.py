@@ -326,3 +326,18 @@ def test_speedup_prints_the_index_time_and_the_throughput_it_allows():
     assert same["t_f_s"] == pytest.approx(0.45) and same["throughput_gain"] == pytest.approx(0.0)
     bad = run_sloshopt("speedup", "cycloidal", "--tol", "0")
     assert bad.returncode == 2 and "--tol" in bad.stderr
+
+
+def test_curves_and_evaluate_mark_a_broken_drive_limit(tmp_path):
+    config = tmp_path / "drive.yaml"
+    config.write_text("drive: {max_abs_A: 6.0, max_abs_J: 100}\n")
+    rows = {r["name"]: r for r in json.loads(run_sloshopt("curves", "--json", "--config", str(config)).stdout)}
+    assert rows["modified-sine"]["over_drive_limits"] == []  # peak |A| 5.528, |J| 69.47
+    assert rows["modified-constant-velocity"]["over_drive_limits"] == [
+        "peak |A| 8.013 > drive.max_abs_A 6", "peak |J| 201.4 > drive.max_abs_J 100"]
+    table = run_sloshopt("curves", "--config", str(config)).stdout
+    assert "OVER peak |A| 8.013 > drive.max_abs_A 6" in table and "drive limits of" in table
+    out = json.loads(run_sloshopt("evaluate", "modified-constant-velocity", "--config", str(config), "--json").stdout)
+    assert not out["feasible"] and "peak |J| 201.4 > drive.max_abs_J 100" in out["broken_constraints"]
+    # on the wheel: theta_f / t_f² = 0.35 / 0.45² rad/s² per unit of A
+    assert out["drive_wheel"]["A_max_rad_s2"] == pytest.approx(out["drive"]["A_max"] * 0.35 / 0.45**2)
