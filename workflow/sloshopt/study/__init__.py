@@ -3,7 +3,8 @@
 ``config`` (schema validation and settings), ``records`` (the study's files), ``steps``
 (one function per rule), ``confirm`` (the Pareto set again on a finer mesh),
 ``surrogate_seeds`` (seed curves from a surrogate study), ``export`` (a curve as the
-machine runs it), ``signals`` (stop signals as exceptions).
+machine runs it), ``speedup`` (how much faster the machine may run with a curve),
+``signals`` (stop signals as exceptions).
 """
 
 from .config import ConfigError, StudySettings, validate_config
