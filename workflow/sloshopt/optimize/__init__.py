@@ -2,8 +2,9 @@
 
 ``genetics`` (crossover and mutation kernels on curve samples), ``operators`` (thin pymoo
 classes around them), ``nsga`` (survival and parent selection), ``features``, ``model``,
-``frequency_fit`` and ``screening`` (which children get a CFD run), ``optimum`` (the one
-curve a machine gets), ``drive`` (limits on the curve's peak acceleration, jerk and power), ``paper`` (the paper's Section IV experiment on the surrogate).
+``frequency_fit`` and ``screening`` (which children get a CFD run), ``drive`` (limits on a
+curve's peak acceleration, jerk and power), ``optimum`` (the one curve a machine gets),
+``paper`` (the paper's Section IV experiment on the surrogate).
 """
 
 from .genetics import breed, crossover, initial_population, mutate, shape_violations
