@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from conftest import REPO, run_snakemake
+from sloshopt.optimize.drive import DriveLimits
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.curves.curve import read_curve_csv
 from sloshopt.evaluators import SurrogateEvaluator
@@ -106,3 +107,18 @@ def test_a_cfd_study_starts_from_the_standard_curves_and_the_surrogate_seeds(tmp
     plan = run_snakemake(tmp_path, "-n", "--cores", "1", target, "--config", "n_points=257", "surrogate_seeds={count: 0}",
                          "population=16").stdout
     assert "rule surrogate_seeds:" not in plan and "rule seeds:" in plan
+
+
+def test_surrogate_seeds_keep_the_studys_drive_limits(tmp_path):
+    """Without limits the surrogate front's curves brake hard (peak |J| far above the modified sine's 69.5);
+    under the CFD study's limits every seed keeps them, so none is lost to an invalid verdict."""
+    config = {"evaluator": "cfd", "n_points": 257, "surrogate_seeds": {"count": 4}, "population": 20}
+    limits = {"max_abs_A": 6.91, "max_abs_J": 694.7}
+    free = StudySettings.from_config(config).surrogate_seeding()
+    kept = StudySettings.from_config({**config, "drive": limits}).surrogate_seeding()
+    assert kept.drive == DriveLimits(**limits)
+    for name, seeding in (("free", free), ("kept", kept)):
+        seeding = SurrogateSeeding(**{**vars(seeding), "generations": 12, "population": 20})
+        seeds_step(seeding, [], 257, tmp_path / f"{name}.npz", tmp_path / f"{name}.csv", tmp_path / name, None)
+    assert np.any(DriveLimits(**limits).violations(read_population(tmp_path / "free.npz")["samples"]) > 0)
+    assert np.all(DriveLimits(**limits).violations(read_population(tmp_path / "kept.npz")["samples"]) <= 0)

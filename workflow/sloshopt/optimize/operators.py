@@ -45,16 +45,18 @@ def objectives_and_constraints(results, samples: np.ndarray, max_end_A: float = 
 
 
 class CurveProblem(Problem):
-    """Minimise (H1, H2) of curves with ``n_points`` samples, subject to min V >= 0 and A = 0 at the ends."""
+    """Minimise (H1, H2) of curves with ``n_points`` samples, subject to min V >= 0, A = 0 at the ends and
+    the ``drive`` limits."""
 
-    def __init__(self, evaluator, n_points: int):
+    def __init__(self, evaluator, n_points: int, drive: DriveLimits = DriveLimits()):
         super().__init__(n_var=4 * n_points, n_obj=2, n_ieq_constr=N_CONSTRAINTS, xl=-np.inf, xu=np.inf)
         self.evaluator = evaluator
+        self.drive = drive
 
     def _evaluate(self, X, out, *args, **kwargs):
         samples = to_samples(X)
         results = self.evaluator.evaluate([Curve(s) for s in samples])
-        out["F"], out["G"] = objectives_and_constraints(results, samples)
+        out["F"], out["G"] = objectives_and_constraints(results, samples, drive=self.drive)
 
 
 class SeedSampling(Sampling):

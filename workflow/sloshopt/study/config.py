@@ -286,7 +286,7 @@ class StudySettings:
         bottle = self.bottle()
         pendulum = tuned_pendulum(float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.pendulum)
         return SurrogateSeeding(s["count"], s["generations"], s["population"], self.seed, self.sigma_c, self.sigma_m,
-                                self.motion, pendulum, self.t_r)
+                                self.motion, pendulum, self.t_r, self.drive)
 
     def breeding(self) -> Breeding:
         """The settings seeding, breeding, screening and survival read (a rule's ``params``)."""

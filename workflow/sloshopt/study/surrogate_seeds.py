@@ -25,6 +25,7 @@ from ..curves.curve import Curve, write_curve_csv
 from ..evaluators.surrogate import SurrogateEvaluator
 from ..physics.modal import cylinder_modes
 from ..physics.motion import MotionParams
+from ..optimize.drive import DriveLimits
 from ..optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
 from ..physics.pendulum import PendulumParams
 from .records import load_seeds, save_npz, write_csv, write_log
@@ -52,14 +53,16 @@ class SurrogateSeeding:
     motion: MotionParams
     pendulum: PendulumParams  # already tuned to the bottle (``tuned_pendulum``)
     t_r: float
+    drive: DriveLimits = DriveLimits()  # the CFD study's: its front is sought within them
 
 
 def surrogate_front(s: SurrogateSeeding, seeds: np.ndarray):
     """Run the surrogate study from ``seeds`` (K, 4, n).
 
-    Returns (samples (m, 4, n), F (m, 2) in rad, G (m, 3), rank (m,)) of its final population.
+    Returns (samples (m, 4, n), F (m, 2) in rad, G (m, 4), rank (m,)) of its final population; the drive
+    limits ``s.drive`` are constraints of the surrogate study too, so its feasible front keeps them.
     """
-    problem = CurveProblem(SurrogateEvaluator(s.motion, s.pendulum, s.t_r), seeds.shape[-1])
+    problem = CurveProblem(SurrogateEvaluator(s.motion, s.pendulum, s.t_r), seeds.shape[-1], s.drive)
     algorithm = NSGA2(pop_size=s.population, sampling=SeedSampling(seeds, s.sigma_c, s.sigma_m),
                       crossover=CurveCrossover(s.sigma_c), mutation=CurveMutation(seeds, s.sigma_m),
                       eliminate_duplicates=False)
