@@ -97,7 +97,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
     args = ap.parse_args(argv)
-    log = args.out / "drive_tradeoff.log"
+    log = args.workdir / "results" / "drive_tradeoff.log"  # the studies' Snakemake output (not a result)
+    log.parent.mkdir(parents=True, exist_ok=True)
     rows = [study_row(args.out / "cfd_study" / "screened", "none (the default study)", {}, None)]
     for f in sorted(args.factors, reverse=True):
         rows.append(run_limited(args.workdir, f, args.jerk_factor, log))
