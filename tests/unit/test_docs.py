@@ -293,7 +293,27 @@ def check_standard_curves(header, rows, where):
     return checked
 
 
+def check_drive_tradeoff(header, rows, where):
+    """The optimum under each drive limit (``drive_tradeoff.csv``: mm, relative changes, peaks)."""
+    by_limit = {r["limit"]: r for r in _read_csv(RESULTS / "drive_tradeoff.csv")}
+    columns = {"H1 (mm)": ("H1_mm", 1.0), "H2 (mm)": ("H2_mm", 1.0), "H1 vs modified sine": ("H1_vs_ms", 100.0),
+               "H2 vs modified sine": ("H2_vs_ms", 100.0), "peak |A|": ("peak_A", 1.0), "peak |J|": ("peak_J", 1.0)}
+    for row in rows:
+        r = by_limit.get(_plain(row[0]))
+        assert r is not None, f"{where}: no row {_plain(row[0])!r} in drive_tradeoff.csv"
+        for name, cell in zip(header[1:], row[1:]):
+            name = _plain(name)
+            if name == "optimum":
+                assert _plain(cell) == r["optimum"], f"{where}: {row[0]}: optimum {cell} is not {r['optimum']}"
+                continue
+            assert name in columns, f"{where}: column {name!r} unknown to the checker"
+            key, scale = columns[name]
+            _agrees(cell, scale * float(r[key]), f"{where}, {_plain(row[0])}, {name}")
+    return len(rows)
+
+
 CHECKERS = {
+    "drive_tradeoff": check_drive_tradeoff,
     "confirmed": check_confirmed,
     "alternatives": check_alternatives,
     "loop": check_loop,
