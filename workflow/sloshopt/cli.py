@@ -78,23 +78,23 @@ def _drive_values(curve) -> dict:
     return {"Vm": m["Vm"], "A_max": m["Am"], "A_min": -m["Am-"], "J_abs_max": m["Jm"], "AV_abs_max": m["AVm"]}
 
 
-def _drive_limits(config_path):
+def _drive_limits(config_path) -> DriveLimits:
     """The drive limits of a study config (none without one)."""
     from .study.export import motion_from_config
 
     if config_path is None:
-        return None, DriveLimits()
+        return DriveLimits()
     try:
-        motion, config = motion_from_config(config_path)
+        _, config = motion_from_config(config_path)
     except ValueError as exc:
         raise UsageError(f"{config_path}: {exc}") from None
-    return motion, DriveLimits.from_dict(config["drive"])
+    return DriveLimits.from_dict(config["drive"])
 
 
 def cmd_curves(args) -> int:
     from .curves.standard import STANDARD_CURVES, standard_curve
 
-    _, limits = _drive_limits(args.config)
+    limits = _drive_limits(args.config)
     rows = []
     for name, entry in STANDARD_CURVES.items():
         curve = standard_curve(name, args.points)
