@@ -142,6 +142,24 @@ def test_config_profile_is_relative_to_the_working_directory(tmp_path, monkeypat
                                                                         PRESETS["smoke"]).cells
 
 
+def test_settings_from_snakemake_config_strings_equal_the_numbers(tmp_path, monkeypatch):
+    """Snakemake's --config passes every scalar nested in a mapping as a string: 'cfd={geometry:
+    {rest_level: 0.024}}' must give the same settings as the number, and a word still names its field."""
+    import snakemake.cli
+
+    monkeypatch.chdir(PROFILES.parent.parent)
+    parsed = snakemake.cli.parse_config(["cfd={t_r: 0.7, keep_time_dirs: true, "
+                                         "geometry: {profile: cases/profiles/narrow.csv, rest_level: 0.024}, "
+                                         "motion: {t_f: 0.405}, mesh: {name: m, cells_per_radius: 10, max_co: 0.4}}"])["cfd"]
+    assert parsed["geometry"]["rest_level"] == "0.024"  # what the workflow receives
+    s = CFDSettings.from_dict(parsed)
+    assert (s.geometry.rest_level, s.t_r, s.keep_time_dirs, s.motion.t_f) == (0.024, 0.7, True, 0.405)
+    assert (s.mesh_preset.cells_per_radius, s.mesh_preset.max_co) == (10, 0.4) and isinstance(s.mesh_preset.cells_per_radius, int)
+    assert s.geometry == read_profile("cases/profiles/narrow.csv", 0.024)
+    with pytest.raises(GeometryError, match="rest_level must be a finite number, got 'deep'"):
+        CFDSettings.from_dict({"geometry": {"profile": "cases/profiles/narrow.csv", "rest_level": "deep"}})
+
+
 @pytest.mark.parametrize("data, words", [
     ({"profile": "x.csv"}, "rest_level (m above the cut) is required"),
     ({"profile": "x.csv", "rest_level": 0.02, "body_radius": 0.03}, "drop body_radius"),

@@ -25,6 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from ..curves.curve import Curve
+from ..field_strings import typed_fields
 from ..foam import acceleration, levels
 from ..foam.case import CASE_JSON, RunControl, write_case
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError
@@ -109,24 +110,24 @@ class CFDSettings:
     def from_dict(cls, data: dict) -> "CFDSettings":
         """Settings from plain data (a config section): ``geometry`` and ``motion`` may be
         dicts of their fields, ``mesh`` a preset name or a dict of ``MeshPreset`` fields."""
-        data = dict(data)
+        data = typed_fields(cls, data)
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:
             raise ValueError(f"unknown CFD setting(s): {', '.join(sorted(unknown))}; "
                              f"allowed: {', '.join(cls.__dataclass_fields__)}")
         if isinstance(data.get("geometry"), dict):
             try:
-                data["geometry"] = BottleGeometry.from_dict(data["geometry"])
+                data["geometry"] = BottleGeometry.from_dict(typed_fields(BottleGeometry, data["geometry"]))
             except TypeError as exc:
                 raise ValueError(f"geometry: {exc}") from None
         if isinstance(data.get("motion"), dict):
             try:
-                data["motion"] = MotionParams(**data["motion"])
+                data["motion"] = MotionParams(**typed_fields(MotionParams, data["motion"]))
             except TypeError as exc:
                 raise ValueError(f"motion: {exc}") from None
         if isinstance(data.get("mesh"), dict):
             try:
-                data["mesh"] = MeshPreset(**data["mesh"])
+                data["mesh"] = MeshPreset(**typed_fields(MeshPreset, data["mesh"]))
             except TypeError as exc:
                 raise ValueError(f"mesh: {exc}") from None
         return cls(**data)
