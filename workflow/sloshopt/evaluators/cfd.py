@@ -117,7 +117,7 @@ class CFDSettings:
                              f"allowed: {', '.join(cls.__dataclass_fields__)}")
         if isinstance(data.get("geometry"), dict):
             try:
-                data["geometry"] = BottleGeometry.from_dict(typed_fields(BottleGeometry, data["geometry"]))
+                data["geometry"] = BottleGeometry.from_dict(data["geometry"])
             except TypeError as exc:
                 raise ValueError(f"geometry: {exc}") from None
         if isinstance(data.get("motion"), dict):

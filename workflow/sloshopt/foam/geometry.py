@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..field_strings import typed_fields
 from .bottle_files import GeometryError, read_bottle_file
 from .surface import SURFACE_SUFFIXES, equal_area_radii, read_surface_file
 from .surface import wall_gap as surface_wall_gap
@@ -187,7 +188,8 @@ class BottleGeometry:
         """A geometry from config data: the built-in shapes' fields, ``{profile: PATH, rest_level: M}`` (a
         profile CSV) or ``{surface: PATH, rest_level: M}`` (a surface file); PATH relative to the working
         directory.  A recorded surface bottle (``as_dict``) is read from its file again, which must not have
-        changed."""
+        changed.  Numbers may come as strings (Snakemake's ``--config``)."""
+        data = typed_fields(cls, data)
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:
             raise GeometryError(f"unknown geometry field(s): {', '.join(sorted(unknown))}")
