@@ -9,9 +9,10 @@
 #   early stopping, a run that can no longer reach the front stops: 56 of them did)
 #   + 6 Pareto curves + the modified sine = 7 confirmation curves (study mesh), each at
 #   the mesh's step and at half of it (14 runs, for the zero-step values and their band),
-# then 2 more study-mesh runs of the optimum and the modified sine for the report's
-# pictures of the liquid (render: true).  interFoam takes about 63 CPU minutes in all:
-# 35-45 min on 2 cores alone (74 min measured with other work on the cores).
+# then the report's speed-up (speedup: the shortest index time at which the optimum
+# sloshes no more than the modified sine; about 14 smoke runs) and 2 more study-mesh runs
+# of the optimum and the modified sine for its pictures of the liquid (render: true).
+# interFoam takes about 68 CPU minutes in all: 40-50 min on 2 cores alone.
 # The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
 #   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}' 'surrogate_seeds={count: 0}'
 # The one-minute first try on the surrogate:

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.cfd
 # deterministic), which checks that every slot carries the right curve.
 CONFIG = ["evaluator=cfd", "mode=screened", "generations=2", "population=4", "study=cs", "t_c=0.7",
           "cfd={mesh: smoke}", "screening={evaluations: 2, pool: 8, min_results: 3}", "confirm={mesh: smoke, count: 2}",
-          "surrogate_seeds={count: 0}"]
+          "surrogate_seeds={count: 0}", "speedup={tolerance: 0.05}"]
 
 
 @pytest.fixture(scope="module")
@@ -129,3 +129,25 @@ def test_the_liquid_reruns_reproduce_the_confirmed_values(study):
     series = root / "report/liquid/optimum.surface.pvd"
     assert series.is_file() and len(list((root / "report/liquid").glob("optimum.surface/*.vtp"))) > 50
     assert sum(f.stat().st_size for f in (root / "report/liquid").rglob("*") if f.is_file()) < 30e6  # cases trimmed
+
+
+def test_the_report_speedup_starts_from_the_confirmed_runs_and_meets_at_its_answer(study):
+    """The search's design-point runs are the confirmation's (same mesh, step and machine: serial
+    interFoam repeats them to the bit); at the t_f it gives, the optimum is within both of the
+    modified sine's values, and the throughput follows from the kept dwell."""
+    root, output = study
+    got = json.loads((root / "report/speedup.json").read_text())
+    opt = json.loads((root / "report/optimum.json").read_text())
+    ms = {r["slot"]: r for r in read_csv(root / "confirm/confirmed.csv")}["modified-sine"]
+    assert "the report's speed-up" in output and got["mesh"] == "smoke" and got["curve"] == opt["id"]
+    assert (got["reference_H1"], got["reference_H2"]) == pytest.approx((float(ms["H1"]), float(ms["H2"])), rel=1e-9)
+    design = next(p for p in got["probes"] if p["t_f"] == 0.45)
+    assert (design["H1"], design["H2"]) == pytest.approx((opt["H1_as_run"], opt["H2_as_run"]), rel=1e-9)
+    assert got["status"] in ("found", "none"), got["message"]
+    for p in got["probes"]:
+        assert p["meets"] == (p["status"] == "ok" and p["H1"] <= got["reference_H1"] and p["H2"] <= got["reference_H2"])
+    if got["status"] == "found":
+        at = next(p for p in got["probes"] if p["t_f"] == got["t_f_s"])
+        assert at["meets"] and got["throughput_gain"] == pytest.approx(0.7 / (got["t_f_s"] + 0.7 - 0.45) - 1)
+    assert len(got["reference_runs"]) == len({p["t_f"] for p in got["probes"]})
+    assert (root / "report/speedup.png").stat().st_size > 10_000

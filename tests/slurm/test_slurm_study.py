@@ -44,7 +44,7 @@ SLURM_PROFILES = ["--workflow-profile", str(REPO / "profiles" / "slurm"), "--pro
 SURROGATE = ["evaluator=surrogate", "mode=plain", "generations=2", "population=4", "study=s"]
 # One generation of four serial CFD smoke evaluations; a shorter cycle (t_c 0.7 s
 # instead of 1.5 s: H2 over [0.6, 0.7] s) keeps each one near 15 s.
-CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "render=false", "generations=1", "population=4", "study=c", "t_c=0.7", "cfd={mesh: smoke}", "surrogate_seeds={count: 0}"]
+CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "render=false", "speedup={mesh: none}", "generations=1", "population=4", "study=c", "t_c=0.7", "cfd={mesh: smoke}", "surrogate_seeds={count: 0}"]
 TIMEOUT = 400
 
 

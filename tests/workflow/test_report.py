@@ -12,8 +12,9 @@ from sloshopt.optimize.optimum import OptimumError, check_optimum_config, choose
 from conftest import read_csv, run_snakemake
 
 STUDY = ["evaluator=surrogate", "mode=plain", "generations=4", "population=12", "seed=5", "study=rep"]
-FIGURES = ["pareto_front.png", "optimum_vs_modified_sine.png", "response_vs_modified_sine.png", "convergence.png"]
-TABLES = ["standards.csv", "optimum_curve.csv"]
+FIGURES = ["pareto_front.png", "optimum_vs_modified_sine.png", "response_vs_modified_sine.png", "convergence.png",
+           "speedup.png"]
+TABLES = ["standards.csv", "optimum_curve.csv", "speedup.json"]
 
 
 # -- the rule on hand-made fronts ----------------------------------------------------
@@ -129,7 +130,8 @@ def test_study_makes_every_report_output(study):
     for name in TABLES:
         assert (report / name).stat().st_size > 0
     logs = sorted(p.name for p in (report / "logs").iterdir())
-    assert logs == ["convergence.log", "curves.log", "optimum.log", "pareto_front.log", "response.log", "standards.log"]
+    assert logs == ["convergence.log", "curves.log", "optimum.log", "pareto_front.log", "response.log", "speedup.log",
+                    "standards.log"]
 
 
 def test_default_optimum_is_the_least_H2_a_quarter_below_the_modified_sine(study):
@@ -172,6 +174,46 @@ def test_standards_table_beside_the_optimum(study):
     assert all(float(r["H1"]) > 0 for r in late)
     opt = json.loads((root / "report/optimum.json").read_text())
     assert rows[0]["curve"] == f"optimum {opt['id']}" and float(rows[0]["H1"]) == pytest.approx(opt["H1"], rel=1e-5)
+
+
+def test_report_speedup_is_the_search_on_the_optimum_and_the_modified_sine_at_its_times(study):
+    """The report's speed-up against an independent run of the search on the same surrogate, optimum and
+    machine, and the modified sine's runs against direct evaluations at the same index times."""
+    from sloshopt.curves.curve import read_curve_csv
+    from sloshopt.curves.standard import standard_curve
+    from sloshopt.evaluators import SurrogateEvaluator
+    from sloshopt.physics.motion import MotionParams
+    from sloshopt.physics.pendulum import PendulumParams
+    from sloshopt.study.speedup import find_speedup
+
+    root = study / "results/rep"
+    got = json.loads((root / "report/speedup.json").read_text())
+    curve = read_curve_csv(root / "report/optimum_curve.csv")
+    motion, pendulum = MotionParams(), PendulumParams()  # the schema's machine and pendulum
+
+    def evaluate(c, m, t_r):
+        return SurrogateEvaluator(m, pendulum, t_r).evaluate([c])[0]
+
+    want = find_speedup(evaluate, curve, standard_curve("modified-sine"), motion, 0.6, rel_tol=0.01).as_dict()
+    assert got["status"] == want["status"] == "found" and got["curve"] == json.loads(
+        (root / "report/optimum.json").read_text())["id"]
+    for key in ("t_f_s", "index_time_reduction", "throughput_gain", "reference_H1", "reference_H2"):
+        assert got[key] == pytest.approx(want[key], rel=1e-6), key
+    assert got["evaluations"] == want["evaluations"] and len(got["probes"]) == len(want["probes"])
+    assert got["throughput_gain"] == pytest.approx(1.5 / (got["t_f_s"] + 1.5 - 0.45) - 1, rel=1e-12)
+    ms = standard_curve("modified-sine")
+    times = sorted({p["t_f"] for p in got["probes"]})
+    assert [r["t_f"] for r in got["reference_runs"]] == sorted(times, key=lambda t: (t != 0.45, t))
+    for run in got["reference_runs"]:
+        shift = run["t_f"] - 0.45
+        r = evaluate(ms, MotionParams(t_f=run["t_f"], t_c=1.5 + shift), 0.6 + shift)
+        assert (run["H1"], run["H2"]) == pytest.approx((r.H1, r.H2), rel=1e-9)
+    assert got["runs"] == got["evaluations"] + len(times) - 1
+
+
+def test_no_speedup_in_the_report_when_its_mesh_is_none(tmp_path):
+    out = run_snakemake(tmp_path, "-n", "--config", *STUDY, "speedup={mesh: none}")
+    assert "report_speedup" not in out.stdout and "report_pareto" in out.stdout
 
 
 def test_report_zip_and_html_hold_every_figure_and_table(study):

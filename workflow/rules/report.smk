@@ -198,6 +198,31 @@ if SETTINGS.evaluator == "cfd" and SETTINGS.render:
                                      output.pair, output.same, output.frames, output.runs, log[0])
 
 
+if SETTINGS.reports_speedup:
+
+    # The optimum's speed-up (config `speedup`): a bracketing search of the shortest index time at
+    # which it sloshes no more than the modified sine at t_f, and the modified sine at the same times.
+    rule report_speedup:
+        input:
+            optimum=rules.report_optimum.output.json,
+            survivors=gen_path(LAST, "survivors.npz"),
+            seeds=rules.seeds.output.npz,
+        output:
+            json=report(f"{REPORT}/speedup.json", caption="../report/speedup.rst", category="Tables"),
+            png=report(f"{REPORT}/speedup.png", caption="../report/speedup.rst", category="Figures"),
+            runs=directory(f"{REPORT}/speedup"),
+        params:
+            evaluation=SETTINGS.speedup_evaluation(),
+            tolerance=SETTINGS.speedup["tolerance"],
+        threads: 2
+        log:
+            f"{REPORT}/logs/speedup.log",
+        localrule: True
+        run:
+            report_steps.speedup_step(params.evaluation, params.tolerance, input.optimum, input.survivors, input.seeds,
+                                      output.json, output.png, output.runs, log[0], threads=threads)
+
+
 REPORT_FILES = [
     *rules.report_pareto.output,
     *rules.report_curves.output,
@@ -207,4 +232,5 @@ REPORT_FILES = [
     *(rules.report_model.output if SETTINGS.mode == "screened" and SETTINGS.generations > 1 else []),
     *(rules.report_confirmation.output if SETTINGS.confirming else []),
     *(rules.report_liquid.output if SETTINGS.evaluator == "cfd" and SETTINGS.render else []),
+    *(rules.report_speedup.output if SETTINGS.reports_speedup else []),
 ]

@@ -206,6 +206,17 @@ properties:
       mem_mb: {type: integer, minimum: 100, default: 2000, description: memory per CFD job, MB}
       runtime: {type: integer, minimum: 1, default: 60, description: wall-time limit per CFD job, minutes}
       retries: {type: integer, minimum: 0, maximum: 10, default: 1, description: times a failed CFD job is retried}
+  speedup:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      the report's speed-up: the shortest index time at which the optimum sloshes no more (H1 and
+      H2) than the modified sine at t_f, by a bracketing search (docs/study.md, "How much faster the
+      machine may run"), and a figure of both curves' H1, H2 against t_f
+    properties:
+      mesh: {enum: [none, loop, smoke, study, fine], default: loop, description: "CFD mesh of the search's runs (loop: the loop's cfd.mesh; the surrogate ignores it); none: no speed-up in the report"}
+      tolerance: {type: number, minimum: 0.001, maximum: 0.2, default: 0.01, description: "the search stops when its bracket is at most this fraction of t_f wide"}
   envelope:
     type: object
     additionalProperties: false

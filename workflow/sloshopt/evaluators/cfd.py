@@ -25,7 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from ..curves.curve import Curve
-from ..field_strings import typed_fields
+from ..foam.field_strings import typed_fields
 from ..foam import acceleration, levels
 from ..foam.case import CASE_JSON, RunControl, write_case
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError

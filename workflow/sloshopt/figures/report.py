@@ -1,7 +1,7 @@
 """The report's workflow steps: a study's files in, a figure or table out.
 
 Each ``*_step`` receives the paths its rule declares and calls a plot function
-of ``plots`` or ``screening``.
+of ``plots``, ``screening`` or ``speedup``.
 """
 
 from __future__ import annotations
@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -20,13 +21,17 @@ from ..evaluators.base import Status, read_result
 from ..foam.run import trim_case
 from ..optimize.genetics import shape_violations
 from ..optimize.model import accuracy
+from ..physics.motion import MotionParams
 from ..physics.pendulum import NUMBA_LOCK
 from ..study.records import (float_repr, read_population, read_predictions, read_seeds, read_verdicts, write_csv,
                               write_log)
-from ..study.steps import evaluate_batch, make_evaluator
+from ..study.envelope import OperatingPoint, point_evaluation
+from ..study.speedup import find_speedup, shifted_motion
+from ..study.steps import evaluate_batch, evaluator_from, make_evaluator
 from . import render
 from .plots import plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
 from .screening import plot_confirmation, plot_model_accuracy
+from .speedup import plot_speedup
 
 __all__ = [
     "STANDARDS_HEADER", "ACCURACY_HEADER", "infeasibility", "standards_step", "pareto_step", "curves_step",
@@ -309,3 +314,54 @@ def liquid_step(evaluation: dict, optimum_json, survivors_npz, seeds_npz, t_r: f
     line = "; ".join(f"{lab}: H1 {r.H1 * 1e3:.2f} mm H2 {r.H2 * 1e3:.2f} mm ({r.info.get('mesh')})" for lab, _, r in runs)
     write_log(log, line)
     return {"runs": [(lab, str(case), r.H1, r.H2) for lab, case, r in runs]}
+
+
+def _none_for_nan(value):
+    """``value`` with every NaN float (a run that did not measure) made None, for strict JSON."""
+    if isinstance(value, dict):
+        return {k: _none_for_nan(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_none_for_nan(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return None if np.isnan(value) else float(value)
+    return value
+
+
+def speedup_step(evaluation: dict, tolerance: float, optimum_json, survivors_npz, seeds_npz, out_json, out_png,
+                 out_dir, log=None, threads: int = 1) -> dict:
+    """The optimum's speed-up against the modified sine (``study.speedup.find_speedup``, to ``tolerance`` x t_f)
+    and the modified sine at each of the search's index times, ``threads`` runs at a time; ``out_json``:
+    the search's answer (``Speedup.as_dict()``, with ``curve``, ``reference``, ``mesh`` and the modified
+    sine's runs), ``out_png``: ``figures.speedup.plot_speedup``.  Runs go to ``out_dir`` (trimmed)."""
+    opt, curve = _optimum_curve(optimum_json, survivors_npz)
+    ms = _modified_sine(seeds_npz)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    design = MotionParams(**evaluation["motion"])
+    lines = []
+
+    def run(c: Curve, motion: MotionParams):
+        point = OperatingPoint(motion.t_f / design.t_f)
+        ev = point_evaluation(evaluation, point)
+        if ev.get("cfd") is not None:
+            ev["cfd"] = {**ev["cfd"], "work_dir": str(out_dir / f"{c.name}.{point.label}")}
+        result = evaluator_from(ev).evaluate([c])[0]
+        lines.append(f"{c.name} at t_f = {motion.t_f:.4g} s: {result.status}, H1 {result.H1:.5g} H2 {result.H2:.5g} "
+                     f"{result.units}")
+        return result
+
+    found = find_speedup(lambda c, m, t_r: run(c, m), curve, ms, design, evaluation["t_r"], rel_tol=tolerance)
+    others = sorted({p.t_f for p in found.probes} - {design.t_f})
+    with ThreadPoolExecutor(max(1, threads)) as pool:
+        ms_runs = list(pool.map(lambda t: run(ms, shifted_motion(design, evaluation["t_r"], t)[0]), others))
+    reference = [(design.t_f, found.reference_H1, found.reference_H2)] + [
+        (t, r.H1 if r.ok else np.nan, r.H2 if r.ok else np.nan) for t, r in zip(others, ms_runs)]
+    probes = [(p.t_f, p.H1, p.H2) if p.status == "ok" else (p.t_f, np.nan, np.nan) for p in found.probes]
+    out = {"curve": opt["id"], "reference": "modified-sine", "mesh": (evaluation.get("cfd") or {}).get("mesh", {}).get("name"),
+           **found.as_dict(), "reference_runs": [{"t_f": t, "H1": h1, "H2": h2} for t, h1, h2 in reference],
+           "runs": found.evaluations + len(others)}
+    Path(out_json).write_text(json.dumps(_none_for_nan(out), indent=2, allow_nan=False) + "\n")
+    plot_speedup(design.t_f, np.array(probes, dtype=float).reshape(-1, 3), np.array(reference, dtype=float),
+                 out, out_png, units=found.units, labels=(f"optimum {opt['id']}", "modified sine"))
+    write_log(log, "\n".join(lines + [found.message]))
+    return out

@@ -4,7 +4,8 @@ One job per module: ``environment`` (find OpenFOAM), ``bottle_files`` (read a bo
 file), ``surface`` (a bottle as a closed surface), ``loft`` (a surface from sections),
 ``geometry`` (the bottle), ``mesh`` (presets and castellated layout), ``acceleration``
 (the tabulatedAccelerationSource table), ``case`` (a case from the template), ``run``
-(run it, verdict), ``levels`` (h_max(t) from the volume fraction).
+(run it, verdict), ``levels`` (h_max(t) from the volume fraction), ``field_strings``
+(settings' numbers that Snakemake's ``--config`` passes as strings).
 """
 
 from .acceleration import AccelerationTable, at_rest, from_curve, lateral, write_table

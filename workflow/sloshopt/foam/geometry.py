@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..field_strings import typed_fields
+from .field_strings import typed_fields
 from .bottle_files import GeometryError, read_bottle_file
 from .surface import SURFACE_SUFFIXES, equal_area_radii, read_surface_file
 from .surface import wall_gap as surface_wall_gap

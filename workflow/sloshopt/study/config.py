@@ -24,6 +24,10 @@ from .surrogate_seeds import SurrogateSeeding, tuned_pendulum
 
 __all__ = ["ConfigError", "SCHEMA_PATH", "validate_config", "Breeding", "StudySettings", "step_rng"]
 
+SPEEDUP_TYPICAL_PROBES = 7
+"""Probes of a speed-up search that finds ~10-20 % at a 1 % tolerance (the design point, two steps
+down, four bisections); the report runs the modified sine at each probe's t_f too."""
+
 SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
 
 
@@ -186,6 +190,7 @@ class StudySettings:
     early_stop: bool = True
     envelope: tuple = ()  # the operating points (``envelope.OperatingPoint``); empty: the design point alone
     drive_config: DriveLimits = DriveLimits()  # the config's limits, at the design t_f
+    speedup: dict = field(default_factory=lambda: {"mesh": "none"})
 
     @property
     def stops_early(self) -> bool:
@@ -205,7 +210,7 @@ class StudySettings:
             extra_seeds=tuple(c["extra_seeds"]), cfd=dict(c["cfd"]), resources=dict(c["resources"]),
             optimum=dict(c["optimum"]), mode=c["mode"], render=c["render"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
             surrogate_seeds=dict(c["surrogate_seeds"]), drive=drive_at_fastest(drive, points),
-            early_stop=c["early_stop"], envelope=tuple(points) if c["envelope"].get("t_f_scale") or c["envelope"].get("rest_level") else (), drive_config=drive,
+            early_stop=c["early_stop"], speedup=dict(c["speedup"]), envelope=tuple(points) if c["envelope"].get("t_f_scale") or c["envelope"].get("rest_level") else (), drive_config=drive,
         )
 
     def cfd_settings(self, mesh: str | None = None):
@@ -277,7 +282,22 @@ class StudySettings:
                 line += f" (the config's, at the fastest point t_f x {min(p.t_f_scale for p in self.envelope):g})"
         if self.stops_early:
             line += "; early stopping on (a loop run stops once an earlier result dominates it)"
+        if self.reports_speedup and self.evaluator == "cfd":
+            mesh = self.speedup_evaluation()["cfd"]["mesh"]["name"]
+            line += (f"; the report's speed-up: a search to {self.speedup['tolerance']:g} x t_f, about "
+                     f"{2 * SPEEDUP_TYPICAL_PROBES} runs on mesh {mesh}")
         return line
+
+    @property
+    def reports_speedup(self) -> bool:
+        """Whether the report searches the optimum's speed-up against the modified sine (``speedup.mesh``)."""
+        return self.speedup.get("mesh", "none") != "none"
+
+    def speedup_evaluation(self) -> dict:
+        """The evaluation of the speed-up search's runs (``evaluation()`` on ``speedup.mesh``, no drive limits:
+        the modified sine runs whatever they are)."""
+        mesh = self.speedup["mesh"]
+        return self.evaluation(None if mesh == "loop" or self.evaluator != "cfd" else mesh, drive=False)
 
     def generation_size(self, generation: int) -> int:
         """Evaluations of one generation: the population at first, then ``screening.evaluations`` when screened."""
