@@ -13,8 +13,8 @@ Stages (each resumable: the study is a Snakemake workflow, every other run is ca
    ``smoke`` (``points.csv``, ``envelope.png``): each curve's worst case against the modified sine's.
 3. ``worst``: the three curves on ``study`` at the modified sine's worst point and at each optimum's
    (``worst_study.csv``).
-4. ``speedup``: ``sloshopt speedup`` of both optima against the modified sine on ``study``
-   (``speedup.json``: index-time reduction, throughput gain, CFD runs).
+4. ``speedup``: ``sloshopt speedup`` of both optima against the modified sine on ``study``, to 1 % of
+   t_f (``speedup.json``: index-time reduction, throughput gain, CFD runs, every probe).
 
 Two runs at a time; each stage writes its files as it ends.
 """
@@ -137,18 +137,40 @@ def stage_worst(work: Path, out: Path, rows: list[dict]) -> None:
 
 
 def stage_speedup(work: Path, out: Path, log: Path) -> None:
+    """Both optima's ``sloshopt speedup`` on ``study`` (to 1 % of t_f), side by side; each answer is kept
+    in ``speedup.json`` as it ends."""
     path = out / "speedup.json"
     found = json.loads(path.read_text()) if path.exists() else {}
     specs = {"point optimum": ROOT / "benchmarks" / "results" / "cfd_study_optimum.csv", "robust optimum": out / "optimum.csv"}
-    for name, spec in specs.items():
-        if name in found or not spec.exists():
-            continue
+    todo = [(name, spec) for name, spec in specs.items() if name not in found and spec.exists()]
+
+    def one(job):
+        name, spec = job
         cmd = [str(Path(sys.executable).with_name("sloshopt")), "speedup", str(spec), "--evaluator", "cfd", "--mesh", "study",
-               "--config", str(ROOT / "config" / "config.yaml"), "--json"]
+               "--config", str(ROOT / "config" / "config.yaml"), "--tol", "0.01", "--json",
+               "--out", str(work / "results" / "envelope-bench" / f"speedup-{name.replace(' ', '_')}")]
         with log.open("a") as fh:
             proc = subprocess.run(cmd, cwd=work, stdout=subprocess.PIPE, stderr=fh, text=True)
         found[name] = json.loads(proc.stdout)
         path.write_text(json.dumps(found, indent=2) + "\n")
+
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(one, todo))
+    plot_speedups(found, out)
+
+
+def plot_speedups(found: dict, out: Path) -> None:
+    """``speedup-<optimum>.png``: each optimum's probes on ``study`` against the modified sine's design values."""
+    import numpy as np
+
+    from sloshopt.figures.speedup import plot_speedup
+
+    for name, sp in found.items():
+        probes = np.array([(p["t_f"], p["H1"], p["H2"]) if p["status"] == "ok" else (p["t_f"], np.nan, np.nan)
+                           for p in sp["probes"]], dtype=float).reshape(-1, 3)
+        reference = np.array([[sp["design_t_f_s"], sp["reference_H1"], sp["reference_H2"]]])
+        plot_speedup(sp["design_t_f_s"], probes, reference, sp, out / f"speedup-{name.replace(' ', '_')}.png",
+                     units=sp["units"], labels=(name, "modified sine"))
 
 
 def write_csv(path: Path, columns: list[str], rows: list[dict]) -> None:
