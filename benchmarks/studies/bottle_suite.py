@@ -17,8 +17,8 @@ pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
    least zero-step H2 among those with zero-step H1 at most the modified sine's.
 
 A bottle's finished studies (``--workdir``/results/suite-<bottle>-screened and -plain) are
-resumed, not rerun; ``--default-screened`` / ``--default-plain`` take the default bottle's
-studies from finished runs of the same settings (``early_stop.py``'s ``on`` arm and
+resumed, not rerun; ``--default-screened`` / ``--default-plain`` (either or both) take the default
+bottle's studies from finished runs of the same settings (``early_stop.py``'s ``on`` arm and
 ``cfd_study.py``'s plain stage).  Writes, per bottle, ``<bottle>/optimum.csv`` (the curve),
 ``<bottle>/table.csv`` (the four curves on ``study``), ``<bottle>/confirmed.csv``,
 ``<bottle>/history-{screened,plain}.csv``, and ``bottle_suite.csv`` / ``bottle_suite.md``
@@ -65,7 +65,7 @@ def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float 
     """Run (or resume) a study; its wall time, s (None when it had finished before)."""
     done = (workdir / "results" / study / "report" / "optimum.json").exists()
     cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--rerun-incomplete", "--config", f"study={study}",
-           "render=false", *config]
+           "render=false", "speedup={mesh: none}", *config]
     t0 = time.monotonic()
     with log.open("a") as fh:
         fh.write(f"$ {' '.join(cmd)}\n")
@@ -224,14 +224,12 @@ def main(argv=None) -> int:
     rows = {r["bottle"]: r for r in read_csv(args.out / "bottle_suite.csv")} if (args.out / "bottle_suite.csv").exists() else {}
     for bottle in args.bottles:
         old = rows.get(bottle, {})
-        if bottle == "default" and args.default_screened and args.default_plain:
-            screened, plain = args.workdir / args.default_screened, args.workdir / args.default_plain
-            walls = (None, None)
-        else:
-            screened = args.workdir / "results" / f"suite-{bottle}-screened"
-            plain = args.workdir / "results" / f"suite-{bottle}-plain"
-            walls = (run_study(args.workdir, screened.name, geometry_config(bottle), log),
-                     run_study(args.workdir, plain.name, PLAIN + geometry_config(bottle), log))
+        screened = args.workdir / "results" / f"suite-{bottle}-screened"
+        plain = args.workdir / "results" / f"suite-{bottle}-plain"
+        given = (args.default_screened, args.default_plain) if bottle == "default" else (None, None)
+        walls = tuple(None if path is not None else run_study(args.workdir, study.name, extra + geometry_config(bottle), log)
+                      for path, study, extra in zip(given, (screened, plain), ([], PLAIN)))
+        screened, plain = (args.workdir / g if g is not None else d for g, d in zip(given, (screened, plain)))
         walls = tuple(w if w is not None else (float(old[k]) if old.get(k) else None)
                       for w, k in zip(walls, ("screened_wall_s", "plain_wall_s")))
         rows[bottle] = bottle_row(bottle, screened, plain, walls, args.out, args.workdir / "results" / "suite-study-mesh")
