@@ -439,7 +439,7 @@ def survive_step(
     record = {
         "generation": generation,
         "evaluations": evaluations,
-        **{k: round(v, 3) if k != "stopped_runs" else int(v) for k, v in cost.items()},
+        **{k: int(v) if k in ("stopped_runs", "cfd_runs") else round(v, 3) for k, v in cost.items()},
         "best_H1": float(Fs[measured, 0].min()) if measured.any() else None,
         "best_H2": float(Fs[measured, 1].min()) if measured.any() else None,
         "hypervolume": hypervolume(Fs, measured, ref),
@@ -448,6 +448,7 @@ def survive_step(
         "failed_this_generation": int(sum(not (r.ok or r.status in BOUNDED) for r in results)),
         "units": results[0].units if results else "",
         "budget": budget,
+        "run_budget": budget * max(len(evaluation.get("envelope") or []), 1),
         **_generation_accuracy(evaluation, pop, results, predictions_csv),
     }
     Path(summary).write_text(json.dumps(record, indent=2) + "\n")
@@ -456,17 +457,19 @@ def survive_step(
 
 
 def _solver_cost(results: list[Result], t_c: float) -> dict:
-    """This generation's CFD solver seconds, stopped runs and the solver seconds the stops saved
+    """This generation's CFD solver seconds, stopped runs, the solver seconds the stops saved
     (each stopped run's seconds scaled to the rest of its cycle: solver_s (t_c - t) / t at the
-    simulated time t it was stopped); empty for the surrogate."""
+    simulated time t it was stopped) and interFoam runs (one per operating point run); empty for the
+    surrogate."""
     timed = [r for r in results if "solver_s" in r.info]
     if not timed:
         return {}
     saved = sum(sum(p.get("saved_s", 0.0) for p in r.info["points"]) if "points" in r.info else
                 _scaled_to_cycle(r.info["solver_s"], r.info["solved_to_s"], t_c)
                 for r in timed if r.status in BOUNDED and (r.info.get("solved_to_s", 0) > 0 or "points" in r.info))
+    runs = sum(sum(p["status"] != "not run" for p in r.info["points"]) if "points" in r.info else 1 for r in timed)
     return {"stopped_runs": sum(r.status in BOUNDED for r in results), "solver_s": sum(r.info["solver_s"] for r in timed),
-            "solver_saved_s": saved}
+            "solver_saved_s": saved, "cfd_runs": runs}
 
 
 def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], predictions_csv) -> dict:
@@ -500,6 +503,8 @@ def progress_line(summary: dict) -> str:
             f"best H1 {f(summary['best_H1'])} best H2 {f(summary['best_H2'])} {units}  "
             f"hypervolume {f(summary['hypervolume'], 2)} {units}²")
     if summary.get("solver_s") is not None:
+        if summary.get("run_budget", summary["budget"]) != summary["budget"]:  # an envelope: runs per curve
+            line += f"  CFD runs {summary.get('cfd_runs', 0)}/{summary['run_budget']} at most"
         line += f"  interFoam {summary['solver_s']:.0f} s"
         if summary.get("stopped_runs"):
             line += f" ({summary['stopped_runs']} stopped early, ~{summary['solver_saved_s']:.0f} s saved)"
@@ -529,7 +534,7 @@ def finalize_step(settings: StudySettings, survivors_npz, summaries, out_pareto_
     write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv", "result_json"], rows)
     history = [json.loads(Path(p).read_text()) for p in summaries]
     keys = ["generation", "evaluations", "budget", "best_H1", "best_H2", "hypervolume", "feasible_survivors",
-            "failed_this_generation", "stopped_runs", "solver_s", "solver_saved_s", "units", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
+            "failed_this_generation", "stopped_runs", "cfd_runs", "solver_s", "solver_saved_s", "units", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
             "surrogate_rho_H1", "surrogate_rho_H2", "model_f1_Hz"]
     write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
     write_log(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)
