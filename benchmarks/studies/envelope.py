@@ -10,7 +10,8 @@ Stages (each resumable: the study is a Snakemake workflow, every other run is ca
    worst case); its outputs and its optimum (``optimum.csv``) are copied to ``--out``.
 2. ``points``: the modified sine, the point-design optimum (``benchmarks/results/cfd_study_optimum.csv``)
    and the robust optimum at every point of t_f x {0.9, 1.0, 1.1} x rest level {20, 25, 30} mm on
-   ``smoke`` (``points.csv``, ``envelope.png``): each curve's worst case against the modified sine's.
+   ``smoke`` (``points.csv``, ``envelope.png``): each curve's worst case against the modified sine's
+   (``worst.csv``).
 3. ``worst``: the three curves on ``study`` at the modified sine's worst point and at each optimum's
    (``worst_study.csv``).
 4. ``speedup``: ``sloshopt speedup`` of both optima against the modified sine on ``study``, to 1 % of
@@ -35,6 +36,8 @@ ROOT = Path(__file__).resolve().parents[2]
 SCALES = (0.9, 1.0, 1.1)
 LEVELS = (0.020, 0.025, 0.030)
 POINT_COLUMNS = ["curve", "t_f_scale", "rest_level_mm", "mesh", "status", "H1_mm", "H2_mm"]
+WORST_COLUMNS = ["curve", "worst_H1_mm", "worst_H1_at", "worst_H2_mm", "worst_H2_at", "all_ok", "design_H1_mm",
+                 "design_H2_mm", "worst_H1_vs_ms", "worst_H2_vs_ms", "design_H1_vs_ms", "design_H2_vs_ms"]
 
 
 def default_settings():
@@ -109,8 +112,29 @@ def stage_points(work: Path, out: Path) -> list[dict]:
              "status": str(r.status), "H1_mm": f"{1e3 * r.H1:.3f}", "H2_mm": f"{1e3 * r.H2:.3f}"}
             for (n, p, m), r in results.items()]
     write_csv(out / "points.csv", POINT_COLUMNS, rows)
+    write_csv(out / "worst.csv", WORST_COLUMNS, worst_rows(rows))
     plot_points(rows, out / "envelope.png")
     return rows
+
+
+def worst_rows(rows: list[dict]) -> list[dict]:
+    """Per curve: its worst H1 and H2 over the points (and where), its design-point values, each against
+    the modified sine's (its own worst case; at the design point)."""
+    out = {}
+    for name in dict.fromkeys(r["curve"] for r in rows):
+        sel = [r for r in rows if r["curve"] == name]
+        h1 = max(sel, key=lambda r: float(r["H1_mm"]))
+        h2 = max(sel, key=lambda r: float(r["H2_mm"]))
+        design = next(r for r in sel if float(r["t_f_scale"]) == 1.0 and float(r["rest_level_mm"]) == 25.0)
+        out[name] = {"curve": name, "worst_H1_mm": h1["H1_mm"], "worst_H1_at": f"tf{h1['t_f_scale']}-{h1['rest_level_mm']}mm",
+                     "worst_H2_mm": h2["H2_mm"], "worst_H2_at": f"tf{h2['t_f_scale']}-{h2['rest_level_mm']}mm",
+                     "all_ok": all(r["status"] == "ok" for r in sel),
+                     "design_H1_mm": design["H1_mm"], "design_H2_mm": design["H2_mm"]}
+    ms = out["modified-sine"]
+    for r in out.values():
+        for key in ("worst_H1", "worst_H2", "design_H1", "design_H2"):
+            r[f"{key}_vs_ms"] = f"{float(r[key + '_mm']) / float(ms[key + '_mm']) - 1:+.3f}"
+    return list(out.values())
 
 
 def worst_points(rows: list[dict]) -> dict:
