@@ -20,7 +20,7 @@ pytestmark = pytest.mark.cfd
 # deterministic), which checks that every slot carries the right curve.
 CONFIG = ["evaluator=cfd", "mode=screened", "generations=2", "population=4", "study=cs", "t_c=0.7",
           "cfd={mesh: smoke}", "screening={evaluations: 2, pool: 8, min_results: 3}", "confirm={mesh: smoke, count: 2}",
-          "surrogate_seeds={count: 0}", "speedup={tolerance: 0.05}"]
+          "surrogate_seeds={count: 0}", "speedup={tolerance: 0.2}"]  # the widest bracket: fewest runs
 
 
 @pytest.fixture(scope="module")
