@@ -98,8 +98,28 @@ def stage_study(work: Path, out: Path, log: Path) -> None:
     for name in ("history.csv", "pareto.csv", "confirm/confirmed.csv", "report/optimum.json"):
         shutil.copy2(study / name, out / Path(name).name)
     shutil.copy2(study / opt["curve_csv"], out / "optimum.csv")
+    write_confirmed_points(study, out / "confirmed_points.csv")
     if not done:
         (out / "study_wall.json").write_text(json.dumps({"wall_s": round(time.monotonic() - t0)}) + "\n")
+
+
+def write_confirmed_points(study: Path, path: Path) -> None:
+    """Every confirmed curve at every point of the study's envelope on its confirmation mesh (from
+    ``confirm/eval/<slot>.json``): what the worst case is made of."""
+    from sloshopt.evaluators.base import read_result
+
+    rows = []
+    for row in read_csv(study / "confirm" / "confirmed.csv"):
+        for p in read_result(study / "confirm" / "eval" / f"{row['slot']}.json").info["points"]:
+            rows.append({"slot": row["slot"], "id": row["id"], "t_f_scale": p["t_f_scale"],
+                         "rest_level_mm": "" if p["rest_level"] is None else f"{1e3 * p['rest_level']:g}",
+                         "status": p["status"], "H1_mm": f"{1e3 * p['H1']:.3f}", "H2_mm": f"{1e3 * p['H2']:.3f}"})
+    write_csv(path, ["slot", "id", "t_f_scale", "rest_level_mm", "status", "H1_mm", "H2_mm"], rows)
+
+
+def read_csv(path: Path) -> list[dict]:
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
 
 
 def stage_points(work: Path, out: Path) -> list[dict]:
@@ -205,22 +225,26 @@ def write_csv(path: Path, columns: list[str], rows: list[dict]) -> None:
 
 
 def plot_points(rows: list[dict], path: Path) -> None:
+    """H1, H2 on smoke against the index time: one colour per curve, one line style per rest level."""
     from sloshopt.figures.style import figure, save
 
     fig = figure(11, 4.2)
     axes = [fig.add_subplot(1, 2, k + 1) for k in range(2)]
-    for name in dict.fromkeys(r["curve"] for r in rows):
-        for level in dict.fromkeys(r["rest_level_mm"] for r in rows):
+    levels = list(dict.fromkeys(r["rest_level_mm"] for r in rows))
+    styles = dict(zip(levels, ("--", "-", ":")))
+    for c, name in enumerate(dict.fromkeys(r["curve"] for r in rows)):
+        for level in levels:
             sel = sorted((r for r in rows if r["curve"] == name and r["rest_level_mm"] == level and r["status"] == "ok"),
                          key=lambda r: float(r["t_f_scale"]))
             for ax, key in zip(axes, ("H1_mm", "H2_mm")):
-                ax.plot([float(r["t_f_scale"]) for r in sel], [float(r[key]) for r in sel], "o-", lw=0.9,
-                        label=f"{name}, {level} mm")
+                ax.plot([float(r["t_f_scale"]) for r in sel], [float(r[key]) for r in sel], "o", ls=styles.get(level, "-"),
+                        color=f"C{c}", lw=1.1, ms=4, label=f"{name}, rest {level} mm")
     for ax, key in zip(axes, ("H1 (mm)", "H2 (mm)")):
-        ax.set_xlabel("index time / design t_f")
+        ax.set_xlabel("index time / design t_f (dwell kept)")
         ax.set_ylabel(f"{key}, smoke")
+        ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=6)
-    axes[0].set_title("Each curve over the envelope (rest levels 20, 25, 30 mm)")
+    fig.suptitle("Each curve over the envelope: worst case at the fastest, emptiest point", fontsize=10)
     save(fig, path)
 
 

@@ -304,12 +304,14 @@ def check_standard_curves(header, rows, where):
 
 def _check_keyed(header, rows, by_key: dict, columns: dict, where: str, source: str, texts=()) -> int:
     """Rows keyed by their first cell against ``by_key[key]`` (rows of ``source``): numeric columns by
-    ``columns[name] = (csv column, scale)``, text columns (``texts``) as they are."""
+    ``columns[name] = (csv column, scale)``, text columns (``texts``) as they are; blank cells skipped."""
     for row in rows:
         r = by_key.get(_plain(row[0]))
         assert r is not None, f"{where}: no row {_plain(row[0])!r} in {source}"
         for name, cell in zip(header[1:], row[1:]):
             name = _plain(name)
+            if not _plain(cell):  # a blank cell claims nothing (the reference's own ratios)
+                continue
             if name in texts:
                 assert _plain(cell) == r[texts[name]], f"{where}: {row[0]}: {name} {cell} is not {r[texts[name]]}"
                 continue
@@ -346,10 +348,34 @@ def check_early_stop(header, rows, where):
     return _check_keyed(header, rows, by_arm, columns, where, "early_stop.csv", {"optimum": "optimum"})
 
 
+def check_envelope(header, rows, where):
+    """Each curve's worst case over the envelope's 9 points on smoke, and its design point (``envelope/worst.csv``)."""
+    by_curve = {r["curve"]: r for r in _read_csv(RESULTS / "envelope" / "worst.csv")}
+    columns = {"worst H1 (mm)": ("worst_H1_mm", 1.0), "worst H2 (mm)": ("worst_H2_mm", 1.0),
+               "worst H1 vs modified sine": ("worst_H1_vs_ms", 100.0), "worst H2 vs modified sine": ("worst_H2_vs_ms", 100.0),
+               "design H1 (mm)": ("design_H1_mm", 1.0), "design H2 (mm)": ("design_H2_mm", 1.0),
+               "design H1 vs modified sine": ("design_H1_vs_ms", 100.0),
+               "design H2 vs modified sine": ("design_H2_vs_ms", 100.0)}
+    return _check_keyed(header, rows, by_curve, columns, where, "envelope/worst.csv",
+                        {"worst at": "worst_H1_at"})
+
+
+def check_speedup(header, rows, where):
+    """``sloshopt speedup`` of each optimum on ``study`` (``envelope/speedup.json``)."""
+    found = json.loads((RESULTS / "envelope" / "speedup.json").read_text())
+    by_curve = {name: {"t_f_s": sp["t_f_s"], "reduction": sp["index_time_reduction"], "gain": sp["throughput_gain"],
+                       "runs": sp["evaluations"]} for name, sp in found.items()}
+    columns = {"shortest t_f (s)": ("t_f_s", 1.0), "index time": ("reduction", -100.0), "throughput": ("gain", 100.0),
+               "CFD runs": ("runs", 1.0)}
+    return _check_keyed(header, rows, by_curve, columns, where, "envelope/speedup.json")
+
+
 CHECKERS = {
     "drive_tradeoff": check_drive_tradeoff,
     "damping": check_damping,
     "early_stop": check_early_stop,
+    "envelope": check_envelope,
+    "speedup": check_speedup,
     "confirmed": check_confirmed,
     "alternatives": check_alternatives,
     "loop": check_loop,
