@@ -70,3 +70,16 @@ def test_case_probes_each_wall_column_once_with_its_length():
     assert flat == sorted(set(flat))
     np.testing.assert_array_equal(np.array(flat)[np.array(pairs)], layout.wall_pairs())
     assert all(n == layout.column_cells.ravel()[c] for c, n in columns)
+
+
+def test_monitor_times_written_at_two_precisions_are_the_same_steps():
+    """A run ending at t_c = 1.6055556 s (an index time 1.2346 x t_f): the solver raised its timePrecision
+    to 9 for the last, shortened step, so volFieldValue wrote 1.60555556 and the probes 1.6055556."""
+    from sloshopt.foam.levels import same_times
+
+    group = np.array([1.6019539, 1.6037547, 1.60555556])
+    probes = np.array([1.6019539, 1.6037547, 1.6055556])
+    assert same_times(probes, group)
+    assert not same_times(probes[[0, 2, 1]], group)  # another step is another time
+    assert not same_times(group + 1e-5, group)  # 10 us apart: a step, not a rounding
+    assert same_times(np.array([0.0, 1e-9]), np.array([0.0, 0.0]))  # near zero: absolute

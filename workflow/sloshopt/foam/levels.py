@@ -33,7 +33,7 @@ import numpy as np
 from .case import CaseSpec, read_case_spec
 
 __all__ = ["LevelSeries", "MonitorMissing", "monitor_series", "field_series", "column_levels", "resample", "objectives",
-           "wall_extrapolation", "wall_face_levels", "AGREEMENT_TOL", "SAMPLE_INTERVAL"]
+           "wall_extrapolation", "wall_face_levels", "same_times", "AGREEMENT_TOL", "SAMPLE_INTERVAL", "TIME_RTOL"]
 
 AGREEMENT_TOL = 1e-5
 """m: largest |difference| allowed between the two methods at common times (the
@@ -99,6 +99,17 @@ def wall_extrapolation(level_wall, level_opposite, top_wall):
     wall column's centre: exact for a plane), and at most the wall column's top (the wall
     there ends at that height).  Arrays of equal shapes, or broadcasting."""
     return np.minimum(1.5 * np.asarray(level_wall) - 0.5 * np.asarray(level_opposite), top_wall)
+
+
+TIME_RTOL = 1e-7
+"""Relative difference up to which two monitors' times are the same time step: each function object
+writes the time at its own precision (probes keep 8 significant digits when the solver raises its
+``timePrecision`` to 9 to tell a last, shortened step's name apart)."""
+
+
+def same_times(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two monitors' time columns (s, same length) name the same time steps (``TIME_RTOL``)."""
+    return bool(np.all(np.abs(np.asarray(a) - np.asarray(b)) <= TIME_RTOL * np.maximum(np.abs(b), 1.0)))
 
 
 def _column_centres(flat: np.ndarray, spec: CaseSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -171,9 +182,9 @@ def monitor_series(case_dir: str | Path, spec: CaseSpec | None = None, running: 
         groups, t_probes, rise = [g[:n] for g in groups], t_probes[:n], rise[:n]
     t = groups[0][:, 0]
     for i, g in enumerate(groups[1:], start=1):
-        if g.shape != groups[0].shape or np.any(g[:, 0] != t):
+        if g.shape != groups[0].shape or not same_times(g[:, 0], t):
             raise MonitorMissing(f"monitor group{i} has different times from group0")
-    if t_probes.size != t.size or np.any(t_probes != t):
+    if t_probes.size != t.size or not same_times(t_probes, t):
         raise MonitorMissing("monitor wallColumns has different times from group0")
     levels = np.array([g[:, 1] * n * spec.dx for g, (n, _) in zip(groups, spec.groups)]) - rest
     wall = rise.max(axis=1)
