@@ -63,6 +63,26 @@ def test_a_failed_reference_or_no_answer_is_said():
     assert found.status == "none" and found.t_f_s is None
 
 
+def test_a_probe_that_says_nothing_of_the_sloshing_ends_the_search():
+    """A failed or timed-out run is no evidence of sloshing: the search stops and says which run, where a
+    too-violent run (diverged, liquid at the mouth) counts as not meeting the reference."""
+    def falling(curve, motion, t_r, status_at_slow=Status.FAILED):
+        if curve.name == "modified-sine":
+            return Result(Status.OK, 1.0, 1.0, "m")
+        if motion.t_f > 0.46:  # the first probe above the design point
+            return Result(status_at_slow, math.nan, math.nan, "m", message="no monitors")
+        return Result(Status.OK, 2.0, 2.0, "m")  # worse at the design point: searched upwards
+
+    for status in (Status.FAILED, Status.TIMEOUT):
+        found = find_speedup(lambda c, m, t: falling(c, m, t, status), standard_curve("cycloidal"),
+                             standard_curve("modified-sine"), MOTION, T_R)
+        assert found.status == "failed" and f"{status}" in found.message and "t_f = 0.5 s" in found.message
+        assert [p.status for p in found.probes] == ["ok", str(status)] and found.evaluations == 3
+    found = find_speedup(lambda c, m, t: falling(c, m, t, Status.DIVERGED), standard_curve("cycloidal"),
+                         standard_curve("modified-sine"), MOTION, T_R)
+    assert found.status == "none" and all(not p.meets for p in found.probes) and len(found.probes) > 2
+
+
 def test_the_search_on_the_surrogate_agrees_with_a_brute_force_scan():
     """The answer is the lower end of the interval around the design t_f in which the curve meets the reference,
     read from a scan every 0.5 ms."""

@@ -12,7 +12,8 @@ bisects the bracket of the first change until it is at most ``rel_tol`` of t_f w
 answer is the shortest index time of the interval, reached from the design point, in which
 the curve meets the reference at every probe; sloshing need not be monotone in t_f
 (a resonance can make a shorter move calmer), so a faster t_f beyond a failing probe is
-not looked for, and a failing stretch narrower than one step may be stepped over.
+not looked for, and a failing stretch narrower than one step may be stepped over.  A probe
+whose run failed or timed out (``NOT_AN_ANSWER``) ends the search as ``failed``.
 """
 
 from __future__ import annotations
@@ -21,10 +22,14 @@ from dataclasses import dataclass, field, replace
 from typing import Callable
 
 from ..curves.curve import Curve
-from ..evaluators.base import Result
+from ..evaluators.base import Result, Status
 from ..physics.motion import MotionParams
 
 __all__ = ["Probe", "Speedup", "shifted_motion", "find_speedup"]
+
+NOT_AN_ANSWER = (Status.FAILED, Status.TIMEOUT)
+"""Probe statuses that end the search as ``failed``: the run says nothing of the sloshing (a
+diverged run or liquid at the mouth counts as not meeting the reference: it sloshes too hard)."""
 
 Evaluate = Callable[[Curve, MotionParams, float], Result]
 """(curve, motion, t_r) -> Result: one evaluation at one operating point."""
@@ -98,8 +103,25 @@ def find_speedup(evaluate: Evaluate, curve: Curve, reference: Curve, motion: Mot
         r = evaluate(curve, m, tr)
         meets = bool(r.ok and r.H1 <= ref.H1 and r.H2 <= ref.H2)
         probes.append(Probe(t, r.H1, r.H2, str(r.status), meets))
+        if r.status in NOT_AN_ANSWER:
+            raise _ProbeFailed(f"{curve.name} at t_f = {t:.4g} s: {r.status} {r.message}".strip())
         return meets
 
+    try:
+        return _search(probe, curve, reference, motion, rel_tol, step, min_t_f_scale, max_t_f_scale, probes, base)
+    except _ProbeFailed as exc:
+        return Speedup("failed", f"the search stopped: {exc} (a run that says nothing of the sloshing)",
+                       evaluations=1 + len(probes), probes=probes, **base)
+
+
+class _ProbeFailed(RuntimeError):
+    """A probe's run ended without a verdict on the sloshing (``NOT_AN_ANSWER``)."""
+
+
+def _search(probe, curve: Curve, reference: Curve, motion: MotionParams, rel_tol: float, step: float,
+            min_t_f_scale: float, max_t_f_scale: float, probes: list, base: dict) -> Speedup:
+    """The bracketing walk and bisection of ``find_speedup`` over ``probe(t_f) -> meets``."""
+    t_f = motion.t_f
     good, bad = (t_f, None) if probe(t_f) else (None, t_f)
     if good is not None:  # walk down until it fails (or the floor)
         while bad is None and good * step >= min_t_f_scale * t_f:
