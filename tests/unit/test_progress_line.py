@@ -23,13 +23,13 @@ def test_surrogate_angles_keep_their_unit():
 def test_an_envelope_study_counts_its_cfd_runs_against_the_most_it_may_take():
     """3 operating points: at most 3 runs a curve; points not run (the curve already dominated) are not counted."""
     from sloshopt.evaluators.base import Result, Status
-    from sloshopt.study.steps import _solver_cost
+    from sloshopt.study.steps import solver_cost
 
     envelope = Result(Status.STOPPED, 0.02, 0.01, "m", info={"solver_s": 30.0, "points": [
         {"status": "ok", "saved_s": 0.0}, {"status": "stopped", "saved_s": 4.0}, {"status": "not run", "saved_s": 12.0}]})
     design = Result(Status.OK, 0.02, 0.01, "m", info={"solver_s": 15.0})
     over_the_drive = Result(Status.INVALID, float("nan"), float("nan"), "m")  # never run
-    cost = _solver_cost([envelope, design, over_the_drive], t_c=1.5)
+    cost = solver_cost([envelope, design, over_the_drive], t_c=1.5)
     assert cost["cfd_runs"] == 3 and cost["solver_s"] == 45.0 and cost["solver_saved_s"] == 16.0
     line = progress_line({**SUMMARY, "units": "m", "budget": 104, "run_budget": 312, "cfd_runs": 95, "solver_s": 1956.0})
     assert "CFD runs 95/312 at most  interFoam 1956 s" in line

@@ -39,7 +39,7 @@ from .records import (CURVE_COLUMNS, PREDICTION_HEADER, VERDICT_HEADER, float_re
 __all__ = [
     "STEP_SEED", "STEP_BREED", "STEP_SURVIVE", "STEP_SCREEN", "write_seeds", "seed_step", "breed_step",
     "training_data", "fitted_mode", "screen_step", "evaluator_from", "make_evaluator", "over_the_drive", "evaluate_step",
-    "known_results", "evaluate_one_step", "gather_step", "survive_step", "progress_line", "finalize_step",
+    "known_results", "evaluate_one_step", "gather_step", "survive_step", "solver_cost", "progress_line", "finalize_step",
 ]
 
 STEP_SEED, STEP_BREED, STEP_SURVIVE, STEP_SCREEN = 0, 1, 2, 3
@@ -412,7 +412,7 @@ def survive_step(
     F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A, b.drive)
     stopped = np.array([r.status in BOUNDED for r in results], dtype=bool)
     samples, all_ids, evaluations = pop["samples"], pop["ids"], len(ids)
-    cost = _solver_cost(results, evaluation["motion"]["t_c"])
+    cost = solver_cost(results, evaluation["motion"]["t_c"])
     if previous_npz is not None:
         prev = read_population(previous_npz)
         F, G = np.concatenate([prev["F"], F]), np.concatenate([prev["G"], G])
@@ -456,7 +456,7 @@ def survive_step(
     return record
 
 
-def _solver_cost(results: list[Result], t_c: float) -> dict:
+def solver_cost(results: list[Result], t_c: float) -> dict:
     """This generation's CFD solver seconds, stopped runs, the solver seconds the stops saved
     (each stopped run's seconds scaled to the rest of its cycle: solver_s (t_c - t) / t at the
     simulated time t it was stopped) and interFoam runs (one per operating point run); empty for the
