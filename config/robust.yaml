@@ -7,6 +7,7 @@
 #   20 seeds + 6 generations x 14 = 104 curves in the loop, at most 312 smoke runs
 #   + 2 Pareto curves + the modified sine at the 3 points = 9 study-mesh runs
 #     (confirm.step_ratio 1: at the mesh's own step, no zero-step extrapolation)
+#   + the report's speed-up at the design point (about 14 smoke runs)
 # Not the default: at 3 points the default study's budget would be 3 x its CFD time.
 study: cfd-robust
 envelope:

@@ -155,6 +155,7 @@ def test_the_robust_config_states_its_budget():
     line = s.summary_line()
     assert "104 evaluations in the loop" in line and "312 CFD runs in the loop at most" in line
     assert "+ 9 confirmation runs on mesh study" in line
+    assert "the report's speed-up: a search to 0.01 x t_f, about 14 runs on mesh smoke" in line
 
 
 def test_no_lists_no_envelope():
