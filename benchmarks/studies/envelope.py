@@ -207,11 +207,10 @@ def plot_speedups(found: dict, out: Path) -> None:
     """``speedup-<optimum>.png``: each optimum's probes on ``study`` against the modified sine's design values."""
     import numpy as np
 
-    from sloshopt.figures.speedup import plot_speedup
+    from sloshopt.figures.speedup import plot_speedup, probe_rows
 
     for name, sp in found.items():
-        probes = np.array([(p["t_f"], p["H1"], p["H2"]) if p["status"] == "ok" else (p["t_f"], np.nan, np.nan)
-                           for p in sp["probes"]], dtype=float).reshape(-1, 3)
+        probes = probe_rows(sp["probes"])
         reference = np.array([[sp["design_t_f_s"], sp["reference_H1"], sp["reference_H2"]]])
         plot_speedup(sp["design_t_f_s"], probes, reference, sp, out / f"speedup-{name.replace(' ', '_')}.png",
                      units=sp["units"], labels=(name, "modified sine"))

@@ -31,7 +31,7 @@ from ..study.steps import evaluate_batch, evaluator_from, make_evaluator
 from . import render
 from .plots import plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
 from .screening import plot_confirmation, plot_model_accuracy
-from .speedup import plot_speedup
+from .speedup import plot_speedup, probe_rows
 
 __all__ = [
     "STANDARDS_HEADER", "ACCURACY_HEADER", "infeasibility", "standards_step", "pareto_step", "curves_step",
@@ -356,12 +356,11 @@ def speedup_step(evaluation: dict, tolerance: float, optimum_json, survivors_npz
         ms_runs = list(pool.map(lambda t: run(ms, shifted_motion(design, evaluation["t_r"], t)[0]), others))
     reference = [(design.t_f, found.reference_H1, found.reference_H2)] + [
         (t, r.H1 if r.ok else np.nan, r.H2 if r.ok else np.nan) for t, r in zip(others, ms_runs)]
-    probes = [(p.t_f, p.H1, p.H2) if p.status == "ok" else (p.t_f, np.nan, np.nan) for p in found.probes]
     out = {"curve": opt["id"], "reference": "modified-sine", "mesh": (evaluation.get("cfd") or {}).get("mesh", {}).get("name"),
            **found.as_dict(), "reference_runs": [{"t_f": t, "H1": h1, "H2": h2} for t, h1, h2 in reference],
            "runs": found.evaluations + len(others)}
     Path(out_json).write_text(json.dumps(_none_for_nan(out), indent=2, allow_nan=False) + "\n")
-    plot_speedup(design.t_f, np.array(probes, dtype=float).reshape(-1, 3), np.array(reference, dtype=float),
-                 out, out_png, units=found.units, labels=(f"optimum {opt['id']}", "modified sine"))
+    plot_speedup(design.t_f, probe_rows(out["probes"]), np.array(reference, dtype=float), out, out_png,
+                 units=found.units, labels=(f"optimum {opt['id']}", "modified sine"))
     write_log(log, "\n".join(lines + [found.message]))
     return out

@@ -11,7 +11,14 @@ import numpy as np
 
 from .style import figure, save
 
-__all__ = ["plot_speedup"]
+__all__ = ["probe_rows", "plot_speedup"]
+
+
+def probe_rows(probes: list[dict]) -> np.ndarray:
+    """(n, 3) rows of (t_f s, H1, H2) from a search's probes (``Speedup.as_dict()["probes"]``), NaN where
+    a probe's run did not end ``ok``."""
+    return np.array([(p["t_f"], p["H1"], p["H2"]) if p["status"] == "ok" else (p["t_f"], np.nan, np.nan)
+                     for p in probes], dtype=float).reshape(-1, 3)
 
 
 def plot_speedup(t_f: float, optimum: np.ndarray, reference: np.ndarray, found: dict, path, units: str = "m",
