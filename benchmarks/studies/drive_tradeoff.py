@@ -8,11 +8,14 @@ For each factor f the default study (``config/config.yaml``, same seed and budge
 ``max_abs_J: k x 69.47``; ``render: false`` (the pictures do not change the optimum), every loop
 run to its end (``early_stop: false``) and the confirmation at the mesh's own step
 (``confirm.step_ratio: 1``), so that the rows differ by the limits alone; and
-``none`` with limits no curve reaches (peak |A| 1e6: nothing is redrawn or refused).  Its
-optimum and the modified sine are read from the confirmation on the ``study`` mesh.  The
-studies are Snakemake workflows under ``--workdir``/results/drive-*: a rerun resumes them.
+``none`` with limits no curve reaches (peak |A| 1e6: nothing is redrawn or refused); the
+report's speed-up is off (``speedup: {mesh: none}``).  Its optimum and the modified sine are
+read from the confirmation on the ``study`` mesh.  The studies are Snakemake workflows under
+``--workdir``/results/drive-*: a rerun resumes them.
 
-Writes ``drive_tradeoff.csv`` (one row per limit, replaced on a rerun) and ``drive_tradeoff.png``.
+Writes ``drive_tradeoff.csv`` (one row per limit: the limits run replace their rows, the other
+rows are kept; ``none`` runs when the file has no row for it or with ``--none``) and
+``drive_tradeoff.png``.
 """
 
 from __future__ import annotations
@@ -63,7 +66,7 @@ def run_limited(workdir: Path, factor: float | None, jerk: float | None, log: Pa
         drive = "{" + ", ".join(f"{k}: {v}" for k, v in limits.items()) + "}"
         label = f"|A| <= {factor:g} x MS" + (f", |J| <= {jerk:g} x MS" if jerk else "")
     cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--rerun-incomplete", "--config", f"study={study}",
-           f"drive={drive}", "render=false", "early_stop=false", "confirm={step_ratio: 1}"]
+           f"drive={drive}", "render=false", "early_stop=false", "confirm={step_ratio: 1}", "speedup={mesh: none}"]
     t0 = time.monotonic()
     with log.open("a") as fh:
         fh.write(f"$ {' '.join(cmd)}\n")
@@ -102,17 +105,30 @@ def main(argv=None) -> int:
     ap.add_argument("--factors", type=float, nargs="+", default=[1.0, 1.25, 1.5],
                     help="limits on peak |A| as multiples of the modified sine's 5.528")
     ap.add_argument("--jerk-factor", type=float, default=None, help="also limit peak |J| to this multiple of 69.47")
+    ap.add_argument("--none", action="store_true", help="run the unlimited study even when the file has its row")
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
     args = ap.parse_args(argv)
     log = args.workdir / "results" / "drive_tradeoff.log"  # the studies' Snakemake output (not a result)
     log.parent.mkdir(parents=True, exist_ok=True)
-    rows = [run_limited(args.workdir, None, None, log)]
-    for f in sorted(args.factors, reverse=True):
-        rows.append(run_limited(args.workdir, f, args.jerk_factor, log))
-        write_outputs(rows, args.out)  # each limit's row as soon as it exists
-        print(rows[-1], flush=True)
+    path = args.out / "drive_tradeoff.csv"
+    kept = {}
+    if path.exists():
+        with path.open(newline="") as fh:
+            kept = {r["limit"]: r for r in csv.DictReader(fh)}
+    if args.none or "none" not in kept:
+        kept["none"] = run_limited(args.workdir, None, None, log)
+    for f in args.factors:
+        row = run_limited(args.workdir, f, args.jerk_factor, log)
+        kept[row["limit"]] = row
+        write_outputs(by_limit(kept.values()), args.out)  # each limit's row as soon as it exists
+        print(row, flush=True)
     return 0
+
+
+def by_limit(rows) -> list[dict]:
+    """``none`` first, then the limits from the loosest peak |A| down."""
+    return sorted(rows, key=lambda r: -float(r["max_abs_A"] or "inf"))
 
 
 if __name__ == "__main__":
