@@ -38,7 +38,7 @@ def run_one(mesh_name: str, ratio: float, work: Path) -> tuple[dict, object]:
     from sloshopt.physics.damping import viscous_damping
 
     geometry = cylinder()
-    mesh = preset(mesh_name) if ratio == 1 else preset(mesh_name).with_step_divided(ratio, geometry)
+    mesh = preset(mesh_name) if ratio == 1 else preset(mesh_name).with_step_divided(ratio)
     load = os.getloadavg()[0]
     r = free_decay(work / f"{mesh_name}-{ratio:g}", mesh, geometry)
     visc = viscous_damping(geometry.body_radius, geometry.rest_level).zeta

@@ -48,7 +48,7 @@ class FreeDecay:
 def free_decay(work_dir: str | Path, mesh: str | MeshPreset = "smoke", geometry: BottleGeometry | None = None,
                accel: float = 0.5, periods: float = 9.0, keep: bool = False) -> FreeDecay:
     """Run the free decay in ``work_dir`` (made anew) on ``mesh`` (a preset or a ``MeshPreset``, e.g.
-    ``preset("study").with_step_divided(2, geometry)``); ``accel`` (m/s^2): the pulse's peak, small
+    ``preset("study").with_step_divided(2)``); ``accel`` (m/s^2): the pulse's peak, small
     enough for linear sloshing; ``periods``: of the first mode, simulated after the pulse.
 
     Raises RuntimeError when interFoam does not finish.

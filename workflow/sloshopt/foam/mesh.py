@@ -59,6 +59,7 @@ class MeshPreset:
     max_co: float = 0.5
     max_alpha_co: float = 0.5
     max_delta_t: float = 5e-3  # s; capped further by the capillary limit in ``time_step_cap``
+    step_divisor: float = 1.0  # the cap on each bottle divided by this (``with_step_divided``)
 
     def __post_init__(self):
         if not isinstance(self.cells_per_radius, int) or not 4 <= self.cells_per_radius <= 80:
@@ -67,21 +68,24 @@ class MeshPreset:
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not lo <= v <= hi:
                 raise ValueError(f"mesh.{name} must be in [{lo:g}, {hi:g}], got {v!r}")
+        if not isinstance(self.step_divisor, (int, float)) or not 1.0 <= self.step_divisor <= 100.0:
+            raise ValueError(f"mesh.step_divisor must be in [1, 100], got {self.step_divisor!r}")
 
     def cell_size(self, geometry: BottleGeometry) -> float:
         return geometry.body_radius / self.cells_per_radius
 
     def time_step_cap(self, geometry: BottleGeometry, rho_mean: float = 500.0, sigma: float = 0.0728) -> float:
-        """max_delta_t, capped at 0.8 x the capillary-wave limit sqrt(rho dx^3 / (2 pi sigma))."""
+        """max_delta_t, capped at 0.8 x the capillary-wave limit sqrt(rho dx^3 / (2 pi sigma)), divided by
+        ``step_divisor`` (s)."""
         dx = self.cell_size(geometry)
-        return float(min(self.max_delta_t, 0.8 * np.sqrt(rho_mean * dx**3 / (2 * np.pi * sigma))))
+        return float(min(self.max_delta_t, 0.8 * np.sqrt(rho_mean * dx**3 / (2 * np.pi * sigma)))) / self.step_divisor
 
-
-    def with_step_divided(self, ratio: float, geometry: BottleGeometry) -> "MeshPreset":
-        """This mesh with its time-step cap on ``geometry`` divided by ``ratio`` (>= 1), named ``<name>-step-<ratio>``."""
+    def with_step_divided(self, ratio: float) -> "MeshPreset":
+        """This mesh with its time-step cap on every bottle divided by ``ratio`` (>= 1), named
+        ``<name>-step-<ratio>``: the same refinement for each bottle of an envelope."""
         if not ratio >= 1:
             raise ValueError(f"step ratio must be >= 1, got {ratio!r}")
-        return replace(self, name=f"{self.name}-step-{ratio:g}", max_delta_t=self.time_step_cap(geometry) / ratio)
+        return replace(self, name=f"{self.name}-step-{ratio:g}", step_divisor=self.step_divisor * ratio)
 
 
 PRESETS = {
