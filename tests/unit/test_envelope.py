@@ -1,4 +1,4 @@
-"""The operating envelope: worst case over index times (and fills), drive limits at the fastest point."""
+"""The operating envelope: worst case over index times, bottles and fills, drive limits at the fastest point."""
 
 from dataclasses import replace
 
@@ -8,11 +8,15 @@ import pytest
 from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.evaluators.base import Result, Status
+from sloshopt.evaluators.cfd import CFDSettings
+from sloshopt.foam import DEFAULT_BOTTLE, PRESETS
+from sloshopt.foam.geometry import read_profile
 from sloshopt.optimize.drive import DriveLimits, drive_peaks, wheel_peaks
 from sloshopt.optimize.model import Prediction
 from sloshopt.physics.motion import MotionParams
 from sloshopt.study.config import ConfigError, StudySettings
-from sloshopt.study.envelope import OperatingPoint, drive_at_fastest, operating_points, worst_case
+from sloshopt.study.config import SCHEMA_PATH
+from sloshopt.study.envelope import OperatingPoint, drive_at_fastest, operating_points, point_evaluation, worst_case
 from sloshopt.study.steps import envelope_prediction, evaluate_batch
 
 SCALES = [0.9, 1.0, 1.1]
@@ -163,3 +167,74 @@ def test_no_lists_no_envelope():
     s = StudySettings.from_config({"evaluator": "cfd", "envelope": {"aggregate": "worst"}})
     assert s.envelope == () and s.evaluation()["envelope"] == []
     assert "operating points" not in s.summary_line()
+
+
+NARROW = {"profile": str(SCHEMA_PATH.parents[2] / "cases" / "profiles" / "narrow.csv"), "rest_level": 0.024}
+
+
+def _bottles_settings(**envelope):
+    return StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"},
+                                      "envelope": {"bottles": {"default": {}, "narrow": NARROW}, **envelope}})
+
+
+def test_each_point_runs_in_its_bottle_at_its_fill():
+    """Index times x bottles x fills; a point's CFD run is its bottle, filled to the point's level if it has one
+    (levels on both bottles' cell faces on smoke: multiples of 2.5 and 1.5 mm)."""
+    s = _bottles_settings(t_f_scale=[0.9, 1.1], rest_level=[0.0225, 0.03])
+    assert [p.label for p in s.envelope][:4] == ["tf0.9-default-h0.0225", "tf0.9-default-h0.03", "tf0.9-narrow-h0.0225",
+                                                 "tf0.9-narrow-h0.03"]
+    assert len(s.envelope) == 8
+    s.check_inputs()
+    evaluation = s.evaluation()
+    for p in s.envelope:
+        cfd = CFDSettings.from_dict(point_evaluation(evaluation, p)["cfd"])
+        assert cfd.geometry.body_radius == (0.015 if p.bottle == "narrow" else DEFAULT_BOTTLE.body_radius)
+        assert cfd.geometry.rest_level == p.rest_level
+        assert cfd.motion.t_f == pytest.approx(p.t_f_scale * s.motion.t_f)
+
+
+def test_feature_settings_follow_each_bottle():
+    """Without rest levels each bottle keeps its own fill; the narrow cylinder (R 15 mm, 24 mm deep) has the
+    first mode of linear theory, f = sqrt(g k tanh(k h)) / 2 pi with k = 1.8412 / R: 5.5 Hz."""
+    s = _bottles_settings()
+    fs = {p.bottle: f for p, f in zip(s.envelope, s.point_feature_settings())}
+    assert (fs["narrow"].radius, fs["narrow"].depth) == (0.015, 0.024)
+    assert (fs["default"].radius, fs["default"].depth) == (DEFAULT_BOTTLE.body_radius, DEFAULT_BOTTLE.rest_level)
+    k = 1.8412 / 0.015
+    assert fs["narrow"].cylinder_mode_hz == pytest.approx(np.sqrt(9.81 * k * np.tanh(k * 0.024)) / (2 * np.pi), rel=1e-3)
+    assert fs["narrow"].cylinder_mode_hz == pytest.approx(5.5, abs=0.05)
+
+
+@pytest.mark.parametrize("envelope, words", [
+    ({"bottles": {"round": {"profile": "no/such.csv", "rest_level": 0.02}}}, ["envelope.bottles.round", "no/such.csv"]),
+    ({"bottles": {"narrow": NARROW}, "rest_level": [0.024, 0.0251]}, ["envelope.rest_level.1", "0.0251", "tf1-narrow",
+                                                                     "cell face"]),
+    ({"bottles": {"narrow": NARROW}, "rest_level": [0.05]}, ["envelope.rest_level.0", "0.05"]),
+])
+def test_a_bottle_or_fill_that_cannot_run_fails_before_any_job(envelope, words):
+    s = StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"}, "envelope": envelope})
+    with pytest.raises(ConfigError) as err:
+        s.check_inputs()
+    for w in words:
+        assert w in str(err.value)
+
+
+@pytest.mark.parametrize("envelope, extra, words", [
+    ({"bottles": {"narrow": NARROW}}, {"evaluator": "surrogate"}, ["envelope.bottles", "evaluator cfd"]),
+    ({"bottles": {"2nd": {}}}, {}, ["envelope.bottles", "names matching"]),
+    ({"bottles": {"a": 3}}, {}, ["envelope.bottles.a", "object"]),
+])
+def test_bad_bottle_entries_name_the_field(envelope, extra, words):
+    with pytest.raises(ConfigError) as err:
+        StudySettings.from_config({"evaluator": "cfd", **extra, "envelope": envelope})
+    for w in words:
+        assert w in str(err.value)
+
+
+def test_a_refined_step_is_each_bottles_own_step_divided():
+    """The confirmation's refined mesh halves the step of every bottle, whose capillary cap depends on its cells."""
+    narrow = read_profile(NARROW["profile"], NARROW["rest_level"])
+    refined = PRESETS["smoke"].with_step_divided(2)
+    for bottle in (DEFAULT_BOTTLE, narrow):
+        assert refined.time_step_cap(bottle) == pytest.approx(PRESETS["smoke"].time_step_cap(bottle) / 2, rel=1e-12)
+    assert PRESETS["smoke"].time_step_cap(narrow) < PRESETS["smoke"].time_step_cap(DEFAULT_BOTTLE)

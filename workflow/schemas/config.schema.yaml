@@ -223,8 +223,8 @@ properties:
     default: {}
     description: >
       the operating envelope: the study's objectives are the worst case (the largest H1 and the
-      largest H2) over every combination of the listed index-time factors and rest levels, each
-      curve evaluated at every point; the drive limits hold at the fastest point
+      largest H2) over every combination of the listed index-time factors, bottles and rest levels,
+      each curve evaluated at every point; the drive limits hold at the fastest point
       (docs/study.md, "An operating envelope"). Empty: the design point alone
     properties:
       t_f_scale:
@@ -233,6 +233,13 @@ properties:
         maxItems: 9
         items: {type: number, minimum: 0.5, maximum: 2}
         description: "index times as factors of t_f (the dwell t_c - t_f and t_r - t_f kept), e.g. [0.9, 1.0, 1.1]"
+      bottles:
+        type: object
+        minProperties: 1
+        maxProperties: 9
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]{0,31}$"}
+        additionalProperties: {type: object}
+        description: "formats that share the curve (CFD studies), by name, each given as cfd.geometry is, e.g. {round: {profile: cases/profiles/narrow.csv, rest_level: 0.024}, default: {}}; with rest_level, each bottle at each of those levels"
       rest_level:
         type: array
         minItems: 1

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import jsonschema
@@ -18,7 +18,7 @@ from ..optimize.drive import LIMITS, DriveLimits
 from ..optimize.features import FeatureSettings
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
-from .envelope import drive_at_fastest, operating_points, point_feature_settings
+from .envelope import drive_at_fastest, operating_points, point_evaluation, point_feature_settings
 from .records import load_seeds
 from .surrogate_seeds import SurrogateSeeding, tuned_pendulum
 
@@ -51,6 +51,9 @@ def _allowed(spec: dict) -> str:
     bounds = " and ".join(b for b in (lo, hi) if b)
     if "pattern" in spec:
         bounds = f"matching {spec['pattern']}"
+    if "propertyNames" in spec:
+        bounds = (f"of {spec.get('minProperties', 0)} to {spec.get('maxProperties', 'any number of')} entries, "
+                  f"names matching {spec['propertyNames']['pattern']}")
     return f"{kind} {bounds}".strip()
 
 
@@ -111,7 +114,8 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
             raise ConfigError(f"config: {err.message}; known fields: {', '.join(known)}")
         spec = schema
         for part in err.absolute_path:
-            spec = spec.get("properties", {}).get(part, spec.get("items", {}))
+            extra = spec.get("additionalProperties")
+            spec = spec.get("properties", {}).get(part, spec.get("items", extra if isinstance(extra, dict) else {}))
         raise ConfigError(f"config field '{path}': got {err.instance!r}, allowed: {_allowed(spec)}")
     _check_finite(full)
     if full["mode"] == "auto":
@@ -131,6 +135,9 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     if full["envelope"].get("rest_level") and full["evaluator"] != "cfd":
         raise ConfigError(f"config field 'envelope.rest_level': got {full['envelope']['rest_level']!r}, allowed: "
                           "only with evaluator cfd (the surrogate pendulum has no liquid level)")
+    if full["envelope"].get("bottles") and full["evaluator"] != "cfd":
+        raise ConfigError(f"config field 'envelope.bottles': got {sorted(full['envelope']['bottles'])!r}, allowed: "
+                          "only with evaluator cfd (the surrogate pendulum has no bottle)")
     if full["t_c"] < full["t_f"]:
         raise ConfigError(f"config field 't_c': got {full['t_c']!r}, allowed: number >= t_f = {full['t_f']}")
     if full["t_r"] > full["t_c"]:
@@ -189,6 +196,7 @@ class StudySettings:
     drive: DriveLimits = DriveLimits()  # at the fastest point of the envelope (``envelope.drive_at_fastest``)
     early_stop: bool = True
     envelope: tuple = ()  # the operating points (``envelope.OperatingPoint``); empty: the design point alone
+    envelope_bottles: dict = field(default_factory=dict)  # name -> geometry config data (``envelope.bottles``)
     drive_config: DriveLimits = DriveLimits()  # the config's limits, at the design t_f
     speedup: dict = field(default_factory=lambda: {"mesh": "none"})
 
@@ -210,7 +218,8 @@ class StudySettings:
             extra_seeds=tuple(c["extra_seeds"]), cfd=dict(c["cfd"]), resources=dict(c["resources"]),
             optimum=dict(c["optimum"]), mode=c["mode"], render=c["render"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
             surrogate_seeds=dict(c["surrogate_seeds"]), drive=drive_at_fastest(drive, points),
-            early_stop=c["early_stop"], speedup=dict(c["speedup"]), envelope=tuple(points) if c["envelope"].get("t_f_scale") or c["envelope"].get("rest_level") else (), drive_config=drive,
+            early_stop=c["early_stop"], speedup=dict(c["speedup"]), envelope=tuple(points) if any(c["envelope"].get(k) for k in ("t_f_scale", "bottles", "rest_level")) else (),
+            envelope_bottles=dict(c["envelope"].get("bottles") or {}), drive_config=drive,
         )
 
     def cfd_settings(self, mesh: str | None = None):
@@ -229,11 +238,22 @@ class StudySettings:
         """Everything an evaluation depends on, as plain data (a rule's ``params``; ``steps.evaluator_from``
         builds the evaluator from it): the evaluator, t_r, motion, pendulum, the typed CFD settings and
         the drive limits a curve must keep to be evaluated (none with ``drive=False``: the confirmation
-        runs the modified sine whatever the limits)."""
+        runs the modified sine whatever the limits), the envelope's points and, with ``envelope.bottles``,
+        its bottles as recorded geometries (``bottles``)."""
         return {"evaluator": self.evaluator, "t_r": self.t_r, "motion": self.motion.as_dict(),
                 "pendulum": self.pendulum.as_dict(),
                 "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None,
-                "drive": self.drive.as_dict() if drive else {}, "envelope": [p.as_dict() for p in self.envelope]}
+                "drive": self.drive.as_dict() if drive else {}, "envelope": [p.as_dict() for p in self.envelope],
+                **({"bottles": {name: b.as_dict() for name, b in self.bottles().items()}} if self.envelope_bottles else {})}
+
+    def bottles(self) -> dict:
+        """The envelope's bottles by name (``foam.geometry.BottleGeometry``; empty without ``envelope.bottles``).
+        Raises GeometryError (a ValueError) for a bottle that cannot be read."""
+        return {name: BottleGeometry.from_dict(data) for name, data in self.envelope_bottles.items()}
+
+    def point_bottle(self, point):
+        """The bottle of one operating point: one of ``bottles()``, or the study's (``bottle()``)."""
+        return self.bottle() if point.bottle is None else BottleGeometry.from_dict(self.envelope_bottles[point.bottle])
 
     @property
     def renders(self) -> bool:
@@ -251,16 +271,33 @@ class StudySettings:
                     self.cfd_settings(mesh)
                 except ValueError as exc:
                     raise ConfigError(f"config field '{field_name}': {exc}") from None
-        levels = [h for h in dict.fromkeys(p.rest_level for p in self.envelope) if h is not None]
-        for k, level in enumerate(levels):
-            try:
-                replace(self.bottle(), rest_level=level)
-            except ValueError as exc:
-                raise ConfigError(f"config field 'envelope.rest_level.{k}': got {level!r}: {exc}") from None
+        self._check_envelope_bottles()
         try:
             load_seeds(self.extra_seeds, self.n_points)
         except (OSError, ValueError) as exc:
             raise ConfigError(f"config field 'extra_seeds': {exc}") from None
+
+    def _check_envelope_bottles(self) -> None:
+        """Each of the envelope's bottles read, and each point's bottle at its fill built on the loop and the
+        confirmation mesh (a rest level off the cell faces, a neck too narrow): ConfigError naming the field."""
+        if self.evaluator != "cfd" or not self.envelope:
+            return
+        for name, data in self.envelope_bottles.items():
+            try:
+                BottleGeometry.from_dict(data)
+            except ValueError as exc:
+                raise ConfigError(f"config field 'envelope.bottles.{name}': {exc}") from None
+        levels = [h for h in dict.fromkeys(p.rest_level for p in self.envelope) if h is not None]
+        for mesh in dict.fromkeys([None, self.confirm["mesh"] if self.confirming else None]):
+            evaluation = self.evaluation(mesh, drive=False)
+            for p in self.envelope:
+                try:
+                    CFDSettings.from_dict(point_evaluation(evaluation, p)["cfd"])
+                except ValueError as exc:
+                    where = (f"envelope.rest_level.{levels.index(p.rest_level)}': got {p.rest_level!r}"
+                             if p.rest_level is not None else f"envelope.bottles.{p.bottle}'")
+                    raise ConfigError(f"config field '{where} (at {p.label}, mesh {mesh or self.cfd.get('mesh', 'study')}): "
+                                      f"{exc}") from None
 
     def summary_line(self) -> str:
         """One line saying what the study runs: evaluator, mode (and why), generations and its budget."""
@@ -325,9 +362,9 @@ class StudySettings:
         return self.confirming and self.confirm.get("step_ratio", 1) > 1
 
     def refined_mesh(self) -> dict:
-        """The confirmation mesh with its time-step cap (``MeshPreset.time_step_cap`` on this bottle) divided
+        """The confirmation mesh with its time-step cap (``MeshPreset.time_step_cap``, on each bottle) divided
         by ``confirm.step_ratio``, as a ``MeshPreset``'s fields."""
-        return asdict(preset(self.confirm["mesh"]).with_step_divided(self.confirm["step_ratio"], self.bottle()))
+        return asdict(preset(self.confirm["mesh"]).with_step_divided(self.confirm["step_ratio"]))
 
     def bottle(self):
         """The bottle of the ``cfd`` section (``foam.geometry.BottleGeometry``; the default bottle if none is given)."""
@@ -342,8 +379,8 @@ class StudySettings:
 
     def point_feature_settings(self) -> list:
         """The features' settings at each operating point of the envelope (empty without one)."""
-        fs, bottle = self.feature_settings(), self.bottle()
-        return [point_feature_settings(fs, p, bottle.radius) for p in self.envelope]
+        fs = self.feature_settings()
+        return [point_feature_settings(fs, p, self.point_bottle(p)) for p in self.envelope]
 
     def surrogate_seeding(self):
         """What the surrogate seed study reads (``surrogate_seeds.SurrogateSeeding``; a rule's ``params``),

@@ -2,9 +2,10 @@
 
 The config's ``envelope`` section lists index-time factors ``t_f_scale`` (the move takes
 ``t_f_scale`` x t_f; the dwell t_c - t_f and the delay t_r - t_f of the residual window
-are kept, as in ``speedup.shifted_motion``) and rest levels ``rest_level`` (m, CFD
-studies only: the liquid's depth in the bottle).  The operating points are every
-combination of the two.  A curve's objectives are the worst case over the points,
+are kept, as in ``speedup.shifted_motion``), bottles ``bottles`` (CFD studies only: formats
+that share the curve, by name, each given as ``cfd.geometry`` is) and rest levels
+``rest_level`` (m, CFD studies only: the liquid's depth; with ``bottles``, in each of them).
+The operating points are every combination of the three.  A curve's objectives are the worst case over the points,
 H1 = max_p H1_p and H2 = max_p H2_p (``aggregate: worst``, the only aggregate: a line
 that runs at every point must spill at none).
 
@@ -31,50 +32,60 @@ __all__ = ["OperatingPoint", "operating_points", "point_evaluation", "point_feat
 
 @dataclass(frozen=True)
 class OperatingPoint:
-    """One point of the envelope: index time ``t_f_scale`` x the design t_f, rest level (m; None: the bottle's)."""
+    """One point of the envelope: index time ``t_f_scale`` x the design t_f, bottle (the name of one of the
+    envelope's ``bottles``; None: the study's ``cfd.geometry``), rest level (m; None: the bottle's)."""
 
     t_f_scale: float = 1.0
     rest_level: float | None = None
+    bottle: str | None = None
 
     @property
     def label(self) -> str:
-        """A short name, e.g. ``tf0.9-h0.02`` (``tf1`` for the design point)."""
-        return f"tf{self.t_f_scale:g}" + ("" if self.rest_level is None else f"-h{self.rest_level:g}")
+        """A short name, e.g. ``tf0.9-h0.02`` or ``tf1.1-narrow`` (``tf1`` for the design point)."""
+        return (f"tf{self.t_f_scale:g}" + ("" if self.bottle is None else f"-{self.bottle}")
+                + ("" if self.rest_level is None else f"-h{self.rest_level:g}"))
 
     def as_dict(self) -> dict:
-        return {"t_f_scale": self.t_f_scale, "rest_level": self.rest_level}
+        """Plain data (``OperatingPoint(**d)`` gives it back); ``bottle`` only when the point names one."""
+        return {"t_f_scale": self.t_f_scale, "rest_level": self.rest_level,
+                **({} if self.bottle is None else {"bottle": self.bottle})}
 
 
 def operating_points(envelope: dict | None) -> list[OperatingPoint]:
-    """Every combination of the section's ``t_f_scale`` and ``rest_level`` lists (the design point alone
-    for an empty section), in the order t_f_scale-major."""
+    """Every combination of the section's ``t_f_scale`` list, ``bottles`` names and ``rest_level`` list
+    (the design point alone for an empty section), in the order t_f_scale-major, then bottles."""
     envelope = envelope or {}
     scales = envelope.get("t_f_scale") or [1.0]
+    bottles = list(envelope.get("bottles") or {}) or [None]
     levels = envelope.get("rest_level") or [None]
-    return [OperatingPoint(float(s), None if h is None else float(h)) for s, h in itertools.product(scales, levels)]
+    return [OperatingPoint(float(s), None if h is None else float(h), b)
+            for s, b, h in itertools.product(scales, bottles, levels)]
 
 
 def point_evaluation(evaluation: dict, point: OperatingPoint | dict) -> dict:
     """The evaluation (``StudySettings.evaluation()``'s plain data) at one operating point: the motion
-    and t_r shifted to its index time, the CFD bottle filled to its rest level."""
+    and t_r shifted to its index time, the CFD bottle the point's (``evaluation["bottles"][name]``),
+    filled to its rest level."""
     p = point if isinstance(point, OperatingPoint) else OperatingPoint(**point)
     motion, t_r = shifted_motion(MotionParams(**evaluation["motion"]), evaluation["t_r"],
                                  p.t_f_scale * evaluation["motion"]["t_f"])
     out = {**evaluation, "motion": motion.as_dict(), "t_r": t_r, "envelope": []}
     if evaluation.get("cfd") is not None:
         cfd = {**evaluation["cfd"], "motion": motion.as_dict(), "t_r": t_r}
+        if p.bottle is not None:
+            cfd["geometry"] = evaluation["bottles"][p.bottle]
         if p.rest_level is not None:
             cfd["geometry"] = {**cfd["geometry"], "rest_level": p.rest_level}
         out["cfd"] = cfd
     return out
 
 
-def point_feature_settings(fs, point: OperatingPoint, radius_at):
+def point_feature_settings(fs, point: OperatingPoint, bottle):
     """The learning model's ``FeatureSettings`` at one point: its motion and t_r, its liquid depth and the
-    bottle's radius there (``radius_at(level)``, m)."""
+    radius there of its bottle (``bottle``: the point's ``foam.geometry.BottleGeometry``)."""
     motion, t_r = shifted_motion(fs.motion, fs.t_r, point.t_f_scale * fs.motion.t_f)
-    depth = fs.depth if point.rest_level is None else point.rest_level
-    return replace(fs, motion=motion, t_r=t_r, depth=depth, radius=float(radius_at(depth)))
+    depth = bottle.rest_level if point.rest_level is None else point.rest_level
+    return replace(fs, motion=motion, t_r=t_r, depth=depth, radius=float(bottle.radius(depth)))
 
 
 def worst_case(points: list[OperatingPoint], results: list[Result]) -> Result:

@@ -356,7 +356,7 @@ def evaluate_envelope(evaluation: dict, curve: Curve, case_dir: Path, known: np.
     result.info["points"] += [{**p.as_dict(), "status": "not run", "H1": None, "H2": None, "saved_s": round(full, 3)}
                               for p in skipped]
     order = [OperatingPoint(**p) for p in evaluation["envelope"]]  # the envelope's order, as the model reads it
-    result.info["points"].sort(key=lambda q: order.index(OperatingPoint(q["t_f_scale"], q["rest_level"])))
+    result.info["points"].sort(key=lambda q: order.index(OperatingPoint(q["t_f_scale"], q["rest_level"], q.get("bottle"))))
     return result
 
 
