@@ -370,8 +370,27 @@ def check_speedup(header, rows, where):
     return _check_keyed(header, rows, by_curve, columns, where, "envelope/speedup.json")
 
 
+def check_envelope_drive(header, rows, where):
+    """Surrogate robust studies per drive limit and budget, best of their seeds (``envelope_drive.csv``)."""
+    groups = {}
+    for r in _read_csv(RESULTS / "envelope_drive.csv"):
+        groups.setdefault(f"{r['limit']}, {r['curves']} curves", []).append(r)
+
+    def best(rs, key):
+        values = [float(r[key]) for r in rs if r[key]]
+        return min(values) if values else float("nan")
+
+    by_key = {k: {"H1": best(rs, "least_H1_vs_ms"), "H2": best(rs, "H2_vs_ms_within_H1_margin"),
+                  "meets": f"{sum(r['meets_both'] == 'True' for r in rs)} of {len(rs)}"} for k, rs in groups.items()}
+    columns = {"least worst-case H1 vs modified sine": ("H1", 100.0),
+               "least worst-case H2 with H1 at −25 %": ("H2", 100.0)}
+    return _check_keyed(header, rows, by_key, columns, where, "envelope_drive.csv",
+                        {"seeds with −25 % H1 and −50 % H2": "meets"})
+
+
 CHECKERS = {
     "drive_tradeoff": check_drive_tradeoff,
+    "envelope_drive": check_envelope_drive,
     "damping": check_damping,
     "early_stop": check_early_stop,
     "envelope": check_envelope,
