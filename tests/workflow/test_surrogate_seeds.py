@@ -122,3 +122,31 @@ def test_surrogate_seeds_keep_the_studys_drive_limits(tmp_path):
         seeds_step(seeding, [], 257, tmp_path / f"{name}.npz", tmp_path / f"{name}.csv", tmp_path / name, None)
     assert np.any(DriveLimits(**limits).violations(read_population(tmp_path / "free.npz")["samples"]) > 0)
     assert np.all(DriveLimits(**limits).violations(read_population(tmp_path / "kept.npz")["samples"]) <= 0)
+
+
+def test_under_an_envelope_the_seeds_come_from_a_robust_surrogate_study(tmp_path):
+    """Each point's pendulum is tuned to its fill (l = 1 / (k tanh(k h)), k = j11 / R), and each seed's
+    objectives are the largest over the points of the pendulum's H1, H2 at the point's index time, the
+    dwell and t_r - t_f kept (computed here by hand)."""
+    from sloshopt.curves.curve import Curve
+    from sloshopt.physics.motion import MotionParams
+
+    s = StudySettings.from_config({"evaluator": "cfd", "n_points": 257, "surrogate_seeds": {"count": 3},
+                                   "population": 20, "envelope": {"t_f_scale": [0.9, 1.1], "rest_level": [0.02, 0.03]}})
+    seeding = SurrogateSeeding(**{**vars(s.surrogate_seeding()), "generations": 6, "population": 16})
+    assert [p.label for p, _ in seeding.points] == ["tf0.9-h0.02", "tf0.9-h0.03", "tf1.1-h0.02", "tf1.1-h0.03"]
+    k = J11 / 0.025  # the default bottle's body radius
+    for p, pendulum in seeding.points:
+        assert pendulum.l == pytest.approx(1.0 / (k * math.tanh(k * p.rest_level)), rel=1e-9)
+    seeds_step(seeding, [], 257, tmp_path / "s.npz", tmp_path / "s.csv", tmp_path / "c", tmp_path / "s.log")
+    got = np.load(tmp_path / "s.npz")
+    m = s.motion
+    for samples, F in zip(got["samples"], got["F"]):
+        by_hand = []
+        for p, pendulum in seeding.points:
+            t_f = p.t_f_scale * m.t_f
+            motion = MotionParams(R_w=m.R_w, theta_f=m.theta_f, t_f=t_f, t_c=m.t_c - m.t_f + t_f, tau=m.tau)
+            r = SurrogateEvaluator(motion, pendulum, s.t_r - m.t_f + t_f).evaluate([Curve(samples)])[0]
+            by_hand.append((r.H1, r.H2))
+        assert F == pytest.approx(np.max(by_hand, axis=0), rel=1e-6)  # batch and single runs round apart
+    assert "worst case over 4 points" in (tmp_path / "s.log").read_text()

@@ -384,15 +384,17 @@ class StudySettings:
 
     def surrogate_seeding(self):
         """What the surrogate seed study reads (``surrogate_seeds.SurrogateSeeding``; a rule's ``params``),
-        its pendulum retuned to the bottle's liquid; None when ``surrogate_seeds.count`` is 0 or the study's
-        evaluator is the surrogate itself."""
+        its pendulum retuned to the bottle's liquid (and under an envelope to each point's bottle and fill);
+        None when ``surrogate_seeds.count`` is 0 or the study's evaluator is the surrogate itself."""
         s = self.surrogate_seeds
         if not s.get("count") or self.evaluator != "cfd":
             return None
         bottle = self.bottle()
         pendulum = tuned_pendulum(float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.pendulum)
+        points = tuple((p, tuned_pendulum(f.radius, f.depth, self.pendulum))
+                       for p, f in zip(self.envelope, self.point_feature_settings()))
         return SurrogateSeeding(s["count"], s["generations"], s["population"], self.seed, self.sigma_c, self.sigma_m,
-                                self.motion, pendulum, self.t_r, self.drive)
+                                self.motion, pendulum, self.t_r, self.drive, points)
 
     def breeding(self) -> Breeding:
         """The settings seeding, breeding, screening and survival read (a rule's ``params``)."""

@@ -27,7 +27,7 @@ from ..physics.motion import MotionParams
 from .speedup import shifted_motion
 
 __all__ = ["OperatingPoint", "operating_points", "point_evaluation", "point_feature_settings", "worst_case",
-           "drive_at_fastest"]
+           "WorstCaseEvaluator", "drive_at_fastest"]
 
 
 @dataclass(frozen=True)
@@ -117,6 +117,20 @@ def worst_case(points: list[OperatingPoint], results: list[Result]) -> Result:
     status = next((s for s in (Status.STOPPED, Status.REACHED_TOP) if any(r.status == s for r in results)), Status.OK)
     message = "; ".join(f"{p.label}: {r.message}" for p, r in zip(points, results) if r.message)
     return Result(status, H1, H2, units, message=message, info=info)
+
+
+class WorstCaseEvaluator:
+    """Evaluators of the operating ``points`` (same order) as one batch evaluator: each curve's result is its
+    ``worst_case`` over them."""
+
+    def __init__(self, points: list[OperatingPoint], evaluators: list):
+        if len(points) != len(evaluators):
+            raise ValueError(f"{len(points)} points but {len(evaluators)} evaluators")
+        self.points, self.evaluators = list(points), list(evaluators)
+
+    def evaluate(self, curves) -> list[Result]:
+        at_point = [e.evaluate(curves) for e in self.evaluators]
+        return [worst_case(self.points, [r[k] for r in at_point]) for k in range(len(curves))]
 
 
 def _num(x: float) -> float | None:

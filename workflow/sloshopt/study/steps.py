@@ -31,7 +31,7 @@ from ..physics.motion import MotionParams
 from ..physics.pendulum import NUMBA_LOCK, PendulumParams
 from .config import Breeding, StudySettings
 from .confirm import REFERENCE
-from .envelope import OperatingPoint, point_evaluation, worst_case
+from .envelope import OperatingPoint, WorstCaseEvaluator, point_evaluation, worst_case
 from .records import (CURVE_COLUMNS, PREDICTION_HEADER, VERDICT_HEADER, float_repr, individual_ids, load_seeds, read_population,
                       read_predictions, read_seeds, read_verdicts, result_json, save_npz, seed_result, verdict_row,
                       write_csv, write_log, write_population, curve_rows)
@@ -283,8 +283,7 @@ def evaluate_batch(evaluation: dict, curves: list[Curve]) -> list[Result]:
     points = [OperatingPoint(**p) for p in evaluation.get("envelope") or []]
     if not points:
         return evaluator_from(evaluation).evaluate(curves)
-    at_point = [evaluator_from(point_evaluation(evaluation, p)).evaluate(curves) for p in points]
-    return [worst_case(points, [r[k] for r in at_point]) for k in range(len(curves))]
+    return WorstCaseEvaluator(points, [evaluator_from(point_evaluation(evaluation, p)) for p in points]).evaluate(curves)
 
 
 def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:

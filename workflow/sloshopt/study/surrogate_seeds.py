@@ -9,6 +9,11 @@ and depth; the study's c/m).  ``count`` curves spread along its Pareto front
 join the standard curves as seeds, so the CFD loop starts from the surrogate's
 answer and corrects it.  The paper's own pendulum length (8.2 mm) is not used
 here: its mode (5.5 Hz) is not the bottle's (4.2 Hz for the default bottle).
+
+Under an operating envelope the surrogate study is robust too: its objectives are the worst
+case over the envelope's points, each at its index time with the pendulum tuned to that
+point's bottle and fill (``envelope.WorstCaseEvaluator``), so the seeds start the CFD loop
+near the robust front, not the design point's.
 """
 
 from __future__ import annotations
@@ -21,6 +26,8 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.optimize import minimize
 
 from .confirm import spread_along_front
+from .envelope import WorstCaseEvaluator
+from .speedup import shifted_motion
 from ..curves.curve import Curve, write_curve_csv
 from ..evaluators.surrogate import SurrogateEvaluator
 from ..physics.modal import cylinder_modes
@@ -54,15 +61,27 @@ class SurrogateSeeding:
     pendulum: PendulumParams  # already tuned to the bottle (``tuned_pendulum``)
     t_r: float
     drive: DriveLimits = DriveLimits()  # the CFD study's: its front is sought within them
+    points: tuple = ()  # under an envelope: (OperatingPoint, its tuned PendulumParams) pairs; empty: the design point
+
+    def evaluator(self):
+        """The surrogate study's evaluator: at the design point, or the worst case over ``points``."""
+        if not self.points:
+            return SurrogateEvaluator(self.motion, self.pendulum, self.t_r)
+        evaluators = []
+        for point, pendulum in self.points:
+            motion, t_r = shifted_motion(self.motion, self.t_r, point.t_f_scale * self.motion.t_f)
+            evaluators.append(SurrogateEvaluator(motion, pendulum, t_r))
+        return WorstCaseEvaluator([p for p, _ in self.points], evaluators)
 
 
 def surrogate_front(s: SurrogateSeeding, seeds: np.ndarray):
     """Run the surrogate study from ``seeds`` (K, 4, n).
 
-    Returns (samples (m, 4, n), F (m, 2) in rad, G (m, 4), rank (m,)) of its final population; the drive
-    limits ``s.drive`` are constraints of the surrogate study too, so its feasible front keeps them.
+    Returns (samples (m, 4, n), F (m, 2) in rad, G (m, 4), rank (m,)) of its final population (F the worst
+    case over ``s.points`` under an envelope); the drive limits ``s.drive`` are constraints of the surrogate
+    study too, so its feasible front keeps them.
     """
-    problem = CurveProblem(SurrogateEvaluator(s.motion, s.pendulum, s.t_r), seeds.shape[-1], s.drive)
+    problem = CurveProblem(s.evaluator(), seeds.shape[-1], s.drive)
     algorithm = NSGA2(pop_size=s.population, sampling=SeedSampling(seeds, s.sigma_c, s.sigma_m),
                       crossover=CurveCrossover(s.sigma_c), mutation=CurveMutation(seeds, s.sigma_m),
                       eliminate_duplicates=False)
@@ -87,6 +106,8 @@ def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv
     Path(out_curves).mkdir(parents=True, exist_ok=True)
     for name, x in zip(names, samples[rows]):
         write_curve_csv(Curve(x, name), Path(out_curves) / f"{name}.csv")
+    where = (f", worst case over {len(s.points)} points (pendulum l = "
+             + ", ".join(f"{1e3 * pend.l:.2f}" for _, pend in s.points) + " mm)" if s.points else "")
     write_log(log, f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
-                 f"(the bottle's first mode), c/m = {s.pendulum.c_m:g} 1/s; {len(rows)} seeds from its front: "
+                 f"(the bottle's first mode), c/m = {s.pendulum.c_m:g} 1/s{where}; {len(rows)} seeds from its front: "
                  + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} rad)" for n, f in zip(names, F[rows])))
