@@ -88,14 +88,15 @@ def write_outputs(rows: list[dict], out: Path) -> None:
         x = float(r["peak_A"]) / MS_PEAK_A
         ax.scatter([x], [float(r["H2_mm"])], color="C0")
         ax.scatter([x], [float(r["H1_mm"])], color="C1", marker="s")
-        ax.annotate(r["limit"], (x, float(r["H2_mm"])), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        short = "no limit" if not r["max_abs_A"] else f"|A| ≤ {float(r['max_abs_A']) / MS_PEAK_A:.3g} ×"
+        ax.annotate(short, (x, float(r["H1_mm"])), textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8)
     ax.axhline(float(rows[0]["ms_H2_mm"]), color="C0", ls=":", label="modified sine H2")
     ax.axhline(float(rows[0]["ms_H1_mm"]), color="C1", ls=":", label="modified sine H1")
     ax.scatter([], [], color="C0", label="optimum H2")
     ax.scatter([], [], color="C1", marker="s", label="optimum H1")
     ax.set_xlabel("optimum's peak |A| / modified sine's (5.528)")
     ax.set_ylabel("mm on the study mesh")
-    ax.set_title("The default study under drive limits")
+    ax.set_title("The default study under drive limits (|J| ≤ 10 × the modified sine's where limited)")
     ax.legend(fontsize=8)
     save(fig, out / "drive_tradeoff.png")
 
