@@ -78,7 +78,8 @@ properties:
       study run first (seconds): NSGA-II on the dual pendulum
       retuned to the bottle's first sloshing mode; `count` curves spread along its
       front join the standard curves and `extra_seeds` in generation 0, so
-      `population` must hold 16 + extra seeds + count (docs/study.md, "Screened studies")
+      `population` must hold 16 + extra seeds + count; under an envelope its objectives
+      are the worst case over the same points (docs/study.md, "Screened studies")
     properties:
       count: {type: integer, minimum: 0, maximum: 100, default: 0, description: "seed curves taken from the surrogate's front; 0: no surrogate study"}
       generations: {type: integer, minimum: 1, maximum: 1000, default: 50, description: "generations of the surrogate study"}
