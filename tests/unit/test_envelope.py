@@ -124,6 +124,10 @@ def test_feature_settings_follow_each_point():
     ({"rest_level": [-0.01]}, {}, ["envelope.rest_level.0", "> 0"]),
     ({"aggregate": "mean"}, {}, ["envelope.aggregate", "worst"]),
     ({"t_f": [0.9]}, {}, ["t_f_scale", "rest_level"]),
+    ({"bottles": {"narrow": {"profile": "narrow.csv", "rest_level": 0.024}}}, {"evaluator": "surrogate"},
+     ["envelope.bottles", "evaluator cfd"]),
+    ({"bottles": {"2nd": {}}}, {}, ["envelope.bottles", "names matching"]),
+    ({"bottles": {"a": 3}}, {}, ["envelope.bottles.a", "object"]),
 ])
 def test_bad_envelope_values_name_the_field(envelope, extra, words):
     with pytest.raises(ConfigError) as err:
@@ -215,18 +219,6 @@ def test_a_bottle_or_fill_that_cannot_run_fails_before_any_job(envelope, words):
     s = StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"}, "envelope": envelope})
     with pytest.raises(ConfigError) as err:
         s.check_inputs()
-    for w in words:
-        assert w in str(err.value)
-
-
-@pytest.mark.parametrize("envelope, extra, words", [
-    ({"bottles": {"narrow": NARROW}}, {"evaluator": "surrogate"}, ["envelope.bottles", "evaluator cfd"]),
-    ({"bottles": {"2nd": {}}}, {}, ["envelope.bottles", "names matching"]),
-    ({"bottles": {"a": 3}}, {}, ["envelope.bottles.a", "object"]),
-])
-def test_bad_bottle_entries_name_the_field(envelope, extra, words):
-    with pytest.raises(ConfigError) as err:
-        StudySettings.from_config({"evaluator": "cfd", **extra, "envelope": envelope})
     for w in words:
         assert w in str(err.value)
 
