@@ -251,10 +251,6 @@ class StudySettings:
         Raises GeometryError (a ValueError) for a bottle that cannot be read."""
         return {name: BottleGeometry.from_dict(data) for name, data in self.envelope_bottles.items()}
 
-    def point_bottle(self, point):
-        """The bottle of one operating point: one of ``bottles()``, or the study's (``bottle()``)."""
-        return self.bottle() if point.bottle is None else BottleGeometry.from_dict(self.envelope_bottles[point.bottle])
-
     @property
     def renders(self) -> bool:
         """Whether the report renders the liquid (``render`` on a CFD study): it needs off-screen OpenGL."""
@@ -379,8 +375,8 @@ class StudySettings:
 
     def point_feature_settings(self) -> list:
         """The features' settings at each operating point of the envelope (empty without one)."""
-        fs = self.feature_settings()
-        return [point_feature_settings(fs, p, self.point_bottle(p)) for p in self.envelope]
+        fs, design, bottles = self.feature_settings(), self.bottle(), self.bottles()
+        return [point_feature_settings(fs, p, design if p.bottle is None else bottles[p.bottle]) for p in self.envelope]
 
     def surrogate_seeding(self):
         """What the surrogate seed study reads (``surrogate_seeds.SurrogateSeeding``; a rule's ``params``),
