@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/studies/bottle_suite.py [--bottles default narrow tall_neck oval_flask]
         [--workdir DIR] [--out benchmarks/results/bottle_suite]
-        [--default-screened results/es-on --default-plain results/bench-plain]
+        [--default-screened results/es-on --default-plain results/bench-plain] [--report-only]
 
 For each bottle of the suite (``BOTTLES``: the built-in default, the narrow cylinder of the
 pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
@@ -22,7 +22,8 @@ bottle's studies from finished runs of the same settings (``early_stop.py``'s ``
 ``cfd_study.py``'s plain stage).  Writes, per bottle, ``<bottle>/optimum.csv`` (the curve),
 ``<bottle>/table.csv`` (the four curves on ``study``), ``<bottle>/confirmed.csv``,
 ``<bottle>/history-{screened,plain}.csv``, and ``bottle_suite.csv`` / ``bottle_suite.md``
-(one row per bottle), as each bottle ends.
+(one row per bottle, with the optimum's peak |A| and |J|) and ``bottle_suite.png`` (the four
+curves' H1 and H2 per bottle), as each bottle ends; ``--report-only`` rewrites these three.
 """
 
 from __future__ import annotations
@@ -50,7 +51,8 @@ TABLE = ["curve", "source", "H1_mm", "H2_mm", "H1_as_run_mm", "H2_as_run_mm", "H
 SUITE = ["bottle", "optimum", "H1_mm", "H2_mm", "best_standard", "best_standard_H1_mm", "best_standard_H2_mm",
          "modified_sine_H1_mm", "modified_sine_H2_mm", "H2_vs_best_standard", "H1_vs_best_standard",
          "H1_vs_modified_sine", "plain_optimum", "plain_H1_mm", "plain_H2_mm", "screened_wall_s", "plain_wall_s",
-         "screened_stopped_runs"]
+         "screened_stopped_runs", "peak_A", "peak_J"]
+ROLES = ["the study's optimum", "best standard curve", "the reference", "plain NSGA-II, same budget and seed"]
 
 
 def geometry_config(bottle: str) -> list[str]:
@@ -194,20 +196,63 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
             "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}", "screened_stopped_runs": stopped}
 
 
+def drive_peaks_of(curve_csv: Path) -> dict:
+    """The optimum's peak |A| and |J| (dimensionless), as the study's drive limits measure them."""
+    from sloshopt.curves.curve import read_curve_csv
+    from sloshopt.optimize.drive import drive_peaks
+
+    peaks = drive_peaks(read_curve_csv(curve_csv).samples)
+    return {"peak_A": f"{peaks['max_abs_A'][0]:.3f}", "peak_J": f"{peaks['max_abs_J'][0]:.1f}"}
+
+
+def plot_suite(bottles: list[str], out: Path) -> None:
+    """``bottle_suite.png``: per bottle, H1 and H2 on ``study`` at zero step (± the GCI) of the four curves."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    tables = {b: {r["source"]: r for r in read_csv(out / b / "table.csv")} for b in bottles}
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    width = 0.8 / len(ROLES)
+    x = np.arange(len(bottles))
+    labels = ["optimum (screened study)", "best standard curve", "modified sine", "plain NSGA-II"]
+    for ax, h in zip(axes, ("H1", "H2")):
+        for k, (role, label) in enumerate(zip(ROLES, labels)):
+            rows = [tables[b].get(role) for b in bottles]
+            value = [float(r[f"{h}_mm"]) if r and r[f"{h}_mm"] else np.nan for r in rows]
+            err = [float(r[f"{h}_u_mm"]) if r and r[f"{h}_u_mm"] else 0.0 for r in rows]
+            ax.bar(x + (k - 1.5) * width, value, width, yerr=err, capsize=2, label=label)
+        ax.set_xticks(x, bottles)
+        ax.set_ylabel(f"{h} on study, zero step (mm)")
+        ax.set_title("highest level over the cycle" if h == "H1" else "highest level in the residual vibration")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("the default study on each bottle of the suite, default drive limits")
+    fig.tight_layout()
+    fig.savefig(out / "bottle_suite.png", dpi=120)
+    plt.close(fig)
+
+
 def write_suite(rows: dict, out: Path) -> None:
+    """``bottle_suite.csv`` / ``.md`` / ``.png`` from the per-bottle rows and ``<bottle>/`` files."""
+    bottles = [b for b in BOTTLES if b in rows]
+    for b in bottles:
+        rows[b].update(drive_peaks_of(out / b / "optimum.csv"))
     with (out / "bottle_suite.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, SUITE)
         w.writeheader()
-        w.writerows(rows[b] for b in BOTTLES if b in rows)
+        w.writerows(rows[b] for b in bottles)
     lines = ["| bottle | optimum H1 / H2 (mm) | best standard curve H1 / H2 (mm) | H2 vs best standard | "
-             "H1 vs modified sine | plain NSGA-II H1 / H2 (mm) |", "| --- | --- | --- | --- | --- | --- |"]
-    for b in BOTTLES:
-        if b in rows:
-            r = rows[b]
-            lines.append(f"| {b} | {r['H1_mm']} / {r['H2_mm']} | {r['best_standard']} {r['best_standard_H1_mm']} / "
-                         f"{r['best_standard_H2_mm']} | {r['H2_vs_best_standard']} | {r['H1_vs_modified_sine']} | "
-                         f"{r['plain_H1_mm']} / {r['plain_H2_mm']} |")
+             "H1 vs modified sine | plain NSGA-II H1 / H2 (mm) | peak \\|A\\| / \\|J\\| |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for b in bottles:
+        r = rows[b]
+        lines.append(f"| {b} | {r['H1_mm']} / {r['H2_mm']} | {r['best_standard']} {r['best_standard_H1_mm']} / "
+                     f"{r['best_standard_H2_mm']} | {r['H2_vs_best_standard']} | {r['H1_vs_modified_sine']} | "
+                     f"{r['plain_H1_mm']} / {r['plain_H2_mm']} | {r['peak_A']} / {r['peak_J']} |")
     (out / "bottle_suite.md").write_text("\n".join(lines) + "\n")
+    plot_suite(bottles, out)
 
 
 def main(argv=None) -> int:
@@ -217,11 +262,16 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "bottle_suite")
     ap.add_argument("--default-screened", type=Path, help="the default bottle's finished default study")
     ap.add_argument("--default-plain", type=Path, help="the default bottle's finished plain study")
+    ap.add_argument("--report-only", action="store_true",
+                    help="rewrite bottle_suite.csv / .md / .png from the rows and files in --out; run nothing")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     log = args.workdir / "results" / "bottle_suite.log"  # the studies' Snakemake output (not a result)
     log.parent.mkdir(parents=True, exist_ok=True)
     rows = {r["bottle"]: r for r in read_csv(args.out / "bottle_suite.csv")} if (args.out / "bottle_suite.csv").exists() else {}
+    if args.report_only:
+        write_suite(rows, args.out)
+        return 0
     for bottle in args.bottles:
         old = rows.get(bottle, {})
         screened = args.workdir / "results" / f"suite-{bottle}-screened"

@@ -388,7 +388,45 @@ def check_envelope_drive(header, rows, where):
                         {"seeds with −25 % H1 and −50 % H2": "meets"})
 
 
+def check_bottle_suite(header, rows, where):
+    """Per bottle of the suite, the four curves on ``study`` at zero step (``bottle_suite/<bottle>/table.csv``:
+    mm, ``value ± GCI``, changes as fractions); rows keyed by bottle (blank: the row above's) and curve."""
+    data = {(t.parent.name, r["curve"]): r for t in sorted((RESULTS / "bottle_suite").glob("*/table.csv"))
+            for r in _read_csv(t)}
+    bottle = None
+    for row in rows:
+        bottle = _plain(row[0]) or bottle
+        key = (bottle, _plain(row[1]))
+        assert key in data, f"{where}: no curve {key[1]!r} in bottle_suite/{bottle}/table.csv"
+        r = data[key]
+        for name, cell in zip(header[2:], row[2:]):
+            name, what = _plain(name), f"{where}, {key}, {_plain(name)}"
+            if not _plain(cell):
+                continue
+            if re.fullmatch(r"H[12] \(mm\)", name):
+                value, _, band = _plain(cell).partition("±")
+                _agrees(value, float(r[name[:2] + "_mm"]), what)
+                if band:
+                    _agrees(band, float(r[name[:2] + "_u_mm"]), what + " (GCI)")
+            else:
+                column = name.replace(" ", "_")
+                assert column in r, f"{what}: column unknown to the checker"
+                _agrees(cell, 100.0 * float(r[column]), what)
+    return len(rows)
+
+
+def check_bottle_suite_runs(header, rows, where):
+    """Per bottle the optimum, its drive peaks and the studies' cost (``bottle_suite/bottle_suite.csv``)."""
+    by_bottle = {r["bottle"]: r for r in _read_csv(RESULTS / "bottle_suite" / "bottle_suite.csv")}
+    columns = {"peak |A|": ("peak_A", 1.0), "peak |J|": ("peak_J", 1.0), "screened wall (s)": ("screened_wall_s", 1.0),
+               "plain wall (s)": ("plain_wall_s", 1.0), "loop runs stopped early": ("screened_stopped_runs", 1.0)}
+    return _check_keyed(header, rows, by_bottle, columns, where, "bottle_suite.csv",
+                        {"optimum": "optimum", "best standard curve": "best_standard"})
+
+
 CHECKERS = {
+    "bottle_suite": check_bottle_suite,
+    "bottle_suite_runs": check_bottle_suite_runs,
     "drive_tradeoff": check_drive_tradeoff,
     "envelope_drive": check_envelope_drive,
     "damping": check_damping,
