@@ -14,7 +14,8 @@ pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
 3. on the ``study`` mesh at its step and at half of it (as the confirmation does): the plain
    study's optimum (same rule) and the two standard curves of least H2 on ``smoke`` among
    those with H1 at most the modified sine's there; the best standard curve is the one of
-   least zero-step H2 among those with zero-step H1 at most the modified sine's.
+   least zero-step H2 among those and the modified sine itself with zero-step H1 at most the
+   modified sine's (on a bottle where no other curve qualifies, the modified sine).
 
 A bottle's finished studies (``--workdir``/results/suite-<bottle>-screened and -plain) are
 resumed, not rerun; ``--default-screened`` / ``--default-plain`` (either or both) take the default
@@ -162,17 +163,18 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
     study = on_study_mesh(settings, curves, cache / bottle)
     ms_v = {"H1": float(ms["H1_extrapolated"]), "H2": float(ms["H2_extrapolated"]), "H1_as_run": float(ms["H1"]),
             "H2_as_run": float(ms["H2"]), "H1_u": float(ms["H1_u"]), "H2_u": float(ms["H2_u"])}
-    inside = [n for n in names if study[n] is not None and study[n]["H1"] <= ms_v["H1"]]
-    best = min(inside, key=lambda n: study[n]["H2"]) if inside else None
+    study["modified-sine"] = ms_v
+    inside = [n for n in [*names, "modified-sine"] if study[n] is not None and study[n]["H1"] <= ms_v["H1"]]
+    best = min(inside, key=lambda n: study[n]["H2"])
+    ref_best = study[best]
     rows = [("optimum " + opt["id"], "the study's optimum", {"H1": opt["H1"], "H2": opt["H2"],
              "H1_as_run": opt["H1_as_run"], "H2_as_run": opt["H2_as_run"], "H1_u": opt["H1_u"], "H2_u": opt["H2_u"]}),
-            (best or "(none)", "best standard curve", study[best] if best else None),
+            (best, "best standard curve", ref_best),
             ("modified-sine", "the reference", ms_v),
             ("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"])]
-    ref_best = study[best] if best else None
 
     def pct(v, ref, key):
-        return "" if v is None or ref is None else f"{v[key] / ref[key] - 1:+.3f}"
+        return "" if v is None else f"{v[key] / ref[key] - 1:+.3f}"
 
     with (dest / "table.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
@@ -185,8 +187,8 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
     stopped = sum(v["status"] == "stopped" for ver in sorted(screened.glob("gen*/verdicts.csv")) for v in read_csv(ver))
     o = rows[0][2]
     return {"bottle": bottle, "optimum": opt["id"], "H1_mm": f"{1e3 * o['H1']:.2f}", "H2_mm": f"{1e3 * o['H2']:.2f}",
-            "best_standard": best or "", "best_standard_H1_mm": f"{1e3 * ref_best['H1']:.2f}" if best else "",
-            "best_standard_H2_mm": f"{1e3 * ref_best['H2']:.2f}" if best else "",
+            "best_standard": best, "best_standard_H1_mm": f"{1e3 * ref_best['H1']:.2f}",
+            "best_standard_H2_mm": f"{1e3 * ref_best['H2']:.2f}",
             "modified_sine_H1_mm": f"{1e3 * ms_v['H1']:.2f}", "modified_sine_H2_mm": f"{1e3 * ms_v['H2']:.2f}",
             "H2_vs_best_standard": pct(o, ref_best, "H2"), "H1_vs_best_standard": pct(o, ref_best, "H1"),
             "H1_vs_modified_sine": pct(o, ms_v, "H1"), "plain_optimum": p_opt["id"],
