@@ -15,7 +15,11 @@ pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
    study's optimum (same rule) and the two standard curves of least H2 on ``smoke`` among
    those with H1 at most the modified sine's there; the best standard curve is the one of
    least zero-step H2 among those and the modified sine itself with zero-step H1 at most the
-   modified sine's (on a bottle where no other curve qualifies, the modified sine).
+   modified sine's (on a bottle where no other curve qualifies, the modified sine);
+4. where the study's optimum (its rule: H1 at least 25 % below the modified sine's first) misses
+   the suite's bar (H2 at least 30 % below the best standard curve's with H1 no higher), the
+   H2-first pick on ``study`` too: the loop front's point of least H2 among those with H1 at
+   most the best standard curve's (both on ``smoke``), what the same study offers on that bottle.
 
 A bottle's finished studies (``--workdir``/results/suite-<bottle>-screened and -plain) are
 resumed, not rerun; ``--default-screened`` / ``--default-plain`` (either or both) take the default
@@ -52,8 +56,10 @@ TABLE = ["curve", "source", "H1_mm", "H2_mm", "H1_as_run_mm", "H2_as_run_mm", "H
 SUITE = ["bottle", "optimum", "H1_mm", "H2_mm", "best_standard", "best_standard_H1_mm", "best_standard_H2_mm",
          "modified_sine_H1_mm", "modified_sine_H2_mm", "H2_vs_best_standard", "H1_vs_best_standard",
          "H1_vs_modified_sine", "plain_optimum", "plain_H1_mm", "plain_H2_mm", "screened_wall_s", "plain_wall_s",
-         "screened_stopped_runs", "peak_A", "peak_J"]
-ROLES = ["the study's optimum", "best standard curve", "the reference", "plain NSGA-II, same budget and seed"]
+         "screened_stopped_runs", "peak_A", "peak_J", "h2_first_pick", "h2_first_H1_mm", "h2_first_H2_mm"]
+ROLES = ["the study's optimum", "best standard curve", "the reference", "plain NSGA-II, same budget and seed",
+         "least H2 of the loop front with H1 at most the best standard curve's"]
+H2_BAR = 0.30  # the suite's bar: the optimum's H2 this far below the best standard curve's
 
 
 def geometry_config(bottle: str) -> list[str]:
@@ -130,17 +136,27 @@ def on_study_mesh(settings, curves: dict, cache: Path) -> dict:
     return out
 
 
-def standard_candidates(screened: Path, count: int = 2) -> list[str]:
-    """The ``count`` standard curves of least smoke H2 among those with smoke H1 at most the modified sine's."""
+def smoke_standard_values(screened: Path) -> dict[str, tuple[float, float]]:
+    """name -> (H1, H2) on ``smoke`` (m) of each standard curve the study's first generation ran."""
     from sloshopt.curves.standard import STANDARD_CURVES
 
     pop = read_csv(screened / "gen000" / "population.csv")
     ver = {v["id"]: v for v in read_csv(screened / "gen000" / "verdicts.csv")}
-    values = {p["parent1"]: (float(ver[p["id"]]["H1"]), float(ver[p["id"]]["H2"])) for p in pop
-              if p["parent1"] in STANDARD_CURVES and ver[p["id"]]["status"] == "ok"}
+    return {p["parent1"]: (float(ver[p["id"]]["H1"]), float(ver[p["id"]]["H2"])) for p in pop
+            if p["parent1"] in STANDARD_CURVES and ver[p["id"]]["status"] == "ok"}
+
+
+def standard_candidates(values: dict, count: int = 2) -> list[str]:
+    """The ``count`` standard curves of least smoke H2 among those with smoke H1 at most the modified sine's."""
     ms = values["modified-sine"]
     inside = sorted((h2, name) for name, (h1, h2) in values.items() if h1 <= ms[0] and name != "modified-sine")
     return [name for _, name in inside[:count]]
+
+
+def h2_first_pick(screened: Path, h1_cap: float) -> dict | None:
+    """The loop front's point of least smoke H2 among those with smoke H1 <= ``h1_cap`` (m): a ``pareto.csv`` row."""
+    inside = [r for r in read_csv(screened / "pareto.csv") if float(r["H1"]) <= h1_cap]
+    return min(inside, key=lambda r: float(r["H2"])) if inside else None
 
 
 def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path, cache: Path) -> dict:
@@ -157,7 +173,8 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
     shutil.copy2(plain / "history.csv", dest / "history-plain.csv")
     ms = next(r for r in read_csv(screened / "confirm" / "confirmed.csv") if r["slot"] == "modified-sine")
     p_opt = json.loads((plain / "report" / "optimum.json").read_text())
-    names = standard_candidates(screened)
+    smoke = smoke_standard_values(screened)
+    names = standard_candidates(smoke)
     curves = {n: standard_curve(n) for n in names}
     curves["plain-optimum"] = read_curve_csv(plain / p_opt["curve_csv"])
     study = on_study_mesh(settings, curves, cache / bottle)
@@ -172,6 +189,13 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
             (best, "best standard curve", ref_best),
             ("modified-sine", "the reference", ms_v),
             ("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"])]
+    o = rows[0][2]
+    pick = None
+    if o["H2"] > (1.0 - H2_BAR) * ref_best["H2"] or o["H1"] > ref_best["H1"]:
+        pick = h2_first_pick(screened, smoke[best][0])
+    if pick is not None:
+        found = on_study_mesh(settings, {"h2-first": read_curve_csv(screened / pick["curve_csv"])}, cache / bottle)
+        rows.append(("H2-first pick " + pick["id"], ROLES[4], found["h2-first"]))
 
     def pct(v, ref, key):
         return "" if v is None else f"{v[key] / ref[key] - 1:+.3f}"
@@ -185,7 +209,6 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
                                                                          "H2_u")])
                        + [pct(v, ref_best, "H1"), pct(v, ref_best, "H2"), pct(v, ms_v, "H1"), pct(v, ms_v, "H2")])
     stopped = sum(v["status"] == "stopped" for ver in sorted(screened.glob("gen*/verdicts.csv")) for v in read_csv(ver))
-    o = rows[0][2]
     return {"bottle": bottle, "optimum": opt["id"], "H1_mm": f"{1e3 * o['H1']:.2f}", "H2_mm": f"{1e3 * o['H2']:.2f}",
             "best_standard": best, "best_standard_H1_mm": f"{1e3 * ref_best['H1']:.2f}",
             "best_standard_H2_mm": f"{1e3 * ref_best['H2']:.2f}",
@@ -195,7 +218,9 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
             "plain_H1_mm": f"{1e3 * study['plain-optimum']['H1']:.2f}" if study["plain-optimum"] else "",
             "plain_H2_mm": f"{1e3 * study['plain-optimum']['H2']:.2f}" if study["plain-optimum"] else "",
             "screened_wall_s": "" if walls[0] is None else f"{walls[0]:.0f}",
-            "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}", "screened_stopped_runs": stopped}
+            "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}", "screened_stopped_runs": stopped,
+            "h2_first_pick": pick["id"] if pick else "",
+            **{f"h2_first_{h}_mm": f"{1e3 * rows[4][2][h]:.2f}" if pick and rows[4][2] else "" for h in ("H1", "H2")}}
 
 
 def drive_peaks_of(curve_csv: Path) -> dict:
@@ -219,13 +244,13 @@ def plot_suite(bottles: list[str], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     width = 0.8 / len(ROLES)
     x = np.arange(len(bottles))
-    labels = ["optimum (screened study)", "best standard curve", "modified sine", "plain NSGA-II"]
+    labels = ["optimum (screened study)", "best standard curve", "modified sine", "plain NSGA-II", "H2-first pick"]
     for ax, h in zip(axes, ("H1", "H2")):
         for k, (role, label) in enumerate(zip(ROLES, labels)):
             rows = [tables[b].get(role) for b in bottles]
             value = [float(r[f"{h}_mm"]) if r and r[f"{h}_mm"] else np.nan for r in rows]
             err = [float(r[f"{h}_u_mm"]) if r and r[f"{h}_u_mm"] else 0.0 for r in rows]
-            ax.bar(x + (k - 1.5) * width, value, width, yerr=err, capsize=2, label=label)
+            ax.bar(x + (k - (len(ROLES) - 1) / 2) * width, value, width, yerr=err, capsize=2, label=label)
         ax.set_xticks(x, bottles)
         ax.set_ylabel(f"{h} on study, zero step (mm)")
         ax.set_title("highest level over the cycle" if h == "H1" else "highest level in the residual vibration")
