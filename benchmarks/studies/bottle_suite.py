@@ -254,9 +254,10 @@ def plot_suite(bottles: list[str], out: Path) -> None:
         ax.set_xticks(x, bottles)
         ax.set_ylabel(f"{h} on study, zero step (mm)")
         ax.set_title("highest level over the cycle" if h == "H1" else "highest level in the residual vibration")
-    axes[0].legend(fontsize=8)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="lower center", ncol=len(ROLES), fontsize=8, frameon=False)
     fig.suptitle("the default study on each bottle of the suite, default drive limits")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(out / "bottle_suite.png", dpi=120)
     plt.close(fig)
 
