@@ -25,9 +25,9 @@ A bottle's finished studies (``--workdir``/results/suite-<bottle>-screened and -
 resumed, not rerun; ``--default-screened`` / ``--default-plain`` (either or both) take the default
 bottle's studies from finished runs of the same settings (``early_stop.py``'s ``on`` arm and
 ``cfd_study.py``'s plain stage).  Writes, per bottle, ``<bottle>/optimum.csv`` (the curve),
-``<bottle>/table.csv`` (the four curves on ``study``), ``<bottle>/confirmed.csv``,
+``<bottle>/table.csv`` (the curves on ``study``), ``<bottle>/confirmed.csv``,
 ``<bottle>/history-{screened,plain}.csv``, and ``bottle_suite.csv`` / ``bottle_suite.md``
-(one row per bottle, with the optimum's peak |A| and |J|) and ``bottle_suite.png`` (the four
+(one row per bottle, with the optimum's peak |A| and |J|) and ``bottle_suite.png`` (the
 curves' H1 and H2 per bottle), as each bottle ends; ``--report-only`` rewrites these three.
 """
 
@@ -57,8 +57,9 @@ SUITE = ["bottle", "optimum", "H1_mm", "H2_mm", "best_standard", "best_standard_
          "modified_sine_H1_mm", "modified_sine_H2_mm", "H2_vs_best_standard", "H1_vs_best_standard",
          "H1_vs_modified_sine", "plain_optimum", "plain_H1_mm", "plain_H2_mm", "screened_wall_s", "plain_wall_s",
          "screened_stopped_runs", "peak_A", "peak_J", "h2_first_pick", "h2_first_H1_mm", "h2_first_H2_mm"]
-ROLES = ["the study's optimum", "best standard curve", "the reference", "plain NSGA-II, same budget and seed",
-         "least H2 of the loop front with H1 at most the best standard curve's"]
+ROLES = {"the study's optimum": "optimum (screened study)", "best standard curve": "best standard curve",
+         "the reference": "modified sine", "plain NSGA-II, same budget and seed": "plain NSGA-II",
+         "least H2 of the loop front with H1 at most the best standard curve's": "H2-first pick"}  # source -> label
 H2_BAR = 0.30  # the suite's bar: the optimum's H2 this far below the best standard curve's
 
 
@@ -190,12 +191,13 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
             ("modified-sine", "the reference", ms_v),
             ("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"])]
     o = rows[0][2]
-    pick = None
-    if o["H2"] > (1.0 - H2_BAR) * ref_best["H2"] or o["H1"] > ref_best["H1"]:
-        pick = h2_first_pick(screened, smoke[best][0])
+    missed = o["H2"] > (1.0 - H2_BAR) * ref_best["H2"] or o["H1"] > ref_best["H1"]
+    pick = h2_first_pick(screened, smoke[best][0]) if missed else None
+    picked = None
     if pick is not None:
-        found = on_study_mesh(settings, {"h2-first": read_curve_csv(screened / pick["curve_csv"])}, cache / bottle)
-        rows.append(("H2-first pick " + pick["id"], ROLES[4], found["h2-first"]))
+        picked = on_study_mesh(settings, {"h2-first": read_curve_csv(screened / pick["curve_csv"])},
+                               cache / bottle)["h2-first"]
+        rows.append(("H2-first pick " + pick["id"], list(ROLES)[4], picked))
 
     def pct(v, ref, key):
         return "" if v is None else f"{v[key] / ref[key] - 1:+.3f}"
@@ -220,7 +222,7 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
             "screened_wall_s": "" if walls[0] is None else f"{walls[0]:.0f}",
             "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}", "screened_stopped_runs": stopped,
             "h2_first_pick": pick["id"] if pick else "",
-            **{f"h2_first_{h}_mm": f"{1e3 * rows[4][2][h]:.2f}" if pick and rows[4][2] else "" for h in ("H1", "H2")}}
+            **{f"h2_first_{h}_mm": f"{1e3 * picked[h]:.2f}" if picked else "" for h in ("H1", "H2")}}
 
 
 def drive_peaks_of(curve_csv: Path) -> dict:
@@ -233,7 +235,7 @@ def drive_peaks_of(curve_csv: Path) -> dict:
 
 
 def plot_suite(bottles: list[str], out: Path) -> None:
-    """``bottle_suite.png``: per bottle, H1 and H2 on ``study`` at zero step (± the GCI) of the four curves."""
+    """``bottle_suite.png``: per bottle, H1 and H2 on ``study`` at zero step (± the GCI) of each curve of its table."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -244,9 +246,8 @@ def plot_suite(bottles: list[str], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     width = 0.8 / len(ROLES)
     x = np.arange(len(bottles))
-    labels = ["optimum (screened study)", "best standard curve", "modified sine", "plain NSGA-II", "H2-first pick"]
     for ax, h in zip(axes, ("H1", "H2")):
-        for k, (role, label) in enumerate(zip(ROLES, labels)):
+        for k, (role, label) in enumerate(ROLES.items()):
             rows = [tables[b].get(role) for b in bottles]
             value = [float(r[f"{h}_mm"]) if r and r[f"{h}_mm"] else np.nan for r in rows]
             err = [float(r[f"{h}_u_mm"]) if r and r[f"{h}_u_mm"] else 0.0 for r in rows]
