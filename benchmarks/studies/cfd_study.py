@@ -224,7 +224,7 @@ def run_pendulum(work: Path, summary: dict, log: Path) -> None:
     from sloshopt.study.surrogate_seeds import tuned_pendulum
 
     b = DEFAULT_BOTTLE
-    l_tuned = tuned_pendulum(float(b.radius(b.rest_level)), b.rest_level, PendulumParams()).l
+    l_tuned = tuned_pendulum(b.mode_wavenumber(b.rest_level), b.rest_level, PendulumParams()).l
     u_res = work / "results" / "bench-pendulum"
     run_study(work, "bench-pendulum", ["evaluator=surrogate", "mode=plain", "generations=50", "population=36",
                                        f"pendulum_l={l_tuned:.6g}", "confirm={mesh: none}"], log)

@@ -37,9 +37,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sloshopt.physics.modal import Modes, cylinder_modes, linear_levels, wall_rise
+from sloshopt.physics.modal import Modes, cylinder_modes, linear_levels, mode_omega, section_wavenumber, wall_rise
 from sloshopt.physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
-from sloshopt.physics.spectra import cylinder_mode_frequency
+from sloshopt.physics.spectra import cylinder_mode_frequency, tank_mode_frequency
 from sloshopt.curves.standard import standard_curve
 
 G = 9.81
@@ -115,3 +115,33 @@ def test_residual_wave_is_the_duhamel_integral():
     assert double.H2[0] == pytest.approx(2 * levels.H2[0], rel=1e-3)
 
 
+
+
+def _cells(half_x: float, half_y: float, n: int):
+    """Cell centres (rows along y) of an n x n grid over [-W, W]^2, W the larger half-width; and its cell."""
+    w = max(half_x, half_y)
+    cell = 2 * w / n
+    c = (np.arange(n) + 0.5) * cell - w
+    x, y = np.meshgrid(c, c)
+    return x, y, cell
+
+
+def test_section_of_a_circle_has_the_cylinder_mode():
+    x, y, cell = _cells(R, R, 160)
+    k = section_wavenumber(x**2 + y**2 < R**2, cell)
+    assert k == pytest.approx(1.8411837813406593 / R, rel=3e-3)  # staircase wall: O(cell / R) = 1e-2 at most
+
+
+@pytest.mark.parametrize("half_x, half_y", [(0.025, 0.015), (0.015, 0.025)])
+def test_section_of_a_rectangle_has_the_tank_mode_along_the_motion(half_x, half_y):
+    # cos(pi (y + b) / 2b) along y, whichever side is longer; the mode across (pi / 2a) is not driven along y.
+    x, y, cell = _cells(half_x, half_y, 200)
+    k = section_wavenumber((np.abs(x) < half_x) & (np.abs(y) < half_y), cell)
+    assert k == pytest.approx(np.pi / (2 * half_y), rel=1e-4)
+    omega = mode_omega(k, H, G)
+    assert omega / (2 * np.pi) == pytest.approx(tank_mode_frequency(2 * half_y, H, G), rel=1e-4)
+
+
+def test_section_too_small_is_refused():
+    with pytest.raises(ValueError, match="at least 32 cells"):
+        section_wavenumber(np.ones((4, 4), bool), 1e-3)

@@ -24,7 +24,7 @@ def test_tuned_pendulum_has_the_first_sloshing_mode_of_the_liquid():
     # omega_1^2 = g k tanh(k h), k = j11 / R, so l = g / omega_1^2 = 1 / (k tanh(k h)), whatever g and l were.
     for radius, depth, g in ((0.025, 0.03, 9.81), (0.04, 0.2, 3.7)):
         k = J11 / radius
-        p = tuned_pendulum(radius, depth, PendulumParams(l=0.0082, g=g, c_m=0.3))
+        p = tuned_pendulum(k, depth, PendulumParams(l=0.0082, g=g, c_m=0.3))
         assert p.l == pytest.approx(1.0 / (k * math.tanh(k * depth)), rel=1e-9)
         assert (p.g, p.c_m) == (g, 0.3)
 
@@ -36,6 +36,18 @@ def test_the_default_cfd_study_seeds_from_the_bottle_tuned_surrogate():
     assert seeding.pendulum.l == pytest.approx(0.01428, abs=5e-5)  # 4.17 Hz, the default bottle's first mode
     assert s.loop_budget == s.population + (s.generations - 1) * s.screening["evaluations"] <= 150
 
+
+
+def test_a_surface_bottle_seeds_from_the_pendulum_of_its_mode_along_the_motion(tmp_path):
+    from conftest import write_box_stl
+
+    b, depth = 0.015, 0.025  # a 50 x 30 mm box, 30 mm along the motion
+    box = write_box_stl(tmp_path / "box.stl", 0.025, b, 0.06)
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    config["cfd"]["geometry"] = {"surface": str(box), "rest_level": depth}
+    s = StudySettings.from_config(config)
+    k = math.pi / (2 * b)
+    assert s.surrogate_seeding().pendulum.l == pytest.approx(1.0 / (k * math.tanh(k * depth)), rel=2e-3)
 
 def test_the_surrogate_evaluator_and_count_0_take_no_surrogate_seeds():
     assert StudySettings.from_config({"evaluator": "surrogate", "population": 12}).surrogate_seeding() is None

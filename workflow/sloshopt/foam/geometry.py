@@ -24,7 +24,8 @@ Three shapes:
   ``body_radius`` is the half-width W of the mesh box (the largest |x| or |y|),
   ``height`` the surface's highest z (the mouth), ``radius(z)`` the radius of
   the circle of the same area as the section at z (what the linear model and the
-  features take; the mesher asks the surface itself, ``wall_gap``).
+  features take; the mesher asks the surface itself, ``wall_gap``; the surrogate
+  seeds' pendulum, the section's own mode along the motion, ``mode_wavenumber``).
   Config: ``geometry: {surface: PATH, rest_level: M}``.
 
 A profile CSV has the header ``z_m,r_m`` and one row per height, z from 0 (the
@@ -41,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..physics.modal import XI_1, section_wavenumber
 from .field_strings import typed_fields
 from .bottle_files import GeometryError, read_bottle_file
 from .surface import SURFACE_SUFFIXES, equal_area_radii, read_surface_file
@@ -53,6 +55,8 @@ SHAPES = ("bottle", "cylinder", "profile", "surface")
 SECTION_STEP = 2.5e-4
 """m: spacing of the sections at which a surface bottle's equal-area radius is tabulated."""
 PROFILE_HEADER = "z_m,r_m"
+SECTION_CELLS = 160
+"""Cells across 2 W of the grid on which a surface bottle's section is sampled for its sloshing mode."""
 
 
 @dataclass(frozen=True)
@@ -166,6 +170,21 @@ class BottleGeometry:
             return self.radius(z) - np.hypot(x, y)
         points = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
         return surface_wall_gap(self.load_surface(), points).reshape(x.shape)
+
+    def mode_wavenumber(self, z: float) -> float:
+        """Wavenumber k (1/m) of the first sloshing mode along the motion (y) of liquid whose surface is at ``z``
+        (m): 1.8412 / radius(z) for the axisymmetric shapes; for a surface, of its section just below z on a
+        grid of ``SECTION_CELLS`` cells across (``physics.modal.section_wavenumber``), which sees an oval's
+        width along the motion, not only its area.  omega^2 = g k tanh(k depth) with depth = z."""
+        if not 0.0 < z <= self.height:
+            raise GeometryError(f"{self.source}: a liquid surface at z = {z!r} m is outside (0, {self.height:g}] m")
+        if self.shape != "surface":
+            return XI_1 / float(self.radius(z))
+        cell = 2.0 * self.body_radius / SECTION_CELLS
+        centres = (np.arange(SECTION_CELLS) + 0.5) * cell - self.body_radius
+        x, y = np.meshgrid(centres, centres)  # rows along y
+        inside = self.wall_gap(x, y, np.full(x.shape, z * (1.0 - 1e-6))) > 0.0
+        return section_wavenumber(inside, cell)
 
     def load_surface(self):
         """The checked surface of a ``surface`` bottle (``foam.surface.Surface``); GeometryError if the file

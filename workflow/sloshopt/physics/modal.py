@@ -18,6 +18,12 @@ sqrt(Q_t^2 + Q_c^2) with Q = sum_n q_n.
 This is the bottle's linear model: exact at small amplitude for a cylinder
 (the CFD tests check interFoam against it), and a cheap feature of the
 learning model for any bottle (radius at the rest level, depth of the liquid).
+
+A container with vertical walls and any horizontal section has modes
+phi(x, y) cosh(k (z + h)) with grad^2 phi + k^2 phi = 0 in the section and
+d phi / dn = 0 on its wall, and the same omega^2 = g k tanh(k h) (``mode_omega``):
+``section_wavenumber`` finds the k of the mode the motion along y drives most,
+from the section given as a mask of square cells.
 """
 
 from __future__ import annotations
@@ -25,11 +31,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal, special
+from scipy import signal, sparse, special
+from scipy.sparse.linalg import eigsh
 
 from .motion import MotionParams, bottle_accelerations, wheel_kinematics
 
-__all__ = ["Modes", "cylinder_modes", "wall_rise", "LinearLevels", "linear_levels"]
+__all__ = ["Modes", "mode_omega", "cylinder_modes", "section_wavenumber", "wall_rise", "LinearLevels",
+           "linear_levels"]
+
+XI_1 = float(special.jnp_zeros(1, 1)[0])  # 1.8412: the first zero of J1', k_1 R of a cylinder
 
 
 @dataclass(frozen=True)
@@ -50,9 +60,46 @@ def cylinder_modes(radius: float, depth: float, g: float = 9.81, n_modes: int = 
     if not (np.isfinite(radius) and radius > 0 and np.isfinite(depth) and depth > 0):
         raise ValueError(f"radius and depth must be finite and > 0 m, got {radius!r}, {depth!r}")
     xi = special.jnp_zeros(1, n_modes)
-    k = xi / radius
-    omega = np.sqrt(g * k * np.tanh(k * depth))
-    return Modes(omega=omega, gain=2.0 * radius / ((xi**2 - 1.0) * g))
+    return Modes(omega=mode_omega(xi / radius, depth, g), gain=2.0 * radius / ((xi**2 - 1.0) * g))
+
+
+def mode_omega(k, depth: float, g: float = 9.81):
+    """omega (rad/s) of a sloshing mode of wavenumber ``k`` (1/m) in liquid ``depth`` (m) deep between vertical
+    walls: omega^2 = g k tanh(k depth)."""
+    k = np.asarray(k, dtype=float)
+    return np.sqrt(g * k * np.tanh(k * depth))
+
+
+def section_wavenumber(inside: np.ndarray, cell: float, n_modes: int = 8) -> float:
+    """Wavenumber k (1/m) of the sloshing mode a motion along y drives most, for a vertical-walled container
+    of horizontal section ``inside`` ((ny, nx) bool, True for the square cells ``cell`` m wide in the liquid;
+    rows along y).
+
+    The section's Neumann Laplacian on the cells (five-point, cell-centred: the wall on the cells' faces) has
+    eigenpairs (k^2, phi); the mode driven along y is the one of the ``n_modes`` lowest (the constant excepted)
+    with the largest share (sum y phi)^2 / (sum y^2 sum phi^2) of the static response y.  A circle of radius R
+    gives 1.8412 / R, a rectangle 2b long in y gives pi / 2b, to O(cell / R) for a staircased curved wall.
+    """
+    inside = np.asarray(inside, dtype=bool)
+    n = int(inside.sum())
+    if inside.ndim != 2 or n < 4 * n_modes:
+        raise ValueError(f"the section must be a 2-D mask of at least {4 * n_modes} cells, got shape "
+                         f"{inside.shape} with {n} inside")
+    index = np.full(inside.shape, -1)
+    index[inside] = np.arange(n)
+    pairs = []
+    for di, dj in ((1, 0), (0, 1)):  # neighbours along y, along x
+        both = inside[di:, dj:] & inside[:inside.shape[0] - di, :inside.shape[1] - dj]
+        pairs.append((index[di:, dj:][both], index[:inside.shape[0] - di, :inside.shape[1] - dj][both]))
+    i, j = (np.concatenate(v) for v in zip(*pairs))
+    adjacency = sparse.coo_matrix((np.ones(2 * len(i)), (np.r_[i, j], np.r_[j, i])), shape=(n, n)).tocsr()
+    laplacian = sparse.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
+    values, vectors = eigsh(laplacian.tocsc(), k=n_modes, sigma=-1e-6, which="LM")
+    y = np.nonzero(inside)[0] * cell
+    y = y - y.mean()
+    share = (y @ vectors) ** 2 / (np.sum(vectors**2, axis=0) * (y @ y))
+    share[values < 1e-9] = 0.0  # the constant (and the constants of separate pieces): no wave
+    return float(np.sqrt(values[np.argmax(share)]) / cell)
 
 
 def _mode_response(a: np.ndarray, dt: float, omega: float, gain: float, zeta: float) -> np.ndarray:

@@ -385,12 +385,14 @@ class StudySettings:
         s = self.surrogate_seeds
         if not s.get("count") or self.evaluator != "cfd":
             return None
-        bottle = self.bottle()
-        pendulum = tuned_pendulum(float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.pendulum)
-        points = tuple((p, tuned_pendulum(f.radius, f.depth, self.pendulum))
-                       for p, f in zip(self.envelope, self.point_feature_settings()))
+        bottle, bottles = self.bottle(), self.bottles()
+        pendulum = tuned_pendulum(bottle.mode_wavenumber(bottle.rest_level), bottle.rest_level, self.pendulum)
+        points = []
+        for p, f in zip(self.envelope, self.point_feature_settings()):
+            b = bottle if p.bottle is None else bottles[p.bottle]
+            points.append((p, tuned_pendulum(b.mode_wavenumber(f.depth), f.depth, self.pendulum)))
         return SurrogateSeeding(s["count"], s["generations"], s["population"], self.seed, self.sigma_c, self.sigma_m,
-                                self.motion, pendulum, self.t_r, self.drive, points)
+                                self.motion, pendulum, self.t_r, self.drive, tuple(points))
 
     def breeding(self) -> Breeding:
         """The settings seeding, breeding, screening and survival read (a rule's ``params``)."""

@@ -4,8 +4,9 @@ A CFD study's generation 0 holds the 16 standard curves.  None of them is
 close to the front, and the loop's budget is too small to walk far from them.
 A surrogate study costs seconds: NSGA-II (pymoo, with the paper's operators of
 ``optimize.operators``) on the dual pendulum retuned to the bottle's first sloshing mode
-(l = g / omega_1^2, omega_1 of ``physics.modal.cylinder_modes`` for the liquid's radius
-and depth; the study's c/m).  ``count`` curves spread along its Pareto front
+along the motion (l = g / omega_1^2, omega_1^2 = g k tanh(k depth) with k of
+``BottleGeometry.mode_wavenumber``: 1.8412 / R of an axisymmetric bottle, the section's
+own mode of a surface bottle; the study's c/m).  ``count`` curves spread along its Pareto front
 join the standard curves as seeds, so the CFD loop starts from the surrogate's
 answer and corrects it.  The paper's own pendulum length (8.2 mm) is not used
 here: its mode (5.5 Hz) is not the bottle's (4.2 Hz for the default bottle).
@@ -30,7 +31,7 @@ from .envelope import WorstCaseEvaluator
 from .speedup import shifted_motion
 from ..curves.curve import Curve, write_curve_csv
 from ..evaluators.surrogate import SurrogateEvaluator
-from ..physics.modal import cylinder_modes
+from ..physics.modal import mode_omega
 from ..physics.motion import MotionParams
 from ..optimize.drive import DriveLimits
 from ..optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
@@ -40,9 +41,10 @@ from .records import load_seeds, save_npz, write_csv, write_log
 __all__ = ["SurrogateSeeding", "tuned_pendulum", "surrogate_front", "seeds_step"]
 
 
-def tuned_pendulum(radius: float, depth: float, pendulum: PendulumParams) -> PendulumParams:
-    """``pendulum`` with its length set to g / omega_1^2 of the liquid (radius, depth in m)."""
-    omega1 = float(cylinder_modes(radius, depth, pendulum.g, 1).omega[0])
+def tuned_pendulum(wavenumber: float, depth: float, pendulum: PendulumParams) -> PendulumParams:
+    """``pendulum`` with its length set to g / omega_1^2 of the liquid's first mode (``wavenumber`` k in 1/m,
+    e.g. ``BottleGeometry.mode_wavenumber``; ``depth`` in m): l = 1 / (k tanh(k depth))."""
+    omega1 = float(mode_omega(wavenumber, depth, pendulum.g))
     return PendulumParams(l=pendulum.g / omega1**2, g=pendulum.g, c_m=pendulum.c_m, reading=pendulum.reading,
                           step=pendulum.step)
 
