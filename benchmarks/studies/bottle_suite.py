@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/studies/bottle_suite.py [--bottles default narrow tall_neck oval_flask]
         [--workdir DIR] [--out benchmarks/results/bottle_suite]
-        [--default-screened results/es-on --default-plain results/bench-plain] [--report-only]
+        [--default-screened results/es-on --default-plain results/bench-plain] [--h1-margin M] [--report-only]
 
 For each bottle of the suite (``BOTTLES``: the built-in default, the narrow cylinder of the
 pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
@@ -19,13 +19,16 @@ pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
 4. where the study's optimum (its rule: H1 at least 25 % below the modified sine's first) misses
    the suite's bar (H2 at least 30 % below the best standard curve's with H1 no higher), the
    H2-first pick on ``study`` too: the loop front's point of least H2 among those with H1 at
-   most the best standard curve's (both on ``smoke``), what the same study offers on that bottle.
+   most the best standard curve's (both on ``smoke``), what the same study offers on that bottle;
+5. with ``--h1-margin M``, the default study again on each bottle given, with ``optimum.H1_margin``
+   lowered to M (what a user who ranks residual sloshing first sets), its optimum a row of the table.
 
-A bottle's finished studies (``--workdir``/results/suite-<bottle>-screened and -plain) are
+A bottle's finished studies (``--workdir``/results/suite-<bottle>-screened, -plain and -h1margin<M>) are
 resumed, not rerun; ``--default-screened`` / ``--default-plain`` (either or both) take the default
 bottle's studies from finished runs of the same settings (``early_stop.py``'s ``on`` arm and
 ``cfd_study.py``'s plain stage).  Writes, per bottle, ``<bottle>/optimum.csv`` (the curve),
-``<bottle>/table.csv`` (the curves on ``study``), ``<bottle>/confirmed.csv``,
+``<bottle>/table.csv`` (the curves on ``study``), ``<bottle>/confirmed.csv``, ``<bottle>/h1_margin_<M>/``
+(the lowered-margin study's optimum.csv, confirmed.csv, history.csv),
 ``<bottle>/history-{screened,plain}.csv``, and ``bottle_suite.csv`` / ``bottle_suite.md``
 (one row per bottle, with the optimum's peak |A| and |J|) and ``bottle_suite.png`` (the
 curves' H1 and H2 per bottle), as each bottle ends; ``--report-only`` rewrites these three.
@@ -56,10 +59,12 @@ TABLE = ["curve", "source", "H1_mm", "H2_mm", "H1_as_run_mm", "H2_as_run_mm", "H
 SUITE = ["bottle", "optimum", "H1_mm", "H2_mm", "best_standard", "best_standard_H1_mm", "best_standard_H2_mm",
          "modified_sine_H1_mm", "modified_sine_H2_mm", "H2_vs_best_standard", "H1_vs_best_standard",
          "H1_vs_modified_sine", "plain_optimum", "plain_H1_mm", "plain_H2_mm", "screened_wall_s", "plain_wall_s",
-         "screened_stopped_runs", "peak_A", "peak_J", "h2_first_pick", "h2_first_H1_mm", "h2_first_H2_mm"]
+         "screened_stopped_runs", "peak_A", "peak_J", "h2_first_pick", "h2_first_H1_mm", "h2_first_H2_mm",
+         "lowered_H1_margin", "lowered_optimum", "lowered_H1_mm", "lowered_H2_mm", "lowered_wall_s"]
 ROLES = {"the study's optimum": "optimum (screened study)", "best standard curve": "best standard curve",
          "the reference": "modified sine", "plain NSGA-II, same budget and seed": "plain NSGA-II",
-         "least H2 of the loop front with H1 at most the best standard curve's": "H2-first pick"}  # source -> label
+         "least H2 of the loop front with H1 at most the best standard curve's": "H2-first pick",
+         "the study's optimum, optimum.H1_margin lowered": "optimum, lower H1 margin"}  # source -> label
 H2_BAR = 0.30  # the suite's bar: the optimum's H2 this far below the best standard curve's
 
 
@@ -160,16 +165,35 @@ def h2_first_pick(screened: Path, h1_cap: float) -> dict | None:
     return min(inside, key=lambda r: float(r["H2"])) if inside else None
 
 
-def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path, cache: Path) -> dict:
+def margin_config(margin: float) -> list[str]:
+    """The ``--config`` item of the lowered-margin study."""
+    return [f"optimum={{rule: min_H2_with_H1_margin, H1_margin: {margin:g}}}"]
+
+
+def copy_study_files(study: Path, dest: Path) -> dict:
+    """A finished study's optimum.csv, confirmed.csv and history.csv copied to ``dest``; its optimum.json."""
+    dest.mkdir(parents=True, exist_ok=True)
+    opt = json.loads((study / "report" / "optimum.json").read_text())
+    shutil.copy2(study / opt["curve_csv"], dest / "optimum.csv")
+    shutil.copy2(study / "confirm" / "confirmed.csv", dest / "confirmed.csv")
+    return opt
+
+
+def optimum_values(opt: dict) -> dict:
+    """H1, H2 at zero step, as run and their GCI (m) of a study's optimum.json."""
+    return {k: opt[k] for k in ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u", "H2_u")}
+
+
+def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path, cache: Path,
+               lowered: tuple | None = None) -> dict:
+    """The bottle's files and table in ``out/<bottle>``, and its row of ``bottle_suite.csv``; ``lowered``:
+    (margin, the finished lowered-margin study, its wall time in s or None) or None."""
     from sloshopt.curves.curve import read_curve_csv
     from sloshopt.curves.standard import standard_curve
 
     settings = settings_for(bottle)
     dest = out / bottle
-    dest.mkdir(parents=True, exist_ok=True)
-    opt = json.loads((screened / "report" / "optimum.json").read_text())
-    shutil.copy2(screened / opt["curve_csv"], dest / "optimum.csv")
-    shutil.copy2(screened / "confirm" / "confirmed.csv", dest / "confirmed.csv")
+    opt = copy_study_files(screened, dest)
     shutil.copy2(screened / "history.csv", dest / "history-screened.csv")
     shutil.copy2(plain / "history.csv", dest / "history-plain.csv")
     ms = next(r for r in read_csv(screened / "confirm" / "confirmed.csv") if r["slot"] == "modified-sine")
@@ -185,8 +209,7 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
     inside = [n for n in [*names, "modified-sine"] if study[n] is not None and study[n]["H1"] <= ms_v["H1"]]
     best = min(inside, key=lambda n: study[n]["H2"])
     ref_best = study[best]
-    rows = [("optimum " + opt["id"], "the study's optimum", {"H1": opt["H1"], "H2": opt["H2"],
-             "H1_as_run": opt["H1_as_run"], "H2_as_run": opt["H2_as_run"], "H1_u": opt["H1_u"], "H2_u": opt["H2_u"]}),
+    rows = [("optimum " + opt["id"], "the study's optimum", optimum_values(opt)),
             (best, "best standard curve", ref_best),
             ("modified-sine", "the reference", ms_v),
             ("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"])]
@@ -198,6 +221,11 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
         picked = on_study_mesh(settings, {"h2-first": read_curve_csv(screened / pick["curve_csv"])},
                                cache / bottle)["h2-first"]
         rows.append(("H2-first pick " + pick["id"], list(ROLES)[4], picked))
+    if lowered is not None:
+        margin, study_dir, _ = lowered
+        low = copy_study_files(study_dir, dest / f"h1_margin_{margin:g}")
+        shutil.copy2(study_dir / "history.csv", dest / f"h1_margin_{margin:g}" / "history.csv")
+        rows.append((f"optimum {low['id']} at H1_margin {margin:g}", list(ROLES)[5], optimum_values(low)))
 
     def pct(v, ref, key):
         return "" if v is None else f"{v[key] / ref[key] - 1:+.3f}"
@@ -222,7 +250,18 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
             "screened_wall_s": "" if walls[0] is None else f"{walls[0]:.0f}",
             "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}", "screened_stopped_runs": stopped,
             "h2_first_pick": pick["id"] if pick else "",
-            **{f"h2_first_{h}_mm": f"{1e3 * picked[h]:.2f}" if picked else "" for h in ("H1", "H2")}}
+            **{f"h2_first_{h}_mm": f"{1e3 * picked[h]:.2f}" if picked else "" for h in ("H1", "H2")},
+            **lowered_columns(lowered, rows[-1][2] if lowered else None, rows[-1][0] if lowered else "")}
+
+
+def lowered_columns(lowered: tuple | None, values: dict | None, label: str) -> dict:
+    """The lowered-margin study's columns of ``bottle_suite.csv`` (empty without one)."""
+    if lowered is None:
+        return {k: "" for k in SUITE if k.startswith("lowered_")}
+    margin, _, wall = lowered
+    return {"lowered_H1_margin": f"{margin:g}", "lowered_optimum": label.split()[1],
+            "lowered_H1_mm": f"{1e3 * values['H1']:.2f}", "lowered_H2_mm": f"{1e3 * values['H2']:.2f}",
+            "lowered_wall_s": "" if wall is None else f"{wall:.0f}"}
 
 
 def drive_peaks_of(curve_csv: Path) -> dict:
@@ -291,6 +330,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "bottle_suite")
     ap.add_argument("--default-screened", type=Path, help="the default bottle's finished default study")
     ap.add_argument("--default-plain", type=Path, help="the default bottle's finished plain study")
+    ap.add_argument("--h1-margin", type=float, help="also run the default study with optimum.H1_margin this low")
     ap.add_argument("--report-only", action="store_true",
                     help="rewrite bottle_suite.csv / .md / .png from the rows and files in --out; run nothing")
     args = ap.parse_args(argv)
@@ -311,7 +351,15 @@ def main(argv=None) -> int:
         screened, plain = (args.workdir / g if g is not None else d for g, d in zip(given, (screened, plain)))
         walls = tuple(w if w is not None else (float(old[k]) if old.get(k) else None)
                       for w, k in zip(walls, ("screened_wall_s", "plain_wall_s")))
-        rows[bottle] = bottle_row(bottle, screened, plain, walls, args.out, args.workdir / "results" / "suite-study-mesh")
+        lowered = None
+        if args.h1_margin is not None:
+            low = args.workdir / "results" / f"suite-{bottle}-h1margin{args.h1_margin:g}"
+            wall = run_study(args.workdir, low.name, geometry_config(bottle) + margin_config(args.h1_margin), log)
+            print(f"{low.name}: {'finished before' if wall is None else f'{wall:.0f} s'}", flush=True)
+            lowered = (args.h1_margin, low, wall if wall is not None else
+                       (float(old["lowered_wall_s"]) if old.get("lowered_wall_s") else None))
+        rows[bottle] = bottle_row(bottle, screened, plain, walls, args.out, args.workdir / "results" / "suite-study-mesh",
+                                  lowered)
         write_suite(rows, args.out)
         print(rows[bottle], flush=True)
     return 0
