@@ -419,7 +419,8 @@ def check_bottle_suite_runs(header, rows, where):
     """Per bottle the optimum, its drive peaks and the studies' cost (``bottle_suite/bottle_suite.csv``)."""
     by_bottle = {r["bottle"]: r for r in _read_csv(RESULTS / "bottle_suite" / "bottle_suite.csv")}
     columns = {"peak |A|": ("peak_A", 1.0), "peak |J|": ("peak_J", 1.0), "screened wall (s)": ("screened_wall_s", 1.0),
-               "plain wall (s)": ("plain_wall_s", 1.0), "loop runs stopped early": ("screened_stopped_runs", 1.0)}
+               "plain wall (s)": ("plain_wall_s", 1.0), "loop runs stopped early": ("screened_stopped_runs", 1.0),
+               "lower-margin wall (s)": ("lowered_wall_s", 1.0)}
     return _check_keyed(header, rows, by_bottle, columns, where, "bottle_suite.csv",
                         {"optimum": "optimum", "best standard curve": "best_standard"})
 
