@@ -312,13 +312,16 @@ def write_suite(rows: dict, out: Path) -> None:
         w.writeheader()
         w.writerows(rows[b] for b in bottles)
     lines = ["| bottle | optimum H1 / H2 (mm) | best standard curve H1 / H2 (mm) | H2 vs best standard | "
-             "H1 vs modified sine | plain NSGA-II H1 / H2 (mm) | peak \\|A\\| / \\|J\\| |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+             "H1 vs modified sine | plain NSGA-II H1 / H2 (mm) | peak \\|A\\| / \\|J\\| | "
+             "lower H1 margin: optimum H1 / H2 (mm) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for b in bottles:
         r = rows[b]
         lines.append(f"| {b} | {r['H1_mm']} / {r['H2_mm']} | {r['best_standard']} {r['best_standard_H1_mm']} / "
                      f"{r['best_standard_H2_mm']} | {r['H2_vs_best_standard']} | {r['H1_vs_modified_sine']} | "
-                     f"{r['plain_H1_mm']} / {r['plain_H2_mm']} | {r['peak_A']} / {r['peak_J']} |")
+                     f"{r['plain_H1_mm']} / {r['plain_H2_mm']} | {r['peak_A']} / {r['peak_J']} | "
+                     + (f"{r['lowered_H1_margin']}: {r['lowered_optimum']} {r['lowered_H1_mm']} / {r['lowered_H2_mm']} |"
+                        if r.get("lowered_optimum") else " |"))
     (out / "bottle_suite.md").write_text("\n".join(lines) + "\n")
     plot_suite(bottles, out)
 
