@@ -84,7 +84,7 @@ def test_surrogate_seeds_are_spread_along_a_front_of_feasible_curves(seeded):
         [read_curve_csv(out / "curves" / f"{n}.csv", 257) for n in z["names"]])
     np.testing.assert_allclose([[r.H1, r.H2] for r in again], F, rtol=1e-9)
     assert all(read_curve_csv(out / "curves" / f"{n}.csv", 257).check().ok for n in z["names"])
-    assert "pendulum l = 14.28 mm" in (out / "log").read_text()
+    assert "pendulum l = 14.28 mm (the bottle's first mode along the motion, 4.17 Hz)" in (out / "log").read_text()
 
 
 def test_surrogate_seeds_are_reproducible_and_depend_on_the_seed(seeded, tmp_path):
