@@ -110,7 +110,8 @@ def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv
         write_curve_csv(Curve(x, name), Path(out_curves) / f"{name}.csv")
     where = (f", worst case over {len(s.points)} points (pendulum l = "
              + ", ".join(f"{1e3 * pend.l:.2f}" for _, pend in s.points) + " mm)" if s.points else "")
+    hz = np.sqrt(s.pendulum.g / s.pendulum.l) / (2 * np.pi)
     write_log(log, f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
-                 f"(the bottle's first mode along the motion, {np.sqrt(s.pendulum.g / s.pendulum.l) / (2 * np.pi):.2f} Hz), "
+                 f"(the bottle's first mode along the motion, {hz:.2f} Hz), "
                  f"c/m = {s.pendulum.c_m:g} 1/s{where}; {len(rows)} seeds from its front: "
                  + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} rad)" for n, f in zip(names, F[rows])))
