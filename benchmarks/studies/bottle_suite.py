@@ -170,12 +170,14 @@ def margin_config(margin: float) -> list[str]:
     return [f"optimum={{rule: min_H2_with_H1_margin, H1_margin: {margin:g}}}"]
 
 
-def copy_study_files(study: Path, dest: Path) -> dict:
-    """A finished study's optimum.csv, confirmed.csv and history.csv copied to ``dest``; its optimum.json."""
+def copy_study_files(study: Path, dest: Path, history: str) -> dict:
+    """A finished study's optimum.csv, confirmed.csv and history.csv (as ``history``) copied to ``dest``;
+    its optimum.json."""
     dest.mkdir(parents=True, exist_ok=True)
     opt = json.loads((study / "report" / "optimum.json").read_text())
     shutil.copy2(study / opt["curve_csv"], dest / "optimum.csv")
     shutil.copy2(study / "confirm" / "confirmed.csv", dest / "confirmed.csv")
+    shutil.copy2(study / "history.csv", dest / history)
     return opt
 
 
@@ -193,8 +195,7 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
 
     settings = settings_for(bottle)
     dest = out / bottle
-    opt = copy_study_files(screened, dest)
-    shutil.copy2(screened / "history.csv", dest / "history-screened.csv")
+    opt = copy_study_files(screened, dest, "history-screened.csv")
     shutil.copy2(plain / "history.csv", dest / "history-plain.csv")
     ms = next(r for r in read_csv(screened / "confirm" / "confirmed.csv") if r["slot"] == "modified-sine")
     p_opt = json.loads((plain / "report" / "optimum.json").read_text())
@@ -221,11 +222,14 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
         picked = on_study_mesh(settings, {"h2-first": read_curve_csv(screened / pick["curve_csv"])},
                                cache / bottle)["h2-first"]
         rows.append(("H2-first pick " + pick["id"], list(ROLES)[4], picked))
+    low_columns = {k: "" for k in SUITE if k.startswith("lowered_")}
     if lowered is not None:
-        margin, study_dir, _ = lowered
-        low = copy_study_files(study_dir, dest / f"h1_margin_{margin:g}")
-        shutil.copy2(study_dir / "history.csv", dest / f"h1_margin_{margin:g}" / "history.csv")
+        margin, study_dir, wall = lowered
+        low = copy_study_files(study_dir, dest / f"h1_margin_{margin:g}", "history.csv")
         rows.append((f"optimum {low['id']} at H1_margin {margin:g}", list(ROLES)[5], optimum_values(low)))
+        low_columns = {"lowered_H1_margin": f"{margin:g}", "lowered_optimum": low["id"],
+                       "lowered_H1_mm": f"{1e3 * low['H1']:.2f}", "lowered_H2_mm": f"{1e3 * low['H2']:.2f}",
+                       "lowered_wall_s": "" if wall is None else f"{wall:.0f}"}
 
     def pct(v, ref, key):
         return "" if v is None else f"{v[key] / ref[key] - 1:+.3f}"
@@ -251,17 +255,7 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
             "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}", "screened_stopped_runs": stopped,
             "h2_first_pick": pick["id"] if pick else "",
             **{f"h2_first_{h}_mm": f"{1e3 * picked[h]:.2f}" if picked else "" for h in ("H1", "H2")},
-            **lowered_columns(lowered, rows[-1][2] if lowered else None, rows[-1][0] if lowered else "")}
-
-
-def lowered_columns(lowered: tuple | None, values: dict | None, label: str) -> dict:
-    """The lowered-margin study's columns of ``bottle_suite.csv`` (empty without one)."""
-    if lowered is None:
-        return {k: "" for k in SUITE if k.startswith("lowered_")}
-    margin, _, wall = lowered
-    return {"lowered_H1_margin": f"{margin:g}", "lowered_optimum": label.split()[1],
-            "lowered_H1_mm": f"{1e3 * values['H1']:.2f}", "lowered_H2_mm": f"{1e3 * values['H2']:.2f}",
-            "lowered_wall_s": "" if wall is None else f"{wall:.0f}"}
+            **low_columns}
 
 
 def drive_peaks_of(curve_csv: Path) -> dict:

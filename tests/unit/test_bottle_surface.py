@@ -90,7 +90,6 @@ def test_equal_area_radius_of_a_lofted_ellipse(tmp_path):
     assert g.body_radius == a and g.height == 0.05
 
 
-
 def test_sloshing_mode_of_a_box_is_the_tank_mode_along_the_motion(tmp_path):
     # 50 mm across (x), 30 mm along the motion (y): cos(pi (y + b) / 2b), k = pi / 2b, not the equal-area
     # cylinder's 1.8412 / sqrt(4 a b / pi) (12 % lower) nor the mode across (pi / 2a).
@@ -100,6 +99,7 @@ def test_sloshing_mode_of_a_box_is_the_tank_mode_along_the_motion(tmp_path):
     assert DEFAULT_BOTTLE.mode_wavenumber(0.025) == pytest.approx(1.8411837813406593 / 0.025, rel=1e-12)
     with pytest.raises(GeometryError, match=r"box\.stl: a liquid surface at z = 0\.07 m is outside \(0, 0\.06\]"):
         g.mode_wavenumber(0.07)
+
 
 def _bad(kind: str, tmp_path: Path) -> Path:
     """A bad surface file (or a path that is not one)."""

@@ -115,8 +115,6 @@ def test_residual_wave_is_the_duhamel_integral():
     assert double.H2[0] == pytest.approx(2 * levels.H2[0], rel=1e-3)
 
 
-
-
 def _cells(half_x: float, half_y: float, n: int):
     """Cell centres (rows along y) of an n x n grid over [-W, W]^2, W the larger half-width; and its cell."""
     w = max(half_x, half_y)

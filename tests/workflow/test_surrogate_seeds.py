@@ -37,7 +37,6 @@ def test_the_default_cfd_study_seeds_from_the_bottle_tuned_surrogate():
     assert s.loop_budget == s.population + (s.generations - 1) * s.screening["evaluations"] <= 150
 
 
-
 def test_a_surface_bottle_seeds_from_the_pendulum_of_its_mode_along_the_motion(tmp_path):
     from conftest import write_box_stl
 
@@ -48,6 +47,7 @@ def test_a_surface_bottle_seeds_from_the_pendulum_of_its_mode_along_the_motion(t
     s = StudySettings.from_config(config)
     k = math.pi / (2 * b)
     assert s.surrogate_seeding().pendulum.l == pytest.approx(1.0 / (k * math.tanh(k * depth)), rel=2e-3)
+
 
 def test_the_surrogate_evaluator_and_count_0_take_no_surrogate_seeds():
     assert StudySettings.from_config({"evaluator": "surrogate", "population": 12}).surrogate_seeding() is None
