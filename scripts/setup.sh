@@ -33,7 +33,7 @@ if [ ! -x .venv/bin/python ]; then
 fi
 # envs/requirements.txt pins the core and every extra of pyproject.toml (workflow: snakemake;
 # fields: pyvista, vtk; test: pytest): the README's commands use them all.
-if ! .venv/bin/python -c "import sloshopt, snakemake, snakemake_executor_plugin_slurm, pymoo, numba, sklearn, pyvista, pytest" 2>/dev/null \
+if ! .venv/bin/python -c "import sloshopt, snakemake, snakemake_executor_plugin_slurm, pymoo, numba, sklearn, pyvista, pytest" 2>/dev/null || [ ! -x .venv/bin/ruff ] \
         || [ envs/requirements.txt -nt .venv/.installed ] || [ pyproject.toml -nt .venv/.installed ]; then
     echo "setup.sh: installing Python packages (envs/requirements.txt: the core and every extra) and sloshopt"
     .venv/bin/python -m pip install --quiet --upgrade pip
