@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve
 from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, TEMPLATE_DIR, RunControl, at_rest, write_case
 
@@ -80,13 +79,23 @@ def read_csv(path):
         return list(csv.DictReader(fh))
 
 
-TEMPLATE_SETTINGS = ("system/controlDict", "system/fvSolution", "system/fvSchemes", "system/decomposeParDict",
-                     "system/setFieldsDict")
+TEMPLATE_SETTINGS = (
+    "system/controlDict",
+    "system/fvSolution",
+    "system/fvSchemes",
+    "system/decomposeParDict",
+    "system/setFieldsDict",
+)
 """The template case's dictionaries of OpenFOAM settings, copied verbatim into every run."""
 
 
-def write_at_rest_case(tmp_path, name="case", mesh="study",
-                       control=RunControl(end_time=0.8, write_interval=0.02, threads=2), template=TEMPLATE_DIR):
+def write_at_rest_case(
+    tmp_path,
+    name="case",
+    mesh="study",
+    control=RunControl(end_time=0.8, write_interval=0.02, threads=2),
+    template=TEMPLATE_DIR,
+):
     """A case of the default bottle at rest written from ``template`` into ``tmp_path / name``: (case_dir, spec)."""
     case_dir = tmp_path / name
     spec = write_case(case_dir, DEFAULT_BOTTLE, PRESETS[mesh], at_rest(control.end_time), control, template=template)
@@ -140,8 +149,7 @@ def slurm_env(request):
     if missing:
         loud_skip(
             request,
-            f"Slurm/munge binaries missing ({', '.join(missing)}); "
-            "install them as root with scripts/slurm/install.sh",
+            f"Slurm/munge binaries missing ({', '.join(missing)}); install them as root with scripts/slurm/install.sh",
         )
     if os.geteuid() != 0:
         loud_skip(request, "scripts/slurm/start.sh must run as root (daemons, /etc/slurm)")
@@ -169,8 +177,22 @@ def slurm_env(request):
 
 SESSION_MARK = "SLOSHOPT_TEST_SESSION"
 """Environment variable every process the test session starts inherits (value: pytest's pid)."""
-LEFTOVER_NAMES = ("interFoam", "blockMesh", "topoSet", "subsetMesh", "setFields", "decomposePar",
-                  "reconstructPar", "mpirun", "orted", "snakemake", "slurmstepd", "sbatch", "srun", "setpriv")
+LEFTOVER_NAMES = (
+    "interFoam",
+    "blockMesh",
+    "topoSet",
+    "subsetMesh",
+    "setFields",
+    "decomposePar",
+    "reconstructPar",
+    "mpirun",
+    "orted",
+    "snakemake",
+    "slurmstepd",
+    "sbatch",
+    "srun",
+    "setpriv",
+)
 LEFTOVER_GRACE_S = 10.0
 """How long the session waits for stopping processes (daemons of fixtures) before it fails."""
 
@@ -201,8 +223,9 @@ def default_bottle_stl(tmp_path_factory):
     from sloshopt.foam.geometry import read_profile
     from sloshopt.foam.loft import loft, write_surface
 
-    profile = read_profile(Path(__file__).resolve().parents[1] / "cases/profiles/default_bottle.csv",
-                           DEFAULT_BOTTLE.rest_level)
+    profile = read_profile(
+        Path(__file__).resolve().parents[1] / "cases/profiles/default_bottle.csv", DEFAULT_BOTTLE.rest_level
+    )
     z, r = np.asarray(profile.profile_points).T
     return write_surface(tmp_path_factory.mktemp("surfaces") / "default.stl", *loft(z, r, r, 2.0, n_phi=360))
 
@@ -218,8 +241,8 @@ def subset_cells(result) -> int:
 
 def smoke_run(geometry, work_dir, motion=None):
     """The modified sine on ``geometry``, CFD on the smoke mesh (the default motion unless given)."""
-    from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
     from sloshopt.curves.standard import standard_curve
+    from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 
     extra = {} if motion is None else {"motion": motion}
     settings = CFDSettings(mesh="smoke", geometry=geometry, work_dir=work_dir, **extra)
@@ -232,8 +255,22 @@ def assert_bottle_refused(path, rest: float, words: str, tmp_path, capsys):
     from sloshopt.cli import main
 
     out = tmp_path / "out"
-    code = main(["evaluate", "modified-sine", "--evaluator", "cfd", "--mesh", "smoke", "--bottle", str(path),
-                 "--rest-level", str(rest), "--out", str(out)])
+    code = main(
+        [
+            "evaluate",
+            "modified-sine",
+            "--evaluator",
+            "cfd",
+            "--mesh",
+            "smoke",
+            "--bottle",
+            str(path),
+            "--rest-level",
+            str(rest),
+            "--out",
+            str(out),
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 2
     lines = err.strip().splitlines()
@@ -255,7 +292,7 @@ def _ours(pid: int, basetemp: str) -> str | None:
         stat = (d / "stat").read_text()
         if stat.rsplit(")", 1)[1].split()[0] == "Z":
             return None
-        name = stat[stat.index("(") + 1:stat.rindex(")")]
+        name = stat[stat.index("(") + 1 : stat.rindex(")")]
         if name not in LEFTOVER_NAMES and not any(n in cmdline for n in LEFTOVER_NAMES):
             return None
         mark = f"{SESSION_MARK}={os.getpid()}".encode() in (d / "environ").read_bytes().split(b"\0")

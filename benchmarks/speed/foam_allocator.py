@@ -6,7 +6,8 @@ default bottle, serial, through the evaluator with the C library's malloc and wi
 gperftools' tcmalloc preloaded (``LD_PRELOAD``, Debian: ``libtcmalloc-minimal4``),
 in pairs one right after the other with the order alternating from pair to pair, so
 that the slow drift of this machine's speed falls on both sides.  It records H1, H2
-(they must be identical: the allocator changes no arithmetic) and the wall times in ``benchmarks/results/foam_allocator.csv``, a row
+(they must be identical: the allocator changes no arithmetic) and the wall times in
+``benchmarks/results/foam_allocator.csv``, a row
 as soon as a run ends.
 
     .venv/bin/python benchmarks/speed/foam_allocator.py [--curves modified-sine modified-trapezoid ...]
@@ -26,9 +27,9 @@ import sys
 import time
 from pathlib import Path
 
+from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
-from sloshopt.curves.standard import standard_curve
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 FIELDS = ("curve", "mesh", "allocator", "pair", "status", "H1_mm", "H2_mm", "wall_time_s", "solver_s", "load")
@@ -46,9 +47,17 @@ def evaluate(curve: str, mesh: str, allocator: str, work_dir: Path) -> dict:
     settings = CFDSettings(mesh=mesh, wall_limit_s=3600, work_dir=work_dir)
     load = os.getloadavg()[0]
     r = CFDEvaluator(settings).evaluate([standard_curve(curve)])[0]
-    return {"curve": curve, "mesh": mesh, "allocator": allocator, "status": r.status,
-            "H1_mm": round(1e3 * r.H1, 4), "H2_mm": round(1e3 * r.H2, 4), "wall_time_s": r.info.get("wall_time_s"),
-            "solver_s": (r.info.get("steps") or {}).get("log.interFoam"), "load": round(load, 2)}
+    return {
+        "curve": curve,
+        "mesh": mesh,
+        "allocator": allocator,
+        "status": r.status,
+        "H1_mm": round(1e3 * r.H1, 4),
+        "H2_mm": round(1e3 * r.H2, 4),
+        "wall_time_s": r.info.get("wall_time_s"),
+        "solver_s": (r.info.get("steps") or {}).get("log.interFoam"),
+        "load": round(load, 2),
+    }
 
 
 def main(argv=None) -> int:
@@ -79,9 +88,12 @@ def main(argv=None) -> int:
                 csv.DictWriter(fh, FIELDS).writerow({**row, "pair": pair})
         a, b = runs["system"], runs["tcmalloc"]
         same = (a["H1_mm"], a["H2_mm"]) == (b["H1_mm"], b["H2_mm"])
-        print(f"{curve} on {args.mesh}: H1 {b['H1_mm']} H2 {b['H2_mm']} mm ({'identical' if same else 'DIFFERENT'}); "
-              f"wall {a['wall_time_s']} s -> {b['wall_time_s']} s "
-              f"({b['wall_time_s'] / a['wall_time_s']:.3f} x)", flush=True)
+        print(
+            f"{curve} on {args.mesh}: H1 {b['H1_mm']} H2 {b['H2_mm']} mm ({'identical' if same else 'DIFFERENT'}); "
+            f"wall {a['wall_time_s']} s -> {b['wall_time_s']} s "
+            f"({b['wall_time_s'] / a['wall_time_s']:.3f} x)",
+            flush=True,
+        )
     print(f"written {out}")
     return 0
 

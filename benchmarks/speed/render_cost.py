@@ -29,20 +29,37 @@ import sys
 import time
 from pathlib import Path
 
-from sloshopt.figures import offscreen, render
-from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
-from sloshopt.foam import INSTALL_HINT, have_interfoam
 from sloshopt.curves.standard import standard_curve
+from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
+from sloshopt.figures import offscreen, render
+from sloshopt.foam import INSTALL_HINT, have_interfoam
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
-FIELDS = ("mesh", "mode", "write_interval_s", "cells", "H1_mm", "H2_mm", "evaluation_wall_s", "evaluation_cpu_s",
-          "pictures_wall_s", "series_wall_s", "case_MB", "series_MB", "pictures_MB", "series_times")
+FIELDS = (
+    "mesh",
+    "mode",
+    "write_interval_s",
+    "cells",
+    "H1_mm",
+    "H2_mm",
+    "evaluation_wall_s",
+    "evaluation_cpu_s",
+    "pictures_wall_s",
+    "series_wall_s",
+    "case_MB",
+    "series_MB",
+    "pictures_MB",
+    "series_times",
+)
 
 
 def _cpu() -> float:
     """CPU seconds (user + system) of this process and its finished children."""
-    return sum(getattr(resource.getrusage(who), f) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
-               for f in ("ru_utime", "ru_stime"))
+    return sum(
+        getattr(resource.getrusage(who), f)
+        for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+        for f in ("ru_utime", "ru_stime")
+    )
 
 
 def _mb(*paths: Path) -> float:
@@ -69,10 +86,17 @@ def run_one(mesh: str, work: Path, write_interval: float | None) -> dict:
     result, wall, cpu = _evaluate(mesh, work, write_interval)
     if result.status != "ok":
         raise SystemExit(f"{mesh}: {result.status}: {result.message}")
-    row = {"mesh": mesh, "mode": "plain" if write_interval is None else "rendered",
-           "write_interval_s": write_interval or "", "cells": result.info["cells"],
-           "H1_mm": round(result.H1 * 1e3, 3), "H2_mm": round(result.H2 * 1e3, 3),
-           "evaluation_wall_s": round(wall, 2), "evaluation_cpu_s": round(cpu, 2), "case_MB": _mb(work / "case")}
+    row = {
+        "mesh": mesh,
+        "mode": "plain" if write_interval is None else "rendered",
+        "write_interval_s": write_interval or "",
+        "cells": result.info["cells"],
+        "H1_mm": round(result.H1 * 1e3, 3),
+        "H2_mm": round(result.H2 * 1e3, 3),
+        "evaluation_wall_s": round(wall, 2),
+        "evaluation_cpu_s": round(cpu, 2),
+        "case_MB": _mb(work / "case"),
+    }
     if write_interval is not None:
         offscreen.check_offscreen()
         t0 = time.perf_counter()
@@ -81,9 +105,13 @@ def run_one(mesh: str, work: Path, write_interval: float | None) -> dict:
         t1 = time.perf_counter()
         pvd = render.surface_series(work / "case", work / "surface.pvd")
         t2 = time.perf_counter()
-        row.update(pictures_wall_s=round(t1 - t0, 2), series_wall_s=round(t2 - t1, 2),
-                   series_MB=_mb(pvd, pvd.with_suffix("")), pictures_MB=_mb(pair, strip),
-                   series_times=render.read_series_times(pvd).size)
+        row.update(
+            pictures_wall_s=round(t1 - t0, 2),
+            series_wall_s=round(t2 - t1, 2),
+            series_MB=_mb(pvd, pvd.with_suffix("")),
+            pictures_MB=_mb(pair, strip),
+            series_times=render.read_series_times(pvd).size,
+        )
     return row
 
 

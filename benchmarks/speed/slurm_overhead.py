@@ -33,7 +33,18 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SLURM = ["--workflow-profile", str(REPO / "profiles/slurm"), "--profile", str(REPO / "profiles/slurm-local")]
-CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "render=false", "generations=1", "population=4", "study=c", "t_c=0.9", "cfd={mesh: smoke}", "surrogate_seeds={count: 0}"]
+CFD = [
+    "evaluator=cfd",
+    "mode=plain",
+    "confirm={mesh: none}",
+    "render=false",
+    "generations=1",
+    "population=4",
+    "study=c",
+    "t_c=0.9",
+    "cfd={mesh: smoke}",
+    "surrogate_seeds={count: 0}",
+]
 
 
 def env() -> dict:
@@ -79,8 +90,20 @@ class SqueuePoller(threading.Thread):
 
 def study(work: Path, config: list[str], slurm: bool, poll: bool = False) -> dict:
     work.mkdir(parents=True)
-    cmd = ["timeout", "-k", "10", "900", SNAKEMAKE, "--snakefile", str(REPO / "Snakefile"), "--directory", str(work),
-           *(SLURM if slurm else ["--cores", "2"]), "--config", *config]
+    cmd = [
+        "timeout",
+        "-k",
+        "10",
+        "900",
+        SNAKEMAKE,
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(work),
+        *(SLURM if slurm else ["--cores", "2"]),
+        "--config",
+        *config,
+    ]
     poller = SqueuePoller(env()) if poll else None
     if poller:
         poller.start()
@@ -94,8 +117,12 @@ def study(work: Path, config: list[str], slurm: bool, poll: bool = False) -> dic
         sys.exit(f"{' '.join(cmd)} exited {r.returncode}:\n{r.stderr[-4000:]}")
     out = {"wall_s": wall, "slurm_jobs": r.stderr.count("has been submitted with SLURM jobid")}
     if poller:
-        out.update(max_in_flight=poller.max_in_flight, max_running=poller.max_running,
-                   first_submit_s=poller.first_seen, first_running_s=poller.first_running)
+        out.update(
+            max_in_flight=poller.max_in_flight,
+            max_running=poller.max_running,
+            first_submit_s=poller.first_seen,
+            first_running_s=poller.first_running,
+        )
     return out
 
 
@@ -119,27 +146,53 @@ def main():
         files = [f"gen{k:03d}/verdicts.csv" for k in range(g)] + ["pareto.csv"]
         ident = same(tmp / "s_local/results/s", tmp / "s_slurm/results/s", files)
         per_gen = (slurm["wall_s"] - local["wall_s"]) / g
-        print(f"surrogate {g} x {p}: local {local['wall_s']:.1f} s, Slurm {slurm['wall_s']:.1f} s "
-              f"({slurm['slurm_jobs']} Slurm jobs): {per_gen:.1f} s overhead per generation; identical results: {ident}")
-        rows.append(dict(case=f"surrogate {g}x{p}", local_wall_s=round(local["wall_s"], 2), slurm_wall_s=round(slurm["wall_s"], 2),
-                         generations=g, population=p, slurm_jobs=slurm["slurm_jobs"],
-                         overhead_per_generation_s=round(per_gen, 2), max_in_flight=slurm["max_in_flight"],
-                         max_running=slurm["max_running"], first_submit_s=_r(slurm["first_submit_s"]),
-                         first_running_s=_r(slurm["first_running_s"]), identical=ident))
+        print(
+            f"surrogate {g} x {p}: local {local['wall_s']:.1f} s, Slurm {slurm['wall_s']:.1f} s "
+            f"({slurm['slurm_jobs']} Slurm jobs): {per_gen:.1f} s overhead per generation; identical results: {ident}"
+        )
+        rows.append(
+            dict(
+                case=f"surrogate {g}x{p}",
+                local_wall_s=round(local["wall_s"], 2),
+                slurm_wall_s=round(slurm["wall_s"], 2),
+                generations=g,
+                population=p,
+                slurm_jobs=slurm["slurm_jobs"],
+                overhead_per_generation_s=round(per_gen, 2),
+                max_in_flight=slurm["max_in_flight"],
+                max_running=slurm["max_running"],
+                first_submit_s=_r(slurm["first_submit_s"]),
+                first_running_s=_r(slurm["first_running_s"]),
+                identical=ident,
+            )
+        )
         if not args.skip_cfd:
             local = study(tmp / "c_local", CFD, slurm=False)
             slurm = study(tmp / "c_slurm", CFD, slurm=True, poll=True)
             ident = same(tmp / "c_local/results/c", tmp / "c_slurm/results/c", ["gen000/verdicts.csv", "pareto.csv"])
-            print(f"CFD 1 x 4 (smoke, 1 core each): local {local['wall_s']:.1f} s, Slurm {slurm['wall_s']:.1f} s; "
-                  f"{slurm['slurm_jobs']} Slurm jobs, at most {slurm['max_in_flight']} in flight and "
-                  f"{slurm['max_running']} running at once (2-cpu node); first submission {slurm['first_submit_s']:.1f} s, "
-                  f"first running {slurm['first_running_s']:.1f} s after start; identical verdicts: {ident}")
-            rows.append(dict(case="cfd 1x4 smoke", local_wall_s=round(local["wall_s"], 2), slurm_wall_s=round(slurm["wall_s"], 2),
-                             generations=1, population=4, slurm_jobs=slurm["slurm_jobs"],
-                             overhead_per_generation_s=round(slurm["wall_s"] - local["wall_s"], 2),
-                             max_in_flight=slurm["max_in_flight"], max_running=slurm["max_running"],
-                             first_submit_s=_r(slurm["first_submit_s"]), first_running_s=_r(slurm["first_running_s"]),
-                             identical=ident))
+            print(
+                f"CFD 1 x 4 (smoke, 1 core each): local {local['wall_s']:.1f} s, Slurm {slurm['wall_s']:.1f} s; "
+                f"{slurm['slurm_jobs']} Slurm jobs, at most {slurm['max_in_flight']} in flight and "
+                f"{slurm['max_running']} running at once (2-cpu node); "
+                f"first submission {slurm['first_submit_s']:.1f} s, "
+                f"first running {slurm['first_running_s']:.1f} s after start; identical verdicts: {ident}"
+            )
+            rows.append(
+                dict(
+                    case="cfd 1x4 smoke",
+                    local_wall_s=round(local["wall_s"], 2),
+                    slurm_wall_s=round(slurm["wall_s"], 2),
+                    generations=1,
+                    population=4,
+                    slurm_jobs=slurm["slurm_jobs"],
+                    overhead_per_generation_s=round(slurm["wall_s"] - local["wall_s"], 2),
+                    max_in_flight=slurm["max_in_flight"],
+                    max_running=slurm["max_running"],
+                    first_submit_s=_r(slurm["first_submit_s"]),
+                    first_running_s=_r(slurm["first_running_s"]),
+                    identical=ident,
+                )
+            )
     out = REPO / "benchmarks/results/slurm_overhead.csv"
     out.parent.mkdir(exist_ok=True)
     with out.open("w", newline="") as fh:

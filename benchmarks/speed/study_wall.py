@@ -24,14 +24,31 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--cores", type=int, default=2)
     args = parser.parse_args()
-    from sloshopt.evaluators import SurrogateEvaluator
     from sloshopt.curves.standard import standard_curve
+    from sloshopt.evaluators import SurrogateEvaluator
 
     with tempfile.TemporaryDirectory() as work:
         start = time.perf_counter()
-        subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--snakefile", str(REPO / "Snakefile"),
-                        "--directory", work, "--cores", str(args.cores), "--quiet", "--config", "study=bench", "evaluator=surrogate", "mode=plain", "generations=50", "population=36"],
-                       check=True, capture_output=True)
+        subprocess.run(
+            [
+                str(Path(sys.executable).with_name("snakemake")),
+                "--snakefile",
+                str(REPO / "Snakefile"),
+                "--directory",
+                work,
+                "--cores",
+                str(args.cores),
+                "--quiet",
+                "--config",
+                "study=bench",
+                "evaluator=surrogate",
+                "mode=plain",
+                "generations=50",
+                "population=36",
+            ],
+            check=True,
+            capture_output=True,
+        )
         wall = time.perf_counter() - start
         with open(Path(work) / "results/bench/pareto.csv", newline="") as fh:
             front = [(float(r["H1"]), float(r["H2"])) for r in csv.DictReader(fh)]
@@ -40,13 +57,17 @@ def main():
     both = [f for f in front if f[0] <= 0.7 * ms.H1 and f[1] <= 0.3 * ms.H2]
     print(f"50 x 36 study, --cores {args.cores}: {wall:.1f} s wall")
     print(f"modified sine: H1 {ms.H1:.4f} rad, H2 {ms.H2:.4f} rad")
-    print(f"best H1 {best_h1:.4f} rad ({100 * (1 - best_h1 / ms.H1):.0f} % lower), "
-          f"best H2 {best_h2:.5f} rad ({100 * (1 - best_h2 / ms.H2):.0f} % lower)")
+    print(
+        f"best H1 {best_h1:.4f} rad ({100 * (1 - best_h1 / ms.H1):.0f} % lower), "
+        f"best H2 {best_h2:.5f} rad ({100 * (1 - best_h2 / ms.H2):.0f} % lower)"
+    )
     print(f"{len(both)} of {len(front)} Pareto curves beat it by >= 30 % in H1 and >= 70 % in H2 at once")
     out = REPO / "benchmarks/results/study_wall.csv"
     out.parent.mkdir(exist_ok=True)
-    out.write_text("cores,wall_s,ms_H1,ms_H2,best_H1,best_H2,pareto,both_targets\n"
-                   f"{args.cores},{wall:.2f},{ms.H1:.6g},{ms.H2:.6g},{best_h1:.6g},{best_h2:.6g},{len(front)},{len(both)}\n")
+    out.write_text(
+        "cores,wall_s,ms_H1,ms_H2,best_H1,best_H2,pareto,both_targets\n"
+        f"{args.cores},{wall:.2f},{ms.H1:.6g},{ms.H2:.6g},{best_h1:.6g},{best_h2:.6g},{len(front)},{len(both)}\n"
+    )
 
 
 if __name__ == "__main__":

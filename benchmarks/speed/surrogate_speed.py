@@ -14,11 +14,10 @@ from pathlib import Path
 
 import numba
 import numpy as np
-
+from sloshopt.curves.curve import grid
+from sloshopt.curves.universal import universal_samples_batch
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams, simulate
-from sloshopt.curves.universal import universal_samples_batch
-from sloshopt.curves.curve import grid
 
 
 def rate(samples, threads, repeats=3):
@@ -42,7 +41,10 @@ def main():
     for threads in sorted({1, numba.config.NUMBA_NUM_THREADS}):
         r = rate(samples, threads)
         rows.append({"threads": threads, "evaluations_per_s": round(r), "per_core": round(r / threads)})
-        print(f"threads {threads}: {r:,.0f} evaluations/s ({r / threads:,.0f} per core); step {PendulumParams().step * 1e3:g} ms")
+        print(
+            f"threads {threads}: {r:,.0f} evaluations/s ({r / threads:,.0f} per core); "
+            f"step {PendulumParams().step * 1e3:g} ms"
+        )
     out = Path(__file__).resolve().parents[1] / "results" / "surrogate_speed.csv"
     out.parent.mkdir(exist_ok=True)
     with out.open("w", newline="") as fh:

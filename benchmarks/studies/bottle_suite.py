@@ -54,17 +54,58 @@ BOTTLES = {
     "oval_flask": {"surface": "cases/surfaces/oval_flask.stl", "rest_level": 0.025},
 }
 PLAIN = ["mode=plain", "population=16", "surrogate_seeds={count: 0}", "confirm={mesh: none}"]
-TABLE = ["curve", "source", "H1_mm", "H2_mm", "H1_as_run_mm", "H2_as_run_mm", "H1_u_mm", "H2_u_mm",
-         "H1_vs_best_standard", "H2_vs_best_standard", "H1_vs_modified_sine", "H2_vs_modified_sine"]
-SUITE = ["bottle", "optimum", "H1_mm", "H2_mm", "best_standard", "best_standard_H1_mm", "best_standard_H2_mm",
-         "modified_sine_H1_mm", "modified_sine_H2_mm", "H2_vs_best_standard", "H1_vs_best_standard",
-         "H1_vs_modified_sine", "plain_optimum", "plain_H1_mm", "plain_H2_mm", "screened_wall_s", "plain_wall_s",
-         "screened_stopped_runs", "peak_A", "peak_J", "h2_first_pick", "h2_first_H1_mm", "h2_first_H2_mm",
-         "lowered_H1_margin", "lowered_optimum", "lowered_H1_mm", "lowered_H2_mm", "lowered_wall_s"]
-ROLES = {"the study's optimum": "optimum (screened study)", "best standard curve": "best standard curve",
-         "the reference": "modified sine", "plain NSGA-II, same budget and seed": "plain NSGA-II",
-         "least H2 of the loop front with H1 at most the best standard curve's": "H2-first pick",
-         "the study's optimum, optimum.H1_margin lowered": "optimum, lower H1 margin"}  # source -> label
+TABLE = [
+    "curve",
+    "source",
+    "H1_mm",
+    "H2_mm",
+    "H1_as_run_mm",
+    "H2_as_run_mm",
+    "H1_u_mm",
+    "H2_u_mm",
+    "H1_vs_best_standard",
+    "H2_vs_best_standard",
+    "H1_vs_modified_sine",
+    "H2_vs_modified_sine",
+]
+SUITE = [
+    "bottle",
+    "optimum",
+    "H1_mm",
+    "H2_mm",
+    "best_standard",
+    "best_standard_H1_mm",
+    "best_standard_H2_mm",
+    "modified_sine_H1_mm",
+    "modified_sine_H2_mm",
+    "H2_vs_best_standard",
+    "H1_vs_best_standard",
+    "H1_vs_modified_sine",
+    "plain_optimum",
+    "plain_H1_mm",
+    "plain_H2_mm",
+    "screened_wall_s",
+    "plain_wall_s",
+    "screened_stopped_runs",
+    "peak_A",
+    "peak_J",
+    "h2_first_pick",
+    "h2_first_H1_mm",
+    "h2_first_H2_mm",
+    "lowered_H1_margin",
+    "lowered_optimum",
+    "lowered_H1_mm",
+    "lowered_H2_mm",
+    "lowered_wall_s",
+]
+ROLES = {
+    "the study's optimum": "optimum (screened study)",
+    "best standard curve": "best standard curve",
+    "the reference": "modified sine",
+    "plain NSGA-II, same budget and seed": "plain NSGA-II",
+    "least H2 of the loop front with H1 at most the best standard curve's": "H2-first pick",
+    "the study's optimum, optimum.H1_margin lowered": "optimum, lower H1 margin",
+}  # source -> label
 H2_BAR = 0.30  # the suite's bar: the optimum's H2 this far below the best standard curve's
 
 
@@ -79,8 +120,19 @@ def geometry_config(bottle: str) -> list[str]:
 def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float | None:
     """Run (or resume) a study; its wall time, s (None when it had finished before)."""
     done = (workdir / "results" / study / "report" / "optimum.json").exists()
-    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--rerun-incomplete", "--config", f"study={study}",
-           "render=false", "speedup={mesh: none}", *config]
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--cores",
+        "2",
+        "--rerun-incomplete",
+        "--config",
+        f"study={study}",
+        "render=false",
+        "speedup={mesh: none}",
+        *config,
+    ]
     t0 = time.monotonic()
     with log.open("a") as fh:
         fh.write(f"$ {' '.join(cmd)}\n")
@@ -97,13 +149,14 @@ def read_csv(path: Path) -> list[dict]:
 def settings_for(bottle: str):
     """The study's settings on ``bottle`` (what the confirmation's runs are built from)."""
     import yaml
-
     from sloshopt.study.config import StudySettings
 
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     if BOTTLES[bottle] is not None:
-        config["cfd"] = {**config["cfd"], "geometry": {k: (str(ROOT / v) if k in ("profile", "surface") else v)
-                                                       for k, v in BOTTLES[bottle].items()}}
+        config["cfd"] = {
+            **config["cfd"],
+            "geometry": {k: (str(ROOT / v) if k in ("profile", "surface") else v) for k, v in BOTTLES[bottle].items()},
+        }
     return StudySettings.from_config(config)
 
 
@@ -115,16 +168,19 @@ def on_study_mesh(settings, curves: dict, cache: Path) -> dict:
     from sloshopt.study.uncertainty import extrapolate
 
     cache.mkdir(parents=True, exist_ok=True)
-    runs = {"eval": settings.evaluation("study", drive=False), "refined": settings.evaluation(settings.refined_mesh(),
-                                                                                             drive=False)}
+    runs = {
+        "eval": settings.evaluation("study", drive=False),
+        "refined": settings.evaluation(settings.refined_mesh(), drive=False),
+    }
     jobs = [(name, kind) for name in curves for kind in runs]
 
     def one(job):
         name, kind = job
         path = cache / f"{name}.{kind}.json"
         if not path.exists():
-            write_result(evaluator_from(runs[kind]).evaluate_one(curves[name], case_dir=cache / f"{name}.{kind}.case"),
-                         path)
+            write_result(
+                evaluator_from(runs[kind]).evaluate_one(curves[name], case_dir=cache / f"{name}.{kind}.case"), path
+            )
         return job, read_result(path)
 
     with ThreadPoolExecutor(2) as pool:
@@ -137,8 +193,14 @@ def on_study_mesh(settings, curves: dict, cache: Path) -> dict:
             out[name] = None
             continue
         e1, e2 = extrapolate(a.H1, b.H1, r, p), extrapolate(a.H2, b.H2, r, p)
-        out[name] = {"H1": e1.extrapolated, "H2": e2.extrapolated, "H1_as_run": a.H1, "H2_as_run": a.H2,
-                     "H1_u": e1.u, "H2_u": e2.u}
+        out[name] = {
+            "H1": e1.extrapolated,
+            "H2": e2.extrapolated,
+            "H1_as_run": a.H1,
+            "H2_as_run": a.H2,
+            "H1_u": e1.u,
+            "H2_u": e2.u,
+        }
     return out
 
 
@@ -148,8 +210,11 @@ def smoke_standard_values(screened: Path) -> dict[str, tuple[float, float]]:
 
     pop = read_csv(screened / "gen000" / "population.csv")
     ver = {v["id"]: v for v in read_csv(screened / "gen000" / "verdicts.csv")}
-    return {p["parent1"]: (float(ver[p["id"]]["H1"]), float(ver[p["id"]]["H2"])) for p in pop
-            if p["parent1"] in STANDARD_CURVES and ver[p["id"]]["status"] == "ok"}
+    return {
+        p["parent1"]: (float(ver[p["id"]]["H1"]), float(ver[p["id"]]["H2"]))
+        for p in pop
+        if p["parent1"] in STANDARD_CURVES and ver[p["id"]]["status"] == "ok"
+    }
 
 
 def standard_candidates(values: dict, count: int = 2) -> list[str]:
@@ -186,8 +251,9 @@ def optimum_values(opt: dict) -> dict:
     return {k: opt[k] for k in ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u", "H2_u")}
 
 
-def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path, cache: Path,
-               lowered: tuple | None = None) -> dict:
+def bottle_row(
+    bottle: str, screened: Path, plain: Path, walls: tuple, out: Path, cache: Path, lowered: tuple | None = None
+) -> dict:
     """The bottle's files and table in ``out/<bottle>``, and its row of ``bottle_suite.csv``; ``lowered``:
     (margin, the finished lowered-margin study, its wall time in s or None) or None."""
     from sloshopt.curves.curve import read_curve_csv
@@ -204,32 +270,45 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
     curves = {n: standard_curve(n) for n in names}
     curves["plain-optimum"] = read_curve_csv(plain / p_opt["curve_csv"])
     study = on_study_mesh(settings, curves, cache / bottle)
-    ms_v = {"H1": float(ms["H1_extrapolated"]), "H2": float(ms["H2_extrapolated"]), "H1_as_run": float(ms["H1"]),
-            "H2_as_run": float(ms["H2"]), "H1_u": float(ms["H1_u"]), "H2_u": float(ms["H2_u"])}
+    ms_v = {
+        "H1": float(ms["H1_extrapolated"]),
+        "H2": float(ms["H2_extrapolated"]),
+        "H1_as_run": float(ms["H1"]),
+        "H2_as_run": float(ms["H2"]),
+        "H1_u": float(ms["H1_u"]),
+        "H2_u": float(ms["H2_u"]),
+    }
     study["modified-sine"] = ms_v
     inside = [n for n in [*names, "modified-sine"] if study[n] is not None and study[n]["H1"] <= ms_v["H1"]]
     best = min(inside, key=lambda n: study[n]["H2"])
     ref_best = study[best]
-    rows = [("optimum " + opt["id"], "the study's optimum", optimum_values(opt)),
-            (best, "best standard curve", ref_best),
-            ("modified-sine", "the reference", ms_v),
-            ("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"])]
+    rows = [
+        ("optimum " + opt["id"], "the study's optimum", optimum_values(opt)),
+        (best, "best standard curve", ref_best),
+        ("modified-sine", "the reference", ms_v),
+        ("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"]),
+    ]
     o = rows[0][2]
     missed = o["H2"] > (1.0 - H2_BAR) * ref_best["H2"] or o["H1"] > ref_best["H1"]
     pick = h2_first_pick(screened, smoke[best][0]) if missed else None
     picked = None
     if pick is not None:
-        picked = on_study_mesh(settings, {"h2-first": read_curve_csv(screened / pick["curve_csv"])},
-                               cache / bottle)["h2-first"]
+        picked = on_study_mesh(settings, {"h2-first": read_curve_csv(screened / pick["curve_csv"])}, cache / bottle)[
+            "h2-first"
+        ]
         rows.append(("H2-first pick " + pick["id"], list(ROLES)[4], picked))
     low_columns = {k: "" for k in SUITE if k.startswith("lowered_")}
     if lowered is not None:
         margin, study_dir, wall = lowered
         low = copy_study_files(study_dir, dest / f"h1_margin_{margin:g}", "history.csv")
         rows.append((f"optimum {low['id']} at H1_margin {margin:g}", list(ROLES)[5], optimum_values(low)))
-        low_columns = {"lowered_H1_margin": f"{margin:g}", "lowered_optimum": low["id"],
-                       "lowered_H1_mm": f"{1e3 * low['H1']:.2f}", "lowered_H2_mm": f"{1e3 * low['H2']:.2f}",
-                       "lowered_wall_s": "" if wall is None else f"{wall:.0f}"}
+        low_columns = {
+            "lowered_H1_margin": f"{margin:g}",
+            "lowered_optimum": low["id"],
+            "lowered_H1_mm": f"{1e3 * low['H1']:.2f}",
+            "lowered_H2_mm": f"{1e3 * low['H2']:.2f}",
+            "lowered_wall_s": "" if wall is None else f"{wall:.0f}",
+        }
 
     def pct(v, ref, key):
         return "" if v is None else f"{v[key] / ref[key] - 1:+.3f}"
@@ -238,24 +317,39 @@ def bottle_row(bottle: str, screened: Path, plain: Path, walls: tuple, out: Path
         w = csv.writer(fh)
         w.writerow(TABLE)
         for name, source, v in rows:
-            w.writerow([name, source] + (["", "", "", "", "", ""] if v is None else
-                                         [f"{1e3 * v[k]:.2f}" for k in ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u",
-                                                                         "H2_u")])
-                       + [pct(v, ref_best, "H1"), pct(v, ref_best, "H2"), pct(v, ms_v, "H1"), pct(v, ms_v, "H2")])
+            w.writerow(
+                [name, source]
+                + (
+                    ["", "", "", "", "", ""]
+                    if v is None
+                    else [f"{1e3 * v[k]:.2f}" for k in ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u", "H2_u")]
+                )
+                + [pct(v, ref_best, "H1"), pct(v, ref_best, "H2"), pct(v, ms_v, "H1"), pct(v, ms_v, "H2")]
+            )
     stopped = sum(v["status"] == "stopped" for ver in sorted(screened.glob("gen*/verdicts.csv")) for v in read_csv(ver))
-    return {"bottle": bottle, "optimum": opt["id"], "H1_mm": f"{1e3 * o['H1']:.2f}", "H2_mm": f"{1e3 * o['H2']:.2f}",
-            "best_standard": best, "best_standard_H1_mm": f"{1e3 * ref_best['H1']:.2f}",
-            "best_standard_H2_mm": f"{1e3 * ref_best['H2']:.2f}",
-            "modified_sine_H1_mm": f"{1e3 * ms_v['H1']:.2f}", "modified_sine_H2_mm": f"{1e3 * ms_v['H2']:.2f}",
-            "H2_vs_best_standard": pct(o, ref_best, "H2"), "H1_vs_best_standard": pct(o, ref_best, "H1"),
-            "H1_vs_modified_sine": pct(o, ms_v, "H1"), "plain_optimum": p_opt["id"],
-            "plain_H1_mm": f"{1e3 * study['plain-optimum']['H1']:.2f}" if study["plain-optimum"] else "",
-            "plain_H2_mm": f"{1e3 * study['plain-optimum']['H2']:.2f}" if study["plain-optimum"] else "",
-            "screened_wall_s": "" if walls[0] is None else f"{walls[0]:.0f}",
-            "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}", "screened_stopped_runs": stopped,
-            "h2_first_pick": pick["id"] if pick else "",
-            **{f"h2_first_{h}_mm": f"{1e3 * picked[h]:.2f}" if picked else "" for h in ("H1", "H2")},
-            **low_columns}
+    return {
+        "bottle": bottle,
+        "optimum": opt["id"],
+        "H1_mm": f"{1e3 * o['H1']:.2f}",
+        "H2_mm": f"{1e3 * o['H2']:.2f}",
+        "best_standard": best,
+        "best_standard_H1_mm": f"{1e3 * ref_best['H1']:.2f}",
+        "best_standard_H2_mm": f"{1e3 * ref_best['H2']:.2f}",
+        "modified_sine_H1_mm": f"{1e3 * ms_v['H1']:.2f}",
+        "modified_sine_H2_mm": f"{1e3 * ms_v['H2']:.2f}",
+        "H2_vs_best_standard": pct(o, ref_best, "H2"),
+        "H1_vs_best_standard": pct(o, ref_best, "H1"),
+        "H1_vs_modified_sine": pct(o, ms_v, "H1"),
+        "plain_optimum": p_opt["id"],
+        "plain_H1_mm": f"{1e3 * study['plain-optimum']['H1']:.2f}" if study["plain-optimum"] else "",
+        "plain_H2_mm": f"{1e3 * study['plain-optimum']['H2']:.2f}" if study["plain-optimum"] else "",
+        "screened_wall_s": "" if walls[0] is None else f"{walls[0]:.0f}",
+        "plain_wall_s": "" if walls[1] is None else f"{walls[1]:.0f}",
+        "screened_stopped_runs": stopped,
+        "h2_first_pick": pick["id"] if pick else "",
+        **{f"h2_first_{h}_mm": f"{1e3 * picked[h]:.2f}" if picked else "" for h in ("H1", "H2")},
+        **low_columns,
+    }
 
 
 def drive_peaks_of(curve_csv: Path) -> dict:
@@ -305,17 +399,24 @@ def write_suite(rows: dict, out: Path) -> None:
         w = csv.DictWriter(fh, SUITE)
         w.writeheader()
         w.writerows(rows[b] for b in bottles)
-    lines = ["| bottle | optimum H1 / H2 (mm) | best standard curve H1 / H2 (mm) | H2 vs best standard | "
-             "H1 vs modified sine | plain NSGA-II H1 / H2 (mm) | peak \\|A\\| / \\|J\\| | "
-             "lower H1 margin: optimum H1 / H2 (mm) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "| bottle | optimum H1 / H2 (mm) | best standard curve H1 / H2 (mm) | H2 vs best standard | "
+        "H1 vs modified sine | plain NSGA-II H1 / H2 (mm) | peak \\|A\\| / \\|J\\| | "
+        "lower H1 margin: optimum H1 / H2 (mm) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for b in bottles:
         r = rows[b]
-        lines.append(f"| {b} | {r['H1_mm']} / {r['H2_mm']} | {r['best_standard']} {r['best_standard_H1_mm']} / "
-                     f"{r['best_standard_H2_mm']} | {r['H2_vs_best_standard']} | {r['H1_vs_modified_sine']} | "
-                     f"{r['plain_H1_mm']} / {r['plain_H2_mm']} | {r['peak_A']} / {r['peak_J']} | "
-                     + (f"{r['lowered_H1_margin']}: {r['lowered_optimum']} {r['lowered_H1_mm']} / {r['lowered_H2_mm']} |"
-                        if r.get("lowered_optimum") else " |"))
+        lines.append(
+            f"| {b} | {r['H1_mm']} / {r['H2_mm']} | {r['best_standard']} {r['best_standard_H1_mm']} / "
+            f"{r['best_standard_H2_mm']} | {r['H2_vs_best_standard']} | {r['H1_vs_modified_sine']} | "
+            f"{r['plain_H1_mm']} / {r['plain_H2_mm']} | {r['peak_A']} / {r['peak_J']} | "
+            + (
+                f"{r['lowered_H1_margin']}: {r['lowered_optimum']} {r['lowered_H1_mm']} / {r['lowered_H2_mm']} |"
+                if r.get("lowered_optimum")
+                else " |"
+            )
+        )
     (out / "bottle_suite.md").write_text("\n".join(lines) + "\n")
     plot_suite(bottles, out)
 
@@ -328,13 +429,20 @@ def main(argv=None) -> int:
     ap.add_argument("--default-screened", type=Path, help="the default bottle's finished default study")
     ap.add_argument("--default-plain", type=Path, help="the default bottle's finished plain study")
     ap.add_argument("--h1-margin", type=float, help="also run the default study with optimum.H1_margin this low")
-    ap.add_argument("--report-only", action="store_true",
-                    help="rewrite bottle_suite.csv / .md / .png from the rows and files in --out; run nothing")
+    ap.add_argument(
+        "--report-only",
+        action="store_true",
+        help="rewrite bottle_suite.csv / .md / .png from the rows and files in --out; run nothing",
+    )
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     log = args.workdir / "results" / "bottle_suite.log"  # the studies' Snakemake output (not a result)
     log.parent.mkdir(parents=True, exist_ok=True)
-    rows = {r["bottle"]: r for r in read_csv(args.out / "bottle_suite.csv")} if (args.out / "bottle_suite.csv").exists() else {}
+    rows = (
+        {r["bottle"]: r for r in read_csv(args.out / "bottle_suite.csv")}
+        if (args.out / "bottle_suite.csv").exists()
+        else {}
+    )
     if args.report_only:
         write_suite(rows, args.out)
         return 0
@@ -343,20 +451,28 @@ def main(argv=None) -> int:
         screened = args.workdir / "results" / f"suite-{bottle}-screened"
         plain = args.workdir / "results" / f"suite-{bottle}-plain"
         given = (args.default_screened, args.default_plain) if bottle == "default" else (None, None)
-        walls = tuple(None if path is not None else run_study(args.workdir, study.name, extra + geometry_config(bottle), log)
-                      for path, study, extra in zip(given, (screened, plain), ([], PLAIN)))
+        walls = tuple(
+            None if path is not None else run_study(args.workdir, study.name, extra + geometry_config(bottle), log)
+            for path, study, extra in zip(given, (screened, plain), ([], PLAIN))
+        )
         screened, plain = (args.workdir / g if g is not None else d for g, d in zip(given, (screened, plain)))
-        walls = tuple(w if w is not None else (float(old[k]) if old.get(k) else None)
-                      for w, k in zip(walls, ("screened_wall_s", "plain_wall_s")))
+        walls = tuple(
+            w if w is not None else (float(old[k]) if old.get(k) else None)
+            for w, k in zip(walls, ("screened_wall_s", "plain_wall_s"))
+        )
         lowered = None
         if args.h1_margin is not None:
             low = args.workdir / "results" / f"suite-{bottle}-h1margin{args.h1_margin:g}"
             wall = run_study(args.workdir, low.name, geometry_config(bottle) + margin_config(args.h1_margin), log)
             print(f"{low.name}: {'finished before' if wall is None else f'{wall:.0f} s'}", flush=True)
-            lowered = (args.h1_margin, low, wall if wall is not None else
-                       (float(old["lowered_wall_s"]) if old.get("lowered_wall_s") else None))
-        rows[bottle] = bottle_row(bottle, screened, plain, walls, args.out, args.workdir / "results" / "suite-study-mesh",
-                                  lowered)
+            lowered = (
+                args.h1_margin,
+                low,
+                wall if wall is not None else (float(old["lowered_wall_s"]) if old.get("lowered_wall_s") else None),
+            )
+        rows[bottle] = bottle_row(
+            bottle, screened, plain, walls, args.out, args.workdir / "results" / "suite-study-mesh", lowered
+        )
         write_suite(rows, args.out)
         print(rows[bottle], flush=True)
     return 0

@@ -35,8 +35,8 @@ sys.path.insert(0, str(ROOT / "workflow"))
 
 def directions(start: np.ndarray, max_end_A: float) -> tuple[list[str], np.ndarray]:
     """The standard curves usable as directions (their ends are dwell-rise-dwell) and s_k - x, (K, 4, n)."""
-    from sloshopt.optimize.genetics import shape_violations
     from sloshopt.curves.standard import standard_curves
+    from sloshopt.optimize.genetics import shape_violations
 
     curves = [c for c in standard_curves(start.shape[-1]) if shape_violations(c.samples, max_end_A)[0, 1] <= 0]
     return [c.name for c in curves], np.stack([c.samples - start for c in curves])
@@ -82,13 +82,16 @@ def main(argv=None) -> int:
     ap.add_argument("--evaluations", type=int, default=60, help="CFD runs to spend")
     ap.add_argument("--step", type=float, default=0.05, help="COBYLA's first step in each weight")
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/cfd_polish"))
-    ap.add_argument("--out", type=Path, default=None,
-                    help="OUT: writes OUT.csv, OUT-best.csv, OUT.png (default: benchmarks/results/cfd_polish/MESH)")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="OUT: writes OUT.csv, OUT-best.csv, OUT.png (default: benchmarks/results/cfd_polish/MESH)",
+    )
     ap.add_argument("--plot", action="store_true", help="run nothing: redraw OUT.png from OUT.csv")
     args = ap.parse_args(argv)
 
     import yaml
-
     from sloshopt.study.config import StudySettings
 
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
@@ -100,7 +103,6 @@ def main(argv=None) -> int:
         return 0
 
     from scipy.optimize import minimize
-
     from sloshopt.curves.curve import Curve, read_curve_csv, write_curve_csv
     from sloshopt.evaluators.cfd import CFDEvaluator
     from sloshopt.optimize.genetics import DEFAULT_MAX_END_A
@@ -133,14 +135,23 @@ def main(argv=None) -> int:
                 r = evaluator.evaluate_one(Curve(samples, f"polish{len(seen)}"), index=len(seen))
                 H = (1e3 * r.H1, 1e3 * r.H2) if r.ok else (np.nan, np.nan)
                 seen[key] = H
-                out.writerow([len(seen), *(f"{h:.4f}" for h in H), f"{min_v:.4g}", f"{time.time() - t0:.0f}",
-                              *(f"{v:.5f}" for v in w)])
+                out.writerow(
+                    [
+                        len(seen),
+                        *(f"{h:.4f}" for h in H),
+                        f"{min_v:.4g}",
+                        f"{time.time() - t0:.0f}",
+                        *(f"{v:.5f}" for v in w),
+                    ]
+                )
                 fh.flush()
                 if np.isfinite(H[1]) and H[0] <= bound and H[1] < best["H2"]:
                     best.update(H2=H[1], samples=samples)
                     write_curve_csv(Curve(samples, "polished"), args.out.with_name(f"{args.out.name}-best.csv"))
-                print(f"run {len(seen)}: H1 {H[0]:.2f} mm, H2 {H[1]:.3f} mm (best feasible H2 {best['H2']:.3f})",
-                      flush=True)
+                print(
+                    f"run {len(seen)}: H1 {H[0]:.2f} mm, H2 {H[1]:.3f} mm (best feasible H2 {best['H2']:.3f})",
+                    flush=True,
+                )
             return seen[key]
 
         def h2(w):
@@ -155,9 +166,13 @@ def main(argv=None) -> int:
             return float((x0 + np.tensordot(w, D, axes=1))[1].min())
 
         try:
-            minimize(h2, np.zeros(len(D)), method="COBYLA",
-                     constraints=[{"type": "ineq", "fun": monotone}, {"type": "ineq", "fun": h1_margin}],
-                     options={"rhobeg": args.step, "maxiter": 10 * args.evaluations})
+            minimize(
+                h2,
+                np.zeros(len(D)),
+                method="COBYLA",
+                constraints=[{"type": "ineq", "fun": monotone}, {"type": "ineq", "fun": h1_margin}],
+                options={"rhobeg": args.step, "maxiter": 10 * args.evaluations},
+            )
         except StopIteration:
             pass
     plot(log_path, bound, args.out.with_suffix(".png"))

@@ -64,7 +64,8 @@ def study_mesh_result(workdir: Path, name: str, curve_csv: Path) -> dict:
         out.parent.mkdir(parents=True, exist_ok=True)
         t0 = time.monotonic()
         result = CFDEvaluator(CFDSettings(mesh="study", wall_limit_s=3600, work_dir=out.parent)).evaluate_one(
-            read_curve_csv(curve_csv), case_dir=out.with_suffix(".case"))
+            read_curve_csv(curve_csv), case_dir=out.with_suffix(".case")
+        )
         result.info["wall_s"] = time.monotonic() - t0
         write_result(result, out)
     r = read_result(out)
@@ -109,9 +110,12 @@ def main(argv=None) -> int:
     ap.add_argument("--reuse", nargs="*", default=[], choices=["plain", "pendulum"])
     ap.add_argument("--reuse-from", type=Path, help="the earlier cfd_study.json of --reuse")
     ap.add_argument("--table", action="store_true", help="run nothing: rewrite cfd_study.md from cfd_study.json")
-    ap.add_argument("--screened-study", default="bench-screened",
-                    help="the study name of stage 1 (e.g. es-on, the default study early_stop.py ran: it is resumed, "
-                         "finished, and its wall time is then the one recorded by that run)")
+    ap.add_argument(
+        "--screened-study",
+        default="bench-screened",
+        help="the study name of stage 1 (e.g. es-on, the default study early_stop.py ran: it is resumed, "
+        "finished, and its wall time is then the one recorded by that run)",
+    )
     args = ap.parse_args(argv)
     if args.table:
         write_table(json.loads((args.out / "cfd_study.json").read_text()), args.out / "cfd_study.md")
@@ -137,7 +141,11 @@ def main(argv=None) -> int:
     wall = run_study(work, args.screened_study, [], log)
     if not ran_before:
         summary.setdefault("wall_s", {})["screened"] = wall
-    copy_outputs(s_res, out / "cfd_study" / "screened", ["history.csv", "pareto.csv", "pareto", "confirm/confirmed.csv", "report"])
+    copy_outputs(
+        s_res,
+        out / "cfd_study" / "screened",
+        ["history.csv", "pareto.csv", "pareto", "confirm/confirmed.csv", "report"],
+    )
     opt = json.loads((s_res / "report" / "optimum.json").read_text())
     shutil.copy2(s_res / opt["curve_csv"], out / "cfd_study_optimum.csv")
     confirmed = {r["slot"]: r for r in read_csv(s_res / "confirm" / "confirmed.csv")}
@@ -147,9 +155,13 @@ def main(argv=None) -> int:
     # at the study mesh's own step, as the plain and pendulum picks are run (the optimum itself was chosen
     # on the confirmation's zero-step values)
     as_run = {"H1": opt.get("H1_as_run", opt["H1"]), "H2": opt.get("H2_as_run", opt["H2"])}
-    summary["screened"] = {"optimum": opt, "study_mesh": as_run, "confirmed": list(confirmed.values()),
-                           "evaluations_loop": int(read_csv(s_res / "history.csv")[-1]["evaluations"]),
-                           "evaluations_confirm": len(confirmed)}
+    summary["screened"] = {
+        "optimum": opt,
+        "study_mesh": as_run,
+        "confirmed": list(confirmed.values()),
+        "evaluations_loop": int(read_csv(s_res / "history.csv")[-1]["evaluations"]),
+        "evaluations_confirm": len(confirmed),
+    }
     save()
 
     # 2. plain NSGA-II, same budget, mesh and seed
@@ -169,15 +181,33 @@ def main(argv=None) -> int:
     fp = loop_front(p_res if "plain" not in args.reuse else out / "cfd_study" / "plain")
     summary["loop_smoke"] = {
         "hv_ref": ref.tolist(),
-        "screened": {"best_H1": float(fs[:, 0].min()), "best_H2": float(fs[:, 1].min()), "hypervolume": hypervolume(fs, ref)},
-        "plain": {"best_H1": float(fp[:, 0].min()), "best_H2": float(fp[:, 1].min()), "hypervolume": hypervolume(fp, ref)},
+        "screened": {
+            "best_H1": float(fs[:, 0].min()),
+            "best_H2": float(fs[:, 1].min()),
+            "hypervolume": hypervolume(fs, ref),
+        },
+        "plain": {
+            "best_H1": float(fp[:, 0].min()),
+            "best_H2": float(fp[:, 1].min()),
+            "hypervolume": hypervolume(fp, ref),
+        },
     }
     save()
     write_table(summary, out / "cfd_study.md")
     return 0
 
 
-UNCERTAINTY = ["curve", "H1_mm", "H2_mm", "H1_extrapolated_mm", "H2_extrapolated_mm", "H1_u_mm", "H2_u_mm", "id", "source"]
+UNCERTAINTY = [
+    "curve",
+    "H1_mm",
+    "H2_mm",
+    "H1_extrapolated_mm",
+    "H2_extrapolated_mm",
+    "H1_u_mm",
+    "H2_u_mm",
+    "id",
+    "source",
+]
 FINEST = ("euler-calpha2-gamg-dt0.3ms", 15)  # cfd_numerics.csv: the modified sine on study, step cap 0.3 ms
 
 
@@ -185,19 +215,42 @@ def write_uncertainty(confirmed: dict, optimum_id: str, path: Path) -> None:
     """The confirmation's values with their step error (mm): the modified sine and the optimum at the study
     mesh's step, extrapolated to zero step, with the GCI band; and, as a check of the band, the modified sine
     at the finest step taken (``cfd_numerics.csv``, step cap 0.3 ms)."""
+
     def mm(r, key):
         return f"{1e3 * float(r[key]):.3f}" if r.get(key) else ""
 
     opt = next(r for r in confirmed.values() if r["id"] == optimum_id and r["slot"] != "modified-sine")
-    rows = [{"curve": name, "id": r["id"], "source": "confirm/confirmed.csv",
-             **{f"{k}_mm": mm(r, k) for k in ("H1", "H2", "H1_extrapolated", "H2_extrapolated", "H1_u", "H2_u")}}
-            for name, r in (("modified-sine", confirmed["modified-sine"]), ("optimum", opt))]
+    rows = [
+        {
+            "curve": name,
+            "id": r["id"],
+            "source": "confirm/confirmed.csv",
+            **{f"{k}_mm": mm(r, k) for k in ("H1", "H2", "H1_extrapolated", "H2_extrapolated", "H1_u", "H2_u")},
+        }
+        for name, r in (("modified-sine", confirmed["modified-sine"]), ("optimum", opt))
+    ]
     numerics = ROOT / "benchmarks" / "results" / "cfd_numerics.csv"
-    finest = next((r for r in read_csv(numerics) if r["case"] == "bottle" and r["curve"] == "modified-sine"
-                   and r["variant"] == FINEST[0] and int(r["cells_per_radius"]) == FINEST[1]), None)
+    finest = next(
+        (
+            r
+            for r in read_csv(numerics)
+            if r["case"] == "bottle"
+            and r["curve"] == "modified-sine"
+            and r["variant"] == FINEST[0]
+            and int(r["cells_per_radius"]) == FINEST[1]
+        ),
+        None,
+    )
     if finest is not None:
-        rows.append({"curve": "modified-sine at a 0.3 ms step", "id": "", "H1_mm": finest["H1_mm"],
-                     "H2_mm": finest["H2_mm"], "source": f"cfd_numerics.csv ({FINEST[0]})"})
+        rows.append(
+            {
+                "curve": "modified-sine at a 0.3 ms step",
+                "id": "",
+                "H1_mm": finest["H1_mm"],
+                "H2_mm": finest["H2_mm"],
+                "source": f"cfd_numerics.csv ({FINEST[0]})",
+            }
+        )
     with path.open("w", newline="") as fh:
         w = csv.DictWriter(fh, UNCERTAINTY)
         w.writeheader()
@@ -207,14 +260,21 @@ def write_uncertainty(confirmed: dict, optimum_id: str, path: Path) -> None:
 def run_plain(work: Path, p_res: Path, summary: dict, out: Path, log: Path) -> None:
     """Plain NSGA-II, same budget, mesh and seed; its optimum on the study mesh."""
     ran_before = (p_res / "report" / "optimum.json").exists()
-    wall = run_study(work, "bench-plain", ["mode=plain", "population=16", "surrogate_seeds={count: 0}",
-                                           "confirm={mesh: none}", "render=false"], log)
+    wall = run_study(
+        work,
+        "bench-plain",
+        ["mode=plain", "population=16", "surrogate_seeds={count: 0}", "confirm={mesh: none}", "render=false"],
+        log,
+    )
     if not ran_before:  # a resumed study's wall time is not the study's
         summary.setdefault("wall_s", {})["plain"] = wall
     copy_outputs(p_res, out / "cfd_study" / "plain", ["history.csv", "pareto.csv", "report/optimum.json"])
     p_opt = json.loads((p_res / "report" / "optimum.json").read_text())
-    summary["plain"] = {"optimum": p_opt, "study_mesh": study_mesh_result(work, "plain-optimum", p_res / p_opt["curve_csv"]),
-                        "evaluations_loop": int(read_csv(p_res / "history.csv")[-1]["evaluations"])}
+    summary["plain"] = {
+        "optimum": p_opt,
+        "study_mesh": study_mesh_result(work, "plain-optimum", p_res / p_opt["curve_csv"]),
+        "evaluations_loop": int(read_csv(p_res / "history.csv")[-1]["evaluations"]),
+    }
 
 
 def run_pendulum(work: Path, summary: dict, log: Path) -> None:
@@ -226,41 +286,79 @@ def run_pendulum(work: Path, summary: dict, log: Path) -> None:
     b = DEFAULT_BOTTLE
     l_tuned = tuned_pendulum(b.mode_wavenumber(b.rest_level), b.rest_level, PendulumParams()).l
     u_res = work / "results" / "bench-pendulum"
-    run_study(work, "bench-pendulum", ["evaluator=surrogate", "mode=plain", "generations=50", "population=36",
-                                       f"pendulum_l={l_tuned:.6g}", "confirm={mesh: none}"], log)
+    run_study(
+        work,
+        "bench-pendulum",
+        [
+            "evaluator=surrogate",
+            "mode=plain",
+            "generations=50",
+            "population=36",
+            f"pendulum_l={l_tuned:.6g}",
+            "confirm={mesh: none}",
+        ],
+        log,
+    )
     u_opt = json.loads((u_res / "report" / "optimum.json").read_text())
-    summary["pendulum"] = {"pendulum_l": l_tuned, "optimum": u_opt,
-                           "study_mesh": study_mesh_result(work, "pendulum-optimum", u_res / u_opt["curve_csv"])}
+    summary["pendulum"] = {
+        "pendulum_l": l_tuned,
+        "optimum": u_opt,
+        "study_mesh": study_mesh_result(work, "pendulum-optimum", u_res / u_opt["curve_csv"]),
+    }
 
 
 def write_table(s: dict, path: Path) -> None:
     ms = s["modified_sine_study_mesh"]
-    rows = [("modified sine", ms["H1"], ms["H2"]),
-            (f"screened optimum {s['screened']['optimum']['id']} ({s['screened']['optimum']['rule']})",
-             s["screened"]["study_mesh"]["H1"], s["screened"]["study_mesh"]["H2"]),
-            (f"plain NSGA-II optimum {s['plain']['optimum']['id']} ({s['plain']['optimum']['rule']})",
-             s["plain"]["study_mesh"]["H1"], s["plain"]["study_mesh"]["H2"]),
-            (f"retuned-pendulum surrogate pick {s['pendulum']['optimum']['id']} ({s['pendulum']['optimum']['rule']})",
-             s["pendulum"]["study_mesh"]["H1"], s["pendulum"]["study_mesh"]["H2"])]
+    rows = [
+        ("modified sine", ms["H1"], ms["H2"]),
+        (
+            f"screened optimum {s['screened']['optimum']['id']} ({s['screened']['optimum']['rule']})",
+            s["screened"]["study_mesh"]["H1"],
+            s["screened"]["study_mesh"]["H2"],
+        ),
+        (
+            f"plain NSGA-II optimum {s['plain']['optimum']['id']} ({s['plain']['optimum']['rule']})",
+            s["plain"]["study_mesh"]["H1"],
+            s["plain"]["study_mesh"]["H2"],
+        ),
+        (
+            f"retuned-pendulum surrogate pick {s['pendulum']['optimum']['id']} ({s['pendulum']['optimum']['rule']})",
+            s["pendulum"]["study_mesh"]["H1"],
+            s["pendulum"]["study_mesh"]["H2"],
+        ),
+    ]
     confirmed = [r for r in s["screened"]["confirmed"] if r["slot"] != "modified-sine" and r["status"] == "ok"]
     low_h2 = min(confirmed, key=lambda r: float(r["H2"]), default=None)
     bounded = [r for r in confirmed if float(r["H1"]) <= 0.75 * ms["H1"]]
     best_bounded = min(bounded, key=lambda r: float(r["H2"]), default=None)
-    for label, r in (("screened, confirmed point with the least H2", low_h2),
-                     ("screened, least H2 of the confirmed points with H1 at least 25 % below MS", best_bounded)):
+    for label, r in (
+        ("screened, confirmed point with the least H2", low_h2),
+        ("screened, least H2 of the confirmed points with H1 at least 25 % below MS", best_bounded),
+    ):
         if r is not None:
             rows.append((f"{label} ({r['id']})", float(r["H1"]), float(r["H2"])))
     lines = ["| curve (CFD, study mesh) | H1 (mm) | H2 (mm) | H1 vs MS | H2 vs MS |", "|---|---|---|---|---|"]
     for name, h1, h2 in rows:
-        lines.append(f"| {name} | {1e3 * h1:.2f} | {1e3 * h2:.2f} | {100 * (h1 / ms['H1'] - 1):+.0f} % | {100 * (h2 / ms['H2'] - 1):+.0f} % |")
+        lines.append(
+            f"| {name} | {1e3 * h1:.2f} | {1e3 * h2:.2f} | "
+            f"{100 * (h1 / ms['H1'] - 1):+.0f} % | {100 * (h2 / ms['H2'] - 1):+.0f} % |"
+        )
     ls = s["loop_smoke"]
-    lines += ["", "| loop (smoke mesh) | CFD runs | best H1 (mm) | best H2 (mm) | hypervolume (mm²) |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "| loop (smoke mesh) | CFD runs | best H1 (mm) | best H2 (mm) | hypervolume (mm²) |",
+        "|---|---|---|---|---|",
+    ]
     for k in ("screened", "plain"):
-        lines.append(f"| {k} | {s[k]['evaluations_loop']} | {1e3 * ls[k]['best_H1']:.2f} | {1e3 * ls[k]['best_H2']:.2f} | "
-                     f"{1e6 * ls[k]['hypervolume']:.2f} |")
-    lines.append(f"| screened / plain | | {ls['screened']['best_H1'] / ls['plain']['best_H1']:.3f} | "
-                 f"{ls['screened']['best_H2'] / ls['plain']['best_H2']:.3f} | "
-                 f"{ls['screened']['hypervolume'] / max(ls['plain']['hypervolume'], 1e-30):.3f} |")
+        lines.append(
+            f"| {k} | {s[k]['evaluations_loop']} | {1e3 * ls[k]['best_H1']:.2f} | {1e3 * ls[k]['best_H2']:.2f} | "
+            f"{1e6 * ls[k]['hypervolume']:.2f} |"
+        )
+    lines.append(
+        f"| screened / plain | | {ls['screened']['best_H1'] / ls['plain']['best_H1']:.3f} | "
+        f"{ls['screened']['best_H2'] / ls['plain']['best_H2']:.3f} | "
+        f"{ls['screened']['hypervolume'] / max(ls['plain']['hypervolume'], 1e-30):.3f} |"
+    )
     path.write_text("\n".join(lines) + "\n")
 
 

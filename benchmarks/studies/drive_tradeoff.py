@@ -30,8 +30,24 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 MS_PEAK_A, MS_PEAK_J = 5.528, 69.47
-COLUMNS = ["limit", "max_abs_A", "max_abs_J", "optimum", "H1_mm", "H2_mm", "ms_H1_mm", "ms_H2_mm", "H1_vs_ms", "H2_vs_ms",
-           "met_H1_margin", "peak_A", "peak_J", "peak_AV", "cfd_runs", "wall_s"]
+COLUMNS = [
+    "limit",
+    "max_abs_A",
+    "max_abs_J",
+    "optimum",
+    "H1_mm",
+    "H2_mm",
+    "ms_H1_mm",
+    "ms_H2_mm",
+    "H1_vs_ms",
+    "H2_vs_ms",
+    "met_H1_margin",
+    "peak_A",
+    "peak_J",
+    "peak_AV",
+    "cfd_runs",
+    "wall_s",
+]
 
 
 def study_row(results: Path, label: str, limits: dict, wall_s: float | None) -> dict:
@@ -46,12 +62,24 @@ def study_row(results: Path, label: str, limits: dict, wall_s: float | None) -> 
         runs = int(list(csv.DictReader(fh))[-1]["evaluations"])
     peaks = drive_peaks(read_curve_csv(results / "report" / "optimum_curve.csv").samples)
     H1, H2, m1, m2 = opt["H1"], opt["H2"], float(ms["H1"]), float(ms["H2"])
-    return {"limit": label, "max_abs_A": limits.get("max_abs_A", ""), "max_abs_J": limits.get("max_abs_J", ""),
-            "optimum": opt["id"], "H1_mm": f"{1e3 * H1:.2f}", "H2_mm": f"{1e3 * H2:.2f}", "ms_H1_mm": f"{1e3 * m1:.2f}",
-            "ms_H2_mm": f"{1e3 * m2:.2f}", "H1_vs_ms": f"{H1 / m1 - 1:+.3f}", "H2_vs_ms": f"{H2 / m2 - 1:+.3f}",
-            "met_H1_margin": opt.get("met", ""), "peak_A": f"{peaks['max_abs_A'][0]:.3f}",
-            "peak_J": f"{peaks['max_abs_J'][0]:.1f}", "peak_AV": f"{peaks['max_AV'][0]:.3f}", "cfd_runs": runs,
-            "wall_s": "" if wall_s is None else f"{wall_s:.0f}"}
+    return {
+        "limit": label,
+        "max_abs_A": limits.get("max_abs_A", ""),
+        "max_abs_J": limits.get("max_abs_J", ""),
+        "optimum": opt["id"],
+        "H1_mm": f"{1e3 * H1:.2f}",
+        "H2_mm": f"{1e3 * H2:.2f}",
+        "ms_H1_mm": f"{1e3 * m1:.2f}",
+        "ms_H2_mm": f"{1e3 * m2:.2f}",
+        "H1_vs_ms": f"{H1 / m1 - 1:+.3f}",
+        "H2_vs_ms": f"{H2 / m2 - 1:+.3f}",
+        "met_H1_margin": opt.get("met", ""),
+        "peak_A": f"{peaks['max_abs_A'][0]:.3f}",
+        "peak_J": f"{peaks['max_abs_J'][0]:.1f}",
+        "peak_AV": f"{peaks['max_AV'][0]:.3f}",
+        "cfd_runs": runs,
+        "wall_s": "" if wall_s is None else f"{wall_s:.0f}",
+    }
 
 
 def run_limited(workdir: Path, factor: float | None, jerk: float | None, log: Path) -> dict:
@@ -61,12 +89,28 @@ def run_limited(workdir: Path, factor: float | None, jerk: float | None, log: Pa
         limits, study, label = {}, "drive-none", "none"
         drive = "{max_abs_A: 1e6, max_abs_J: 1e9}"
     else:
-        limits = {"max_abs_A": round(factor * MS_PEAK_A, 4), **({"max_abs_J": round(jerk * MS_PEAK_J, 2)} if jerk else {})}
+        limits = {
+            "max_abs_A": round(factor * MS_PEAK_A, 4),
+            **({"max_abs_J": round(jerk * MS_PEAK_J, 2)} if jerk else {}),
+        }
         study = f"drive-A{factor:g}" + (f"-J{jerk:g}" if jerk else "")
         drive = "{" + ", ".join(f"{k}: {v}" for k, v in limits.items()) + "}"
         label = f"|A| <= {factor:g} x MS" + (f", |J| <= {jerk:g} x MS" if jerk else "")
-    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--rerun-incomplete", "--config", f"study={study}",
-           f"drive={drive}", "render=false", "early_stop=false", "confirm={step_ratio: 1}", "speedup={mesh: none}"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--cores",
+        "2",
+        "--rerun-incomplete",
+        "--config",
+        f"study={study}",
+        f"drive={drive}",
+        "render=false",
+        "early_stop=false",
+        "confirm={step_ratio: 1}",
+        "speedup={mesh: none}",
+    ]
     t0 = time.monotonic()
     with log.open("a") as fh:
         fh.write(f"$ {' '.join(cmd)}\n")
@@ -103,8 +147,13 @@ def write_outputs(rows: list[dict], out: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--factors", type=float, nargs="+", default=[1.0, 1.25, 1.5],
-                    help="limits on peak |A| as multiples of the modified sine's 5.528")
+    ap.add_argument(
+        "--factors",
+        type=float,
+        nargs="+",
+        default=[1.0, 1.25, 1.5],
+        help="limits on peak |A| as multiples of the modified sine's 5.528",
+    )
     ap.add_argument("--jerk-factor", type=float, default=None, help="also limit peak |J| to this multiple of 69.47")
     ap.add_argument("--none", action="store_true", help="run the unlimited study even when the file has its row")
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")

@@ -29,9 +29,22 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-COLUMNS = ["arm", "cfd_runs", "stopped_runs", "interfoam_s", "wall_s", "optimum_H1_mm", "optimum_H2_mm",
-           "optimum", "optimum_H1_as_run_mm", "optimum_H2_as_run_mm", "interfoam_wall_s", "loop_wall_s",
-           "confirm_interfoam_s", "load"]
+COLUMNS = [
+    "arm",
+    "cfd_runs",
+    "stopped_runs",
+    "interfoam_s",
+    "wall_s",
+    "optimum_H1_mm",
+    "optimum_H2_mm",
+    "optimum",
+    "optimum_H1_as_run_mm",
+    "optimum_H2_as_run_mm",
+    "interfoam_wall_s",
+    "loop_wall_s",
+    "confirm_interfoam_s",
+    "load",
+]
 
 
 def solver_seconds(jsons, kind: str = "cpu_s") -> float:
@@ -54,15 +67,22 @@ def arm_row(results: Path, arm: str, wall_s: float | None, load: str) -> dict:
     opt = json.loads((results / "report" / "optimum.json").read_text())
     summaries = sorted(results.glob("gen*/summary.json"))
     started = min(p.stat().st_mtime for p in results.iterdir())  # its first file (the surrogate seeds)
-    return {"arm": arm, "cfd_runs": runs, "stopped_runs": stopped,
-            "interfoam_s": f"{solver_seconds(results.glob('gen*/eval/*.json')):.0f}",
-            "interfoam_wall_s": f"{solver_seconds(results.glob('gen*/eval/*.json'), 'steps'):.0f}",
-            "loop_wall_s": f"{summaries[-1].stat().st_mtime - started:.0f}",
-            "wall_s": "" if wall_s is None else f"{wall_s:.0f}", "optimum_H1_mm": f"{1e3 * opt['H1']:.2f}",
-            "optimum_H2_mm": f"{1e3 * opt['H2']:.2f}", "optimum": opt["id"],
-            "optimum_H1_as_run_mm": f"{1e3 * opt.get('H1_as_run', opt['H1']):.2f}",
-            "optimum_H2_as_run_mm": f"{1e3 * opt.get('H2_as_run', opt['H2']):.2f}",
-            "confirm_interfoam_s": f"{solver_seconds(results.glob('confirm/*/*.json')):.0f}", "load": load}
+    return {
+        "arm": arm,
+        "cfd_runs": runs,
+        "stopped_runs": stopped,
+        "interfoam_s": f"{solver_seconds(results.glob('gen*/eval/*.json')):.0f}",
+        "interfoam_wall_s": f"{solver_seconds(results.glob('gen*/eval/*.json'), 'steps'):.0f}",
+        "loop_wall_s": f"{summaries[-1].stat().st_mtime - started:.0f}",
+        "wall_s": "" if wall_s is None else f"{wall_s:.0f}",
+        "optimum_H1_mm": f"{1e3 * opt['H1']:.2f}",
+        "optimum_H2_mm": f"{1e3 * opt['H2']:.2f}",
+        "optimum": opt["id"],
+        "optimum_H1_as_run_mm": f"{1e3 * opt.get('H1_as_run', opt['H1']):.2f}",
+        "optimum_H2_as_run_mm": f"{1e3 * opt.get('H2_as_run', opt['H2']):.2f}",
+        "confirm_interfoam_s": f"{solver_seconds(results.glob('confirm/*/*.json')):.0f}",
+        "load": load,
+    }
 
 
 def main(argv=None) -> int:
@@ -70,9 +90,13 @@ def main(argv=None) -> int:
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
     ap.add_argument("--arms", nargs="+", default=["off", "on"], choices=["off", "on"])
-    ap.add_argument("--off-config", nargs="*", default=[],
-                    help="more --config items for the off arm only (e.g. 'confirm={step_ratio: 1}' render=false: "
-                         "its confirmation at the mesh's own step, compared with the on arm's as-run values)")
+    ap.add_argument(
+        "--off-config",
+        nargs="*",
+        default=[],
+        help="more --config items for the off arm only (e.g. 'confirm={step_ratio: 1}' render=false: "
+        "its confirmation at the mesh's own step, compared with the on arm's as-run values)",
+    )
     args = ap.parse_args(argv)
     out_csv = args.out / "early_stop.csv"
     rows = {}
@@ -85,8 +109,18 @@ def main(argv=None) -> int:
         study = f"es-{arm}"
         results = args.workdir / "results" / study
         fresh = not (results / "report" / "optimum.json").exists()
-        cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--rerun-incomplete", "--config", f"study={study}",
-               f"early_stop={'true' if arm == 'on' else 'false'}", *(args.off_config if arm == "off" else [])]
+        cmd = [
+            sys.executable,
+            "-m",
+            "snakemake",
+            "--cores",
+            "2",
+            "--rerun-incomplete",
+            "--config",
+            f"study={study}",
+            f"early_stop={'true' if arm == 'on' else 'false'}",
+            *(args.off_config if arm == "off" else []),
+        ]
         load = f"{os.getloadavg()[0]:.2f}"
         t0 = time.monotonic()
         with log.open("a") as fh:

@@ -36,13 +36,24 @@ ROOT = Path(__file__).resolve().parents[2]
 SCALES = (0.9, 1.0, 1.1)
 LEVELS = (0.020, 0.025, 0.030)
 POINT_COLUMNS = ["curve", "t_f_scale", "rest_level_mm", "mesh", "status", "H1_mm", "H2_mm"]
-WORST_COLUMNS = ["curve", "worst_H1_mm", "worst_H1_at", "worst_H2_mm", "worst_H2_at", "all_ok", "design_H1_mm",
-                 "design_H2_mm", "worst_H1_vs_ms", "worst_H2_vs_ms", "design_H1_vs_ms", "design_H2_vs_ms"]
+WORST_COLUMNS = [
+    "curve",
+    "worst_H1_mm",
+    "worst_H1_at",
+    "worst_H2_mm",
+    "worst_H2_at",
+    "all_ok",
+    "design_H1_mm",
+    "design_H2_mm",
+    "worst_H1_vs_ms",
+    "worst_H2_vs_ms",
+    "design_H1_vs_ms",
+    "design_H2_vs_ms",
+]
 
 
 def default_settings():
     import yaml
-
     from sloshopt.study.config import StudySettings
 
     return StudySettings.from_config(yaml.safe_load((ROOT / "config" / "config.yaml").read_text()))
@@ -52,8 +63,10 @@ def curves(work: Path, out: Path) -> dict:
     from sloshopt.curves.curve import read_curve_csv
     from sloshopt.curves.standard import standard_curve
 
-    found = {"modified-sine": standard_curve("modified-sine"),
-             "point optimum": read_curve_csv(ROOT / "benchmarks" / "results" / "cfd_study_optimum.csv")}
+    found = {
+        "modified-sine": standard_curve("modified-sine"),
+        "point optimum": read_curve_csv(ROOT / "benchmarks" / "results" / "cfd_study_optimum.csv"),
+    }
     robust = out / "optimum.csv"
     if robust.exists():
         found["robust optimum"] = read_curve_csv(robust)
@@ -86,8 +99,16 @@ def evaluate_at(jobs: list[tuple], cache: Path) -> dict:
 def stage_study(work: Path, out: Path, log: Path) -> None:
     study = work / "results" / "cfd-robust"
     done = (study / "report" / "optimum.json").exists()
-    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--rerun-incomplete", "--configfile",
-           str(ROOT / "config" / "robust.yaml")]
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--cores",
+        "2",
+        "--rerun-incomplete",
+        "--configfile",
+        str(ROOT / "config" / "robust.yaml"),
+    ]
     t0 = time.monotonic()
     with log.open("a") as fh:
         fh.write(f"$ {' '.join(cmd)}\n")
@@ -111,9 +132,17 @@ def write_confirmed_points(study: Path, path: Path) -> None:
     rows = []
     for row in read_csv(study / "confirm" / "confirmed.csv"):
         for p in read_result(study / "confirm" / "eval" / f"{row['slot']}.json").info["points"]:
-            rows.append({"slot": row["slot"], "id": row["id"], "t_f_scale": p["t_f_scale"],
-                         "rest_level_mm": "" if p["rest_level"] is None else f"{1e3 * p['rest_level']:g}",
-                         "status": p["status"], "H1_mm": f"{1e3 * p['H1']:.3f}", "H2_mm": f"{1e3 * p['H2']:.3f}"})
+            rows.append(
+                {
+                    "slot": row["slot"],
+                    "id": row["id"],
+                    "t_f_scale": p["t_f_scale"],
+                    "rest_level_mm": "" if p["rest_level"] is None else f"{1e3 * p['rest_level']:g}",
+                    "status": p["status"],
+                    "H1_mm": f"{1e3 * p['H1']:.3f}",
+                    "H2_mm": f"{1e3 * p['H2']:.3f}",
+                }
+            )
     write_csv(path, ["slot", "id", "t_f_scale", "rest_level_mm", "status", "H1_mm", "H2_mm"], rows)
 
 
@@ -127,10 +156,21 @@ def stage_points(work: Path, out: Path) -> list[dict]:
 
     cs = curves(work, out)
     points = [OperatingPoint(s, h) for s in SCALES for h in LEVELS]
-    results = evaluate_at([(n, c, p, "smoke") for n, c in cs.items() for p in points], work / "results" / "envelope-bench")
-    rows = [{"curve": n, "t_f_scale": p.t_f_scale, "rest_level_mm": f"{1e3 * p.rest_level:g}", "mesh": m,
-             "status": str(r.status), "H1_mm": f"{1e3 * r.H1:.3f}", "H2_mm": f"{1e3 * r.H2:.3f}"}
-            for (n, p, m), r in results.items()]
+    results = evaluate_at(
+        [(n, c, p, "smoke") for n, c in cs.items() for p in points], work / "results" / "envelope-bench"
+    )
+    rows = [
+        {
+            "curve": n,
+            "t_f_scale": p.t_f_scale,
+            "rest_level_mm": f"{1e3 * p.rest_level:g}",
+            "mesh": m,
+            "status": str(r.status),
+            "H1_mm": f"{1e3 * r.H1:.3f}",
+            "H2_mm": f"{1e3 * r.H2:.3f}",
+        }
+        for (n, p, m), r in results.items()
+    ]
     write_csv(out / "points.csv", POINT_COLUMNS, rows)
     write_csv(out / "worst.csv", WORST_COLUMNS, worst_rows(rows))
     plot_points(rows, out / "envelope.png")
@@ -146,10 +186,16 @@ def worst_rows(rows: list[dict]) -> list[dict]:
         h1 = max(sel, key=lambda r: float(r["H1_mm"]))
         h2 = max(sel, key=lambda r: float(r["H2_mm"]))
         design = next(r for r in sel if float(r["t_f_scale"]) == 1.0 and float(r["rest_level_mm"]) == 25.0)
-        out[name] = {"curve": name, "worst_H1_mm": h1["H1_mm"], "worst_H1_at": f"tf{h1['t_f_scale']}-{h1['rest_level_mm']}mm",
-                     "worst_H2_mm": h2["H2_mm"], "worst_H2_at": f"tf{h2['t_f_scale']}-{h2['rest_level_mm']}mm",
-                     "all_ok": all(r["status"] == "ok" for r in sel),
-                     "design_H1_mm": design["H1_mm"], "design_H2_mm": design["H2_mm"]}
+        out[name] = {
+            "curve": name,
+            "worst_H1_mm": h1["H1_mm"],
+            "worst_H1_at": f"tf{h1['t_f_scale']}-{h1['rest_level_mm']}mm",
+            "worst_H2_mm": h2["H2_mm"],
+            "worst_H2_at": f"tf{h2['t_f_scale']}-{h2['rest_level_mm']}mm",
+            "all_ok": all(r["status"] == "ok" for r in sel),
+            "design_H1_mm": design["H1_mm"],
+            "design_H2_mm": design["H2_mm"],
+        }
     ms = out["modified-sine"]
     for r in out.values():
         for key in ("worst_H1", "worst_H2", "design_H1", "design_H2"):
@@ -172,12 +218,26 @@ def stage_worst(work: Path, out: Path, rows: list[dict]) -> None:
 
     cs = curves(work, out)
     at = {OperatingPoint(*w) for name, w in worst_points(rows).items() if name != "point optimum"}
-    results = evaluate_at([(n, c, p, "study") for n, c in cs.items() for p in sorted(at, key=lambda p: p.label)],
-                          work / "results" / "envelope-bench")
-    write_csv(out / "worst_study.csv", POINT_COLUMNS,
-              [{"curve": n, "t_f_scale": p.t_f_scale, "rest_level_mm": f"{1e3 * p.rest_level:g}", "mesh": m,
-                "status": str(r.status), "H1_mm": f"{1e3 * r.H1:.3f}", "H2_mm": f"{1e3 * r.H2:.3f}"}
-               for (n, p, m), r in results.items()])
+    results = evaluate_at(
+        [(n, c, p, "study") for n, c in cs.items() for p in sorted(at, key=lambda p: p.label)],
+        work / "results" / "envelope-bench",
+    )
+    write_csv(
+        out / "worst_study.csv",
+        POINT_COLUMNS,
+        [
+            {
+                "curve": n,
+                "t_f_scale": p.t_f_scale,
+                "rest_level_mm": f"{1e3 * p.rest_level:g}",
+                "mesh": m,
+                "status": str(r.status),
+                "H1_mm": f"{1e3 * r.H1:.3f}",
+                "H2_mm": f"{1e3 * r.H2:.3f}",
+            }
+            for (n, p, m), r in results.items()
+        ],
+    )
 
 
 def stage_speedup(work: Path, out: Path, log: Path) -> None:
@@ -185,14 +245,30 @@ def stage_speedup(work: Path, out: Path, log: Path) -> None:
     in ``speedup.json`` as it ends."""
     path = out / "speedup.json"
     found = json.loads(path.read_text()) if path.exists() else {}
-    specs = {"point optimum": ROOT / "benchmarks" / "results" / "cfd_study_optimum.csv", "robust optimum": out / "optimum.csv"}
+    specs = {
+        "point optimum": ROOT / "benchmarks" / "results" / "cfd_study_optimum.csv",
+        "robust optimum": out / "optimum.csv",
+    }
     todo = [(name, spec) for name, spec in specs.items() if name not in found and spec.exists()]
 
     def one(job):
         name, spec = job
-        cmd = [str(Path(sys.executable).with_name("sloshopt")), "speedup", str(spec), "--evaluator", "cfd", "--mesh", "study",
-               "--config", str(ROOT / "config" / "config.yaml"), "--tol", "0.01", "--json",
-               "--out", str(work / "results" / "envelope-bench" / f"speedup-{name.replace(' ', '_')}")]
+        cmd = [
+            str(Path(sys.executable).with_name("sloshopt")),
+            "speedup",
+            str(spec),
+            "--evaluator",
+            "cfd",
+            "--mesh",
+            "study",
+            "--config",
+            str(ROOT / "config" / "config.yaml"),
+            "--tol",
+            "0.01",
+            "--json",
+            "--out",
+            str(work / "results" / "envelope-bench" / f"speedup-{name.replace(' ', '_')}"),
+        ]
         with log.open("a") as fh:
             proc = subprocess.run(cmd, cwd=work, stdout=subprocess.PIPE, stderr=fh, text=True)
         found[name] = json.loads(proc.stdout)
@@ -206,14 +282,20 @@ def stage_speedup(work: Path, out: Path, log: Path) -> None:
 def plot_speedups(found: dict, out: Path) -> None:
     """``speedup-<optimum>.png``: each optimum's probes on ``study`` against the modified sine's design values."""
     import numpy as np
-
     from sloshopt.figures.speedup import plot_speedup, probe_rows
 
     for name, sp in found.items():
         probes = probe_rows(sp["probes"])
         reference = np.array([[sp["design_t_f_s"], sp["reference_H1"], sp["reference_H2"]]])
-        plot_speedup(sp["design_t_f_s"], probes, reference, sp, out / f"speedup-{name.replace(' ', '_')}.png",
-                     units=sp["units"], labels=(name, "modified sine"))
+        plot_speedup(
+            sp["design_t_f_s"],
+            probes,
+            reference,
+            sp,
+            out / f"speedup-{name.replace(' ', '_')}.png",
+            units=sp["units"],
+            labels=(name, "modified sine"),
+        )
 
 
 def write_csv(path: Path, columns: list[str], rows: list[dict]) -> None:
@@ -233,11 +315,21 @@ def plot_points(rows: list[dict], path: Path) -> None:
     styles = dict(zip(levels, ("--", "-", ":")))
     for c, name in enumerate(dict.fromkeys(r["curve"] for r in rows)):
         for level in levels:
-            sel = sorted((r for r in rows if r["curve"] == name and r["rest_level_mm"] == level and r["status"] == "ok"),
-                         key=lambda r: float(r["t_f_scale"]))
+            sel = sorted(
+                (r for r in rows if r["curve"] == name and r["rest_level_mm"] == level and r["status"] == "ok"),
+                key=lambda r: float(r["t_f_scale"]),
+            )
             for ax, key in zip(axes, ("H1_mm", "H2_mm")):
-                ax.plot([float(r["t_f_scale"]) for r in sel], [float(r[key]) for r in sel], "o", ls=styles.get(level, "-"),
-                        color=f"C{c}", lw=1.1, ms=4, label=f"{name}, rest {level} mm")
+                ax.plot(
+                    [float(r["t_f_scale"]) for r in sel],
+                    [float(r[key]) for r in sel],
+                    "o",
+                    ls=styles.get(level, "-"),
+                    color=f"C{c}",
+                    lw=1.1,
+                    ms=4,
+                    label=f"{name}, rest {level} mm",
+                )
     for ax, key in zip(axes, ("H1 (mm)", "H2 (mm)")):
         ax.set_xlabel("index time / design t_f (dwell kept)")
         ax.set_ylabel(f"{key}, smoke")
@@ -251,8 +343,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workdir", type=Path, default=ROOT, help="where the study and runs go (a copy of the repository)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "envelope")
-    ap.add_argument("--stages", nargs="+", default=["study", "points", "worst", "speedup"],
-                    choices=["study", "points", "worst", "speedup"])
+    ap.add_argument(
+        "--stages",
+        nargs="+",
+        default=["study", "points", "worst", "speedup"],
+        choices=["study", "points", "worst", "speedup"],
+    )
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     log = args.workdir / "results" / "envelope-bench.log"

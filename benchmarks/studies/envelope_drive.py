@@ -33,8 +33,22 @@ ROOT = Path(__file__).resolve().parents[2]
 MS_PEAK_A, MS_PEAK_J, JERK_FACTOR = 5.528, 69.47, 10.0
 ENVELOPE = "envelope={t_f_scale: [0.9, 1.0, 1.1]}"
 H1_MARGIN, H2_TARGET = 0.25, 0.50
-COLUMNS = ["limit", "max_abs_A", "max_abs_J", "population", "generations", "curves", "seed", "ms_H1_rad", "ms_H2_rad",
-           "least_H1_vs_ms", "least_H2_vs_ms", "H2_vs_ms_within_H1_margin", "meets_both", "pareto_size"]
+COLUMNS = [
+    "limit",
+    "max_abs_A",
+    "max_abs_J",
+    "population",
+    "generations",
+    "curves",
+    "seed",
+    "ms_H1_rad",
+    "ms_H2_rad",
+    "least_H1_vs_ms",
+    "least_H2_vs_ms",
+    "H2_vs_ms_within_H1_margin",
+    "meets_both",
+    "pareto_size",
+]
 
 
 def study_name(factor: float | None, population: int, generations: int, seed: int) -> str:
@@ -47,11 +61,27 @@ def run_study(workdir: Path, factor: float | None, population: int, generations:
     results = workdir / "results" / study
     if (results / "pareto.csv").exists():
         return results
-    drive = ("{max_abs_A: 1e6, max_abs_J: 1e9}" if factor is None else
-             f"{{max_abs_A: {round(factor * MS_PEAK_A, 4)}, max_abs_J: {round(JERK_FACTOR * MS_PEAK_J, 2)}}}")
-    cmd = [sys.executable, "-m", "snakemake", "--cores", "1", "--config", "evaluator=surrogate", f"study={study}",
-           f"population={population}", f"generations={generations}", f"seed={seed}", ENVELOPE, f"drive={drive}",
-           "speedup={mesh: none}"]
+    drive = (
+        "{max_abs_A: 1e6, max_abs_J: 1e9}"
+        if factor is None
+        else f"{{max_abs_A: {round(factor * MS_PEAK_A, 4)}, max_abs_J: {round(JERK_FACTOR * MS_PEAK_J, 2)}}}"
+    )
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--cores",
+        "1",
+        "--config",
+        "evaluator=surrogate",
+        f"study={study}",
+        f"population={population}",
+        f"generations={generations}",
+        f"seed={seed}",
+        ENVELOPE,
+        f"drive={drive}",
+        "speedup={mesh: none}",
+    ]
     with log.open("a") as fh:
         fh.write(f"$ {' '.join(cmd)}\n")
         fh.flush()
@@ -85,15 +115,22 @@ def study_row(results: Path, factor: float | None, population: int, generations:
     pts = front(results, ms)
     inside = [h2 for h1, h2 in pts if h1 <= 1 - H1_MARGIN]
     least = (f"{min(h1 for h1, _ in pts) - 1:+.3f}", f"{min(h2 for _, h2 in pts) - 1:+.3f}") if pts else ("", "")
-    return {"limit": "none" if factor is None else f"|A| <= {factor:g} x MS, |J| <= {JERK_FACTOR:g} x MS",
-            "max_abs_A": "" if factor is None else round(factor * MS_PEAK_A, 4),
-            "max_abs_J": "" if factor is None else round(JERK_FACTOR * MS_PEAK_J, 2),
-            "population": population, "generations": generations, "curves": population * generations, "seed": seed,
-            "ms_H1_rad": f"{ms[0]:.4f}" if pts else "", "ms_H2_rad": f"{ms[1]:.4f}" if pts else "",
-            "least_H1_vs_ms": least[0], "least_H2_vs_ms": least[1],
-            "H2_vs_ms_within_H1_margin": f"{min(inside) - 1:+.3f}" if inside else "",
-            "meets_both": any(h1 <= 1 - H1_MARGIN and h2 <= 1 - H2_TARGET for h1, h2 in pts),
-            "pareto_size": len(pts)}
+    return {
+        "limit": "none" if factor is None else f"|A| <= {factor:g} x MS, |J| <= {JERK_FACTOR:g} x MS",
+        "max_abs_A": "" if factor is None else round(factor * MS_PEAK_A, 4),
+        "max_abs_J": "" if factor is None else round(JERK_FACTOR * MS_PEAK_J, 2),
+        "population": population,
+        "generations": generations,
+        "curves": population * generations,
+        "seed": seed,
+        "ms_H1_rad": f"{ms[0]:.4f}" if pts else "",
+        "ms_H2_rad": f"{ms[1]:.4f}" if pts else "",
+        "least_H1_vs_ms": least[0],
+        "least_H2_vs_ms": least[1],
+        "H2_vs_ms_within_H1_margin": f"{min(inside) - 1:+.3f}" if inside else "",
+        "meets_both": any(h1 <= 1 - H1_MARGIN and h2 <= 1 - H2_TARGET for h1, h2 in pts),
+        "pareto_size": len(pts),
+    }
 
 
 def plot(fronts: dict, out: Path) -> None:
@@ -110,11 +147,19 @@ def plot(fronts: dict, out: Path) -> None:
         for (lab, curves, seed), pts in fronts.items():
             if lab == label and pts:
                 pts = sorted(pts)
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-" if curves == largest else "o:",
-                        ms=3 if curves == largest else 2, color=f"C{seeds.index(seed)}",
-                        alpha=1.0 if curves == largest else 0.6, label=f"seed {seed}, {curves} curves")
+                ax.plot(
+                    [p[0] for p in pts],
+                    [p[1] for p in pts],
+                    "o-" if curves == largest else "o:",
+                    ms=3 if curves == largest else 2,
+                    color=f"C{seeds.index(seed)}",
+                    alpha=1.0 if curves == largest else 0.6,
+                    label=f"seed {seed}, {curves} curves",
+                )
         if not any(pts for (lab, _, _), pts in fronts.items() if lab == label):
-            ax.text(0.72, 0.5, "no curve found\nwithin these limits\nat t_f x 0.9", ha="center", va="center", fontsize=8)
+            ax.text(
+                0.72, 0.5, "no curve found\nwithin these limits\nat t_f x 0.9", ha="center", va="center", fontsize=8
+            )
         ax.fill_between([0, 1 - H1_MARGIN], 0, 1 - H2_TARGET, color="C7", alpha=0.15, label="−25 % H1 and −50 % H2")
         ax.plot([1], [1], "k*", label="modified sine")
         ax.set_title(label, fontsize=8)
@@ -123,14 +168,21 @@ def plot(fronts: dict, out: Path) -> None:
         ax.set_ylim(0, 1.05)
     axes[0].set_ylabel("worst-case H2 / modified sine's")
     axes[0].legend(fontsize=6)
-    fig.suptitle("Surrogate robust studies over t_f x 0.9-1.1: worst-case fronts against the modified sine's", fontsize=9)
+    fig.suptitle(
+        "Surrogate robust studies over t_f x 0.9-1.1: worst-case fronts against the modified sine's", fontsize=9
+    )
     save(fig, out / "envelope_drive.png")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--factors", type=float, nargs="+", default=[1.0, 1.25, 1.5],
-                    help="limits on peak |A| as multiples of the modified sine's 5.528 (and 'none' always)")
+    ap.add_argument(
+        "--factors",
+        type=float,
+        nargs="+",
+        default=[1.0, 1.25, 1.5],
+        help="limits on peak |A| as multiples of the modified sine's 5.528 (and 'none' always)",
+    )
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--budgets", nargs="+", default=["16x7", "40x30"], help="population x generations")
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")

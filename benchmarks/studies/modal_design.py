@@ -46,20 +46,33 @@ import numpy as np
 from scipy import special
 from scipy.linalg import null_space
 from scipy.optimize import minimize
-
 from sloshopt.curves.curve import Curve, grid, write_curve_csv
+from sloshopt.curves.specs import resolve_spec
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, have_interfoam
 from sloshopt.foam.levels import wall_face_levels
 from sloshopt.physics.modal import linear_levels
 from sloshopt.physics.motion import MotionParams
-from sloshopt.curves.specs import resolve_spec
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 OUT = RESULTS / "modal_design"
 OPTIMUM = RESULTS / "cfd_study_optimum.csv"
-FIELDS = ("curve", "harmonics", "amax", "h1_bound_mm", "peak_A", "linear_H1_mm", "linear_H2_mm", "status",
-          "H1_mm", "H2_mm", "H1_vs_ms_pct", "H2_vs_ms_pct", "wall_time_s", "load")
+FIELDS = (
+    "curve",
+    "harmonics",
+    "amax",
+    "h1_bound_mm",
+    "peak_A",
+    "linear_H1_mm",
+    "linear_H2_mm",
+    "status",
+    "H1_mm",
+    "H2_mm",
+    "H1_vs_ms_pct",
+    "H2_vs_ms_pct",
+    "wall_time_s",
+    "load",
+)
 AZIMUTHAL = RESULTS / "modal_design_azimuthal.csv"
 MODES = (0, 1, 2, 3)
 SCALES = (0.95, 1.0, 1.05)
@@ -72,8 +85,14 @@ def sine_series(a: np.ndarray, T: np.ndarray) -> np.ndarray:
     """S, V, A, J (4, n) of A(T) = sum_k a_k sin(pi k T), k = 1..len(a), from S(0) = V(0) = 0."""
     w = np.pi * np.arange(1, len(a) + 1)[:, None]
     a = np.asarray(a, dtype=float)[:, None]
-    return np.stack([(a * (T - np.sin(w * T) / w) / w).sum(0), (a * (1 - np.cos(w * T)) / w).sum(0),
-                     (a * np.sin(w * T)).sum(0), (a * w * np.cos(w * T)).sum(0)])
+    return np.stack(
+        [
+            (a * (T - np.sin(w * T) / w) / w).sum(0),
+            (a * (1 - np.cos(w * T)) / w).sum(0),
+            (a * np.sin(w * T)).sum(0),
+            (a * w * np.cos(w * T)).sum(0),
+        ]
+    )
 
 
 def design(K: int, amax: float | None, h1: float, motion: MotionParams, starts: int = 3, seed: int = 1) -> np.ndarray:
@@ -132,26 +151,34 @@ def design(K: int, amax: float | None, h1: float, motion: MotionParams, starts: 
         _, J, L = parts(x)
         late, every = sampled(L)
         z = np.zeros((basis[:, 1, inner].shape[1], 1))
-        out = [np.hstack([-1e3 * J[:, late].T, 1e3 * np.ones((late.size, 1))]),
-               np.hstack([-1e3 * J[:, every].T, np.zeros((every.size, 1))]),
-               np.hstack([basis[:, 1, inner].T, z])]
+        out = [
+            np.hstack([-1e3 * J[:, late].T, 1e3 * np.ones((late.size, 1))]),
+            np.hstack([-1e3 * J[:, every].T, np.zeros((every.size, 1))]),
+            np.hstack([basis[:, 1, inner].T, z]),
+        ]
         if amax is not None:
             out += [np.hstack([-basis[:, 2, inner].T, z]), np.hstack([basis[:, 2, inner].T, z])]
         return np.vstack(out)
 
     # Starts: the optimum and the modified sine projected on the family (least squares in A), and noise.
     B = basis[:, 2].T
-    proj = [np.linalg.lstsq(B, resolve_spec(s).samples[2] - base[2], rcond=None)[0]
-            for s in (str(OPTIMUM), "modified-sine")]
+    proj = [
+        np.linalg.lstsq(B, resolve_spec(s).samples[2] - base[2], rcond=None)[0] for s in (str(OPTIMUM), "modified-sine")
+    ]
     rng = np.random.default_rng(seed)
     best, best_h2 = None, np.inf
     for i in range(starts):
         c = proj[i] if i < len(proj) else proj[0] + rng.normal(0.0, 1.0, m)
         for bound[0] in (1.6 * h1, 1.3 * h1, 1.15 * h1, h1):  # tighten the H1 bound step by step
             h, _, L = parts(np.r_[c, 0.0])
-            res = minimize(lambda x: 1e3 * x[-1], np.r_[c, h[L].max()], jac=lambda x: np.r_[np.zeros(m), 1e3],
-                           method="SLSQP", constraints=[{"type": "ineq", "fun": fun, "jac": jac}],
-                           options={"maxiter": 300, "ftol": 1e-9})
+            res = minimize(
+                lambda x: 1e3 * x[-1],
+                np.r_[c, h[L].max()],
+                jac=lambda x: np.r_[np.zeros(m), 1e3],
+                method="SLSQP",
+                constraints=[{"type": "ineq", "fun": fun, "jac": jac}],
+                options={"maxiter": 300, "ftol": 1e-9},
+            )
             c = res.x[:-1]
         h, _, L = parts(np.r_[c, 0.0])
         feasible = fun(np.r_[c, h[L].max()]).min() > -1e-3
@@ -167,10 +194,21 @@ def run_cfd(curve: Curve, mesh: str, work: Path) -> dict:
     load = os.getloadavg()[0]
     r = CFDEvaluator(CFDSettings(mesh=mesh, work_dir=work, wall_limit_s=3600)).evaluate([curve])[0]
     if r.series.size:
-        np.savetxt(OUT / f"{curve.name}.series.csv", np.c_[r.t, 1e3 * r.series], delimiter=",",
-                   header="t_s,h_max_mm", comments="", fmt="%.6g")
-    return {"status": str(r.status), "H1_mm": round(1e3 * r.H1, 3), "H2_mm": round(1e3 * r.H2, 3),
-            "wall_time_s": r.info.get("wall_time_s"), "load": round(load, 2)}
+        np.savetxt(
+            OUT / f"{curve.name}.series.csv",
+            np.c_[r.t, 1e3 * r.series],
+            delimiter=",",
+            header="t_s,h_max_mm",
+            comments="",
+            fmt="%.6g",
+        )
+    return {
+        "status": str(r.status),
+        "H1_mm": round(1e3 * r.H1, 3),
+        "H2_mm": round(1e3 * r.H2, 3),
+        "wall_time_s": r.info.get("wall_time_s"),
+        "load": round(load, 2),
+    }
 
 
 def azimuthal_modes(case_dir: Path) -> dict:
@@ -221,8 +259,13 @@ def plot(out_png: Path) -> None:
     left.plot([0, top], [0, top], color="0.6", lw=0.8, ls="--", label="CFD = linear")
     ms = next(float(r["H2_mm"]) for r in rows if r["curve"] == "modified-sine")
     left.axhline(ms / 3, color="C2", lw=0.8, label="the paper's margin: 67 % below the modified sine")
-    left.set(xlabel="linear theory H2 (mm)", ylabel="CFD H2, study mesh (mm)", xlim=(0, top), ylim=(0, top),
-             title="designed curves (red), the optimum and the modified sine")
+    left.set(
+        xlabel="linear theory H2 (mm)",
+        ylabel="CFD H2, study mesh (mm)",
+        xlim=(0, top),
+        ylim=(0, top),
+        title="designed curves (red), the optimum and the modified sine",
+    )
     left.legend(fontsize=8)
     for r in rows:
         if r["curve"] == "modified-sine":
@@ -240,20 +283,37 @@ def plot(out_png: Path) -> None:
         right.text(f, right.get_ylim()[1] * 0.02, f" m={m} {f:.2f} Hz", rotation=90, fontsize=7, va="bottom")
     f1 = mode_frequency(special.jnp_zeros(1, 1)[0])
     right.axvline(2 * f1, color="0.5", lw=0.8, ls="--")
-    right.text(2 * f1, right.get_ylim()[1] * 0.02, " twice m=1: a standing m=1 wave in h_max",
-               rotation=90, fontsize=7, va="bottom")
-    right.set(xlim=(0, 15), xlabel=f"frequency (Hz; resolution {1 / (1.5 - T_R):.1f} Hz)",
-              ylabel="amplitude of h_max(t) - mean over [t_r, t_c] (mm)",
-              title="the residual's spectrum (t >= t_r)")
+    right.text(
+        2 * f1,
+        right.get_ylim()[1] * 0.02,
+        " twice m=1: a standing m=1 wave in h_max",
+        rotation=90,
+        fontsize=7,
+        va="bottom",
+    )
+    right.set(
+        xlim=(0, 15),
+        xlabel=f"frequency (Hz; resolution {1 / (1.5 - T_R):.1f} Hz)",
+        ylabel="amplitude of h_max(t) - mean over [t_r, t_c] (mm)",
+        title="the residual's spectrum (t >= t_r)",
+    )
     right.legend(fontsize=7)
     if AZIMUTHAL.exists():
         az = list(csv.DictReader(open(AZIMUTHAL)))
         width = 0.8 / len(az)
         for k, r in enumerate(az):
-            modes.bar(np.array(MODES) + (k - (len(az) - 1) / 2) * width, [float(r[f"m{m}_mm"]) for m in MODES],
-                      width, label=r["curve"])
-        modes.set(xticks=MODES, xticklabels=[f"m = {m}" for m in MODES], ylabel="largest amplitude over [t_r, t_c] (mm)",
-                  title="the residual at the wall, by azimuthal mode")
+            modes.bar(
+                np.array(MODES) + (k - (len(az) - 1) / 2) * width,
+                [float(r[f"m{m}_mm"]) for m in MODES],
+                width,
+                label=r["curve"],
+            )
+        modes.set(
+            xticks=MODES,
+            xticklabels=[f"m = {m}" for m in MODES],
+            ylabel="largest amplitude over [t_r, t_c] (mm)",
+            title="the residual at the wall, by azimuthal mode",
+        )
         modes.legend(fontsize=7)
     fig.savefig(out_png, dpi=130)
 
@@ -264,10 +324,18 @@ def main(argv=None) -> int:
     ap.add_argument("--mesh", default="study")
     ap.add_argument("--work-dir", default="/tmp/sloshopt-modal-design")
     ap.add_argument("--plot", action="store_true", help="run nothing: draw modal_design.png from the CSVs")
-    ap.add_argument("--azimuthal", action="store_true",
-                    help="run nothing: the azimuthal modes of the cases left in --work-dir, then the figure")
-    ap.add_argument("--modes-of", nargs="+", type=Path, metavar="CASE_DIR",
-                    help="run nothing: print the azimuthal modes of these run cases (e.g. sloshopt evaluate's)")
+    ap.add_argument(
+        "--azimuthal",
+        action="store_true",
+        help="run nothing: the azimuthal modes of the cases left in --work-dir, then the figure",
+    )
+    ap.add_argument(
+        "--modes-of",
+        nargs="+",
+        type=Path,
+        metavar="CASE_DIR",
+        help="run nothing: print the azimuthal modes of these run cases (e.g. sloshopt evaluate's)",
+    )
     args = ap.parse_args(argv)
     if args.modes_of:
         for case in args.modes_of:
@@ -301,10 +369,17 @@ def main(argv=None) -> int:
     for curve, extra in todo:
         lin = linear_levels(curve.samples[None], motion, RADIUS, DEPTH, T_R)
         cfd = run_cfd(curve, args.mesh, Path(args.work_dir) / curve.name)
-        rows.append({"curve": curve.name, **{"harmonics": "", "amax": "", "h1_bound_mm": ""}, **extra,
-                     "peak_A": round(float(np.abs(curve.samples[2]).max()), 3),
-                     "linear_H1_mm": round(1e3 * float(lin.H1[0]), 3), "linear_H2_mm": round(1e3 * float(lin.H2[0]), 3),
-                     **cfd})
+        rows.append(
+            {
+                "curve": curve.name,
+                **{"harmonics": "", "amax": "", "h1_bound_mm": ""},
+                **extra,
+                "peak_A": round(float(np.abs(curve.samples[2]).max()), 3),
+                "linear_H1_mm": round(1e3 * float(lin.H1[0]), 3),
+                "linear_H2_mm": round(1e3 * float(lin.H2[0]), 3),
+                **cfd,
+            }
+        )
         ms = next((r for r in rows if r["curve"] == "modified-sine"), None)
         for r in rows:
             for q in ("H1", "H2"):
@@ -313,8 +388,11 @@ def main(argv=None) -> int:
             w = csv.DictWriter(fh, FIELDS)
             w.writeheader()
             w.writerows(rows)
-        print(f"{curve.name}: linear {rows[-1]['linear_H1_mm']} / {rows[-1]['linear_H2_mm']} mm, CFD {cfd['status']} "
-              f"{cfd['H1_mm']} / {cfd['H2_mm']} mm, {cfd['wall_time_s']} s", flush=True)
+        print(
+            f"{curve.name}: linear {rows[-1]['linear_H1_mm']} / {rows[-1]['linear_H2_mm']} mm, CFD {cfd['status']} "
+            f"{cfd['H1_mm']} / {cfd['H2_mm']} mm, {cfd['wall_time_s']} s",
+            flush=True,
+        )
     write_azimuthal(Path(args.work_dir), [r["curve"] for r in rows])
     plot(RESULTS / "modal_design.png")
     print(f"written {out}")

@@ -31,12 +31,11 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
 from frequency_fit import study_results  # noqa: E402  (benchmarks/validation/frequency_fit.py)
-
-from sloshopt.study.config import StudySettings, validate_config
 from sloshopt.optimize.features import FEATURE_NAMES, curve_features
 from sloshopt.optimize.frequency_fit import fit_frequency
-from sloshopt.physics.modal import linear_levels
 from sloshopt.optimize.model import fit_model
+from sloshopt.physics.modal import linear_levels
+from sloshopt.study.config import StudySettings, validate_config
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ("cylinder", "replaced", "added")
@@ -51,8 +50,9 @@ def features(variant: str, samples: np.ndarray, fs) -> np.ndarray:
         return cylinder
     if variant == "added":
         return X
-    lin = linear_levels(samples, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g,
-                        frequency_scale=fs.frequency_scale)
+    lin = linear_levels(
+        samples, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g, frequency_scale=fs.frequency_scale
+    )
     out = cylinder.copy()
     out[:, 0], out[:, 1] = np.log(lin.H1), np.log(lin.H2)
     out[:, 2:4] = X[:, fitted_cols]
@@ -81,8 +81,9 @@ def main() -> None:
                 X = features(variant, samples, fs)
                 pred = fit_model(X[train], F[train], settings.seed + g).predict(X[test]).H
                 rho = [float(spearmanr(pred[:, j], F[test, j]).statistic) for j in range(2)]
-                rows.append([label, variant, g, int(train.sum()), f"{fs.frequency_scale:.2f}",
-                             f"{rho[0]:.4f}", f"{rho[1]:.4f}"])
+                rows.append(
+                    [label, variant, g, int(train.sum()), f"{fs.frequency_scale:.2f}", f"{rho[0]:.4f}", f"{rho[1]:.4f}"]
+                )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with args.out.open("w", newline="") as fh:
         w = csv.writer(fh)
@@ -91,8 +92,10 @@ def main() -> None:
     for label in studies:
         for variant in VARIANTS:
             r = np.array([[float(x[5]), float(x[6])] for x in rows if x[0] == label and x[1] == variant])
-            print(f"{label} {variant:>9}: mean held-out rho H1 {r[:, 0].mean():.3f}, H2 {r[:, 1].mean():.3f}; "
-                  f"H2 per generation {' '.join(f'{v:.2f}' for v in r[:, 1])}")
+            print(
+                f"{label} {variant:>9}: mean held-out rho H1 {r[:, 0].mean():.3f}, H2 {r[:, 1].mean():.3f}; "
+                f"H2 per generation {' '.join(f'{v:.2f}' for v in r[:, 1])}"
+            )
 
 
 if __name__ == "__main__":

@@ -45,24 +45,31 @@ class PredictingEvaluator:
         from sloshopt.evaluators.base import Result
 
         H = self.predict(np.array([c.samples for c in curves]))
-        return [Result("ok", float(h[0]), float(h[1]), "m") if np.isfinite(h).all() else
-                Result("failed", np.nan, np.nan, "m") for h in H]
+        return [
+            Result("ok", float(h[0]), float(h[1]), "m")
+            if np.isfinite(h).all()
+            else Result("failed", np.nan, np.nan, "m")
+            for h in H
+        ]
 
 
 def predictor(name: str, samples: np.ndarray, F: np.ndarray, settings):
     """predict(samples (B, 4, n)) -> H (B, 2) in m: the study's model fitted to (samples, F), or linear theory."""
     from sloshopt.optimize.features import curve_features
-    from sloshopt.physics.modal import linear_levels
     from sloshopt.optimize.model import fit_model
+    from sloshopt.physics.modal import linear_levels
     from sloshopt.study.steps import fitted_mode
 
     fs, mode_line = fitted_mode(settings.feature_settings(), samples, F, settings.screening)
     print(mode_line)
     if name == "linear":
+
         def linear(x):
-            lev = linear_levels(x, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g,
-                                frequency_scale=fs.frequency_scale)
+            lev = linear_levels(
+                x, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g, frequency_scale=fs.frequency_scale
+            )
             return np.column_stack([lev.H1, lev.H2])
+
         return linear
     model = fit_model(curve_features(samples, fs), F, settings.seed)
     return lambda x: model.predict(curve_features(x, fs)).H
@@ -72,7 +79,6 @@ def predicted_front(results: Path, settings, name: str, generations: int, popula
     """(study F (N, 2) m, study ids, predicted front samples (k, 4, n), predicted F (k, 2) m)."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
-
     from sloshopt.optimize.nsga import non_dominated
     from sloshopt.optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
     from sloshopt.study.records import read_population, read_seeds
@@ -86,11 +92,20 @@ def predicted_front(results: Path, settings, name: str, generations: int, popula
     predict = predictor(name, samples, F, settings)
     survivors = read_population(pops[-1].parent / "survivors.npz")
     _, seeds = read_seeds(results / "seeds.npz")
-    algorithm = NSGA2(pop_size=population, sampling=SeedSampling(survivors["samples"], settings.sigma_c, settings.sigma_m),
-                      crossover=CurveCrossover(settings.sigma_c), mutation=CurveMutation(seeds, settings.sigma_m),
-                      eliminate_duplicates=False)
-    res = minimize(CurveProblem(PredictingEvaluator(predict), samples.shape[-1]), algorithm, ("n_gen", generations),
-                   seed=settings.seed, verbose=False)
+    algorithm = NSGA2(
+        pop_size=population,
+        sampling=SeedSampling(survivors["samples"], settings.sigma_c, settings.sigma_m),
+        crossover=CurveCrossover(settings.sigma_c),
+        mutation=CurveMutation(seeds, settings.sigma_m),
+        eliminate_duplicates=False,
+    )
+    res = minimize(
+        CurveProblem(PredictingEvaluator(predict), samples.shape[-1]),
+        algorithm,
+        ("n_gen", generations),
+        seed=settings.seed,
+        verbose=False,
+    )
     Fm, G, X = res.pop.get("F"), res.pop.get("G"), to_samples(res.pop.get("X"))
     front = non_dominated(Fm, (G <= 0).all(axis=1))
     front = front[np.argsort(Fm[front, 0])]
@@ -112,7 +127,6 @@ def plot(out_png: Path, F, Fm, checked, ms, label: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FormatStrFormatter
-
     from sloshopt.optimize.nsga import non_dominated
 
     ok = np.isfinite(F).all(axis=1)
@@ -123,14 +137,17 @@ def plot(out_png: Path, F, Fm, checked, ms, label: str) -> None:
     ax.plot(1e3 * F[front, 0], 1e3 * F[front, 1], "o-", color="C0", ms=4, label="the study's front")
     ax.plot(1e3 * Fm[:, 0], 1e3 * Fm[:, 1], "s--", color="C3", ms=3, label=f"{label}'s front (predicted)")
     if len(checked):
-        ax.plot(1e3 * checked[:, 0], 1e3 * checked[:, 1], "D", color="C2", ms=6,
-                label=f"{len(checked)} of them in CFD")
+        ax.plot(1e3 * checked[:, 0], 1e3 * checked[:, 1], "D", color="C2", ms=6, label=f"{len(checked)} of them in CFD")
     if ms is not None:
         ax.plot(1e3 * ms[0], 1e3 * ms[1], "k*", ms=12, label="modified sine")
         ax.axvline(0.75e3 * ms[0], color="k", lw=0.8, ls=":")
         ax.axhline(0.33e3 * ms[1], color="k", lw=0.8, ls=":", label="H1 -25 %, H2 -67 % against it")
-    ax.set(xlabel="H1 (mm, loop mesh)", ylabel="H2 (mm, loop mesh)", yscale="log",
-           title=f"what {label} predicts is reachable")
+    ax.set(
+        xlabel="H1 (mm, loop mesh)",
+        ylabel="H2 (mm, loop mesh)",
+        yscale="log",
+        title=f"what {label} predicts is reachable",
+    )
     ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
     ax.yaxis.set_minor_formatter(FormatStrFormatter("%g"))
     ax.legend(fontsize=8)
@@ -148,7 +165,6 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "model_front")
     args = ap.parse_args(argv)
     import yaml
-
     from sloshopt.study.config import StudySettings
     from sloshopt.study.confirm import REFERENCE
     from sloshopt.study.records import individual_ids, seed_index
@@ -165,8 +181,14 @@ def main(argv=None) -> int:
     cfd[picks] = checked
     out = args.out.with_name(f"{args.out.name}-{args.predictor}")
     out.parent.mkdir(parents=True, exist_ok=True)
-    np.savetxt(out.with_suffix(".csv"), np.column_stack([1e3 * Fm, 1e3 * cfd]), delimiter=",", fmt="%.6g",
-               comments="", header="predicted_H1_mm,predicted_H2_mm,cfd_H1_mm,cfd_H2_mm")
+    np.savetxt(
+        out.with_suffix(".csv"),
+        np.column_stack([1e3 * Fm, 1e3 * cfd]),
+        delimiter=",",
+        fmt="%.6g",
+        comments="",
+        header="predicted_H1_mm,predicted_H2_mm,cfd_H1_mm,cfd_H2_mm",
+    )
     from sloshopt.curves.curve import Curve, write_curve_csv
 
     for rank, k in enumerate(picks):  # the checked curves, to run on another mesh (sloshopt evaluate CSV)
@@ -174,14 +196,20 @@ def main(argv=None) -> int:
     label = "the fitted model" if args.predictor == "model" else "linear theory"
     plot(out.with_suffix(".png"), F, Fm, checked, ms, label)
     ok = np.isfinite(F).all(axis=1)
-    print(f"{len(F)} results, least H2 {1e3 * F[ok, 1].min():.3f} mm; {label}'s front: {len(Fm)} curves, "
-          f"least predicted H2 {1e3 * Fm[:, 1].min():.3f} mm")
+    print(
+        f"{len(F)} results, least H2 {1e3 * F[ok, 1].min():.3f} mm; {label}'s front: {len(Fm)} curves, "
+        f"least predicted H2 {1e3 * Fm[:, 1].min():.3f} mm"
+    )
     if len(inside):
-        print(f"at H1 <= 0.75 x the modified sine's ({1e3 * bound:.2f} mm): least predicted H2 "
-              f"{1e3 * Fm[inside, 1].min():.3f} mm")
+        print(
+            f"at H1 <= 0.75 x the modified sine's ({1e3 * bound:.2f} mm): least predicted H2 "
+            f"{1e3 * Fm[inside, 1].min():.3f} mm"
+        )
     for k in picks:
-        print(f"  predicted {1e3 * Fm[k, 0]:.2f} / {1e3 * Fm[k, 1]:.3f} mm, CFD {1e3 * cfd[k, 0]:.2f} / "
-              f"{1e3 * cfd[k, 1]:.3f} mm")
+        print(
+            f"  predicted {1e3 * Fm[k, 0]:.2f} / {1e3 * Fm[k, 1]:.3f} mm, CFD {1e3 * cfd[k, 0]:.2f} / "
+            f"{1e3 * cfd[k, 1]:.3f} mm"
+        )
     return 0
 
 

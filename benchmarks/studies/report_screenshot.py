@@ -31,8 +31,16 @@ SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 
 
 def _snakemake(work: Path, config: list[str], *extra: str):
-    cmd = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(work), *extra,
-           "--config", *config]
+    cmd = [
+        str(SNAKEMAKE),
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(work),
+        *extra,
+        "--config",
+        *config,
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{proc.stderr[-3000:]}")
@@ -44,16 +52,24 @@ def screenshot(html: Path, png: Path, size: str, timeout_s: float = 120.0) -> Pa
     if browser is None:
         raise SystemExit("chromium is not installed (Debian: apt-get install chromium)")
     png.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [browser, "--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-           f"--window-size={size.replace('x', ',')}", "--virtual-time-budget=15000",
-           f"--screenshot={png}", html.resolve().as_uri()]
+    cmd = [
+        browser,
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--hide-scrollbars",
+        f"--window-size={size.replace('x', ',')}",
+        "--virtual-time-budget=15000",
+        f"--screenshot={png}",
+        html.resolve().as_uri(),
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         proc.wait(timeout=timeout_s)
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
-        raise SystemExit(f"chromium did not finish within {timeout_s:g} s")
+        raise SystemExit(f"chromium did not finish within {timeout_s:g} s") from None
     if not png.is_file():
         raise SystemExit(f"chromium wrote no screenshot (exit {proc.returncode})")
     return png
@@ -71,16 +87,24 @@ def main(argv=None) -> int:
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
-    config = ["evaluator=surrogate", "mode=plain", "confirm={mesh: none}", f"generations={args.generations}",
-              f"population={args.population}", "study=rtest"]
+    config = [
+        "evaluator=surrogate",
+        "mode=plain",
+        "confirm={mesh: none}",
+        f"generations={args.generations}",
+        f"population={args.population}",
+        "study=rtest",
+    ]
     t0 = time.perf_counter()
     _snakemake(work, config, "--cores", "2")
     html = work / "report.html"
     _snakemake(work, config, "--report", str(html))
     t1 = time.perf_counter()
     png = screenshot(html, Path(args.out), args.size)
-    print(f"study and report {t1 - t0:.1f} s, screenshot {time.perf_counter() - t1:.1f} s; "
-          f"report {html.stat().st_size / 1e6:.1f} MB; written {os.path.relpath(png)}")
+    print(
+        f"study and report {t1 - t0:.1f} s, screenshot {time.perf_counter() - t1:.1f} s; "
+        f"report {html.stat().st_size / 1e6:.1f} MB; written {os.path.relpath(png)}"
+    )
     return 0
 
 

@@ -32,9 +32,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def settings_for(configfile: Path):
     import yaml
-    from snakemake.utils import update_config
-
     from sloshopt.study.config import StudySettings
+    from snakemake.utils import update_config
 
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     update_config(config, yaml.safe_load(configfile.read_text()))
@@ -44,7 +43,6 @@ def settings_for(configfile: Path):
 def seed_curves(settings, work: Path) -> list[tuple[str, str, object, tuple]]:
     """(kind, name, Curve, pendulum worst case (H1, H2) rad) of both seed studies' seeds."""
     import numpy as np
-
     from sloshopt.curves.curve import Curve
     from sloshopt.study.surrogate_seeds import seeds_step
 
@@ -52,11 +50,14 @@ def seed_curves(settings, work: Path) -> list[tuple[str, str, object, tuple]]:
     out = []
     for kind, seeding in (("robust", robust), ("design", replace(robust, points=()))):
         d = work / f"seeds-{kind}"
-        seeds_step(seeding, list(settings.extra_seeds), settings.n_points, d / "s.npz", d / "s.csv", d / "curves",
-                   d / "s.log")
+        seeds_step(
+            seeding, list(settings.extra_seeds), settings.n_points, d / "s.npz", d / "s.csv", d / "curves", d / "s.log"
+        )
         got = np.load(d / "s.npz")
-        out += [(kind, str(n), Curve(x, f"{kind}-{n}"), tuple(map(float, f)))
-                for n, x, f in zip(got["names"], got["samples"], got["F"])]
+        out += [
+            (kind, str(n), Curve(x, f"{kind}-{n}"), tuple(map(float, f)))
+            for n, x, f in zip(got["names"], got["samples"], got["F"])
+        ]
     return out
 
 
@@ -89,16 +90,39 @@ def main(argv=None) -> int:
         results = list(pool.map(lambda c: cfd_worst_case(settings, c[2], work / "runs" / f"{c[0]}-{c[1]}"), curves))
     labels = [p.label for p in settings.envelope]
     ms = results[-1]
-    columns = ["kind", "seed", "pendulum_H1_rad", "pendulum_H2_rad", "status", "H1_mm", "H2_mm", "H1_vs_ms", "H2_vs_ms",
-               "dominates_ms"] + [f"{label}_{k}_mm" for label in labels for k in ("H1", "H2")]
+    columns = [
+        "kind",
+        "seed",
+        "pendulum_H1_rad",
+        "pendulum_H2_rad",
+        "status",
+        "H1_mm",
+        "H2_mm",
+        "H1_vs_ms",
+        "H2_vs_ms",
+        "dominates_ms",
+    ] + [f"{label}_{k}_mm" for label in labels for k in ("H1", "H2")]
     with (args.out / "robust_seeds.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(columns)
         for (kind, name, _, pend), r in zip(curves, results):
-            per_point = [f"{1e3 * q[k]:.2f}" if q.get(k) is not None else "" for q in r.info["points"] for k in ("H1", "H2")]
-            w.writerow([kind, name, *(f"{v:.4f}" if v != "" else "" for v in pend), str(r.status),
-                        f"{1e3 * r.H1:.2f}", f"{1e3 * r.H2:.2f}", f"{r.H1 / ms.H1 - 1:+.3f}", f"{r.H2 / ms.H2 - 1:+.3f}",
-                        r.H1 < ms.H1 and r.H2 < ms.H2] + per_point)
+            per_point = [
+                f"{1e3 * q[k]:.2f}" if q.get(k) is not None else "" for q in r.info["points"] for k in ("H1", "H2")
+            ]
+            w.writerow(
+                [
+                    kind,
+                    name,
+                    *(f"{v:.4f}" if v != "" else "" for v in pend),
+                    str(r.status),
+                    f"{1e3 * r.H1:.2f}",
+                    f"{1e3 * r.H2:.2f}",
+                    f"{r.H1 / ms.H1 - 1:+.3f}",
+                    f"{r.H2 / ms.H2 - 1:+.3f}",
+                    r.H1 < ms.H1 and r.H2 < ms.H2,
+                ]
+                + per_point
+            )
             print(kind, name, r.status, f"{1e3 * r.H1:.2f} / {1e3 * r.H2:.2f} mm", flush=True)
     return 0
 

@@ -42,17 +42,32 @@ def plot(rows: list[dict], out_png: Path) -> None:
     ok = [r for r in rows if r["status"] == "ok"]
     for k, curve in enumerate(dict.fromkeys(r["curve"] for r in ok)):
         for mesh, marker in (("smoke", "o:"), ("study", "s-"), ("fine", "^-")):
-            mine = sorted((r for r in ok if r["curve"] == curve and r["mesh"] == mesh), key=lambda r: float(r["theta_f_rad"]))
+            mine = sorted(
+                (r for r in ok if r["curve"] == curve and r["mesh"] == mesh), key=lambda r: float(r["theta_f_rad"])
+            )
             if not mine:
                 continue
             th = np.array([float(r["theta_f_rad"]) for r in mine])
             for ax, h in zip(axes, ("H1", "H2")):
-                ax.plot(th, [float(r[f"{h}_mm"]) for r in mine] / th, marker, color=f"C{k}", ms=4, label=f"{curve}, CFD {mesh}")
+                ax.plot(
+                    th,
+                    [float(r[f"{h}_mm"]) for r in mine] / th,
+                    marker,
+                    color=f"C{k}",
+                    ms=4,
+                    label=f"{curve}, CFD {mesh}",
+                )
         mine = sorted({float(r["theta_f_rad"]): r for r in ok if r["curve"] == curve}.items())
         th = np.array([t for t, _ in mine])
         for ax, h in zip(axes, ("H1", "H2")):
-            ax.plot(th, [float(r[f"{h}_linear_mm"]) for _, r in mine] / th, "--", color=f"C{k}", lw=1,
-                    label=f"{curve}, linear theory")
+            ax.plot(
+                th,
+                [float(r[f"{h}_linear_mm"]) for _, r in mine] / th,
+                "--",
+                color=f"C{k}",
+                lw=1,
+                label=f"{curve}, linear theory",
+            )
     for ax, h in zip(axes, ("H1", "H2")):
         ax.set_xlabel("θ_f (rad)")
         ax.set_ylabel(f"{h} / θ_f (mm/rad)")
@@ -67,9 +82,15 @@ def plot(rows: list[dict], out_png: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("curves", nargs="*", default=[str(ROOT / "benchmarks/results/cfd_study_optimum.csv"), "modified-sine"],
-                    help="standard names or curve CSVs")
-    ap.add_argument("--config", type=Path, default=ROOT / "config" / "config.yaml", help="study config: motion, t_r, cfd")
+    ap.add_argument(
+        "curves",
+        nargs="*",
+        default=[str(ROOT / "benchmarks/results/cfd_study_optimum.csv"), "modified-sine"],
+        help="standard names or curve CSVs",
+    )
+    ap.add_argument(
+        "--config", type=Path, default=ROOT / "config" / "config.yaml", help="study config: motion, t_r, cfd"
+    )
     ap.add_argument("--mesh", default="study", choices=("smoke", "study", "fine"))
     ap.add_argument("--scales", type=float, nargs="+", default=[1.0, 0.5, 0.25], help="factors on the config's theta_f")
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/sloshopt-amplitude"))
@@ -83,11 +104,10 @@ def main(argv=None) -> int:
         return 0
 
     import yaml
-
-    from sloshopt.study.config import StudySettings
+    from sloshopt.curves.specs import resolve_spec
     from sloshopt.evaluators.cfd import CFDEvaluator
     from sloshopt.physics.modal import linear_levels
-    from sloshopt.curves.specs import resolve_spec
+    from sloshopt.study.config import StudySettings
 
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
     base = replace(settings.cfd_settings(args.mesh), work_dir=args.workdir)
@@ -106,13 +126,27 @@ def main(argv=None) -> int:
                 if (name, args.mesh, scale) in done:
                     continue
                 motion = replace(base.motion, theta_f=scale * base.motion.theta_f)
-                linear = linear_levels(curve.samples[None], motion, float(geometry.radius(geometry.rest_level)), geometry.rest_level, base.t_r)
+                linear = linear_levels(
+                    curve.samples[None],
+                    motion,
+                    float(geometry.radius(geometry.rest_level)),
+                    geometry.rest_level,
+                    base.t_r,
+                )
                 t0 = time.time()
                 r = CFDEvaluator(replace(base, motion=motion)).evaluate_one(curve)
-                row = {"curve": name, "mesh": args.mesh, "scale": scale, "theta_f_rad": f"{motion.theta_f:.6g}",
-                       "status": r.status, "H1_mm": f"{1e3 * r.H1:.4f}", "H2_mm": f"{1e3 * r.H2:.4f}",
-                       "H1_linear_mm": f"{1e3 * linear.H1[0]:.4f}", "H2_linear_mm": f"{1e3 * linear.H2[0]:.4f}",
-                       "wall_s": f"{time.time() - t0:.0f}"}
+                row = {
+                    "curve": name,
+                    "mesh": args.mesh,
+                    "scale": scale,
+                    "theta_f_rad": f"{motion.theta_f:.6g}",
+                    "status": r.status,
+                    "H1_mm": f"{1e3 * r.H1:.4f}",
+                    "H2_mm": f"{1e3 * r.H2:.4f}",
+                    "H1_linear_mm": f"{1e3 * linear.H1[0]:.4f}",
+                    "H2_linear_mm": f"{1e3 * linear.H2[0]:.4f}",
+                    "wall_s": f"{time.time() - t0:.0f}",
+                }
                 out.writerow(row)
                 fh.flush()
                 rows.append(row)

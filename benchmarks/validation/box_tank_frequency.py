@@ -29,18 +29,33 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "workflow"))
 
+from sloshopt.curves.standard import standard_curve  # noqa: E402
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings  # noqa: E402
 from sloshopt.foam import INSTALL_HINT, have_interfoam  # noqa: E402
 from sloshopt.foam.geometry import read_surface  # noqa: E402
 from sloshopt.foam.levels import wall_face_levels  # noqa: E402
 from sloshopt.physics.motion import MotionParams  # noqa: E402
 from sloshopt.physics.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency  # noqa: E402
-from sloshopt.curves.standard import standard_curve  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "box_tank_frequency.csv"
-FIELDS = ("a_m", "b_m", "mesh", "cells", "cells_along_motion", "status", "f_measured_hz", "f_tank_hz",
-          "deviation_pct", "f_tank_no_capillarity_hz", "f_across_hz", "f_equal_area_cylinder_hz", "H1_mm", "H2_mm",
-          "wall_time_s", "load")
+FIELDS = (
+    "a_m",
+    "b_m",
+    "mesh",
+    "cells",
+    "cells_along_motion",
+    "status",
+    "f_measured_hz",
+    "f_tank_hz",
+    "deviation_pct",
+    "f_tank_no_capillarity_hz",
+    "f_across_hz",
+    "f_equal_area_cylinder_hz",
+    "H1_mm",
+    "H2_mm",
+    "wall_time_s",
+    "load",
+)
 DEPTH, HEIGHT, SIGMA = 0.025, 0.060, 0.0728  # m, m, N/m
 
 
@@ -59,14 +74,24 @@ def run(a: float, b: float, mesh: str, work: Path) -> dict:
     middle = np.isclose(xy[:, 1], xy[:, 1].max()) & (np.abs(xy[:, 0]) < geometry.body_radius / 10)
     f = fitted_frequency(t, rise[:, middle].mean(axis=1), 0.6)
     tank = tank_mode_frequency(2 * b, DEPTH, sigma=SIGMA)
-    return {"a_m": a, "b_m": b, "mesh": mesh, "cells": r.info["cells"],
-            "cells_along_motion": int(round(2 * b / r.info["dx_m"])), "status": r.status,
-            "f_measured_hz": round(f, 5), "f_tank_hz": round(tank, 5), "deviation_pct": round(100 * (f / tank - 1), 3),
-            "f_tank_no_capillarity_hz": round(tank_mode_frequency(2 * b, DEPTH), 5),
-            "f_across_hz": round(tank_mode_frequency(2 * a, DEPTH, sigma=SIGMA), 5),
-            "f_equal_area_cylinder_hz": round(cylinder_mode_frequency(float(geometry.radius(DEPTH)), DEPTH), 5),
-            "H1_mm": round(1e3 * r.H1, 4), "H2_mm": round(1e3 * r.H2, 4), "wall_time_s": round(wall, 1),
-            "load": round(load, 2)}
+    return {
+        "a_m": a,
+        "b_m": b,
+        "mesh": mesh,
+        "cells": r.info["cells"],
+        "cells_along_motion": int(round(2 * b / r.info["dx_m"])),
+        "status": r.status,
+        "f_measured_hz": round(f, 5),
+        "f_tank_hz": round(tank, 5),
+        "deviation_pct": round(100 * (f / tank - 1), 3),
+        "f_tank_no_capillarity_hz": round(tank_mode_frequency(2 * b, DEPTH), 5),
+        "f_across_hz": round(tank_mode_frequency(2 * a, DEPTH, sigma=SIGMA), 5),
+        "f_equal_area_cylinder_hz": round(cylinder_mode_frequency(float(geometry.radius(DEPTH)), DEPTH), 5),
+        "H1_mm": round(1e3 * r.H1, 4),
+        "H2_mm": round(1e3 * r.H2, 4),
+        "wall_time_s": round(wall, 1),
+        "load": round(load, 2),
+    }
 
 
 def main(argv=None) -> int:
@@ -94,8 +119,10 @@ def main(argv=None) -> int:
             if new:
                 writer.writeheader()
             writer.writerow(row)
-        print(f"{mesh}: {row['cells_along_motion']} cells along the motion, {row['f_measured_hz']:.4f} Hz against "
-              f"{row['f_tank_hz']:.4f} Hz ({row['deviation_pct']:+.2f} %), {row['wall_time_s']:.0f} s")
+        print(
+            f"{mesh}: {row['cells_along_motion']} cells along the motion, {row['f_measured_hz']:.4f} Hz against "
+            f"{row['f_tank_hz']:.4f} Hz ({row['deviation_pct']:+.2f} %), {row['wall_time_s']:.0f} s"
+        )
     return 0
 
 

@@ -32,16 +32,32 @@ import time
 from pathlib import Path
 
 from scipy.optimize import brentq
-
+from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, cylinder, have_interfoam
 from sloshopt.foam.mesh import PRESETS
-from sloshopt.curves.standard import standard_curve
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
-FIELDS = ("curve", "preset", "drive", "geometry", "cells", "dx_mm", "H1_mm", "H2_mm", "status", "wall_time_s",
-          "load", "volume_drift", "h1_vs_finest_pct", "h2_vs_finest_pct", "h1_richardson_mm", "h2_richardson_mm",
-          "h1_order", "h2_order")
+FIELDS = (
+    "curve",
+    "preset",
+    "drive",
+    "geometry",
+    "cells",
+    "dx_mm",
+    "H1_mm",
+    "H2_mm",
+    "status",
+    "wall_time_s",
+    "load",
+    "volume_drift",
+    "h1_vs_finest_pct",
+    "h2_vs_finest_pct",
+    "h1_richardson_mm",
+    "h2_richardson_mm",
+    "h1_order",
+    "h2_order",
+)
 ORDER = {name: k for k, name in enumerate(PRESETS)}
 
 
@@ -71,7 +87,14 @@ def _compare_and_write(rows: list, out: Path) -> None:
     rows.sort(key=lambda r: (r["curve"], r["drive"] != "acceleration", r["drive"], ORDER.get(r["preset"], 9)))
     groups: dict = {}
     for r in rows:
-        for k in ("h1_vs_finest_pct", "h2_vs_finest_pct", "h1_richardson_mm", "h2_richardson_mm", "h1_order", "h2_order"):
+        for k in (
+            "h1_vs_finest_pct",
+            "h2_vs_finest_pct",
+            "h1_richardson_mm",
+            "h2_richardson_mm",
+            "h1_order",
+            "h2_order",
+        ):
             r[k] = ""
         if r["status"] == "ok":
             groups.setdefault((r["curve"], r["drive"], r["geometry"]), []).append(r)
@@ -109,9 +132,15 @@ def main(argv=None) -> int:
     ap.add_argument("--work-dir", default="/tmp/sloshopt-cfd-convergence")
     ap.add_argument("--out", default=str(RESULTS / "cfd_mesh_convergence.csv"))
     ap.add_argument("--wall-limit", type=float, default=7200.0)
-    ap.add_argument("--drive", choices=("acceleration", "moving-mesh"), default="acceleration",
-                    help="moving-mesh: cross-check of the body-acceleration input (rows keyed by preset and drive)")
-    ap.add_argument("--report", action="store_true", help="run nothing: recompute the comparisons of --out, print and rewrite it")
+    ap.add_argument(
+        "--drive",
+        choices=("acceleration", "moving-mesh"),
+        default="acceleration",
+        help="moving-mesh: cross-check of the body-acceleration input (rows keyed by preset and drive)",
+    )
+    ap.add_argument(
+        "--report", action="store_true", help="run nothing: recompute the comparisons of --out, print and rewrite it"
+    )
     ap.add_argument("--merge", action="store_true", help="keep the rows of --out not run now")
     args = ap.parse_args(argv)
     if not have_interfoam():
@@ -123,24 +152,46 @@ def main(argv=None) -> int:
     if args.report:
         args.merge, args.presets = True, []
     todo = {(c, p, args.drive, args.geometry) for c in args.curves for p in args.presets}
-    rows = [r for r in _read(out) if (r["curve"], r["preset"], r["drive"], r["geometry"]) not in todo] \
-        if args.merge and out.exists() else []
+    rows = (
+        [r for r in _read(out) if (r["curve"], r["preset"], r["drive"], r["geometry"]) not in todo]
+        if args.merge and out.exists()
+        else []
+    )
     _compare_and_write(rows, out)
     stamp = time.strftime("%Y%m%dT%H%M%S")
     for name in args.curves:
         for mesh in args.presets:
-            settings = CFDSettings(mesh=mesh, geometry=geometry, wall_limit_s=args.wall_limit, drive=args.drive,
-                                   work_dir=Path(args.work_dir) / f"{stamp}-{name}-{mesh}-{args.drive}")
+            settings = CFDSettings(
+                mesh=mesh,
+                geometry=geometry,
+                wall_limit_s=args.wall_limit,
+                drive=args.drive,
+                work_dir=Path(args.work_dir) / f"{stamp}-{name}-{mesh}-{args.drive}",
+            )
             load = os.getloadavg()[0]
             r = CFDEvaluator(settings).evaluate([standard_curve(name)])[0]
-            rows.append({"curve": name, "preset": mesh, "drive": args.drive, "geometry": args.geometry,
-                         "cells": r.info.get("cells"), "dx_mm": round(1e3 * r.info.get("dx_m", math.nan), 4),
-                         "H1_mm": round(1e3 * r.H1, 3), "H2_mm": round(1e3 * r.H2, 3), "status": r.status,
-                         "wall_time_s": r.info.get("wall_time_s"), "load": round(load, 2),
-                         "volume_drift": "" if r.info.get("volume_drift") is None else f"{r.info['volume_drift']:.2e}"})
+            rows.append(
+                {
+                    "curve": name,
+                    "preset": mesh,
+                    "drive": args.drive,
+                    "geometry": args.geometry,
+                    "cells": r.info.get("cells"),
+                    "dx_mm": round(1e3 * r.info.get("dx_m", math.nan), 4),
+                    "H1_mm": round(1e3 * r.H1, 3),
+                    "H2_mm": round(1e3 * r.H2, 3),
+                    "status": r.status,
+                    "wall_time_s": r.info.get("wall_time_s"),
+                    "load": round(load, 2),
+                    "volume_drift": "" if r.info.get("volume_drift") is None else f"{r.info['volume_drift']:.2e}",
+                }
+            )
             _compare_and_write(rows, out)
-            print(f"{name} {mesh}: {r.status} H1 {1e3 * r.H1:.3f} H2 {1e3 * r.H2:.3f} mm, "
-                  f"{r.info.get('wall_time_s')} s {r.message}", flush=True)
+            print(
+                f"{name} {mesh}: {r.status} H1 {1e3 * r.H1:.3f} H2 {1e3 * r.H2:.3f} mm, "
+                f"{r.info.get('wall_time_s')} s {r.message}",
+                flush=True,
+            )
     print(" | ".join(FIELDS))
     for row in rows:
         print(" | ".join(str(row[f]) for f in FIELDS))

@@ -3,7 +3,8 @@
 Each variant writes the evaluator's case for a standard curve on the default
 bottle (``cells`` across the body radius; ``--small``: the cylinder R = h = 25 mm
 at theta_f = 0.01 rad, where linear theory holds and the free residual wave
-keeps its amplitude), then changes the named entries of its dictionaries, runs it serially and records H1, H2, the time steps taken
+keeps its amplitude), then changes the named entries of its dictionaries, runs it serially and
+records H1, H2, the time steps taken
 and the wall time in ``benchmarks/results/cfd_numerics.csv`` (one row per run,
 appended as soon as it ends; a (curve, cells, variant) already there is not run
 again).  The h_max(t) series go to ``benchmarks/results/cfd_numerics/``.
@@ -35,21 +36,38 @@ import time
 from pathlib import Path
 
 import numpy as np
-
+from sloshopt.curves.specs import resolve_spec
+from sloshopt.curves.standard import standard_curve
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, acceleration, cylinder, have_interfoam, levels
 from sloshopt.foam.case import RunControl, write_case
 from sloshopt.foam.mesh import MeshPreset
 from sloshopt.foam.run import run_case
 from sloshopt.physics.modal import linear_levels
 from sloshopt.physics.motion import MotionParams
-from sloshopt.curves.specs import resolve_spec
-from sloshopt.curves.standard import standard_curve
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
-FIELDS = ("case", "curve", "cells_per_radius", "variant", "ddt", "max_co", "max_delta_t_s", "cells", "status", "H1_mm", "H2_mm",
-          "steps", "median_dt_s", "wall_time_s", "load", "H1_linear_mm", "H2_linear_mm")
+FIELDS = (
+    "case",
+    "curve",
+    "cells_per_radius",
+    "variant",
+    "ddt",
+    "max_co",
+    "max_delta_t_s",
+    "cells",
+    "status",
+    "H1_mm",
+    "H2_mm",
+    "steps",
+    "median_dt_s",
+    "wall_time_s",
+    "load",
+    "H1_linear_mm",
+    "H2_linear_mm",
+)
 
-# name: (ddtSchemes entries, maxCo = maxAlphaCo (or the pair), maxDeltaT cap in s or None for the preset's capillary cap,
+# name: (ddtSchemes entries, maxCo = maxAlphaCo (or the pair), maxDeltaT cap in s or None for the
+#        preset's capillary cap,
 #        entries changed in fvSolution (PIMPLE or the alpha solver), divSchemes entries changed in fvSchemes)
 VARIANTS = {
     "euler": ("default Euler;", 0.5, None, {}),
@@ -116,7 +134,9 @@ def curve_name(spec: str) -> str:
 def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: bool, t_r: float = 0.6) -> dict:
     ddt = VARIANTS[variant][0]
     mesh = variant_mesh(variant, cells)
-    geometry, motion = (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
+    geometry, motion = (
+        (cylinder(0.025, 0.025), MotionParams(theta_f=0.01)) if small else (DEFAULT_BOTTLE, MotionParams())
+    )
     shutil.rmtree(case_dir, ignore_errors=True)
     samples = resolve_spec(curve).samples
     curve = curve_name(curve)
@@ -128,7 +148,9 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
     outcome = run_case(case_dir, threads=1, wall_limit_s=7200, end_time=motion.t_c)
     wall = time.monotonic() - t0
     H1 = H2 = math.nan
-    dts = [float(x) for x in re.findall(r"^deltaT = (\S+)", (case_dir / "log.interFoam").read_text(), flags=re.MULTILINE)]
+    dts = [
+        float(x) for x in re.findall(r"^deltaT = (\S+)", (case_dir / "log.interFoam").read_text(), flags=re.MULTILINE)
+    ]
     if outcome.status == "ok":
         mon = levels.monitor_series(case_dir, spec)
         H1, H2 = levels.objectives(mon, motion.t_c, t_r)
@@ -137,14 +159,25 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
         series.parent.mkdir(parents=True, exist_ok=True)
         np.savetxt(series, np.c_[t, 1e3 * h], delimiter=",", header="t_s,h_max_mm", comments="", fmt="%.6g")
     linear = linear_levels(samples[None], motion, 0.025, 0.025, t_r) if small else None
-    return {"case": "small" if small else "bottle", "curve": curve, "cells_per_radius": cells, "variant": variant,
-            "ddt": ddt, "max_co": mesh.max_co if mesh.max_co == mesh.max_alpha_co else f"{mesh.max_co:g}/{mesh.max_alpha_co:g}",
-            "max_delta_t_s": f"{mesh.time_step_cap(geometry):.4g}", "cells": spec.cells,
-            "status": str(outcome.status),
-            "H1_mm": round(1e3 * H1, 3), "H2_mm": round(1e3 * H2, 3), "steps": len(dts),
-            "median_dt_s": f"{np.median(dts):.4g}" if dts else "", "wall_time_s": round(wall, 1), "load": round(load, 2),
-            "H1_linear_mm": round(1e3 * float(linear.H1[0]), 4) if small else "",
-            "H2_linear_mm": round(1e3 * float(linear.H2[0]), 4) if small else ""}
+    return {
+        "case": "small" if small else "bottle",
+        "curve": curve,
+        "cells_per_radius": cells,
+        "variant": variant,
+        "ddt": ddt,
+        "max_co": mesh.max_co if mesh.max_co == mesh.max_alpha_co else f"{mesh.max_co:g}/{mesh.max_alpha_co:g}",
+        "max_delta_t_s": f"{mesh.time_step_cap(geometry):.4g}",
+        "cells": spec.cells,
+        "status": str(outcome.status),
+        "H1_mm": round(1e3 * H1, 3),
+        "H2_mm": round(1e3 * H2, 3),
+        "steps": len(dts),
+        "median_dt_s": f"{np.median(dts):.4g}" if dts else "",
+        "wall_time_s": round(wall, 1),
+        "load": round(load, 2),
+        "H1_linear_mm": round(1e3 * float(linear.H1[0]), 4) if small else "",
+        "H2_linear_mm": round(1e3 * float(linear.H2[0]), 4) if small else "",
+    }
 
 
 def plot(out_png: Path) -> None:
@@ -154,7 +187,6 @@ def plot(out_png: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
     from sloshopt.physics.modal import cylinder_modes, wall_rise
     from sloshopt.physics.motion import bottle_accelerations, wheel_kinematics
 
@@ -166,8 +198,11 @@ def plot(out_png: Path) -> None:
             d = np.loadtxt(path, delimiter=",", skiprows=1)
             top.plot(d[:, 0], d[:, 1], label=variant)
     top.axvline(0.6, color="0.6", lw=0.8, ls="--")
-    top.set(title="modified sine, default bottle, study mesh (15 cells across the radius)", xlabel="t (s)",
-            ylabel="h_max (mm)")
+    top.set(
+        title="modified sine, default bottle, study mesh (15 cells across the radius)",
+        xlabel="t (s)",
+        ylabel="h_max (mm)",
+    )
     top.legend(ncol=4, fontsize=8)
     motion, dt = MotionParams(theta_f=0.01), 1e-3
     samples = standard_curve("modified-sine").samples
@@ -180,8 +215,11 @@ def plot(out_png: Path) -> None:
         if path.exists():
             d = np.loadtxt(path, delimiter=",", skiprows=1)
             bottom.plot(d[:, 0], d[:, 1], label=variant)
-    bottom.set(title="cylinder R = h = 25 mm, theta_f = 0.01 rad, smoke mesh: the free residual wave", xlabel="t (s)",
-               ylabel="h_max (mm)")
+    bottom.set(
+        title="cylinder R = h = 25 mm, theta_f = 0.01 rad, smoke mesh: the free residual wave",
+        xlabel="t (s)",
+        ylabel="h_max (mm)",
+    )
     bottom.legend(ncol=5, fontsize=8)
     fig.savefig(out_png, dpi=110)
 
@@ -191,7 +229,9 @@ def main(argv=None) -> int:
     ap.add_argument("--curve", default="modified-sine", help="a standard name or a curve CSV (named by its stem)")
     ap.add_argument("--cells", type=int, default=15, help="cells across the body radius (smoke 10, study 15, fine 20)")
     ap.add_argument("--small", action="store_true", help="the small-amplitude cylinder instead of the bottle")
-    ap.add_argument("--variants", nargs="+", default=["euler", "euler-dt0.6ms", "cn0.9", "cn0.9-dt0.6ms"], choices=list(VARIANTS))
+    ap.add_argument(
+        "--variants", nargs="+", default=["euler", "euler-dt0.6ms", "cn0.9", "cn0.9-dt0.6ms"], choices=list(VARIANTS)
+    )
     ap.add_argument("--work-dir", type=Path, default=Path("/tmp/sloshopt-cfd-numerics"))
     ap.add_argument("--out", type=Path, default=RESULTS / "cfd_numerics.csv")
     ap.add_argument("--plot", action="store_true", help="run nothing: draw cfd_numerics.png from the recorded series")
@@ -210,8 +250,9 @@ def main(argv=None) -> int:
     for variant in args.variants:
         if (case, name, args.cells, variant) in done:
             continue
-        row = run_variant(args.curve, args.cells, variant, args.work_dir / f"{case}-{name}-{args.cells}-{variant}",
-                          args.small)
+        row = run_variant(
+            args.curve, args.cells, variant, args.work_dir / f"{case}-{name}-{args.cells}-{variant}", args.small
+        )
         new = not args.out.exists()
         with args.out.open("a", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=FIELDS)

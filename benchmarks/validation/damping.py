@@ -24,12 +24,24 @@ from pathlib import Path
 
 import numpy as np
 
-
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "workflow"))
 
-COLUMNS = ["mesh", "step_ratio", "cells", "step_ms", "frequency_hz", "theory_hz", "zeta", "zeta_viscous",
-           "zeta_over_viscous", "amplitude_mm", "fit_rms_mm", "solver_s", "load"]
+COLUMNS = [
+    "mesh",
+    "step_ratio",
+    "cells",
+    "step_ms",
+    "frequency_hz",
+    "theory_hz",
+    "zeta",
+    "zeta_viscous",
+    "zeta_over_viscous",
+    "amplitude_mm",
+    "fit_rms_mm",
+    "solver_s",
+    "load",
+]
 
 
 def run_one(mesh_name: str, ratio: float, work: Path) -> tuple[dict, object]:
@@ -42,11 +54,21 @@ def run_one(mesh_name: str, ratio: float, work: Path) -> tuple[dict, object]:
     load = os.getloadavg()[0]
     r = free_decay(work / f"{mesh_name}-{ratio:g}", mesh, geometry)
     visc = viscous_damping(geometry.body_radius, geometry.rest_level).zeta
-    row = {"mesh": mesh_name, "step_ratio": f"{ratio:g}", "cells": r.cells, "step_ms": f"{1e3 * r.step_s:.3f}",
-           "frequency_hz": f"{r.fit.frequency_hz:.4f}", "theory_hz": f"{r.theory_hz:.4f}", "zeta": f"{r.fit.zeta:.5f}",
-           "zeta_viscous": f"{visc:.5f}", "zeta_over_viscous": f"{r.fit.zeta / visc:.2f}",
-           "amplitude_mm": f"{1e3 * r.fit.amplitude:.3f}", "fit_rms_mm": f"{1e3 * r.fit.rms:.4f}",
-           "solver_s": f"{r.solver_s:.0f}", "load": f"{load:.2f}"}
+    row = {
+        "mesh": mesh_name,
+        "step_ratio": f"{ratio:g}",
+        "cells": r.cells,
+        "step_ms": f"{1e3 * r.step_s:.3f}",
+        "frequency_hz": f"{r.fit.frequency_hz:.4f}",
+        "theory_hz": f"{r.theory_hz:.4f}",
+        "zeta": f"{r.fit.zeta:.5f}",
+        "zeta_viscous": f"{visc:.5f}",
+        "zeta_over_viscous": f"{r.fit.zeta / visc:.2f}",
+        "amplitude_mm": f"{1e3 * r.fit.amplitude:.3f}",
+        "fit_rms_mm": f"{1e3 * r.fit.rms:.4f}",
+        "solver_s": f"{r.solver_s:.0f}",
+        "load": f"{load:.2f}",
+    }
     return row, r
 
 
@@ -91,8 +113,12 @@ def plot(rows: list[dict], out: Path, out_png: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", nargs="+", default=["smoke:1", "smoke:2", "smoke:4", "study:1", "study:2", "fine:1"],
-                    help="MESH:RATIO, the preset with its time-step cap divided by RATIO")
+    ap.add_argument(
+        "--runs",
+        nargs="+",
+        default=["smoke:1", "smoke:2", "smoke:4", "study:1", "study:2", "fine:1"],
+        help="MESH:RATIO, the preset with its time-step cap divided by RATIO",
+    )
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "damping")
     args = ap.parse_args(argv)
     out_csv, out_png = args.out.with_suffix(".csv"), args.out.with_suffix(".png")
@@ -105,8 +131,14 @@ def main(argv=None) -> int:
                 continue
             row, decay = run_one(mesh, float(ratio), Path(tmp))
             rows.append(row)
-            np.savetxt(series_path(args.out, mesh, ratio), np.column_stack([decay.t, decay.wall]), delimiter=",",
-                       header="t_s,wall_m", comments="", fmt="%.8g")
+            np.savetxt(
+                series_path(args.out, mesh, ratio),
+                np.column_stack([decay.t, decay.wall]),
+                delimiter=",",
+                header="t_s,wall_m",
+                comments="",
+                fmt="%.8g",
+            )
             rows.sort(key=lambda r: (["smoke", "study", "fine", "reference"].index(r["mesh"]), float(r["step_ratio"])))
             with out_csv.open("w", newline="") as fh:
                 w = csv.DictWriter(fh, COLUMNS)

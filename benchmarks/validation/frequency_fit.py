@@ -20,12 +20,11 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-
-from sloshopt.study.config import StudySettings, validate_config
-from sloshopt.optimize.frequency_fit import SCALES, fit_frequency
 from sloshopt.optimize.features import feature_pendulum
-from sloshopt.physics.pendulum import simulate
+from sloshopt.optimize.frequency_fit import SCALES, fit_frequency
 from sloshopt.optimize.operators import objectives_and_constraints
+from sloshopt.physics.pendulum import simulate
+from sloshopt.study.config import StudySettings, validate_config
 from sloshopt.study.records import read_population, read_verdicts
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -63,8 +62,10 @@ def main() -> None:
     for s in SCALES:
         at = replace(fs, frequency_scale=float(s))
         sim = simulate(samples, at.motion, feature_pendulum(at), at.t_r)
-        rows.append([float(s), at.first_mode_hz] + [float(spearmanr(sim.H[sim.finite, j], F[sim.finite, j]).statistic)
-                                                    for j in range(2)])
+        rows.append(
+            [float(s), at.first_mode_hz]
+            + [float(spearmanr(sim.H[sim.finite, j], F[sim.finite, j]).statistic) for j in range(2)]
+        )
     fit = fit_frequency(samples, F, fs)
     args.out.mkdir(parents=True, exist_ok=True)
     with (args.out / "frequency_fit.csv").open("w", newline="") as fh:
@@ -73,9 +74,11 @@ def main() -> None:
         w.writerows([f"{v:.6g}" for v in r] for r in rows)
     plot(np.array(rows), fit, fs.first_mode_hz, len(F), args.out / "frequency_fit.png")
     cylinder = rows[list(SCALES).index(1.0)]
-    print(f"{len(F)} results: fitted first mode {fit.first_mode_hz:.3f} Hz ({fit.scale:.2f} x the cylinder's "
-          f"{fs.first_mode_hz:.3f} Hz): pendulum rho H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f}; at the cylinder's: "
-          f"H1 {cylinder[2]:.3f}, H2 {cylinder[3]:.3f}")
+    print(
+        f"{len(F)} results: fitted first mode {fit.first_mode_hz:.3f} Hz ({fit.scale:.2f} x the cylinder's "
+        f"{fs.first_mode_hz:.3f} Hz): pendulum rho H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f}; at the cylinder's: "
+        f"H1 {cylinder[2]:.3f}, H2 {cylinder[3]:.3f}"
+    )
 
 
 def plot(rows: np.ndarray, fit, cylinder_hz: float, n: int, out_png: Path) -> None:

@@ -34,8 +34,21 @@ sys.path.insert(0, str(ROOT / "workflow"))
 
 # name: (study cells in each wall band, cells across the middle); None: the study box as shipped
 VARIANTS = {"uniform": None, "band5": (5, 16), "band6": (6, 12)}
-FIELDS = ("curve", "variant", "band_mm", "middle_cell_mm", "cells", "status", "steps", "solver_s", "H1_mm", "H2_mm",
-          "H1_monitors_mm", "H2_monitors_mm", "load")
+FIELDS = (
+    "curve",
+    "variant",
+    "band_mm",
+    "middle_cell_mm",
+    "cells",
+    "status",
+    "steps",
+    "solver_s",
+    "H1_mm",
+    "H2_mm",
+    "H1_monitors_mm",
+    "H2_monitors_mm",
+    "load",
+)
 
 
 def grade_box(case_dir: Path, study_cells: int, band: int, middle: int) -> None:
@@ -44,9 +57,11 @@ def grade_box(case_dir: Path, study_cells: int, band: int, middle: int) -> None:
     fraction = band / study_cells
     runs = f"(({fraction:.8g} {band} 1) ({1 - 2 * fraction:.8g} {middle} 1) ({fraction:.8g} {band} 1))"
     path = case_dir / "system/blockMeshDict"
-    text, n = re.subn(r"\((\d+) (\d+) (\d+)\) simpleGrading \(1 1 1\)",
-                      lambda m: f"({2 * band + middle} {2 * band + middle} {m.group(3)}) simpleGrading ({runs} {runs} 1)",
-                      path.read_text())
+    text, n = re.subn(
+        r"\((\d+) (\d+) (\d+)\) simpleGrading \(1 1 1\)",
+        lambda m: f"({2 * band + middle} {2 * band + middle} {m.group(3)}) simpleGrading ({runs} {runs} 1)",
+        path.read_text(),
+    )
     if n != 1:
         raise ValueError(f"{path}: no uniform block to grade")
     path.write_text(text)
@@ -91,7 +106,9 @@ def field_levels(case_dir: Path, radius: float, rest_level: float, t_r: float) -
     wall, inner, weight = np.array(wall), np.array(inner), np.array(weight)
     h = []
     for tv in times:
-        level = np.bincount(col, weights=levels._alpha(reader, tv, case_dir) * volume, minlength=nx * ny) / np.maximum(area, 1e-30)
+        level = np.bincount(col, weights=levels._alpha(reader, tv, case_dir) * volume, minlength=nx * ny) / np.maximum(
+            area, 1e-30
+        )
         face = np.minimum(level[wall] + (level[wall] - level[inner]) * weight, n_cells[wall] * dz)
         h.append(max(level.max(), face.max()) - rest_level)
     h, t = np.array(h), np.array(times)
@@ -99,12 +116,12 @@ def field_levels(case_dir: Path, radius: float, rest_level: float, t_r: float) -
 
 
 def run(curve: str, variant: str, work_dir: Path) -> dict:
+    from sloshopt.curves.standard import standard_curve
     from sloshopt.foam import DEFAULT_BOTTLE, acceleration, levels
     from sloshopt.foam.case import RunControl, write_case
     from sloshopt.foam.mesh import preset
     from sloshopt.foam.run import run_case
     from sloshopt.physics.motion import MotionParams
-    from sloshopt.curves.standard import standard_curve
 
     case_dir = work_dir / f"{curve}-{variant}"
     shutil.rmtree(case_dir, ignore_errors=True)
@@ -121,11 +138,21 @@ def run(curve: str, variant: str, work_dir: Path) -> dict:
     load = os.getloadavg()[0]
     outcome = run_case(case_dir, threads=1, wall_limit_s=7200, end_time=motion.t_c, progress=None)
     log = (case_dir / "log.interFoam").read_text()
-    row = {"curve": curve, "variant": variant, "band_mm": f"{band_mm:.4g}", "middle_cell_mm": f"{middle_mm:.4g}",
-           "cells": int(re.search(r"Subset (\d+) of", (case_dir / "log.subsetMesh").read_text()).group(1)),
-           "status": outcome.status, "steps": len(re.findall(r"^deltaT = ", log, re.MULTILINE)),
-           "solver_s": re.findall(r"^ExecutionTime = (\S+)", log, re.MULTILINE)[-1], "load": round(load, 2),
-           "H1_mm": "", "H2_mm": "", "H1_monitors_mm": "", "H2_monitors_mm": ""}
+    row = {
+        "curve": curve,
+        "variant": variant,
+        "band_mm": f"{band_mm:.4g}",
+        "middle_cell_mm": f"{middle_mm:.4g}",
+        "cells": int(re.search(r"Subset (\d+) of", (case_dir / "log.subsetMesh").read_text()).group(1)),
+        "status": outcome.status,
+        "steps": len(re.findall(r"^deltaT = ", log, re.MULTILINE)),
+        "solver_s": re.findall(r"^ExecutionTime = (\S+)", log, re.MULTILINE)[-1],
+        "load": round(load, 2),
+        "H1_mm": "",
+        "H2_mm": "",
+        "H1_monitors_mm": "",
+        "H2_monitors_mm": "",
+    }
     if outcome.status == "ok":
         H1, H2 = field_levels(case_dir, R, DEFAULT_BOTTLE.rest_level, t_r)
         row.update(H1_mm=f"{1e3 * H1:.3f}", H2_mm=f"{1e3 * H2:.3f}")

@@ -26,14 +26,13 @@ import sys
 from pathlib import Path
 
 from cfd_numerics import apply_variant, variant_mesh
-
+from sloshopt.curves.specs import resolve_spec
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, acceleration, have_interfoam
 from sloshopt.foam import levels as lv
 from sloshopt.foam.case import RunControl, write_case
 from sloshopt.foam.mesh import PRESETS
 from sloshopt.foam.run import run_case
 from sloshopt.physics.motion import MotionParams
-from sloshopt.curves.specs import resolve_spec
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 T_R = 0.6  # s, the residual window's start, as in the studies
@@ -78,8 +77,16 @@ def main(argv=None) -> int:
         case = args.work_dir / f"{Path(args.curve).stem}-{mesh}-{args.variant}"
         run(args.curve, mesh, args.variant, args.t_end, case)
         column, wall = residual_maxima(case)
-        rows.append({"curve": Path(args.curve).stem, "mesh": mesh, "variant": args.variant, "t_window_s": f"{T_R:g}-{args.t_end:g}",
-                     "H2_column_mm": round(1e3 * column, 3), "H2_wall_mm": round(1e3 * wall, 3)})
+        rows.append(
+            {
+                "curve": Path(args.curve).stem,
+                "mesh": mesh,
+                "variant": args.variant,
+                "t_window_s": f"{T_R:g}-{args.t_end:g}",
+                "H2_column_mm": round(1e3 * column, 3),
+                "H2_wall_mm": round(1e3 * wall, 3),
+            }
+        )
         print(", ".join(f"{k} {v}" for k, v in rows[-1].items()), flush=True)
     new = not args.out.exists()
     with args.out.open("a", newline="") as fh:

@@ -11,7 +11,6 @@ Use with ``rest_level: 0.025`` (m above the cut, on a cell face of every mesh pr
 from pathlib import Path
 
 import numpy as np
-
 from sloshopt.foam.loft import loft, write_surface
 
 A, B, P = 0.025, 0.015, 2.5  # m, m, -: the body's half-axes along x and y and its exponent

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 from conftest import smoke_run, subset_cells, write_box_stl
@@ -34,9 +33,11 @@ def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, tmp_pat
     along = tank_mode_frequency(2 * b, 0.025, sigma=0.0728)
     across = tank_mode_frequency(2 * a, 0.025, sigma=0.0728)
     equal_area = cylinder_mode_frequency(float(geometry.radius(0.025)), 0.025)
-    print(f"\nbox {2e3 * a:.0f} x {2e3 * b:.0f} mm: end wall at {f:.4f} Hz; tank along the motion {along:.4f} Hz "
-          f"({100 * (f / along - 1):+.2f} %; {tank_mode_frequency(2 * b, 0.025):.4f} Hz without capillarity), "
-          f"across {across:.4f} Hz, equal-area cylinder {equal_area:.4f} Hz")
+    print(
+        f"\nbox {2e3 * a:.0f} x {2e3 * b:.0f} mm: end wall at {f:.4f} Hz; tank along the motion {along:.4f} Hz "
+        f"({100 * (f / along - 1):+.2f} %; {tank_mode_frequency(2 * b, 0.025):.4f} Hz without capillarity), "
+        f"across {across:.4f} Hz, equal-area cylinder {equal_area:.4f} Hz"
+    )
     # smoke: 12 cells along the motion, measured +2.6 % (+1.0 % on study, +0.4 % on fine:
     # benchmarks/validation/box_tank_frequency.py).
     assert f == pytest.approx(along, rel=0.03)

@@ -1,4 +1,5 @@
-"""The written case as OpenFOAM reads it (foamDictionary: macros and includes expanded): the run's values inside the template's settings."""
+"""The written case as OpenFOAM reads it (foamDictionary: macros and includes expanded): the run's values
+inside the template's settings."""
 
 from __future__ import annotations
 
@@ -8,15 +9,19 @@ from pathlib import Path
 
 import pytest
 from conftest import TEMPLATE_SETTINGS, write_at_rest_case
-
 from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, have_interfoam
 
 
 def _value(case_dir: Path, dictionary: str, entry: str) -> str:
     from sloshopt.foam.environment import foam_env
 
-    proc = subprocess.run(["foamDictionary", "-entry", entry, "-value", dictionary], cwd=case_dir,
-                          env=dict(foam_env(), PWD=str(case_dir)), capture_output=True, text=True)
+    proc = subprocess.run(
+        ["foamDictionary", "-entry", entry, "-value", dictionary],
+        cwd=case_dir,
+        env=dict(foam_env(), PWD=str(case_dir)),
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return proc.stdout.strip()
 
@@ -67,8 +72,13 @@ def test_the_macros_do_not_stay_in_the_dictionaries(expanded):
     from sloshopt.foam.environment import foam_env
 
     for rel in TEMPLATE_SETTINGS:
-        proc = subprocess.run(["foamDictionary", "-keywords", rel], cwd=case_dir,
-                              env=dict(foam_env(), PWD=str(case_dir)), capture_output=True, text=True)
+        proc = subprocess.run(
+            ["foamDictionary", "-keywords", rel],
+            cwd=case_dir,
+            env=dict(foam_env(), PWD=str(case_dir)),
+            capture_output=True,
+            text=True,
+        )
         assert proc.returncode == 0, proc.stdout + proc.stderr
         keys = proc.stdout.split()
         assert keys and not [k for k in keys if k.startswith("case") or k == "groupMonitor"], (rel, keys)

@@ -29,18 +29,29 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import require_interfoam
+from sloshopt.curves.universal import universal_curve
 from sloshopt.evaluators.base import read_result, write_result
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import (
-    AGREEMENT_TOL, DEFAULT_BOTTLE, PRESETS, BottleGeometry, GeometryError, MeshPreset, RunControl,
-    at_rest, castellate, cylinder, field_series, lateral, monitor_series, write_case,
+    AGREEMENT_TOL,
+    DEFAULT_BOTTLE,
+    PRESETS,
+    BottleGeometry,
+    GeometryError,
+    MeshPreset,
+    RunControl,
+    at_rest,
+    castellate,
+    cylinder,
+    field_series,
+    lateral,
+    monitor_series,
+    write_case,
 )
 from sloshopt.foam.levels import column_levels, wall_face_levels
-from sloshopt.foam.run import solver_verdict, run_case
+from sloshopt.foam.run import run_case, solver_verdict
 from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
-from sloshopt.curves.universal import universal_curve
 
 pytestmark = pytest.mark.cfd
 
@@ -57,8 +68,9 @@ def foam():
 
 def _run(tmp_path, geometry, table, end_time, write_interval=None):
     case = tmp_path / "case"
-    spec = write_case(case, geometry, PRESETS["smoke"], table, RunControl(end_time=end_time,
-                                                                          write_interval=write_interval))
+    spec = write_case(
+        case, geometry, PRESETS["smoke"], table, RunControl(end_time=end_time, write_interval=write_interval)
+    )
     outcome = run_case(case, wall_limit_s=300)
     assert outcome.status == "ok", outcome.message
     return case, spec
@@ -76,8 +88,9 @@ def test_rest_stays_flat_and_conserves_volume(foam, tmp_path):
     assert vol[0] == pytest.approx(spec.liquid_volume, rel=1e-6)
 
 
-@pytest.mark.parametrize("sigma, mesh, slope_tol, rise_tol", [(0.0, "study", 0.03, 0.02),
-                                                           (0.0728, "smoke", 0.05, 0.12)])
+@pytest.mark.parametrize(
+    "sigma, mesh, slope_tol, rise_tol", [(0.0, "study", 0.03, 0.02), (0.0728, "smoke", 0.05, 0.12)]
+)
 def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path, sigma, mesh, slope_tol, rise_tol):
     # Without surface tension the settled surface is the plane of slope a/g, and h_max, the
     # level extrapolated to the wall, is r a/g: +0.2 % on study (measured).  On smoke the wall
@@ -90,8 +103,14 @@ def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path,
     a = 1.0
     geometry = cylinder()
     case = tmp_path / "case"
-    spec = write_case(case, geometry, PRESETS[mesh], lateral(a, 1.4, ramp=1.0),
-                      RunControl(end_time=1.4, write_interval=0.1), sigma=sigma)
+    spec = write_case(
+        case,
+        geometry,
+        PRESETS[mesh],
+        lateral(a, 1.4, ramp=1.0),
+        RunControl(end_time=1.4, write_interval=0.1),
+        sigma=sigma,
+    )
     outcome = run_case(case, wall_limit_s=300)
     assert outcome.status == "ok", outcome.message
     mon = monitor_series(case, spec)
@@ -104,9 +123,11 @@ def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path,
         coef, *_ = np.linalg.lstsq(np.column_stack([np.ones_like(x), x, y]), h, rcond=None)
         slopes.append(coef[1:])
     sx, sy = np.mean(slopes, axis=0)
-    print(f"\ntilt (sigma {sigma:g} N/m): rise {1e3 * rise:.3f} mm vs r a/g = {1e3 * expected:.3f} mm "
-          f"({100 * (rise / expected - 1):+.1f} %), oscillation {1e3 * np.ptp(mon.h[settled]):.3f} mm p-p; "
-          f"fitted slope {sx:.5f} vs -a/g = {-a / G:.5f} ({100 * (sx * G / -a - 1):+.1f} %), y slope {sy:.1e}")
+    print(
+        f"\ntilt (sigma {sigma:g} N/m): rise {1e3 * rise:.3f} mm vs r a/g = {1e3 * expected:.3f} mm "
+        f"({100 * (rise / expected - 1):+.1f} %), oscillation {1e3 * np.ptp(mon.h[settled]):.3f} mm p-p; "
+        f"fitted slope {sx:.5f} vs -a/g = {-a / G:.5f} ({100 * (sx * G / -a - 1):+.1f} %), y slope {sy:.1e}"
+    )
     assert rise == pytest.approx(expected, rel=rise_tol)
     # The liquid is pushed to -x (OpenFOAM applies g - a): slope -a/g along x, none along y.
     assert sx == pytest.approx(-a / G, rel=slope_tol)
@@ -126,8 +147,9 @@ def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path,
 @pytest.fixture(scope="module")
 def modified_sine_result(foam, tmp_path_factory):
     work = tmp_path_factory.mktemp("cfd")
-    settings = CFDSettings(mesh="smoke", geometry=DEFAULT_BOTTLE, work_dir=work, write_interval=0.01,
-                           keep_time_dirs=True)
+    settings = CFDSettings(
+        mesh="smoke", geometry=DEFAULT_BOTTLE, work_dir=work, write_interval=0.01, keep_time_dirs=True
+    )
     curve = universal_curve(MODIFIED_SINE, name="modified-sine")
     t0 = time.monotonic()
     result = CFDEvaluator(settings).evaluate([curve])[0]
@@ -136,8 +158,10 @@ def modified_sine_result(foam, tmp_path_factory):
 
 def test_modified_sine_smoke_evaluation(modified_sine_result):
     r, wall = modified_sine_result
-    print(f"\nmodified sine, smoke: {r.status} H1 = {1e3 * r.H1:.2f} mm, H2 = {1e3 * r.H2:.2f} mm, "
-          f"{r.info['cells']} cells, {wall:.1f} s")
+    print(
+        f"\nmodified sine, smoke: {r.status} H1 = {1e3 * r.H1:.2f} mm, H2 = {1e3 * r.H2:.2f} mm, "
+        f"{r.info['cells']} cells, {wall:.1f} s"
+    )
     assert r.status in ("ok", "reached_top"), r.message
     assert r.units == "m"
     assert 0.005 < r.H1 < 0.040
@@ -205,8 +229,10 @@ def test_extraction_methods_agree(modified_sine_result):
         assert abs(mon.t[i] - tv) < 1e-6, f"no monitor sample at written time {tv}"
         diffs.append(abs(mon.h[i] - fld.h[k]))
         wall_diffs.append(abs(mon.extra["wall_level"][i] - fld.extra["wall_level"][k]))
-    print(f"\nextraction: max |monitor - field| = {max(diffs):.3g} m (wall level {max(wall_diffs):.3g} m) "
-          f"over {len(diffs)} times")
+    print(
+        f"\nextraction: max |monitor - field| = {max(diffs):.3g} m (wall level {max(wall_diffs):.3g} m) "
+        f"over {len(diffs)} times"
+    )
     assert max(diffs) < AGREEMENT_TOL and max(wall_diffs) < AGREEMENT_TOL
     assert r.info["extraction_max_diff_m"] == pytest.approx(max(diffs), abs=1e-12)
     # Not trivially equal: the level moved by millimetres.
@@ -251,9 +277,14 @@ def test_solver_verdicts_from_logs():
 
 
 def test_settings_from_dict():
-    s = CFDSettings.from_dict({"mesh": "study", "geometry": {"shape": "cylinder", "neck_radius": 0.025,
-                                                             "shoulder_start": 0.075, "shoulder_end": 0.075},
-                               "motion": {"t_c": 1.5}, "threads": 1})
+    s = CFDSettings.from_dict(
+        {
+            "mesh": "study",
+            "geometry": {"shape": "cylinder", "neck_radius": 0.025, "shoulder_start": 0.075, "shoulder_end": 0.075},
+            "motion": {"t_c": 1.5},
+            "threads": 1,
+        }
+    )
     assert s.mesh_preset.name == "study" and s.geometry.shape == "cylinder"
     with pytest.raises(ValueError, match="unknown CFD setting.*treads"):
         CFDSettings.from_dict({"treads": 2})
@@ -261,32 +292,38 @@ def test_settings_from_dict():
         CFDSettings.from_dict({"geometry": {"radius": 0.02}})
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"threads": 0}, "threads"),
-    ({"wall_limit_s": -1.0}, "wall_limit_s"),
-    ({"mesh": "huge"}, "mesh"),
-    ({"t_r": 2.0}, "t_r"),
-    ({"write_interval": 0.0}, "write_interval"),
-    ({"sample_interval": 0.02}, "sample_interval"),
-    ({"table_dt": 0.1}, "table_dt"),
-    ({"keep_time_dirs": "yes"}, "keep_time_dirs"),
-    ({"drive": "mrf"}, "drive"),
-    ({"work_dir": ""}, "work_dir"),
-    ({"geometry": BottleGeometry(rest_level=0.026)}, "rest_level"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"threads": 0}, "threads"),
+        ({"wall_limit_s": -1.0}, "wall_limit_s"),
+        ({"mesh": "huge"}, "mesh"),
+        ({"t_r": 2.0}, "t_r"),
+        ({"write_interval": 0.0}, "write_interval"),
+        ({"sample_interval": 0.02}, "sample_interval"),
+        ({"table_dt": 0.1}, "table_dt"),
+        ({"keep_time_dirs": "yes"}, "keep_time_dirs"),
+        ({"drive": "mrf"}, "drive"),
+        ({"work_dir": ""}, "work_dir"),
+        ({"geometry": BottleGeometry(rest_level=0.026)}, "rest_level"),
+    ],
+)
 def test_bad_settings_name_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field):
         CFDSettings(**kwargs)
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"rest_level": 0.08}, "geometry.rest_level"),
-    ({"neck_radius": 0.03}, "geometry.neck_radius"),
-    ({"shoulder_start": 0.02}, "geometry.shoulder_start"),
-    ({"body_radius": -1.0}, "geometry.body_radius"),
-    ({"shape": "cone"}, "geometry.shape"),
-    ({"height": float("nan")}, "geometry.height"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"rest_level": 0.08}, "geometry.rest_level"),
+        ({"neck_radius": 0.03}, "geometry.neck_radius"),
+        ({"shoulder_start": 0.02}, "geometry.shoulder_start"),
+        ({"body_radius": -1.0}, "geometry.body_radius"),
+        ({"shape": "cone"}, "geometry.shape"),
+        ({"height": float("nan")}, "geometry.height"),
+    ],
+)
 def test_bad_geometry_names_the_field(kwargs, field):
     with pytest.raises(GeometryError, match=field):
         BottleGeometry(**kwargs)

@@ -4,7 +4,6 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import read_csv, run_snakemake
 from sloshopt.foam import FoamNotFound, find_openfoam
 
@@ -18,9 +17,19 @@ pytestmark = pytest.mark.cfd
 # A short cycle (t_c 0.7 s) keeps each smoke run near 10 s; the confirmation uses the
 # loop's own mesh here, so confirmed values must equal the loop's (serial interFoam is
 # deterministic), which checks that every slot carries the right curve.
-CONFIG = ["evaluator=cfd", "mode=screened", "generations=2", "population=4", "study=cs", "t_c=0.7",
-          "cfd={mesh: smoke}", "screening={evaluations: 2, pool: 8, min_results: 3}", "confirm={mesh: smoke, count: 2}",
-          "surrogate_seeds={count: 0}", "speedup={tolerance: 0.2}"]  # the widest bracket: fewest runs
+CONFIG = [
+    "evaluator=cfd",
+    "mode=screened",
+    "generations=2",
+    "population=4",
+    "study=cs",
+    "t_c=0.7",
+    "cfd={mesh: smoke}",
+    "screening={evaluations: 2, pool: 8, min_results: 3}",
+    "confirm={mesh: smoke, count: 2}",
+    "surrogate_seeds={count: 0}",
+    "speedup={tolerance: 0.2}",
+]  # the widest bracket: fewest runs
 
 
 @pytest.fixture(scope="module")
@@ -47,8 +56,9 @@ def test_early_stopping_stops_only_runs_an_earlier_result_dominates(study):
     """Generation 1's runs were checked against generation 0's results: a stopped run's lower
     bounds are dominated by one of them, it stopped before t_c, and it took less solver time."""
     root, output = study
-    known = np.array([[float(v["H1"]), float(v["H2"])] for v in read_csv(root / "gen000/verdicts.csv")
-                      if v["status"] == "ok"])
+    known = np.array(
+        [[float(v["H1"]), float(v["H2"])] for v in read_csv(root / "gen000/verdicts.csv") if v["status"] == "ok"]
+    )
     full = max(float(v["solver_s"]) for v in read_csv(root / "gen000/verdicts.csv"))
     gen1 = read_csv(root / "gen001/verdicts.csv")
     assert {v["status"] for v in gen1} <= {"ok", "stopped"}
@@ -90,8 +100,15 @@ def test_optimum_comes_from_the_confirmed_values(study):
     assert opt["values"] == "extrapolated"
     assert opt["H1"] == pytest.approx(float(rows[opt["slot"]]["H1_extrapolated"]))
     assert (root / opt["result_json"]).exists() and (root / opt["curve_csv"]).exists()
-    for name in ("confirmation.png", "model_accuracy.png", "response_vs_modified_sine.png", "pareto_front.png",
-                 "liquid_optimum_vs_modified_sine.png", "liquid_same_instants.png", "liquid_frames_optimum.png"):
+    for name in (
+        "confirmation.png",
+        "model_accuracy.png",
+        "response_vs_modified_sine.png",
+        "pareto_front.png",
+        "liquid_optimum_vs_modified_sine.png",
+        "liquid_same_instants.png",
+        "liquid_frames_optimum.png",
+    ):
         assert (root / "report" / name).stat().st_size > 10_000
 
 

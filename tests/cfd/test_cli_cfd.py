@@ -6,8 +6,6 @@ import time
 import pytest
 from conftest import run_sloshopt
 
-
-
 PROGRESS = re.compile(r"interFoam: t = ([0-9.]+) / ([0-9.]+) s \(([0-9]+) %\), ([0-9]+) s elapsed")
 
 

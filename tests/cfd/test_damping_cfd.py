@@ -9,7 +9,6 @@ fails here.
 """
 
 import pytest
-
 from conftest import require_interfoam
 from sloshopt.foam import cylinder
 from sloshopt.foam.free_decay import free_decay

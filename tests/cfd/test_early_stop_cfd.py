@@ -12,7 +12,6 @@ exactly.  Three smoke runs, about a minute.
 from __future__ import annotations
 
 import pytest
-
 from conftest import require_interfoam
 from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings

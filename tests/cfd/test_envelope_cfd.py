@@ -14,7 +14,6 @@ from __future__ import annotations
 import csv
 
 import pytest
-
 from conftest import require_interfoam
 from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators.base import read_result
@@ -35,8 +34,9 @@ TALL = {"profile": str(SCHEMA_PATH.parents[2] / "cases" / "profiles" / "tall_nec
 def study(tmp_path_factory):
     require_interfoam()
     work = tmp_path_factory.mktemp("envelope")
-    settings = StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"},
-                                          "envelope": {"t_f_scale": list(SCALES)}})
+    settings = StudySettings.from_config(
+        {"evaluator": "cfd", "cfd": {"mesh": "smoke"}, "envelope": {"t_f_scale": list(SCALES)}}
+    )
     pop = work / "population.npz"
     ms = standard_curve("modified-sine")
     save_npz(pop, ids=["g001-i000"], samples=ms.samples[None], parents=[["modified-sine", ""]], draws=[0])
@@ -48,8 +48,9 @@ def _by_hand(settings, scale, work, index, **bottle):
     m = settings.motion
     t_f = scale * m.t_f
     motion = MotionParams(R_w=m.R_w, theta_f=m.theta_f, t_f=t_f, t_c=m.t_c - m.t_f + t_f, tau=m.tau)
-    ev = CFDEvaluator(CFDSettings(mesh="smoke", motion=motion, t_r=settings.t_r - m.t_f + t_f, work_dir=work / "by_hand",
-                                  **bottle))
+    ev = CFDEvaluator(
+        CFDSettings(mesh="smoke", motion=motion, t_r=settings.t_r - m.t_f + t_f, work_dir=work / "by_hand", **bottle)
+    )
     r = ev.evaluate_one(standard_curve("modified-sine"), index=index)
     assert r.ok, r.message
     return r
@@ -71,7 +72,8 @@ def test_the_curve_is_judged_by_its_worst_point(study, by_hand):
     assert r.status == "ok", r.message
     assert r.H1 == max(p.H1 for p in by_hand) and r.H2 == max(p.H2 for p in by_hand)
     assert [(p["t_f_scale"], p["H1"], p["H2"]) for p in r.info["points"]] == [
-        (s, p.H1, p.H2) for s, p in zip(SCALES, by_hand)]
+        (s, p.H1, p.H2) for s, p in zip(SCALES, by_hand)
+    ]
     assert by_hand[0].H1 > by_hand[1].H1  # the faster move sloshes more (else the points would not differ)
     for s in SCALES:  # one case per point
         assert (out.with_suffix(".case") / f"tf{s:g}").is_dir()
@@ -97,8 +99,13 @@ def test_points_left_when_the_curve_is_dominated_are_not_run(study, by_hand, tmp
 
 def test_each_bottle_point_runs_in_its_bottle(study, by_hand, tmp_path):
     settings, pop, work = study
-    bottles = StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"},
-                                         "envelope": {"t_f_scale": [1.1], "bottles": {"default": {}, "tall": TALL}}})
+    bottles = StudySettings.from_config(
+        {
+            "evaluator": "cfd",
+            "cfd": {"mesh": "smoke"},
+            "envelope": {"t_f_scale": [1.1], "bottles": {"default": {}, "tall": TALL}},
+        }
+    )
     bottles.check_inputs()
     tall = _by_hand(settings, 1.1, tmp_path, 0, geometry=read_profile(TALL["profile"], TALL["rest_level"]))
     out = tmp_path / "g001-i000.json"
@@ -106,7 +113,9 @@ def test_each_bottle_point_runs_in_its_bottle(study, by_hand, tmp_path):
     r = read_result(out)
     assert r.status == "ok", r.message
     assert [(p["bottle"], p["H1"], p["H2"]) for p in r.info["points"]] == [
-        ("default", by_hand[1].H1, by_hand[1].H2), ("tall", tall.H1, tall.H2)]
+        ("default", by_hand[1].H1, by_hand[1].H2),
+        ("tall", tall.H1, tall.H2),
+    ]
     assert (r.H1, r.H2) == (max(by_hand[1].H1, tall.H1), max(by_hand[1].H2, tall.H2))
     assert tall.H1 != by_hand[1].H1  # the bottles differ in what they do
     for label in ("tf1.1-default", "tf1.1-tall"):

@@ -5,12 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy import special
-
+from sloshopt.curves.standard import standard_curve
 from sloshopt.physics.modal import Modes, cylinder_modes, linear_levels, wall_rise
 from sloshopt.physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
 from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
-from sloshopt.curves.standard import standard_curve
-
 
 G = 9.81
 R = H = 0.025
@@ -39,13 +37,19 @@ def test_cfd_follows_linear_theory_at_small_amplitude(tmp_path):
     assert r.status == "ok", r.message
     t, rise, modes = _capillary_rise(curve, motion, sigma=0.0728, rho=998.2)
     h1, h2 = rise.max(), rise[t >= t_r].max()
-    f, f_theory, f_plain = dominant_frequency(r.t, r.series, t_r), 2 * modes.frequency[0], 2 * cylinder_mode_frequency(R, H)
+    f, f_theory, f_plain = (
+        dominant_frequency(r.t, r.series, t_r),
+        2 * modes.frequency[0],
+        2 * cylinder_mode_frequency(R, H),
+    )
     plain = linear_levels(curve.samples[None], motion, R, H, t_r)
-    print(f"\nCFD smoke vs linear theory with capillarity: H1 {1e3 * r.H1:.4f} / {1e3 * h1:.4f} mm "
-          f"({100 * (r.H1 / h1 - 1):+.1f} %), H2 {1e3 * r.H2:.4f} / {1e3 * h2:.4f} mm ({100 * (r.H2 / h2 - 1):+.1f} %), "
-          f"frequency {f:.3f} / {f_theory:.3f} Hz ({100 * (f / f_theory - 1):+.2f} %); "
-          f"without capillarity (modal.linear_levels) H1 {1e3 * plain.H1[0]:.4f} mm, H2 {1e3 * plain.H2[0]:.4f} mm, "
-          f"{f_plain:.3f} Hz")
+    print(
+        f"\nCFD smoke vs linear theory with capillarity: H1 {1e3 * r.H1:.4f} / {1e3 * h1:.4f} mm "
+        f"({100 * (r.H1 / h1 - 1):+.1f} %), H2 {1e3 * r.H2:.4f} / {1e3 * h2:.4f} mm ({100 * (r.H2 / h2 - 1):+.1f} %), "
+        f"frequency {f:.3f} / {f_theory:.3f} Hz ({100 * (f / f_theory - 1):+.2f} %); "
+        f"without capillarity (modal.linear_levels) H1 {1e3 * plain.H1[0]:.4f} mm, H2 {1e3 * plain.H2[0]:.4f} mm, "
+        f"{f_plain:.3f} Hz"
+    )
     assert -0.08 < r.H1 / h1 - 1 < 0.02
     assert -0.08 < r.H2 / h2 - 1 < 0.02
     assert f == pytest.approx(f_theory, rel=0.01)

@@ -12,14 +12,12 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
-
+from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
 from sloshopt.foam.case import read_case_spec
-from sloshopt.curves.standard import standard_curve
 
 pv = pytest.importorskip("pyvista", reason="rendering needs pyvista and vtk: pip install 'sloshopt[fields]'")
 
@@ -53,7 +51,8 @@ def test_surface_top_is_rest_level_plus_objective(run, which):
     expected = spec.geometry["rest_level"] + value
     assert abs(top - expected) <= spec.dx, (
         f"{which} at t = {t:.3f} s: surface top {top * 1e3:.2f} mm, rest + {which} = {expected * 1e3:.2f} mm, "
-        f"cell {spec.dx * 1e3:.2f} mm")
+        f"cell {spec.dx * 1e3:.2f} mm"
+    )
 
 
 @pytest.mark.cfd
@@ -92,8 +91,6 @@ def test_h1_picture_reaches_the_top_of_the_scale(run, tmp_path):
     assert img.dimensions[:2] == (2 * w, h)
     pixels = np.asarray(img.point_data[img.point_data.keys()[0]]).reshape(h, 2 * w, -1)[..., :3]
     scene = int(0.78 * w)  # the colour bar sits right of this in the last panel
-    left, right = pixels[:, :scene], pixels[:, w:w + scene]
+    left, right = pixels[:, :scene], pixels[:, w : w + scene]
     assert _red(left) > 200, "the H1 instant shows no liquid near the top of the scale"
     assert _red(right) < 20, "the H2 instant (H2 < H1 / 3) shows liquid near the top of the scale"
-
-

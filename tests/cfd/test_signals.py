@@ -18,10 +18,9 @@ import time
 from pathlib import Path
 
 import pytest
-
+from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
-from sloshopt.curves.standard import standard_curve
 
 pytestmark = pytest.mark.cfd
 
@@ -87,10 +86,20 @@ def _as_from_a_terminal() -> None:
 
 
 def start_cli(tmp_path: Path) -> subprocess.Popen:
-    cmd = [str(SLOSHOPT), "evaluate", "modified-sine", "--evaluator", "cfd", "--mesh", "smoke",
-           "--out", str(tmp_path / "out")]
-    return subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_as_from_a_terminal)
+    cmd = [
+        str(SLOSHOPT),
+        "evaluate",
+        "modified-sine",
+        "--evaluator",
+        "cfd",
+        "--mesh",
+        "smoke",
+        "--out",
+        str(tmp_path / "out"),
+    ]
+    return subprocess.Popen(
+        cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_as_from_a_terminal
+    )
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
@@ -129,6 +138,7 @@ class Boom(Exception):
 
 def test_exception_in_the_run_stops_the_solver_and_gives_a_failed_verdict(tmp_path):
     """A Python exception raised while interFoam runs (from a timer signal, in the run's wait loop)."""
+
     def alarm(signum, frame):
         if any(name == "interFoam" for _, name in procs_under(tmp_path)):
             raise Boom("raised while interFoam runs")
@@ -137,7 +147,9 @@ def test_exception_in_the_run_stops_the_solver_and_gives_a_failed_verdict(tmp_pa
     previous = signal.signal(signal.SIGALRM, alarm)
     signal.setitimer(signal.ITIMER_REAL, 0.2)
     try:
-        result = CFDEvaluator(CFDSettings(mesh="smoke", work_dir=tmp_path)).evaluate_one(standard_curve("modified-sine"))
+        result = CFDEvaluator(CFDSettings(mesh="smoke", work_dir=tmp_path)).evaluate_one(
+            standard_curve("modified-sine")
+        )
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
@@ -168,7 +180,9 @@ def test_signal_at_the_solver_start_still_stops_it(tmp_path, monkeypatch):
     monkeypatch.setattr(run.subprocess, "Popen", start_then_signal)
     previous = signal.signal(signal.SIGUSR1, boom)
     try:
-        result = CFDEvaluator(CFDSettings(mesh="smoke", work_dir=tmp_path)).evaluate_one(standard_curve("modified-sine"))
+        result = CFDEvaluator(CFDSettings(mesh="smoke", work_dir=tmp_path)).evaluate_one(
+            standard_curve("modified-sine")
+        )
     finally:
         signal.signal(signal.SIGUSR1, previous)
         left = survivors(tmp_path)

@@ -26,30 +26,53 @@ import filecmp
 import json
 import math
 import os
-import signal
 import re
+import signal
 import subprocess
 import time
 from pathlib import Path
 
 import pytest
-
 from conftest import SNAKEMAKE, loud_skip, run_cmd
 
 pytestmark = pytest.mark.slurm
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEFILE = REPO / "Snakefile"
-SLURM_PROFILES = ["--workflow-profile", str(REPO / "profiles" / "slurm"), "--profile", str(REPO / "profiles" / "slurm-local")]
+SLURM_PROFILES = [
+    "--workflow-profile",
+    str(REPO / "profiles" / "slurm"),
+    "--profile",
+    str(REPO / "profiles" / "slurm-local"),
+]
 SURROGATE = ["evaluator=surrogate", "mode=plain", "generations=2", "population=4", "study=s"]
 # One generation of four serial CFD smoke evaluations; a shorter cycle (t_c 0.7 s
 # instead of 1.5 s: H2 over [0.6, 0.7] s) keeps each one near 15 s.
-CFD = ["evaluator=cfd", "mode=plain", "confirm={mesh: none}", "render=false", "speedup={mesh: none}", "generations=1", "population=4", "study=c", "t_c=0.7", "cfd={mesh: smoke}", "surrogate_seeds={count: 0}"]
+CFD = [
+    "evaluator=cfd",
+    "mode=plain",
+    "confirm={mesh: none}",
+    "render=false",
+    "speedup={mesh: none}",
+    "generations=1",
+    "population=4",
+    "study=c",
+    "t_c=0.7",
+    "cfd={mesh: smoke}",
+    "surrogate_seeds={count: 0}",
+]
 TIMEOUT = 400
 
 
-def _study(wf: Path, config: list[str], env: dict, slurm: bool, resources: dict | None = None,
-           background: bool = False, targets: tuple[str, ...] = ()):
+def _study(
+    wf: Path,
+    config: list[str],
+    env: dict,
+    slurm: bool,
+    resources: dict | None = None,
+    background: bool = False,
+    targets: tuple[str, ...] = (),
+):
     """Run the study in ``wf``; ``resources`` goes in through a config file (--config
     passes nested numbers as strings)."""
     wf.mkdir(parents=True, exist_ok=True)
@@ -60,8 +83,22 @@ def _study(wf: Path, config: list[str], env: dict, slurm: bool, resources: dict 
         extra = ["--configfile", str(cfg)]
     mode = SLURM_PROFILES if slurm else ["--cores", "2"]
     # targets first: --configfile and --config take every word after them
-    cmd = ["timeout", "-k", "10", str(TIMEOUT), str(SNAKEMAKE), *targets, "--snakefile", str(SNAKEFILE),
-           "--directory", str(wf), *mode, *extra, "--config", *config]
+    cmd = [
+        "timeout",
+        "-k",
+        "10",
+        str(TIMEOUT),
+        str(SNAKEMAKE),
+        *targets,
+        "--snakefile",
+        str(SNAKEFILE),
+        "--directory",
+        str(wf),
+        *mode,
+        *extra,
+        "--config",
+        *config,
+    ]
     log = open(wf / "snakemake.log", "w")
     proc = subprocess.Popen(cmd, cwd=wf, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
     if background:
@@ -78,8 +115,10 @@ def _finish(proc: subprocess.Popen, wf: Path) -> str:
 
 def _slurm_jobs(text: str) -> dict[str, str]:
     """Slurm job id -> rule, from Snakemake's 'submitted with SLURM jobid' lines."""
-    return {m.group(1): m.group(2) for m in re.finditer(
-        r"has been submitted with SLURM jobid (\d+) \(log: \S*/slurm_logs/rule_([a-z_]+)/", text)}
+    return {
+        m.group(1): m.group(2)
+        for m in re.finditer(r"has been submitted with SLURM jobid (\d+) \(log: \S*/slurm_logs/rule_([a-z_]+)/", text)
+    }
 
 
 def _results(wf: Path, study: str) -> Path:
@@ -90,7 +129,8 @@ def _same_files(a: Path, b: Path, names: list[str]) -> None:
     for name in names:
         assert (a / name).is_file() and (b / name).is_file(), name
         assert filecmp.cmp(a / name, b / name, shallow=False), (
-            f"{name} differs:\n--- local\n{(a / name).read_text()}\n--- slurm\n{(b / name).read_text()}")
+            f"{name} differs:\n--- local\n{(a / name).read_text()}\n--- slurm\n{(b / name).read_text()}"
+        )
 
 
 def _verdicts(path: Path) -> dict[str, dict]:
@@ -152,8 +192,11 @@ def test_cancelled_surrogate_batch_is_retried(slurm_env, tmp_path):
             proc.kill()
     assert _slurm_states(slurm_env)[jobid] == "CANCELLED"
     assert sorted(_slurm_jobs(text).values()) == ["evaluate_generation"] * 3, _slurm_jobs(text)
-    _same_files(_results(tmp_path / "local", "s"), _results(tmp_path / "slurm", "s"),
-                [f"gen{g:03d}/verdicts.csv" for g in range(2)] + ["pareto.csv", "history.csv"])
+    _same_files(
+        _results(tmp_path / "local", "s"),
+        _results(tmp_path / "slurm", "s"),
+        [f"gen{g:03d}/verdicts.csv" for g in range(2)] + ["pareto.csv", "history.csv"],
+    )
 
 
 def _slurm_states(env: dict) -> dict[str, str]:
@@ -197,7 +240,7 @@ def _wait_running_evaluation(env: dict, wf: Path, proc: subprocess.Popen, exclud
         for line in out.splitlines():
             jobid, elapsed, comment = line.split("|", 2)
             m = re.search(r"rule_evaluate_individual_wildcards_000_(g\d{3}-i\d{3})", comment)
-            secs = sum(int(x) * 60 ** i for i, x in enumerate(reversed(elapsed.split(":"))))
+            secs = sum(int(x) * 60**i for i, x in enumerate(reversed(elapsed.split(":"))))
             if m and m.group(1) not in exclude and secs >= min_s and (wf / _case_log(m.group(1))).exists():
                 return jobid, m.group(1)
         time.sleep(0.5)
@@ -268,8 +311,9 @@ def test_mpi_evaluation_inside_slurm_job(slurm_env, local_cfd, tmp_path):
     decomposition's round-off (measured on four curves: up to 3.5e-4 relative in H2,
     1e-4 in H1).  One individual only (a target), to keep the test short."""
     ident = "g000-i001"
-    text = _study(tmp_path, CFD, slurm_env, slurm=True, resources={"threads": 2},
-                  targets=(f"results/c/gen000/eval/{ident}.json",))
+    text = _study(
+        tmp_path, CFD, slurm_env, slurm=True, resources={"threads": 2}, targets=(f"results/c/gen000/eval/{ident}.json",)
+    )
     jobs = _slurm_jobs(text)
     assert list(jobs.values()) == ["evaluate_individual"], jobs
     show = run_cmd(["scontrol", "show", "job", *jobs], slurm_env, check=True).stdout
@@ -297,7 +341,9 @@ def test_raising_evaluation_retried_then_failed_verdict(tmp_path):
     for ident, row in _verdicts(_results(tmp_path, "c") / "gen000/verdicts.csv").items():
         assert row["status"] == "failed" and "population.npz: cannot be read" in row["message"], row
         notes = (_results(tmp_path, "c") / f"gen000/eval/{ident}.attempts").read_text()
-        assert re.search(r"attempt 1/3 .*raised StudyFileError.*\n.*attempt 2/3 .*started\n.*attempt 2/3 .*raised", notes), notes
+        assert re.search(
+            r"attempt 1/3 .*raised StudyFileError.*\n.*attempt 2/3 .*started\n.*attempt 2/3 .*raised", notes
+        ), notes
 
 
 def _end_job_processes(wf: Path) -> list[str]:
@@ -336,8 +382,10 @@ def _no_job_process_left(tmp_path):
     yield
     left = _end_job_processes(tmp_path)
     if left:
-        print(f"\nended {len(left)} job process(es) that outlived their Slurm job: "
-              + "; ".join(c.split(" --allowed-rules")[0].split("--target-jobs ")[-1] for c in left))
+        print(
+            f"\nended {len(left)} job process(es) that outlived their Slurm job: "
+            + "; ".join(c.split(" --allowed-rules")[0].split("--target-jobs ")[-1] for c in left)
+        )
 
 
 @pytest.mark.cfd  # runs interFoam
@@ -348,8 +396,11 @@ def test_node_lost_mid_evaluation(slurm_env, local_cfd, tmp_path):
     proc = _study(tmp_path, CFD, slurm_env, slurm=True, background=True)
     try:
         jobid, ident = _wait_running_evaluation(slurm_env, tmp_path, proc)
-        run_cmd(["scontrol", "update", "nodename=localhost", "state=down", "reason=sloshopt-node-loss-test"],
-             slurm_env, check=True)
+        run_cmd(
+            ["scontrol", "update", "nodename=localhost", "state=down", "reason=sloshopt-node-loss-test"],
+            slurm_env,
+            check=True,
+        )
         time.sleep(2)
         text = _finish(proc, tmp_path)
     finally:

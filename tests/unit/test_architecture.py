@@ -65,15 +65,22 @@ def test_the_layers_are_the_subpackages():
 @pytest.mark.parametrize("name", sorted(n for n in MODULES if n != "sloshopt"))
 def test_imports_point_down_the_layers(name):
     own = _layer(name)
-    upward = [f"line {line}: {target}" for target, _, line in _imports(name)
-              if target != "sloshopt" and _layer(target) is not None and _layer(target) > own]
+    upward = [
+        f"line {line}: {target}"
+        for target, _, line in _imports(name)
+        if target != "sloshopt" and _layer(target) is not None and _layer(target) > own
+    ]
     assert not upward, f"{name} ({LAYERS[own]}) imports a higher layer: {'; '.join(upward)}"
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))
 def test_no_private_name_crosses_a_module(name):
-    private = [f"line {line}: {target}.{n}" for target, names, line in _imports(name) for n in names
-               if n.startswith("_") and target != name]
+    private = [
+        f"line {line}: {target}.{n}"
+        for target, names, line in _imports(name)
+        for n in names
+        if n.startswith("_") and target != name
+    ]
     assert not private, f"{name} imports private names: {'; '.join(private)}"
 
 
@@ -128,6 +135,9 @@ def test_tests_use_public_names_only():
     for path in sorted((ROOT / "tests").rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("sloshopt"):
-                private += [f"{path.relative_to(ROOT)}:{node.lineno} {node.module}.{a.name}"
-                            for a in node.names if a.name.startswith("_")]
+                private += [
+                    f"{path.relative_to(ROOT)}:{node.lineno} {node.module}.{a.name}"
+                    for a in node.names
+                    if a.name.startswith("_")
+                ]
     assert not private, "; ".join(private)

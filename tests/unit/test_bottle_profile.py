@@ -18,7 +18,6 @@ import numpy as np
 import pytest
 import yaml
 from conftest import assert_bottle_refused
-
 from sloshopt.cli import main
 from sloshopt.evaluators.cfd import CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, BottleGeometry, GeometryError, castellate
@@ -99,11 +98,18 @@ def test_bad_profile_exits_2_with_one_line_before_any_case(kind, rest, words, tm
 def test_bad_profile_in_a_config_and_in_plot(kind, rest, words, tmp_path, capsys):
     path = _bad(kind, tmp_path)
     config = tmp_path / "study.yaml"
-    config.write_text(yaml.safe_dump({"evaluator": "cfd", "cfd": {"mesh": "smoke",
-                                                                  "geometry": {"profile": str(path), "rest_level": rest}}}))
+    config.write_text(
+        yaml.safe_dump(
+            {"evaluator": "cfd", "cfd": {"mesh": "smoke", "geometry": {"profile": str(path), "rest_level": rest}}}
+        )
+    )
     assert main(["evaluate", "modified-sine", "--config", str(config), "--out", str(tmp_path / "out")]) == 2
-    assert main(["plot", "--bottle", str(path), "--rest-level", str(rest), "--mesh", "smoke",
-                 "-o", str(tmp_path / "b.png")]) == 2
+    assert (
+        main(
+            ["plot", "--bottle", str(path), "--rest-level", str(rest), "--mesh", "smoke", "-o", str(tmp_path / "b.png")]
+        )
+        == 2
+    )
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 2 and all(str(path) in ln and words in ln for ln in lines), lines
     assert not (tmp_path / "out").exists() and not (tmp_path / "b.png").exists()
@@ -138,8 +144,10 @@ def test_config_profile_is_relative_to_the_working_directory(tmp_path, monkeypat
     monkeypatch.chdir(tmp_path)
     s = CFDSettings.from_dict({"mesh": "smoke", "geometry": {"profile": "bottles/mine.csv", "rest_level": 0.03}})
     assert s.geometry.shape == "profile" and s.geometry.height == pytest.approx(0.110)
-    assert castellate(s.geometry, PRESETS["smoke"]).cells == castellate(read_profile(TALL_CSV, 0.03),
-                                                                        PRESETS["smoke"]).cells
+    assert (
+        castellate(s.geometry, PRESETS["smoke"]).cells
+        == castellate(read_profile(TALL_CSV, 0.03), PRESETS["smoke"]).cells
+    )
 
 
 def test_settings_from_snakemake_config_strings_equal_the_numbers(tmp_path, monkeypatch):
@@ -148,23 +156,32 @@ def test_settings_from_snakemake_config_strings_equal_the_numbers(tmp_path, monk
     import snakemake.cli
 
     monkeypatch.chdir(PROFILES.parent.parent)
-    parsed = snakemake.cli.parse_config(["cfd={t_r: 0.7, keep_time_dirs: true, "
-                                         "geometry: {profile: cases/profiles/narrow.csv, rest_level: 0.024}, "
-                                         "motion: {t_f: 0.405}, mesh: {name: m, cells_per_radius: 10, max_co: 0.4}}"])["cfd"]
+    parsed = snakemake.cli.parse_config(
+        [
+            "cfd={t_r: 0.7, keep_time_dirs: true, "
+            "geometry: {profile: cases/profiles/narrow.csv, rest_level: 0.024}, "
+            "motion: {t_f: 0.405}, mesh: {name: m, cells_per_radius: 10, max_co: 0.4}}"
+        ]
+    )["cfd"]
     assert parsed["geometry"]["rest_level"] == "0.024"  # what the workflow receives
     s = CFDSettings.from_dict(parsed)
     assert (s.geometry.rest_level, s.t_r, s.keep_time_dirs, s.motion.t_f) == (0.024, 0.7, True, 0.405)
-    assert (s.mesh_preset.cells_per_radius, s.mesh_preset.max_co) == (10, 0.4) and isinstance(s.mesh_preset.cells_per_radius, int)
+    assert (s.mesh_preset.cells_per_radius, s.mesh_preset.max_co) == (10, 0.4) and isinstance(
+        s.mesh_preset.cells_per_radius, int
+    )
     assert s.geometry == read_profile("cases/profiles/narrow.csv", 0.024)
     with pytest.raises(GeometryError, match="rest_level must be a finite number, got 'deep'"):
         CFDSettings.from_dict({"geometry": {"profile": "cases/profiles/narrow.csv", "rest_level": "deep"}})
 
 
-@pytest.mark.parametrize("data, words", [
-    ({"profile": "x.csv"}, "rest_level (m above the cut) is required"),
-    ({"profile": "x.csv", "rest_level": 0.02, "body_radius": 0.03}, "drop body_radius"),
-    ({"profile": "x.csv", "rest_level": 0.02, "shape": "cylinder"}, "drop shape"),
-])
+@pytest.mark.parametrize(
+    "data, words",
+    [
+        ({"profile": "x.csv"}, "rest_level (m above the cut) is required"),
+        ({"profile": "x.csv", "rest_level": 0.02, "body_radius": 0.03}, "drop body_radius"),
+        ({"profile": "x.csv", "rest_level": 0.02, "shape": "cylinder"}, "drop shape"),
+    ],
+)
 def test_profile_config_fields(data, words):
     with pytest.raises(GeometryError, match=re.escape(words)):
         BottleGeometry.from_dict(data)
@@ -183,8 +200,10 @@ def test_neck_limit_is_the_stated_cell_count():
     layout = castellate(ok, PRESETS["smoke"])
     assert layout.keep[:, layout.n[1] // 2, :].sum(axis=1).min() == MIN_CELLS_ACROSS
     with pytest.raises(GeometryError, match="keeps 2 cells across"):
-        castellate(BottleGeometry.from_profile([0.0, 0.03, 0.04, 0.05], [0.025, 0.025, 0.0035, 0.0035], 0.025),
-                   PRESETS["smoke"])
+        castellate(
+            BottleGeometry.from_profile([0.0, 0.03, 0.04, 0.05], [0.025, 0.025, 0.0035, 0.0035], 0.025),
+            PRESETS["smoke"],
+        )
 
 
 def test_plot_bottle_draws_the_kept_cells(tmp_path):
@@ -200,7 +219,7 @@ def test_plot_bottle_draws_the_kept_cells(tmp_path):
     # Every drawn cell lies inside the profile, and the section holds every kept cell of its row.
     r_centre = np.hypot(x0 + 0.5 * layout.dx, 0.5 * layout.dx)
     assert np.all(r_centre < layout.geometry.radius(z0 + 0.5 * layout.dx))
-    assert x0.size == layout.keep[:, layout.n[1] // 2, layout.n[0] // 2:].sum()
+    assert x0.size == layout.keep[:, layout.n[1] // 2, layout.n[0] // 2 :].sum()
 
 
 def test_evaluate_config_takes_the_machine_from_the_study_config(tmp_path, capsys):
@@ -210,13 +229,14 @@ def test_evaluate_config_takes_the_machine_from_the_study_config(tmp_path, capsy
     from_config = json.loads(capsys.readouterr().out)
     assert main(["evaluate", "modified-sine", "--json"]) == 0
     default = json.loads(capsys.readouterr().out)
+    from sloshopt.curves.standard import standard_curve
     from sloshopt.evaluators import SurrogateEvaluator
     from sloshopt.physics.motion import MotionParams
     from sloshopt.physics.pendulum import PendulumParams
-    from sloshopt.curves.standard import standard_curve
 
     direct = SurrogateEvaluator(MotionParams(R_w=0.3, theta_f=0.2), PendulumParams(), 0.8).evaluate(
-        [standard_curve("modified-sine")])[0]
+        [standard_curve("modified-sine")]
+    )[0]
     assert from_config["H1"] == pytest.approx(direct.H1, rel=1e-12)
     assert from_config["H2"] == pytest.approx(direct.H2, rel=1e-12)
     assert from_config["H1"] != pytest.approx(default["H1"], rel=1e-3)

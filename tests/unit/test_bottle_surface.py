@@ -26,13 +26,13 @@ pv = pytest.importorskip("pyvista", reason="surface bottles need the fields extr
 pytest.importorskip("meshio", reason="surface bottles need the fields extra (pyvista, meshio)")
 
 from sloshopt.cli import main  # noqa: E402
+from sloshopt.curves.standard import standard_curve  # noqa: E402
 from sloshopt.evaluators.cfd import CFDSettings  # noqa: E402
 from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, BottleGeometry, GeometryError, castellate  # noqa: E402
 from sloshopt.foam.geometry import read_surface  # noqa: E402
 from sloshopt.foam.loft import loft, write_surface  # noqa: E402
 from sloshopt.foam.mesh import MIN_CELLS_ACROSS, cells_across  # noqa: E402
 from sloshopt.physics.motion import MotionParams  # noqa: E402
-from sloshopt.curves.standard import standard_curve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 FLASK = ROOT / "cases" / "surfaces" / "oval_flask.stl"
@@ -60,8 +60,9 @@ def test_default_surface_writes_the_built_in_case(default_bottle_stl, tmp_path):
 
     table = acceleration.from_curve(standard_curve("modified-sine").samples, MotionParams(), t_end=1.5)
     write_case(tmp_path / "built-in", DEFAULT_BOTTLE, PRESETS["smoke"], table)
-    write_case(tmp_path / "surface", read_surface(default_bottle_stl, DEFAULT_BOTTLE.rest_level), PRESETS["smoke"],
-               table)
+    write_case(
+        tmp_path / "surface", read_surface(default_bottle_stl, DEFAULT_BOTTLE.rest_level), PRESETS["smoke"], table
+    )
     files = sorted(p.relative_to(tmp_path / "built-in") for p in (tmp_path / "built-in").rglob("*") if p.is_file())
     assert len(files) > 10 and Path("system/topoSetDict.groups") in files
     for name in files:
@@ -179,8 +180,14 @@ def test_surface_in_a_config_is_relative_and_its_record_is_checked(tmp_path, mon
 
 def test_evaluate_config_takes_a_surface_bottle(tmp_path, capsys):
     config = tmp_path / "study.yaml"
-    config.write_text(yaml.safe_dump({"evaluator": "cfd", "cfd": {"mesh": "smoke", "geometry": {
-        "surface": str(_bad("waist", tmp_path)), "rest_level": 0.025}}}))
+    config.write_text(
+        yaml.safe_dump(
+            {
+                "evaluator": "cfd",
+                "cfd": {"mesh": "smoke", "geometry": {"surface": str(_bad("waist", tmp_path)), "rest_level": 0.025}},
+            }
+        )
+    )
     assert main(["evaluate", "modified-sine", "--config", str(config), "--out", str(tmp_path / "out")]) == 2
     assert "widens again" in capsys.readouterr().err and not (tmp_path / "out").exists()
 
@@ -197,5 +204,19 @@ def test_plot_bottle_draws_both_sections_of_a_surface(tmp_path):
     assert drawn["section_cells"] == ux.size + uy.size and drawn["cells"] == layout.cells
     # Below the shoulder the flask is 50 mm across x and 30 mm across y: 20 and 12 cells of 2.5 mm, 10 layers of liquid.
     assert liquid_x.sum() == 20 * 10 and liquid_y.sum() == 12 * 10
-    assert main(["plot", "--bottle", str(FLASK), "--rest-level", "0.025", "--mesh", "smoke",
-                 "-o", str(tmp_path / "cli.png")]) == 0
+    assert (
+        main(
+            [
+                "plot",
+                "--bottle",
+                str(FLASK),
+                "--rest-level",
+                "0.025",
+                "--mesh",
+                "smoke",
+                "-o",
+                str(tmp_path / "cli.png"),
+            ]
+        )
+        == 0
+    )

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import pytest
 from conftest import TEMPLATE_SETTINGS, write_at_rest_case
-
-from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, RunControl, TEMPLATE_DIR
+from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, TEMPLATE_DIR, RunControl
 from sloshopt.foam import case as case_module
 from sloshopt.foam.case import read_end_time
 
@@ -59,7 +58,8 @@ def test_case_parameters_hold_the_runs_values(tmp_path):
     assert probes.count("(") == len(spec.wall_columns)
     groups = (case_dir / "system/levelGroups").read_text()
     assert re.findall(r"^group(\d+) \{ \$groupMonitor; name group\1; \}", groups, re.MULTILINE) == [
-        str(i) for i in range(len(spec.groups))]
+        str(i) for i in range(len(spec.groups))
+    ]
 
 
 def test_field_output_at_the_end_only_without_a_write_interval(tmp_path):
@@ -72,8 +72,10 @@ def test_field_output_at_the_end_only_without_a_write_interval(tmp_path):
 def test_an_edited_template_setting_reaches_the_run(tmp_path):
     template = tmp_path / "template"
     shutil.copytree(TEMPLATE_DIR, template)
-    for rel, old, new in (("system/fvSolution", "nAlphaCorr      2;", "nAlphaCorr      1;"),
-                          ("system/controlDict", "maxCo           $caseMaxCo;", "maxCo           0.3;")):
+    for rel, old, new in (
+        ("system/fvSolution", "nAlphaCorr      2;", "nAlphaCorr      1;"),
+        ("system/controlDict", "maxCo           $caseMaxCo;", "maxCo           0.3;"),
+    ):
         path = template / rel
         assert path.read_text().count(old) == 1, (rel, old)
         path.write_text(path.read_text().replace(old, new))
@@ -88,17 +90,29 @@ def test_python_writes_no_setting_the_template_holds(tmp_path):
     settings = set().union(*(_keywords((TEMPLATE_DIR / rel).read_text()) for rel in TEMPLATE_SETTINGS)) - generic
     copied = {case_dir / rel for rel in TEMPLATE_SETTINGS} | set((case_dir / "0.orig").iterdir())
     written = [p for p in (case_dir / "system").iterdir() if p not in copied]
-    assert {p.name for p in written} == {"caseParameters", "levelGroups", "blockMeshDict", "topoSetDict",
-                                         "topoSetDict.groups"}
+    assert {p.name for p in written} == {
+        "caseParameters",
+        "levelGroups",
+        "blockMeshDict",
+        "topoSetDict",
+        "topoSetDict.groups",
+    }
     for path in written:
         assert not _keywords(path.read_text()) & settings, path.name
     assert all(k.startswith("case") for k in _keywords((case_dir / "system/caseParameters").read_text()))
     source = Path(case_module.__file__).read_text()
-    for setting in ("cAlpha", "GAMG", "PIMPLE", "nAlphaCorr", "volFieldValue", "volIntegrate", "adjustTimeStep",
-                    "libfieldFunctionObjects", "method "):
+    for setting in (
+        "cAlpha",
+        "GAMG",
+        "PIMPLE",
+        "nAlphaCorr",
+        "volFieldValue",
+        "volIntegrate",
+        "adjustTimeStep",
+        "libfieldFunctionObjects",
+        "method ",
+    ):
         assert setting not in source, setting
 
 
 # -- as OpenFOAM reads the case --------------------------------------------------------
-
-

@@ -1,7 +1,6 @@
 """Config validation: defaults, ranges naming the field, numbers given as strings."""
 
 import pytest
-
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
 
 
@@ -15,20 +14,25 @@ def test_defaults_are_the_paper():
 
 def test_nested_numbers_given_as_strings_are_numbers():
     # Snakemake's --config 'resources={threads: 2}' hands nested values over as strings.
-    c = validate_config({"resources": {"threads": "2", "runtime": "30"}, "optimum": {"rule": "knee", "H1_bound": "0.7"}})
+    c = validate_config(
+        {"resources": {"threads": "2", "runtime": "30"}, "optimum": {"rule": "knee", "H1_bound": "0.7"}}
+    )
     assert c["resources"]["threads"] == 2 and isinstance(c["resources"]["threads"], int)
     assert c["optimum"]["H1_bound"] == 0.7
 
 
-@pytest.mark.parametrize("config, words", [
-    ({"resources": {"threads": "two"}}, ["resources.threads", "integer >= 1"]),
-    ({"resources": {"threads": 0}}, ["resources.threads", ">= 1"]),
-    ({"reading": "both"}, ["reading", "one of physical, paper"]),
-    ({"study": "a b"}, ["study", "matching"]),
-    ({"resources": {"gpus": 1}}, ["gpus", "known fields"]),
-    ({"early_stop": "sometimes"}, ["early_stop", "boolean"]),
-    ({"early_stop": 2}, ["early_stop", "boolean"]),
-])
+@pytest.mark.parametrize(
+    "config, words",
+    [
+        ({"resources": {"threads": "two"}}, ["resources.threads", "integer >= 1"]),
+        ({"resources": {"threads": 0}}, ["resources.threads", ">= 1"]),
+        ({"reading": "both"}, ["reading", "one of physical, paper"]),
+        ({"study": "a b"}, ["study", "matching"]),
+        ({"resources": {"gpus": 1}}, ["gpus", "known fields"]),
+        ({"early_stop": "sometimes"}, ["early_stop", "boolean"]),
+        ({"early_stop": 2}, ["early_stop", "boolean"]),
+    ],
+)
 def test_bad_values_name_the_field_and_range(config, words):
     with pytest.raises(ConfigError) as err:
         validate_config(config)
@@ -53,5 +57,7 @@ def test_auto_mode_is_screened_for_cfd_and_the_papers_plain_study_for_the_surrog
 def test_early_stopping_is_on_by_default_for_cfd_studies_and_off_in_the_config():
     assert StudySettings.from_config({"evaluator": "cfd"}).stops_early
     assert not StudySettings.from_config({"evaluator": "cfd", "early_stop": "false"}).stops_early
-    assert not StudySettings.from_config({"evaluator": "surrogate"}).stops_early  # microseconds per run: nothing to save
+    assert not StudySettings.from_config(
+        {"evaluator": "surrogate"}
+    ).stops_early  # microseconds per run: nothing to save
     assert "early stopping on" in StudySettings.from_config({"evaluator": "cfd"}).summary_line()

@@ -11,7 +11,6 @@ import math
 
 import numpy as np
 import pytest
-
 from sloshopt.physics.damping import viscous_damping
 from sloshopt.physics.spectra import BESSEL_J1_PRIME_ZERO, cylinder_mode_frequency, fit_damped_cosine
 

@@ -137,8 +137,9 @@ def _tables(page: Path) -> list[tuple[str, list[str], list[list[str]], int]]:
         while j < len(lines) and lines[j].lstrip().startswith("|"):
             block.append(_cells(lines[j]))
             j += 1
-        assert len(block) >= 3 and set("".join(block[1])) <= set("-: "), \
+        assert len(block) >= 3 and set("".join(block[1])) <= set("-: "), (
             f"{_page_id(page)}:{i + 1}: a '<!-- checked: {m.group(1)} -->' marker must be followed by a table"
+        )
         found.append((m.group(1), block[0], block[2:], i + 1))
     return found
 
@@ -157,8 +158,9 @@ def _number(cell: str) -> tuple[float, int]:
 
 def _agrees(cell: str, value: float, what: str) -> None:
     shown, decimals = _number(cell)
-    assert abs(value - shown) <= 0.5 * 10.0 ** -decimals + 1e-9, \
+    assert abs(value - shown) <= 0.5 * 10.0**-decimals + 1e-9, (
         f"{what}: the page says {_plain(cell)}, the result file gives {value:.6g}"
+    )
 
 
 def _percent(value: float, reference: float) -> float:
@@ -201,8 +203,14 @@ def _check_levels(header, rows, values: dict, reference: tuple[float, float], wh
             elif re.fullmatch(r"H[12] vs modified sine", name):
                 k = name[:2]
                 zero = k + "_extrapolated" in v and any("zero step" in _plain(h) for h in header)
-                _agrees(cell, _percent(v[k + "_extrapolated"] if zero else v[k],
-                                       reference[(0 if k == "H1" else 1) + (2 if zero else 0)]), what)
+                _agrees(
+                    cell,
+                    _percent(
+                        v[k + "_extrapolated"] if zero else v[k],
+                        reference[(0 if k == "H1" else 1) + (2 if zero else 0)],
+                    ),
+                    what,
+                )
             elif name == "H1 / H2 (mm)" or name.endswith("H1 / H2 (mm)"):
                 pair = [c.strip() for c in _plain(cell).split("/")]
                 _agrees(pair[0], 1e3 * v["H1"], what + " (H1)")
@@ -220,8 +228,11 @@ def _confirmed_values() -> tuple[dict, tuple[float, ...]]:
     for r in _read_csv(STUDY / "confirm" / "confirmed.csv"):
         assert r["units"] == "m"
         key = "modified-sine" if r["slot"] == "modified-sine" else r["id"]
-        values[key] = {k: float(r[k]) for k in ("H1", "H2", "loop_H1", "loop_H2", "H1_extrapolated", "H2_extrapolated",
-                                                 "H1_u", "H2_u") if r.get(k)}
+        values[key] = {
+            k: float(r[k])
+            for k in ("H1", "H2", "loop_H1", "loop_H2", "H1_extrapolated", "H2_extrapolated", "H1_u", "H2_u")
+            if r.get(k)
+        }
     ms = values["modified-sine"]
     return values, (ms["H1"], ms["H2"], ms.get("H1_extrapolated"), ms.get("H2_extrapolated"))
 
@@ -236,10 +247,12 @@ def check_alternatives(header, rows, where):
     """Each arm's pick on the study mesh (``cfd_study.json``, metres)."""
     d = _study_json()
     ms = d["modified_sine_study_mesh"]
-    values = {"modified-sine": ms,
-              d["screened"]["optimum"]["id"]: d["screened"].get("study_mesh", d["screened"]["optimum"]),
-              d["plain"]["optimum"]["id"]: d["plain"]["study_mesh"],
-              d["pendulum"]["optimum"]["id"]: d["pendulum"]["study_mesh"]}
+    values = {
+        "modified-sine": ms,
+        d["screened"]["optimum"]["id"]: d["screened"].get("study_mesh", d["screened"]["optimum"]),
+        d["plain"]["optimum"]["id"]: d["plain"]["study_mesh"],
+        d["pendulum"]["optimum"]["id"]: d["pendulum"]["study_mesh"],
+    }
     return _check_levels(header, rows, values, (ms["H1"], ms["H2"]), where)
 
 
@@ -247,7 +260,11 @@ def check_loop(header, rows, where):
     """The loop fronts on the smoke mesh (``cfd_study.json`` ``loop_smoke``: m, m²)."""
     d = _study_json()
     runs = {"screened": d["screened"]["evaluations_loop"], "plain": d["plain"]["evaluations_loop"]}
-    columns = {"best H1 (mm)": ("best_H1", 1e3), "best H2 (mm)": ("best_H2", 1e3), "hypervolume (mm²)": ("hypervolume", 1e6)}
+    columns = {
+        "best H1 (mm)": ("best_H1", 1e3),
+        "best H2 (mm)": ("best_H2", 1e3),
+        "hypervolume (mm²)": ("hypervolume", 1e6),
+    }
     checked = 0
     for row in rows:
         label = _plain(row[0]).lower()
@@ -266,8 +283,11 @@ def check_loop(header, rows, where):
 
 def check_mesh_convergence(header, rows, where):
     """The mesh-convergence table (``cfd_mesh_convergence.csv``, mm and s)."""
-    data = {(r["curve"], r["preset"]): r for r in _read_csv(RESULTS / "cfd_mesh_convergence.csv")
-            if r["drive"] == "acceleration" and r["geometry"] == "bottle"}
+    data = {
+        (r["curve"], r["preset"]): r
+        for r in _read_csv(RESULTS / "cfd_mesh_convergence.csv")
+        if r["drive"] == "acceleration" and r["geometry"] == "bottle"
+    }
     columns = {"cells": "cells", "H1 (mm)": "H1_mm", "H2 (mm)": "H2_mm", "wall (s)": "wall_time_s"}
     curve = None
     checked = 0
@@ -283,13 +303,19 @@ def check_mesh_convergence(header, rows, where):
 
 def check_standard_curves(header, rows, where):
     """Table I's characteristic values against ``sloshopt curves``."""
-    out = subprocess.run([sys.executable, "-m", "sloshopt.cli", "curves"], capture_output=True, text=True, check=True,
-                         cwd=ROOT).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "sloshopt.cli", "curves"], capture_output=True, text=True, check=True, cwd=ROOT
+    ).stdout
     values = {}
     for line in out.splitlines()[1:]:
         parts = line.split()
         if len(parts) >= 7 and parts[0].isdigit():  # No, name, Vm, +A, -A, |J|, |A·V|, ...
-            values[int(parts[0])] = {"name": parts[1], "Vm": float(parts[2]), "Am": float(parts[3]), "Jm": float(parts[5])}
+            values[int(parts[0])] = {
+                "name": parts[1],
+                "Vm": float(parts[2]),
+                "Am": float(parts[3]),
+                "Jm": float(parts[5]),
+            }
     checked = 0
     for row in rows:
         number = int(_plain(row[0]))
@@ -324,49 +350,80 @@ def _check_keyed(header, rows, by_key: dict, columns: dict, where: str, source: 
 def check_drive_tradeoff(header, rows, where):
     """The optimum under each drive limit (``drive_tradeoff.csv``: mm, relative changes, peaks)."""
     by_limit = {r["limit"]: r for r in _read_csv(RESULTS / "drive_tradeoff.csv")}
-    columns = {"H1 (mm)": ("H1_mm", 1.0), "H2 (mm)": ("H2_mm", 1.0), "H1 vs modified sine": ("H1_vs_ms", 100.0),
-               "H2 vs modified sine": ("H2_vs_ms", 100.0), "peak |A|": ("peak_A", 1.0), "peak |J|": ("peak_J", 1.0)}
+    columns = {
+        "H1 (mm)": ("H1_mm", 1.0),
+        "H2 (mm)": ("H2_mm", 1.0),
+        "H1 vs modified sine": ("H1_vs_ms", 100.0),
+        "H2 vs modified sine": ("H2_vs_ms", 100.0),
+        "peak |A|": ("peak_A", 1.0),
+        "peak |J|": ("peak_J", 1.0),
+    }
     return _check_keyed(header, rows, by_limit, columns, where, "drive_tradeoff.csv", {"optimum": "optimum"})
 
 
 def check_damping(header, rows, where):
     """The free decay per preset and step (``damping.csv``); rows named ``<preset> step / <ratio>``."""
     by_run = {f"{r['mesh']} step / {r['step_ratio']}": r for r in _read_csv(RESULTS / "damping.csv")}
-    columns = {"mean step (ms)": ("step_ms", 1.0), "frequency (Hz)": ("frequency_hz", 1.0),
-               "damping ratio (%)": ("zeta", 100.0), "× viscous": ("zeta_over_viscous", 1.0)}
+    columns = {
+        "mean step (ms)": ("step_ms", 1.0),
+        "frequency (Hz)": ("frequency_hz", 1.0),
+        "damping ratio (%)": ("zeta", 100.0),
+        "× viscous": ("zeta_over_viscous", 1.0),
+    }
     return _check_keyed(header, rows, by_run, columns, where, "damping.csv")
 
 
 def check_early_stop(header, rows, where):
     """The default study with and without early stopping (``early_stop.csv``)."""
     by_arm = {f"early stopping {r['arm']}": r for r in _read_csv(RESULTS / "early_stop.csv")}
-    columns = {"CFD runs": ("cfd_runs", 1.0), "stopped": ("stopped_runs", 1.0), "interFoam CPU (s)": ("interfoam_s", 1.0),
-               "wall (s)": ("wall_s", 1.0), "loop wall (s)": ("loop_wall_s", 1.0),
-               "optimum H1 (mm)": ("optimum_H1_mm", 1.0), "optimum H2 (mm)": ("optimum_H2_mm", 1.0),
-               "optimum H1 at the study step (mm)": ("optimum_H1_as_run_mm", 1.0),
-               "optimum H2 at the study step (mm)": ("optimum_H2_as_run_mm", 1.0)}
+    columns = {
+        "CFD runs": ("cfd_runs", 1.0),
+        "stopped": ("stopped_runs", 1.0),
+        "interFoam CPU (s)": ("interfoam_s", 1.0),
+        "wall (s)": ("wall_s", 1.0),
+        "loop wall (s)": ("loop_wall_s", 1.0),
+        "optimum H1 (mm)": ("optimum_H1_mm", 1.0),
+        "optimum H2 (mm)": ("optimum_H2_mm", 1.0),
+        "optimum H1 at the study step (mm)": ("optimum_H1_as_run_mm", 1.0),
+        "optimum H2 at the study step (mm)": ("optimum_H2_as_run_mm", 1.0),
+    }
     return _check_keyed(header, rows, by_arm, columns, where, "early_stop.csv", {"optimum": "optimum"})
 
 
 def check_envelope(header, rows, where):
     """Each curve's worst case over the envelope's 9 points on smoke, and its design point (``envelope/worst.csv``)."""
     by_curve = {r["curve"]: r for r in _read_csv(RESULTS / "envelope" / "worst.csv")}
-    columns = {"worst H1 (mm)": ("worst_H1_mm", 1.0), "worst H2 (mm)": ("worst_H2_mm", 1.0),
-               "worst H1 vs modified sine": ("worst_H1_vs_ms", 100.0), "worst H2 vs modified sine": ("worst_H2_vs_ms", 100.0),
-               "design H1 (mm)": ("design_H1_mm", 1.0), "design H2 (mm)": ("design_H2_mm", 1.0),
-               "design H1 vs modified sine": ("design_H1_vs_ms", 100.0),
-               "design H2 vs modified sine": ("design_H2_vs_ms", 100.0)}
-    return _check_keyed(header, rows, by_curve, columns, where, "envelope/worst.csv",
-                        {"worst at": "worst_H1_at"})
+    columns = {
+        "worst H1 (mm)": ("worst_H1_mm", 1.0),
+        "worst H2 (mm)": ("worst_H2_mm", 1.0),
+        "worst H1 vs modified sine": ("worst_H1_vs_ms", 100.0),
+        "worst H2 vs modified sine": ("worst_H2_vs_ms", 100.0),
+        "design H1 (mm)": ("design_H1_mm", 1.0),
+        "design H2 (mm)": ("design_H2_mm", 1.0),
+        "design H1 vs modified sine": ("design_H1_vs_ms", 100.0),
+        "design H2 vs modified sine": ("design_H2_vs_ms", 100.0),
+    }
+    return _check_keyed(header, rows, by_curve, columns, where, "envelope/worst.csv", {"worst at": "worst_H1_at"})
 
 
 def check_speedup(header, rows, where):
     """``sloshopt speedup`` of each optimum on ``study`` (``envelope/speedup.json``)."""
     found = json.loads((RESULTS / "envelope" / "speedup.json").read_text())
-    by_curve = {name: {"t_f_s": sp["t_f_s"], "reduction": sp["index_time_reduction"], "gain": sp["throughput_gain"],
-                       "runs": sp["evaluations"]} for name, sp in found.items()}
-    columns = {"shortest t_f (s)": ("t_f_s", 1.0), "index time": ("reduction", -100.0), "throughput": ("gain", 100.0),
-               "CFD runs": ("runs", 1.0)}
+    by_curve = {
+        name: {
+            "t_f_s": sp["t_f_s"],
+            "reduction": sp["index_time_reduction"],
+            "gain": sp["throughput_gain"],
+            "runs": sp["evaluations"],
+        }
+        for name, sp in found.items()
+    }
+    columns = {
+        "shortest t_f (s)": ("t_f_s", 1.0),
+        "index time": ("reduction", -100.0),
+        "throughput": ("gain", 100.0),
+        "CFD runs": ("runs", 1.0),
+    }
     return _check_keyed(header, rows, by_curve, columns, where, "envelope/speedup.json")
 
 
@@ -380,19 +437,31 @@ def check_envelope_drive(header, rows, where):
         values = [float(r[key]) for r in rs if r[key]]
         return min(values) if values else float("nan")
 
-    by_key = {k: {"H1": best(rs, "least_H1_vs_ms"), "H2": best(rs, "H2_vs_ms_within_H1_margin"),
-                  "meets": f"{sum(r['meets_both'] == 'True' for r in rs)} of {len(rs)}"} for k, rs in groups.items()}
-    columns = {"least worst-case H1 vs modified sine": ("H1", 100.0),
-               "least worst-case H2 with H1 at −25 %": ("H2", 100.0)}
-    return _check_keyed(header, rows, by_key, columns, where, "envelope_drive.csv",
-                        {"seeds with −25 % H1 and −50 % H2": "meets"})
+    by_key = {
+        k: {
+            "H1": best(rs, "least_H1_vs_ms"),
+            "H2": best(rs, "H2_vs_ms_within_H1_margin"),
+            "meets": f"{sum(r['meets_both'] == 'True' for r in rs)} of {len(rs)}",
+        }
+        for k, rs in groups.items()
+    }
+    columns = {
+        "least worst-case H1 vs modified sine": ("H1", 100.0),
+        "least worst-case H2 with H1 at −25 %": ("H2", 100.0),
+    }
+    return _check_keyed(
+        header, rows, by_key, columns, where, "envelope_drive.csv", {"seeds with −25 % H1 and −50 % H2": "meets"}
+    )
 
 
 def check_bottle_suite(header, rows, where):
     """Per bottle of the suite, the four curves on ``study`` at zero step (``bottle_suite/<bottle>/table.csv``:
     mm, ``value ± GCI``, changes as fractions); rows keyed by bottle (blank: the row above's) and curve."""
-    data = {(t.parent.name, r["curve"]): r for t in sorted((RESULTS / "bottle_suite").glob("*/table.csv"))
-            for r in _read_csv(t)}
+    data = {
+        (t.parent.name, r["curve"]): r
+        for t in sorted((RESULTS / "bottle_suite").glob("*/table.csv"))
+        for r in _read_csv(t)
+    }
     bottle = None
     for row in rows:
         bottle = _plain(row[0]) or bottle
@@ -418,11 +487,23 @@ def check_bottle_suite(header, rows, where):
 def check_bottle_suite_runs(header, rows, where):
     """Per bottle the optimum, its drive peaks and the studies' cost (``bottle_suite/bottle_suite.csv``)."""
     by_bottle = {r["bottle"]: r for r in _read_csv(RESULTS / "bottle_suite" / "bottle_suite.csv")}
-    columns = {"peak |A|": ("peak_A", 1.0), "peak |J|": ("peak_J", 1.0), "screened wall (s)": ("screened_wall_s", 1.0),
-               "plain wall (s)": ("plain_wall_s", 1.0), "loop runs stopped early": ("screened_stopped_runs", 1.0),
-               "lower-margin wall (s)": ("lowered_wall_s", 1.0)}
-    return _check_keyed(header, rows, by_bottle, columns, where, "bottle_suite.csv",
-                        {"optimum": "optimum", "best standard curve": "best_standard"})
+    columns = {
+        "peak |A|": ("peak_A", 1.0),
+        "peak |J|": ("peak_J", 1.0),
+        "screened wall (s)": ("screened_wall_s", 1.0),
+        "plain wall (s)": ("plain_wall_s", 1.0),
+        "loop runs stopped early": ("screened_stopped_runs", 1.0),
+        "lower-margin wall (s)": ("lowered_wall_s", 1.0),
+    }
+    return _check_keyed(
+        header,
+        rows,
+        by_bottle,
+        columns,
+        where,
+        "bottle_suite.csv",
+        {"optimum": "optimum", "best standard curve": "best_standard"},
+    )
 
 
 CHECKERS = {
@@ -444,8 +525,9 @@ CHECKERS = {
 TABLES = [(page, *t) for page in PAGES for t in _tables(page)]
 
 
-@pytest.mark.parametrize("page,name,header,rows,line", TABLES,
-                         ids=[f"{_page_id(p)}:{line}:{n}" for p, n, _, _, line in TABLES])
+@pytest.mark.parametrize(
+    "page,name,header,rows,line", TABLES, ids=[f"{_page_id(p)}:{line}:{n}" for p, n, _, _, line in TABLES]
+)
 def test_result_table_matches_its_file(page, name, header, rows, line):
     assert name in CHECKERS, f"{_page_id(page)}:{line}: no checker {name!r} (known: {', '.join(CHECKERS)})"
     assert CHECKERS[name](header, rows, f"{_page_id(page)}:{line}") == len(rows) > 0
@@ -462,8 +544,12 @@ def test_readme_result_table_is_the_default_study():
     row = next((r for r in rows if optimum["id"] in r[0]), None)
     assert row is not None, f"the README's table lacks the optimum {optimum['id']} of report/optimum.json"
     assert "optimum" in _plain(row[0]).lower()
-    assert [_plain(h) for h in header[1:]] == ["H1 at zero step (mm)", "H2 at zero step (mm)", "H1 vs modified sine",
-                                               "H2 vs modified sine"]
+    assert [_plain(h) for h in header[1:]] == [
+        "H1 at zero step (mm)",
+        "H2 at zero step (mm)",
+        "H1 vs modified sine",
+        "H2 vs modified sine",
+    ]
     # the ratios agree with the report's own table of the standard curves as well
     opt = next(r for r in _read_csv(STUDY / "report" / "standards.csv") if r["no"] == "opt")
     assert optimum["id"] in opt["curve"]

@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 from sloshopt.curves.standard import standard_curve, standard_curves
 from sloshopt.optimize.drive import DriveLimits, drive_peaks, wheel_peaks
 from sloshopt.optimize.genetics import breed, shape_violations
@@ -41,12 +40,15 @@ def test_violation_is_the_largest_relative_excess():
     assert DriveLimits(max_abs_A=5.0).broken(ms) == ["peak |A| 5.528 > drive.max_abs_A 5"]
 
 
-@pytest.mark.parametrize("drive, words", [
-    ({"max_abs_A": 0}, ["drive.max_abs_A", "> 0"]),
-    ({"max_abs_J": -5}, ["drive.max_abs_J", "> 0"]),
-    ({"max_AV": "fast"}, ["drive.max_AV", "number"]),
-    ({"max_A": 8}, ["max_A", "known fields: max_AV, max_abs_A, max_abs_J"]),
-])
+@pytest.mark.parametrize(
+    "drive, words",
+    [
+        ({"max_abs_A": 0}, ["drive.max_abs_A", "> 0"]),
+        ({"max_abs_J": -5}, ["drive.max_abs_J", "> 0"]),
+        ({"max_AV": "fast"}, ["drive.max_AV", "number"]),
+        ({"max_A": 8}, ["max_A", "known fields: max_AV, max_abs_A, max_abs_J"]),
+    ],
+)
 def test_bad_limits_name_the_field(drive, words):
     with pytest.raises(ConfigError) as err:
         validate_config({"drive": drive})
@@ -63,8 +65,9 @@ def test_breeding_draws_children_over_a_limit_again():
     assert 0 < len(within) < len(seeds)
     pairs = within[np.random.default_rng(4).integers(0, len(within), (300, 2))]
     free, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, np.random.default_rng(1), redraws=0)
-    kept, draws = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, np.random.default_rng(1),
-                        redraws=200, drive=limits)
+    kept, draws = breed(
+        seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, np.random.default_rng(1), redraws=200, drive=limits
+    )
     assert np.mean(limits.violations(free) > 0) > 0.1  # without the limits, many children break them
     assert np.all(limits.violations(kept) <= 0)
     assert draws.max() > 1
@@ -94,8 +97,9 @@ def test_a_surrogate_generation_evaluates_only_the_curves_within_the_limits(tmp_
 def test_a_cfd_candidate_over_a_limit_gets_no_run(tmp_path):
     """No case is written and no tool starts: the verdict comes from the curve alone (no OpenFOAM needed)."""
     pop, ids = _population(tmp_path, ["modified-constant-velocity"])
-    evaluation = StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"},
-                                            "drive": {"max_abs_J": 150}}).evaluation()
+    evaluation = StudySettings.from_config(
+        {"evaluator": "cfd", "cfd": {"mesh": "smoke"}, "drive": {"max_abs_J": 150}}
+    ).evaluation()
     out = tmp_path / "eval" / f"{ids[0]}.json"
     out.parent.mkdir()
     evaluate_one_step(evaluation, pop, str(ids[0]), out)

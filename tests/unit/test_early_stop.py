@@ -13,7 +13,6 @@ import csv
 
 import numpy as np
 import pytest
-
 from sloshopt.evaluators.base import Result
 from sloshopt.evaluators.early_stop import first_dominated, front_of, running_bounds
 from sloshopt.optimize.operators import objectives_and_constraints
@@ -95,7 +94,11 @@ def _verdicts(path, rows):
 
 def test_stopped_runs_rank_on_their_bounds_leave_the_model_out_and_are_not_known_results(tmp_path, preset_samples):
     samples = preset_samples[:3]
-    results = [Result("ok", 0.010, 0.004, "m"), Result("stopped", 0.012, 0.005, "m"), Result("failed", np.nan, np.nan, "m")]
+    results = [
+        Result("ok", 0.010, 0.004, "m"),
+        Result("stopped", 0.012, 0.005, "m"),
+        Result("failed", np.nan, np.nan, "m"),
+    ]
     F, G = objectives_and_constraints(results, samples)
     assert F[:2].tolist() == [[0.010, 0.004], [0.012, 0.005]] and np.isinf(F[2]).all()
     assert G[:2, 2].tolist() == [0.0, 0.0] and G[2, 2] == 1.0
@@ -116,9 +119,18 @@ def test_a_stopped_run_never_reaches_the_pareto_set(tmp_path, preset_samples):
     settings = StudySettings.from_config({"evaluator": "surrogate", "generations": 1, "population": 4})
     surv = tmp_path / "survivors.npz"
     F = np.array([[0.010, 0.004], [0.009, 0.003], [0.011, 0.002]])
-    records.save_npz(surv, ids=np.array(["g000-i000", "g000-i001", "g000-i002"]), samples=preset_samples[:3], F=F,
-                     G=np.zeros((3, 4)), stopped=np.array([False, True, False]), rank=np.zeros(3, int),
-                     crowding=np.zeros(3), hv_ref=np.array([1.0, 1.0]), evaluations=3)
+    records.save_npz(
+        surv,
+        ids=np.array(["g000-i000", "g000-i001", "g000-i002"]),
+        samples=preset_samples[:3],
+        F=F,
+        G=np.zeros((3, 4)),
+        stopped=np.array([False, True, False]),
+        rank=np.zeros(3, int),
+        crowding=np.zeros(3),
+        hv_ref=np.array([1.0, 1.0]),
+        evaluations=3,
+    )
     summary = tmp_path / "summary.json"
     summary.write_text('{"generation": 0}')
     finalize_step(settings, surv, [summary], tmp_path / "pareto.csv", tmp_path / "pareto", tmp_path / "history.csv")

@@ -4,7 +4,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
 from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.evaluators.base import Result, Status
@@ -14,8 +13,7 @@ from sloshopt.foam.geometry import read_profile
 from sloshopt.optimize.drive import DriveLimits, drive_peaks, wheel_peaks
 from sloshopt.optimize.model import Prediction
 from sloshopt.physics.motion import MotionParams
-from sloshopt.study.config import ConfigError, StudySettings
-from sloshopt.study.config import SCHEMA_PATH
+from sloshopt.study.config import SCHEMA_PATH, ConfigError, StudySettings
 from sloshopt.study.envelope import OperatingPoint, drive_at_fastest, operating_points, point_evaluation, worst_case
 from sloshopt.study.steps import envelope_prediction, evaluate_batch
 
@@ -104,7 +102,9 @@ def test_the_worst_prediction_of_the_points_ranks_a_curve():
 
 
 def test_feature_settings_follow_each_point():
-    s = StudySettings.from_config({"evaluator": "cfd", "envelope": {"t_f_scale": [0.9, 1.1], "rest_level": [0.02, 0.03]}})
+    s = StudySettings.from_config(
+        {"evaluator": "cfd", "envelope": {"t_f_scale": [0.9, 1.1], "rest_level": [0.02, 0.03]}}
+    )
     fs = s.point_feature_settings()
     assert [(p.t_f_scale, p.rest_level) for p in s.envelope] == [(0.9, 0.02), (0.9, 0.03), (1.1, 0.02), (1.1, 0.03)]
     assert [f.depth for f in fs] == [0.02, 0.03, 0.02, 0.03]
@@ -117,18 +117,24 @@ def test_feature_settings_follow_each_point():
     assert [p["rest_level"] for p in cfd["envelope"]] == [0.02, 0.03, 0.02, 0.03]
 
 
-@pytest.mark.parametrize("envelope, extra, words", [
-    ({"t_f_scale": [0.9, 0.3]}, {}, ["envelope.t_f_scale.1", ">= 0.5"]),
-    ({"t_f_scale": []}, {}, ["envelope.t_f_scale"]),
-    ({"rest_level": [0.02]}, {"evaluator": "surrogate"}, ["envelope.rest_level", "evaluator cfd"]),
-    ({"rest_level": [-0.01]}, {}, ["envelope.rest_level.0", "> 0"]),
-    ({"aggregate": "mean"}, {}, ["envelope.aggregate", "worst"]),
-    ({"t_f": [0.9]}, {}, ["t_f_scale", "rest_level"]),
-    ({"bottles": {"narrow": {"profile": "narrow.csv", "rest_level": 0.024}}}, {"evaluator": "surrogate"},
-     ["envelope.bottles", "evaluator cfd"]),
-    ({"bottles": {"2nd": {}}}, {}, ["envelope.bottles", "names matching"]),
-    ({"bottles": {"a": 3}}, {}, ["envelope.bottles.a", "object"]),
-])
+@pytest.mark.parametrize(
+    "envelope, extra, words",
+    [
+        ({"t_f_scale": [0.9, 0.3]}, {}, ["envelope.t_f_scale.1", ">= 0.5"]),
+        ({"t_f_scale": []}, {}, ["envelope.t_f_scale"]),
+        ({"rest_level": [0.02]}, {"evaluator": "surrogate"}, ["envelope.rest_level", "evaluator cfd"]),
+        ({"rest_level": [-0.01]}, {}, ["envelope.rest_level.0", "> 0"]),
+        ({"aggregate": "mean"}, {}, ["envelope.aggregate", "worst"]),
+        ({"t_f": [0.9]}, {}, ["t_f_scale", "rest_level"]),
+        (
+            {"bottles": {"narrow": {"profile": "narrow.csv", "rest_level": 0.024}}},
+            {"evaluator": "surrogate"},
+            ["envelope.bottles", "evaluator cfd"],
+        ),
+        ({"bottles": {"2nd": {}}}, {}, ["envelope.bottles", "names matching"]),
+        ({"bottles": {"a": 3}}, {}, ["envelope.bottles.a", "object"]),
+    ],
+)
 def test_bad_envelope_values_name_the_field(envelope, extra, words):
     with pytest.raises(ConfigError) as err:
         StudySettings.from_config({"evaluator": "cfd", **extra, "envelope": envelope})
@@ -151,9 +157,8 @@ def test_point_labels_name_index_time_and_fill():
 def test_the_robust_config_states_its_budget():
     """config/robust.yaml over the default study: the CFD budget its comment states."""
     import yaml
-    from snakemake.utils import update_config
-
     from sloshopt.study.config import SCHEMA_PATH
+    from snakemake.utils import update_config
 
     root = SCHEMA_PATH.parents[2]
     config = yaml.safe_load((root / "config" / "config.yaml").read_text())
@@ -177,16 +182,25 @@ NARROW = {"profile": str(SCHEMA_PATH.parents[2] / "cases" / "profiles" / "narrow
 
 
 def _bottles_settings(**envelope):
-    return StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"},
-                                      "envelope": {"bottles": {"default": {}, "narrow": NARROW}, **envelope}})
+    return StudySettings.from_config(
+        {
+            "evaluator": "cfd",
+            "cfd": {"mesh": "smoke"},
+            "envelope": {"bottles": {"default": {}, "narrow": NARROW}, **envelope},
+        }
+    )
 
 
 def test_each_point_runs_in_its_bottle_at_its_fill():
     """Index times x bottles x fills; a point's CFD run is its bottle, filled to the point's level if it has one
     (levels on both bottles' cell faces on smoke: multiples of 2.5 and 1.5 mm)."""
     s = _bottles_settings(t_f_scale=[0.9, 1.1], rest_level=[0.0225, 0.03])
-    assert [p.label for p in s.envelope][:4] == ["tf0.9-default-h0.0225", "tf0.9-default-h0.03", "tf0.9-narrow-h0.0225",
-                                                 "tf0.9-narrow-h0.03"]
+    assert [p.label for p in s.envelope][:4] == [
+        "tf0.9-default-h0.0225",
+        "tf0.9-default-h0.03",
+        "tf0.9-narrow-h0.0225",
+        "tf0.9-narrow-h0.03",
+    ]
     assert len(s.envelope) == 8
     s.check_inputs()
     evaluation = s.evaluation()
@@ -205,16 +219,26 @@ def test_feature_settings_follow_each_bottle():
     assert (fs["narrow"].radius, fs["narrow"].depth) == (0.015, 0.024)
     assert (fs["default"].radius, fs["default"].depth) == (DEFAULT_BOTTLE.body_radius, DEFAULT_BOTTLE.rest_level)
     k = 1.8412 / 0.015
-    assert fs["narrow"].cylinder_mode_hz == pytest.approx(np.sqrt(9.81 * k * np.tanh(k * 0.024)) / (2 * np.pi), rel=1e-3)
+    assert fs["narrow"].cylinder_mode_hz == pytest.approx(
+        np.sqrt(9.81 * k * np.tanh(k * 0.024)) / (2 * np.pi), rel=1e-3
+    )
     assert fs["narrow"].cylinder_mode_hz == pytest.approx(5.5, abs=0.05)
 
 
-@pytest.mark.parametrize("envelope, words", [
-    ({"bottles": {"round": {"profile": "no/such.csv", "rest_level": 0.02}}}, ["envelope.bottles.round", "no/such.csv"]),
-    ({"bottles": {"narrow": NARROW}, "rest_level": [0.024, 0.0251]}, ["envelope.rest_level.1", "0.0251", "tf1-narrow",
-                                                                     "cell face"]),
-    ({"bottles": {"narrow": NARROW}, "rest_level": [0.05]}, ["envelope.rest_level.0", "0.05"]),
-])
+@pytest.mark.parametrize(
+    "envelope, words",
+    [
+        (
+            {"bottles": {"round": {"profile": "no/such.csv", "rest_level": 0.02}}},
+            ["envelope.bottles.round", "no/such.csv"],
+        ),
+        (
+            {"bottles": {"narrow": NARROW}, "rest_level": [0.024, 0.0251]},
+            ["envelope.rest_level.1", "0.0251", "tf1-narrow", "cell face"],
+        ),
+        ({"bottles": {"narrow": NARROW}, "rest_level": [0.05]}, ["envelope.rest_level.0", "0.05"]),
+    ],
+)
 def test_a_bottle_or_fill_that_cannot_run_fails_before_any_job(envelope, words):
     s = StudySettings.from_config({"evaluator": "cfd", "cfd": {"mesh": "smoke"}, "envelope": envelope})
     with pytest.raises(ConfigError) as err:

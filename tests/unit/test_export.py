@@ -8,13 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from sloshopt.curves.curve import Curve, CurveError
+from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators import SurrogateEvaluator
-from sloshopt.study.export import cam_table, cycle_samples, format_csv, motion_table, read_export, write_export
 from sloshopt.optimize.genetics import crossover, mutate
 from sloshopt.physics.motion import MotionParams
-from sloshopt.curves.standard import standard_curve
+from sloshopt.study.export import cam_table, cycle_samples, format_csv, motion_table, read_export, write_export
 
 SLOSHOPT = Path(sys.executable).with_name("sloshopt")
 MOTION = MotionParams()
@@ -73,15 +72,21 @@ def test_csv_header_says_what_each_column_is(modified_sine):
     text = format_csv(modified_sine, MOTION, 100.0, "deg")
     comments = [ln for ln in text.splitlines() if ln.startswith("#")]
     assert "theta_f = 0.35 rad, t_f = 0.45 s, t_c = 1.5 s" in comments[0] and "100.0 Hz, 151 samples" in comments[0]
-    assert [c.split(":")[0] for c in comments[1:]] == ["# time_s", "# theta_ref_deg", "# velocity_deg_per_s",
-                                                         "# acceleration_deg_per_s2"]
+    assert [c.split(":")[0] for c in comments[1:]] == [
+        "# time_s",
+        "# theta_ref_deg",
+        "# velocity_deg_per_s",
+        "# acceleration_deg_per_s2",
+    ]
     assert "deg/s^2" in comments[-1] and "eq 20" in comments[2]
     plain = format_csv(modified_sine, MOTION, 100.0, "deg", "cam", comments=False).splitlines()
     assert plain[0] == "master_deg,theta_ref_deg" and len(plain) == 152
 
 
-@pytest.mark.parametrize("fmt, table, units", [("csv", "motion", "deg"), ("csv", "motion", "rad"),
-                                               ("csv", "cam", "deg"), ("json", "motion", "deg")])
+@pytest.mark.parametrize(
+    "fmt, table, units",
+    [("csv", "motion", "deg"), ("csv", "motion", "rad"), ("csv", "cam", "deg"), ("json", "motion", "deg")],
+)
 def test_round_trip_evaluates_the_same(tmp_path, modified_sine, bred, fmt, table, units):
     ev = SurrogateEvaluator(MOTION)
     for curve in (modified_sine, bred, standard_curve("cubic")):
@@ -135,13 +140,16 @@ def test_cli_export_with_a_study_config(tmp_path):
     assert doc["cam"]["master_deg"][-1] == 360.0
 
 
-@pytest.mark.parametrize("args, words", [
-    (["export", "modified-sine", "--rate", "333"], "whole number"),
-    (["export", "no-such-curve"], "unknown standard curve"),
-    (["export", "modified-sine", "--units", "grad"], "invalid choice"),
-    (["export", "modified-sine", "--config", "/no/such.yaml"], "cannot read config"),
-    (["export", "modified-sine", "--config", "__BAD__"], "config field 't_f'"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["export", "modified-sine", "--rate", "333"], "whole number"),
+        (["export", "no-such-curve"], "unknown standard curve"),
+        (["export", "modified-sine", "--units", "grad"], "invalid choice"),
+        (["export", "modified-sine", "--config", "/no/such.yaml"], "cannot read config"),
+        (["export", "modified-sine", "--config", "__BAD__"], "config field 't_f'"),
+    ],
+)
 def test_cli_export_errors_are_one_line(tmp_path, args, words):
     if "__BAD__" in args:
         bad = tmp_path / "bad.yaml"

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from sloshopt.curves.curve import Curve
+from sloshopt.curves.standard import standard_curves
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.optimize.features import FeatureSettings
 from sloshopt.optimize.frequency_fit import SCALES, fit_frequency
@@ -11,7 +11,6 @@ from sloshopt.optimize.genetics import breed
 from sloshopt.physics.modal import cylinder_modes, linear_levels
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams
-from sloshopt.curves.standard import standard_curves
 
 R, DEPTH, T_R = 0.025, 0.025, 0.6
 STEP = float(SCALES[1] - SCALES[0])

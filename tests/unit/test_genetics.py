@@ -1,5 +1,4 @@
 import numpy as np
-
 from sloshopt.curves.curve import grid
 from sloshopt.optimize.genetics import MIN_V_ROUNDING, breed, crossover, initial_population, mutate
 
@@ -31,12 +30,19 @@ def test_operators_keep_end_conditions_to_1e12(preset_samples, rng):
 def test_exact_derivatives_agree_with_finite_differences(preset_samples, rng):
     from sloshopt.curves.universal import universal_curve
 
-    fine = np.stack([universal_curve(b, 20001).samples for b in [(0.1, 0.2, 0.45, 0.5, 0.8, 0.9), (0.25, 0.25, 0.5, 0.5, 0.75, 0.75)]])
+    fine = np.stack(
+        [
+            universal_curve(b, 20001).samples
+            for b in [(0.1, 0.2, 0.45, 0.5, 0.8, 0.9), (0.25, 0.25, 0.5, 0.5, 0.75, 0.75)]
+        ]
+    )
     child = crossover(fine[0], fine[1], 1.7, -0.4)
     T = grid(fine.shape[-1])
     away = np.min(np.abs(T[:, None] - np.array([0, 0.1, 0.2, 0.25, 0.45, 0.5, 0.75, 0.8, 0.9, 1])[None]), axis=1) > 2e-4
     for k in range(3):
-        np.testing.assert_allclose(np.gradient(child[k], T)[away], child[k + 1][away], atol=2e-4 * np.abs(child[k + 1]).max())
+        np.testing.assert_allclose(
+            np.gradient(child[k], T)[away], child[k + 1][away], atol=2e-4 * np.abs(child[k + 1]).max()
+        )
 
 
 def test_breed_redraws_until_monotone(preset_samples, rng):
@@ -63,13 +69,17 @@ def test_seed_reproduces_everything(preset_samples):
 def test_pymoo_operators_run_inside_nsga2(preset_samples):
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
-
     from sloshopt.evaluators import SurrogateEvaluator
     from sloshopt.optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling
 
     problem = CurveProblem(SurrogateEvaluator(), preset_samples.shape[-1])
-    algo = NSGA2(pop_size=8, sampling=SeedSampling(preset_samples), crossover=CurveCrossover(1.0),
-                 mutation=CurveMutation(preset_samples, 0.1), eliminate_duplicates=False)
+    algo = NSGA2(
+        pop_size=8,
+        sampling=SeedSampling(preset_samples),
+        crossover=CurveCrossover(1.0),
+        mutation=CurveMutation(preset_samples, 0.1),
+        eliminate_duplicates=False,
+    )
     res = minimize(problem, algo, ("n_gen", 3), seed=1, verbose=False)
     assert res.F is not None and np.all(np.isfinite(res.F))
     X = res.X.reshape(len(res.X), 4, -1)
@@ -77,8 +87,8 @@ def test_pymoo_operators_run_inside_nsga2(preset_samples):
 
 
 def test_only_the_cubic_breaks_the_shape_constraints():
-    from sloshopt.optimize.genetics import shape_violations
     from sloshopt.curves.standard import standard_curves
+    from sloshopt.optimize.genetics import shape_violations
 
     curves = standard_curves()
     bad = [c.name for c, v in zip(curves, shape_violations(np.stack([c.samples for c in curves]))) if np.any(v > 0)]

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, castellate, cylinder
 from sloshopt.foam.case import wall_columns
 from sloshopt.foam.levels import wall_extrapolation
@@ -30,8 +29,9 @@ def test_wall_extrapolation_stops_at_the_wall_columns_top():
     # A full wall column (level = its top, 50 mm) beside a lower one: the steep rise would put the
     # face above the column's top, where the wall ends.
     assert wall_extrapolation(0.050, 0.046, top_wall=0.050) == 0.050
-    np.testing.assert_allclose(wall_extrapolation(np.array([0.03, 0.05]), np.array([0.02, 0.04]), 0.05),
-                               [0.035, 0.05], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        wall_extrapolation(np.array([0.03, 0.05]), np.array([0.02, 0.04]), 0.05), [0.035, 0.05], rtol=0, atol=1e-15
+    )
 
 
 def _mirror(pairs: np.ndarray, nx: int, transform) -> set:

@@ -36,11 +36,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
+from sloshopt.curves.standard import standard_curve
 from sloshopt.physics.modal import Modes, cylinder_modes, linear_levels, mode_omega, section_wavenumber, wall_rise
 from sloshopt.physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
 from sloshopt.physics.spectra import cylinder_mode_frequency, tank_mode_frequency
-from sloshopt.curves.standard import standard_curve
 
 G = 9.81
 R = H = 0.025

@@ -2,15 +2,13 @@
 
 import numpy as np
 import pytest
+from conftest import random_breakpoints
 from scipy.integrate import solve_ivp
-
 from sloshopt.curves.curve import DEFAULT_POINTS
+from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve, universal_samples
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.physics.motion import MotionParams, wheel_kinematics
 from sloshopt.physics.pendulum import PendulumParams, simulate
-from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve, universal_samples
-
-from conftest import random_breakpoints
 
 
 def reference_objectives(breakpoints, motion: MotionParams, pend: PendulumParams, t_r: float):
@@ -26,19 +24,29 @@ def reference_objectives(breakpoints, motion: MotionParams, pend: PendulumParams
             ref, dref = motion.theta_f, 0.0
         w = (ref - th) / motion.tau
         a = (dref - w) / motion.tau
-        return [w, wx, -R / pend.l * a * np.cos(px) - pend.g / pend.l * np.sin(px) - pend.c_m * wx,
-                wy, -R / pend.l * w * w * np.cos(py) - pend.g / pend.l * np.sin(py) - pend.c_m * wy]
+        return [
+            w,
+            wx,
+            -R / pend.l * a * np.cos(px) - pend.g / pend.l * np.sin(px) - pend.c_m * wx,
+            wy,
+            -R / pend.l * w * w * np.cos(py) - pend.g / pend.l * np.sin(py) - pend.c_m * wy,
+        ]
 
-    sol = solve_ivp(rhs, (0, motion.t_c), [0.0] * 5, method="DOP853", rtol=1e-11, atol=1e-13,
-                    dense_output=True, max_step=2e-3)
+    sol = solve_ivp(
+        rhs, (0, motion.t_c), [0.0] * 5, method="DOP853", rtol=1e-11, atol=1e-13, dense_output=True, max_step=2e-3
+    )
     t = np.linspace(0, motion.t_c, 150001)
     y = sol.sol(t)
     phi = np.arctan(np.hypot(np.tan(y[1]), np.tan(y[3])))
     return phi.max(), phi[t >= t_r].max()
 
 
-CASES = [(UNIVERSAL_PRESETS["modified-sine"], "physical"), (UNIVERSAL_PRESETS["modified-sine"], "paper"),
-         (UNIVERSAL_PRESETS["modified-trapezoid"], "physical"), (UNIVERSAL_PRESETS["cycloidal"], "paper")]
+CASES = [
+    (UNIVERSAL_PRESETS["modified-sine"], "physical"),
+    (UNIVERSAL_PRESETS["modified-sine"], "paper"),
+    (UNIVERSAL_PRESETS["modified-trapezoid"], "physical"),
+    (UNIVERSAL_PRESETS["cycloidal"], "paper"),
+]
 
 
 @pytest.mark.parametrize("breakpoints, reading", CASES)
@@ -112,7 +120,9 @@ def test_surrogate_result_is_reproducible_and_labelled():
     assert a.series.shape == a.t.shape and a.series.max() <= a.H1 + 1e-12
 
 
-@pytest.mark.parametrize("field, kwargs", [("reading", {"reading": "nope"}), ("l", {"l": -1.0}), ("c_m", {"c_m": -0.1})])
+@pytest.mark.parametrize(
+    "field, kwargs", [("reading", {"reading": "nope"}), ("l", {"l": -1.0}), ("c_m", {"c_m": -0.1})]
+)
 def test_bad_pendulum_parameters_name_the_field(field, kwargs):
     with pytest.raises(ValueError, match=field):
         PendulumParams(**kwargs)

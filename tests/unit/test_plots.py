@@ -6,9 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from sloshopt.figures.plots import plot_convergence, plot_curves, plot_pareto, plot_series
 from sloshopt.curves.standard import standard_curve
+from sloshopt.figures.plots import plot_convergence, plot_curves, plot_pareto, plot_series
 
 SLOSHOPT = Path(sys.executable).with_name("sloshopt")
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -46,8 +45,16 @@ def test_pareto_marks_standards_front_and_optimum_without_clashing_labels(tmp_pa
     front = np.array([[0.60, 0.30], [0.62, 0.10], [0.66, 0.05], [0.70, 0.03]])
     standards = [(str(k + 1), 0.65 + 0.03 * k, 0.1 + 0.02 * (k % 5), True) for k in range(15)]
     standards[0] = ("1", 0.67, 0.08, "end acceleration ≠ 0 (eq 4)")
-    data = plot_pareto(gens, front, tmp_path / "p.png", units="rad", standards=standards,
-                       optimum=("g005-i003", 0.62, 0.10), infeasible=np.array([[0.9, 0.9]]), rule="knee")
+    data = plot_pareto(
+        gens,
+        front,
+        tmp_path / "p.png",
+        units="rad",
+        standards=standards,
+        optimum=("g005-i003", 0.62, 0.10),
+        infeasible=np.array([[0.9, 0.9]]),
+        rule="knee",
+    )
     assert is_png(tmp_path / "p.png")
     assert len(data["standards"]) == 15 and data["standards"][0][3] == "end acceleration ≠ 0 (eq 4)"
     assert all(not why for *_, why in data["standards"][1:])
@@ -69,18 +76,25 @@ def test_cli_plot(tmp_path):
 
     write_curve_csv(standard_curve("modified-sine"), csv)
     out = tmp_path / "plot.png"
-    proc = subprocess.run([str(SLOSHOPT), "plot", "cycloidal", "universal:0.125,0.125,0.5,0.5,0.875,0.875", str(csv),
-                           "-o", str(out)], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [str(SLOSHOPT), "plot", "cycloidal", "universal:0.125,0.125,0.5,0.5,0.875,0.875", str(csv), "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     assert is_png(out)
 
 
-@pytest.mark.parametrize("args, words", [
-    (["plot", "modified-sine", "-o", "x.pdf"], ".png"),
-    (["plot", "no-such", "-o", "x.png"], "unknown standard curve"),
-    (["plot", "-o", "x.png"], "give curve SPECs or --bottle PATH"),
-    (["plot", "universal:0.1,0.2", "-o", "x.png"], "universal"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["plot", "modified-sine", "-o", "x.pdf"], ".png"),
+        (["plot", "no-such", "-o", "x.png"], "unknown standard curve"),
+        (["plot", "-o", "x.png"], "give curve SPECs or --bottle PATH"),
+        (["plot", "universal:0.1,0.2", "-o", "x.png"], "universal"),
+    ],
+)
 def test_cli_plot_errors_are_one_line(tmp_path, args, words):
     proc = subprocess.run([str(SLOSHOPT), *args], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert proc.returncode == 2

@@ -2,8 +2,16 @@
 
 from sloshopt.study.steps import progress_line
 
-SUMMARY = {"generation": 3, "evaluations": 68, "budget": 148, "best_H1": 0.0114315, "best_H2": 0.00300296,
-           "hypervolume": 7.917e-4, "model_rho_H1": 0.91, "model_rho_H2": None}
+SUMMARY = {
+    "generation": 3,
+    "evaluations": 68,
+    "budget": 148,
+    "best_H1": 0.0114315,
+    "best_H2": 0.00300296,
+    "hypervolume": 7.917e-4,
+    "model_rho_H1": 0.91,
+    "model_rho_H2": None,
+}
 
 
 def test_cfd_levels_print_in_mm():
@@ -25,12 +33,26 @@ def test_an_envelope_study_counts_its_cfd_runs_against_the_most_it_may_take():
     from sloshopt.evaluators.base import Result, Status
     from sloshopt.study.steps import solver_cost
 
-    envelope = Result(Status.STOPPED, 0.02, 0.01, "m", info={"solver_s": 30.0, "points": [
-        {"status": "ok", "saved_s": 0.0}, {"status": "stopped", "saved_s": 4.0}, {"status": "not run", "saved_s": 12.0}]})
+    envelope = Result(
+        Status.STOPPED,
+        0.02,
+        0.01,
+        "m",
+        info={
+            "solver_s": 30.0,
+            "points": [
+                {"status": "ok", "saved_s": 0.0},
+                {"status": "stopped", "saved_s": 4.0},
+                {"status": "not run", "saved_s": 12.0},
+            ],
+        },
+    )
     design = Result(Status.OK, 0.02, 0.01, "m", info={"solver_s": 15.0})
     over_the_drive = Result(Status.INVALID, float("nan"), float("nan"), "m")  # never run
     cost = solver_cost([envelope, design, over_the_drive], t_c=1.5)
     assert cost["cfd_runs"] == 3 and cost["solver_s"] == 45.0 and cost["solver_saved_s"] == 16.0
-    line = progress_line({**SUMMARY, "units": "m", "budget": 104, "run_budget": 312, "cfd_runs": 95, "solver_s": 1956.0})
+    line = progress_line(
+        {**SUMMARY, "units": "m", "budget": 104, "run_budget": 312, "cfd_runs": 95, "solver_s": 1956.0}
+    )
     assert "CFD runs 95/312 at most  interFoam 1956 s" in line
     assert "CFD runs" not in progress_line({**SUMMARY, "units": "m", "run_budget": 148, "solver_s": 10.0})

@@ -3,15 +3,14 @@
 import numpy as np
 import pytest
 from scipy.stats import spearmanr
-
+from sloshopt.curves.standard import standard_curves
+from sloshopt.optimize.features import FEATURE_NAMES, FeatureSettings, curve_features
+from sloshopt.optimize.model import fit_model
+from sloshopt.optimize.screening import select_by_features, select_by_model
+from sloshopt.physics.modal import cylinder_modes, linear_levels
+from sloshopt.physics.motion import MotionParams
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.study.confirm import slot_ids, spread_along_front
-from sloshopt.optimize.features import FEATURE_NAMES, FeatureSettings, curve_features
-from sloshopt.physics.modal import cylinder_modes, linear_levels
-from sloshopt.optimize.model import fit_model
-from sloshopt.physics.motion import MotionParams
-from sloshopt.optimize.screening import select_by_features, select_by_model
-from sloshopt.curves.standard import standard_curves
 
 R, DEPTH = 0.025, 0.025
 
@@ -54,8 +53,9 @@ def test_fitted_pendulum_features_follow_the_fitted_mode_and_the_others_do_not(s
     assert np.array_equal(X1[:, 4:6], X1[:, 2:4])  # before a fit: the cylinder's pendulum twice
     assert np.array_equal(X2[:, :4], X1[:, :4]) and np.array_equal(X2[:, 6], X1[:, 6])
     omega = 0.9 * cylinder_modes(R, DEPTH, n_modes=1).omega[0]
-    own = simulate(standards, motion, PendulumParams(l=9.81 / omega**2, g=9.81, c_m=2 * 0.02 * omega,
-                                                     reading="physical"), 0.6)
+    own = simulate(
+        standards, motion, PendulumParams(l=9.81 / omega**2, g=9.81, c_m=2 * 0.02 * omega, reading="physical"), 0.6
+    )
     assert np.allclose(np.exp(X2[:, 4:6]), own.H, rtol=1e-9)
     assert fitted.first_mode_hz == pytest.approx(omega / (2 * np.pi), rel=1e-12)
 
@@ -119,7 +119,9 @@ def test_exploration_and_eligibility(rng):
     mean = np.log(rng.uniform(1, 2, size=(20, 2)))
     eligible = np.ones(20, bool)
     eligible[:5] = False
-    sel = select_by_model(mean, np.zeros_like(mean), np.array([[1.5, 1.5]]), np.array([3.0, 3.0]), 8, 2, 1.0, eligible, rng)
+    sel = select_by_model(
+        mean, np.zeros_like(mean), np.array([[1.5, 1.5]]), np.array([3.0, 3.0]), 8, 2, 1.0, eligible, rng
+    )
     assert len(sel.index) == 8 and len(set(sel.index)) == 8
     assert sel.reason.count("explore") == 2 and sel.reason[-2:] == ("explore", "explore")
     assert min(sel.index) >= 5
@@ -185,8 +187,16 @@ def test_confirmation_under_the_margin_rule_takes_the_least_H2_near_the_bound():
 
 
 def test_budget_is_known_before_the_study():
-    s = StudySettings.from_config({"evaluator": "cfd", "mode": "screened", "generations": 9, "population": 16,
-                                   "screening": {"evaluations": 16}, "confirm": {"mesh": "study", "count": 6}})
+    s = StudySettings.from_config(
+        {
+            "evaluator": "cfd",
+            "mode": "screened",
+            "generations": 9,
+            "population": 16,
+            "screening": {"evaluations": 16},
+            "confirm": {"mesh": "study", "count": 6},
+        }
+    )
     assert (s.loop_budget, s.confirm_budget) == (16 + 8 * 16, 2 * 7)  # each confirmed curve at two steps
     once = StudySettings.from_config({"evaluator": "cfd", "confirm": {"mesh": "study", "count": 6, "step_ratio": 1}})
     assert once.confirm_budget == 7 and not once.refines_step
@@ -194,26 +204,32 @@ def test_budget_is_known_before_the_study():
     assert (plain.loop_budget, plain.confirm_budget) == (1800, 0)
 
 
-@pytest.mark.parametrize("override, words", [
-    ({"mode": "smart"}, ["mode", "screened, plain"]),
-    ({"screening": {"evaluations": 0}}, ["screening.evaluations", ">= 1"]),
-    ({"screening": {"evaluations": 20, "pool": 10}}, ["screening.pool", ">= screening.evaluations = 20"]),
-    ({"screening": {"explore": 1.5}}, ["screening.explore", "<= 1"]),
-    ({"screening": {"kappa": -1}}, ["screening.kappa", ">= 0"]),
-    ({"screening": {"min_results": 1}}, ["screening.min_results", ">= 3"]),
-    ({"screening": {"zeta": 0}}, ["screening.zeta", "> 0"]),
-    ({"screening": {"pools": 3}}, ["pools"]),
-    ({"screening": {"focus": 1.5}}, ["screening.focus", "<= 1"]),
-    ({"optimum": {"rule": "min_H2_with_H1_margin", "H1_margin": 1.0}}, ["optimum.H1_margin", "< 1"]),
-    ({"optimum": {"rule": "least_slosh"}}, ["optimum.rule", "min_H2_with_H1_margin"]),
-    ({"confirm": {"mesh": "huge"}}, ["confirm.mesh", "none, smoke, study, fine"]),
-    ({"evaluator": "cfd", "population": 8, "confirm": {"mesh": "study", "count": 9}}, ["confirm.count", "population = 8"]),
-    ({"screening": {"kappa": float("nan")}}, ["screening.kappa", "finite"]),
-    ({"sigma_c": float("inf")}, ["sigma_c"]),
-    ({"confirm": {"step_ratio": 0.5}}, ["confirm.step_ratio", ">= 1"]),
-    ({"confirm": {"step_ratio": 16}}, ["confirm.step_ratio", "<= 8"]),
-    ({"confirm": {"step_order": 0}}, ["confirm.step_order", "> 0"]),
-])
+@pytest.mark.parametrize(
+    "override, words",
+    [
+        ({"mode": "smart"}, ["mode", "screened, plain"]),
+        ({"screening": {"evaluations": 0}}, ["screening.evaluations", ">= 1"]),
+        ({"screening": {"evaluations": 20, "pool": 10}}, ["screening.pool", ">= screening.evaluations = 20"]),
+        ({"screening": {"explore": 1.5}}, ["screening.explore", "<= 1"]),
+        ({"screening": {"kappa": -1}}, ["screening.kappa", ">= 0"]),
+        ({"screening": {"min_results": 1}}, ["screening.min_results", ">= 3"]),
+        ({"screening": {"zeta": 0}}, ["screening.zeta", "> 0"]),
+        ({"screening": {"pools": 3}}, ["pools"]),
+        ({"screening": {"focus": 1.5}}, ["screening.focus", "<= 1"]),
+        ({"optimum": {"rule": "min_H2_with_H1_margin", "H1_margin": 1.0}}, ["optimum.H1_margin", "< 1"]),
+        ({"optimum": {"rule": "least_slosh"}}, ["optimum.rule", "min_H2_with_H1_margin"]),
+        ({"confirm": {"mesh": "huge"}}, ["confirm.mesh", "none, smoke, study, fine"]),
+        (
+            {"evaluator": "cfd", "population": 8, "confirm": {"mesh": "study", "count": 9}},
+            ["confirm.count", "population = 8"],
+        ),
+        ({"screening": {"kappa": float("nan")}}, ["screening.kappa", "finite"]),
+        ({"sigma_c": float("inf")}, ["sigma_c"]),
+        ({"confirm": {"step_ratio": 0.5}}, ["confirm.step_ratio", ">= 1"]),
+        ({"confirm": {"step_ratio": 16}}, ["confirm.step_ratio", "<= 8"]),
+        ({"confirm": {"step_order": 0}}, ["confirm.step_order", "> 0"]),
+    ],
+)
 def test_bad_screening_and_confirm_values_name_the_field(override, words):
     with pytest.raises(ConfigError) as err:
         validate_config(override)
@@ -227,8 +243,15 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
 
     from sloshopt.study import records, steps
 
-    s = StudySettings.from_config({"evaluator": "surrogate", "mode": "screened", "generations": 2, "population": 16,
-                                   "screening": {"evaluations": 5, "pool": 20}})
+    s = StudySettings.from_config(
+        {
+            "evaluator": "surrogate",
+            "mode": "screened",
+            "generations": 2,
+            "population": 16,
+            "screening": {"evaluations": 5, "pool": 20},
+        }
+    )
     seeds, pop0, pool1 = tmp_path / "seeds.npz", tmp_path / "pop0.npz", tmp_path / "pool1.npz"
     b = s.breeding()
     steps.write_seeds(s.extra_seeds, s.n_points, seeds, tmp_path / "seeds.csv")
@@ -239,12 +262,26 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
         w.writerow(records.VERDICT_HEADER)
         w.writerows([i, "failed", "nan", "nan", "m", "node lost"] for i in records.individual_ids(0, 16))
     surv0 = tmp_path / "surv0.npz"
-    steps.survive_step(0, b, s.evaluation(), s.loop_budget, pop0, ver0, [], [], surv0, tmp_path / "surv0.csv",
-                       tmp_path / "sum0.json")
+    steps.survive_step(
+        0, b, s.evaluation(), s.loop_budget, pop0, ver0, [], [], surv0, tmp_path / "surv0.csv", tmp_path / "sum0.json"
+    )
     steps.breed_step(b, 1, surv0, seeds, pool1, tmp_path / "pool1.csv")
     log = tmp_path / "screen.log"
-    steps.screen_step(1, s.screening, s.feature_settings(), b, s.optimum, pool1, [pop0], [ver0], surv0,
-                      tmp_path / "pop1.npz", tmp_path / "pop1.csv", tmp_path / "pred1.csv", log)
+    steps.screen_step(
+        1,
+        s.screening,
+        s.feature_settings(),
+        b,
+        s.optimum,
+        pool1,
+        [pop0],
+        [ver0],
+        surv0,
+        tmp_path / "pop1.npz",
+        tmp_path / "pop1.csv",
+        tmp_path / "pred1.csv",
+        log,
+    )
     assert "fallback rule" in log.read_text() and "0 usable results" in log.read_text()
     assert "features at the cylinder's first mode 4.172 Hz" in log.read_text()  # nothing to fit the mode to
     picks = records.read_predictions(tmp_path / "pred1.csv")

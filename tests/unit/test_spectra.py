@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from sloshopt.physics.spectra import fitted_frequency, tank_mode_frequency
 
 

@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.evaluators.base import Result, Status
@@ -25,12 +24,14 @@ def test_shifted_motion_keeps_the_dwell_and_the_residual_delay():
 def test_levels_falling_as_one_over_t_squared_give_the_closed_form_index_time():
     """H = k / t_f² (a quasi-static tilt): the curve with k = 0.8 meets the reference (k = 1 at 0.45 s) down
     to t_f = 0.45 sqrt(0.8)."""
+
     def evaluate(curve, motion, t_r):
         k = 1.0 if curve.name == "modified-sine" else 0.8
         return Result(Status.OK, k / motion.t_f**2, 0.5 * k / motion.t_f**2, "m")
 
-    found = find_speedup(evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R,
-                         rel_tol=1e-3)
+    found = find_speedup(
+        evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R, rel_tol=1e-3
+    )
     exact = 0.45 * math.sqrt(0.8)
     assert found.status == "found"
     assert exact <= found.t_f_s <= exact + 1e-3 * 0.45
@@ -44,8 +45,9 @@ def test_a_curve_worse_at_the_design_point_is_searched_upwards():
         k = 1.0 if curve.name == "modified-sine" else 1.21
         return Result(Status.OK, k / motion.t_f**2, k / motion.t_f**2, "m")
 
-    found = find_speedup(evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R,
-                         rel_tol=1e-3)
+    found = find_speedup(
+        evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R, rel_tol=1e-3
+    )
     assert found.t_f_s == pytest.approx(0.45 * 1.1, abs=1e-3 * 0.45) and found.t_f_s >= 0.45 * 1.1
     assert found.throughput_gain < 0
 
@@ -54,7 +56,10 @@ def test_a_failed_reference_or_no_answer_is_said():
     def failing(curve, motion, t_r):
         return Result(Status.DIVERGED, math.nan, math.nan, "m", message="blew up")
 
-    assert find_speedup(failing, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R).status == "failed"
+    assert (
+        find_speedup(failing, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R).status
+        == "failed"
+    )
 
     def never(curve, motion, t_r):
         return Result(Status.OK, 1.0 if curve.name == "modified-sine" else 9.0, 1.0, "m")
@@ -66,6 +71,7 @@ def test_a_failed_reference_or_no_answer_is_said():
 def test_a_probe_that_says_nothing_of_the_sloshing_ends_the_search():
     """A failed or timed-out run is no evidence of sloshing: the search stops and says which run, where a
     too-violent run (diverged, liquid at the mouth) counts as not meeting the reference."""
+
     def falling(curve, motion, t_r, status_at_slow=Status.FAILED):
         if curve.name == "modified-sine":
             return Result(Status.OK, 1.0, 1.0, "m")
@@ -74,12 +80,22 @@ def test_a_probe_that_says_nothing_of_the_sloshing_ends_the_search():
         return Result(Status.OK, 2.0, 2.0, "m")  # worse at the design point: searched upwards
 
     for status in (Status.FAILED, Status.TIMEOUT):
-        found = find_speedup(lambda c, m, t: falling(c, m, t, status), standard_curve("cycloidal"),
-                             standard_curve("modified-sine"), MOTION, T_R)
+        found = find_speedup(
+            lambda c, m, t, status=status: falling(c, m, t, status),
+            standard_curve("cycloidal"),
+            standard_curve("modified-sine"),
+            MOTION,
+            T_R,
+        )
         assert found.status == "failed" and f"{status}" in found.message and "t_f = 0.5 s" in found.message
         assert [p.status for p in found.probes] == ["ok", str(status)] and found.evaluations == 3
-    found = find_speedup(lambda c, m, t: falling(c, m, t, Status.DIVERGED), standard_curve("cycloidal"),
-                         standard_curve("modified-sine"), MOTION, T_R)
+    found = find_speedup(
+        lambda c, m, t: falling(c, m, t, Status.DIVERGED),
+        standard_curve("cycloidal"),
+        standard_curve("modified-sine"),
+        MOTION,
+        T_R,
+    )
     assert found.status == "none" and all(not p.meets for p in found.probes) and len(found.probes) > 2
 
 

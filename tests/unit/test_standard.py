@@ -2,7 +2,6 @@ import re
 
 import numpy as np
 import pytest
-
 from sloshopt.curves.curve import CurveError, check_curve
 from sloshopt.curves.standard import (
     CONFIDENCE_LEVELS,
@@ -16,9 +15,22 @@ from sloshopt.curves.standard import (
 from sloshopt.curves.universal import UNIVERSAL_PRESETS
 
 TABLE_I = [
-    "cubic", "poly5", "cycloidal", "gutman-f3", "gutman-f5", "modified-trapezoid", "modified-sine",
-    "modified-constant-velocity", "kubota-parabolic-sine", "jimbo-exponential", "unsymmetrical-poly4",
-    "unsymmetrical-poly6", "unsymmetrical-poly7", "unsymmetrical-cycloidal", "ferguson-iv", "makino-trapezoid",
+    "cubic",
+    "poly5",
+    "cycloidal",
+    "gutman-f3",
+    "gutman-f5",
+    "modified-trapezoid",
+    "modified-sine",
+    "modified-constant-velocity",
+    "kubota-parabolic-sine",
+    "jimbo-exponential",
+    "unsymmetrical-poly4",
+    "unsymmetrical-poly6",
+    "unsymmetrical-poly7",
+    "unsymmetrical-cycloidal",
+    "ferguson-iv",
+    "makino-trapezoid",
 ]
 UNIVERSAL = {3, 6, 7, 8, 14, 15, 16}  # the paper: expressible by the universal cam
 UNSYMMETRICAL = ["unsymmetrical-poly4", "unsymmetrical-poly6", "unsymmetrical-poly7", "unsymmetrical-cycloidal"]

@@ -6,7 +6,6 @@ import subprocess
 
 import numpy as np
 import pytest
-
 from sloshopt.study.records import StudyFileError, read_population, read_predictions, read_verdicts, save_npz, write_csv
 
 
@@ -23,12 +22,18 @@ def test_truncated_npz_names_the_file_and_the_rebuild(tmp_path):
     assert str(bad) in text and f"--forcerun {bad}" in text and "\n" not in text
 
 
-@pytest.mark.parametrize("content, reader", [
-    ("id,status,H1,H2,units,message\ng0-i0,ok,abc,1,rad,\n", read_verdicts),
-    ("id,status\ng0-i0,ok\n", read_verdicts),
-    ("id,candidate,reason,model,n_train,pred_H1,pred_H2,std_log_H1,std_log_H2\nx,y,exploit,gp,3,zz,1,1,1\n", read_predictions),
-    (b"\x00\xff\xfe\x01", read_verdicts),
-])
+@pytest.mark.parametrize(
+    "content, reader",
+    [
+        ("id,status,H1,H2,units,message\ng0-i0,ok,abc,1,rad,\n", read_verdicts),
+        ("id,status\ng0-i0,ok\n", read_verdicts),
+        (
+            "id,candidate,reason,model,n_train,pred_H1,pred_H2,std_log_H1,std_log_H2\nx,y,exploit,gp,3,zz,1,1,1\n",
+            read_predictions,
+        ),
+        (b"\x00\xff\xfe\x01", read_verdicts),
+    ],
+)
 def test_garbage_csv_names_the_file(tmp_path, content, reader):
     path = tmp_path / "verdicts.csv"
     (path.write_bytes if isinstance(content, bytes) else path.write_text)(content)

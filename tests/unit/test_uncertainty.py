@@ -4,7 +4,6 @@ convergent series f(dt) = f_0 + C dt^p whose zero-step limit f_0 is known exactl
 import math
 
 import pytest
-
 from sloshopt.study.uncertainty import ASSUMED_ORDER_SAFETY, extrapolate, observed_order
 
 F0, C = 8.85e-3, 0.9  # m, m/s: an H2 that grows as the step falls, as interFoam's does

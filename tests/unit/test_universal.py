@@ -1,10 +1,8 @@
 import numpy as np
 import pytest
-
+from conftest import random_breakpoints
 from sloshopt.curves.curve import CurveError
 from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve, universal_samples
-
-from conftest import random_breakpoints
 
 # Published characteristic values (dimensionless): Vm, Am, Jm.
 PUBLISHED = {

@@ -7,10 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import SLOSHOPT, run_sloshopt
-
 from sloshopt.curves.curve import write_curve_csv
 from sloshopt.curves.universal import UNIVERSAL_PRESETS, universal_curve
-
 
 
 def test_curves_lists_all_sixteen_with_maxima():
@@ -266,8 +264,8 @@ def test_cubic_evaluates_marked_infeasible_as_in_a_study():
 
 
 def test_plot_keeps_the_legend_of_twenty_curves_off_the_panels(tmp_path):
-    from sloshopt.figures.plots import MAX_CURVES, plot_curves
     from sloshopt.curves.standard import STANDARD_CURVES, standard_curve
+    from sloshopt.figures.plots import MAX_CURVES, plot_curves
 
     curves = [standard_curve(n) for n in STANDARD_CURVES] + [universal_curve(b) for b in UNIVERSAL_PRESETS.values()]
     assert len(curves) == MAX_CURVES == 20
@@ -307,8 +305,14 @@ def test_surrogate_writes_nothing_without_out(tmp_path):
 
 def test_cfd_without_openfoam_exits_2_saying_how_to_install(tmp_path):
     env = {"PATH": str(SLOSHOPT.parent), "HOME": str(tmp_path)}
-    proc = subprocess.run([str(SLOSHOPT), "evaluate", "modified-sine", "--evaluator", "cfd"], capture_output=True,
-                          text=True, env=env, cwd=tmp_path, timeout=120)
+    proc = subprocess.run(
+        [str(SLOSHOPT), "evaluate", "modified-sine", "--evaluator", "cfd"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=120,
+    )
     assert proc.returncode == 2 and "install-openfoam.sh" in proc.stderr
     assert list(tmp_path.iterdir()) == []
 
@@ -334,7 +338,9 @@ def test_curves_and_evaluate_mark_a_broken_drive_limit(tmp_path):
     rows = {r["name"]: r for r in json.loads(run_sloshopt("curves", "--json", "--config", str(config)).stdout)}
     assert rows["modified-sine"]["over_drive_limits"] == []  # peak |A| 5.528, |J| 69.47
     assert rows["modified-constant-velocity"]["over_drive_limits"] == [
-        "peak |A| 8.013 > drive.max_abs_A 6", "peak |J| 201.4 > drive.max_abs_J 100"]
+        "peak |A| 8.013 > drive.max_abs_A 6",
+        "peak |J| 201.4 > drive.max_abs_J 100",
+    ]
     table = run_sloshopt("curves", "--config", str(config)).stdout
     assert "OVER peak |A| 8.013 > drive.max_abs_A 6" in table and "drive limits of" in table
     out = json.loads(run_sloshopt("evaluate", "modified-constant-velocity", "--config", str(config), "--json").stdout)

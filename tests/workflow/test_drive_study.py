@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from conftest import read_csv, run_snakemake
 from sloshopt.curves.curve import read_curve_csv
 from sloshopt.optimize.drive import DriveLimits
@@ -15,8 +14,18 @@ LIMITS = {"max_abs_A": 6.0, "max_abs_J": 150.0}
 def study(tmp_path_factory):
     work = tmp_path_factory.mktemp("drive")
     drive = "{" + ", ".join(f"{k}: {v}" for k, v in LIMITS.items()) + "}"
-    proc = run_snakemake(work, "--cores", "2", "--config", "evaluator=surrogate", "generations=4", "population=16",
-                         "seed=5", "study=drive", f"drive={drive}")
+    proc = run_snakemake(
+        work,
+        "--cores",
+        "2",
+        "--config",
+        "evaluator=surrogate",
+        "generations=4",
+        "population=16",
+        "seed=5",
+        "study=drive",
+        f"drive={drive}",
+    )
     return work / "results" / "drive", proc
 
 

@@ -5,18 +5,24 @@ import json
 
 import numpy as np
 import pytest
-
+from conftest import read_csv, run_snakemake
 from sloshopt.curves.curve import Curve
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams
 from sloshopt.study.records import read_population
 
-from conftest import read_csv, run_snakemake
-
 SCALES = (0.9, 1.1)
-STUDY = ["evaluator=surrogate", "mode=plain", "generations=3", "population=12", "seed=4", "study=env",
-         "envelope={t_f_scale: [0.9, 1.1]}", "drive={max_abs_A: 6.91, max_abs_J: 694.7}"]
+STUDY = [
+    "evaluator=surrogate",
+    "mode=plain",
+    "generations=3",
+    "population=12",
+    "seed=4",
+    "study=env",
+    "envelope={t_f_scale: [0.9, 1.1]}",
+    "drive={max_abs_A: 6.91, max_abs_J: 694.7}",
+]
 
 
 @pytest.fixture(scope="module")

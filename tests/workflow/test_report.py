@@ -6,14 +6,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
+from conftest import read_csv, run_snakemake
 from sloshopt.optimize.optimum import OptimumError, check_optimum_config, choose_optimum, knee_index
 
-from conftest import read_csv, run_snakemake
-
 STUDY = ["evaluator=surrogate", "mode=plain", "generations=4", "population=12", "seed=5", "study=rep"]
-FIGURES = ["pareto_front.png", "optimum_vs_modified_sine.png", "response_vs_modified_sine.png", "convergence.png",
-           "speedup.png"]
+FIGURES = [
+    "pareto_front.png",
+    "optimum_vs_modified_sine.png",
+    "response_vs_modified_sine.png",
+    "convergence.png",
+    "speedup.png",
+]
 TABLES = ["standards.csv", "optimum_curve.csv", "speedup.json"]
 
 
@@ -70,8 +73,12 @@ def test_margin_rule_is_the_least_H2_a_margin_below_the_reference():
 
 def _tables(tmp_path, reference_status="ok", reference_H1="4.0"):
     pareto = tmp_path / "pareto.csv"
-    pareto.write_text("id,H1,H2,curve_csv,result_json\n" + "".join(
-        f"g001-i00{k},{h1},{h2},pareto/g001-i00{k}.csv,\n" for k, (h1, h2) in enumerate([(1, 5), (2, 3), (3, 1)])))
+    pareto.write_text(
+        "id,H1,H2,curve_csv,result_json\n"
+        + "".join(
+            f"g001-i00{k},{h1},{h2},pareto/g001-i00{k}.csv,\n" for k, (h1, h2) in enumerate([(1, 5), (2, 3), (3, 1)])
+        )
+    )
     history = tmp_path / "history.csv"
     history.write_text("generation,units\n0,m\n")
     verdicts = tmp_path / "verdicts.csv"
@@ -87,8 +94,9 @@ def test_margin_rule_at_the_end_of_a_study_never_stops_it(tmp_path):
     opt = optimum_step(rule, pareto, history, tmp_path / "o.json", tmp_path / "o.log", verdicts, "g000-i006")
     assert (opt["id"], opt["met"], opt["H1_bound"], opt["reference_H1"]) == ("g001-i002", True, 3.0, 4.0)
     assert "25% below the modified sine's (4 m): H1 <= 3 m" in opt["description"]
-    tight = optimum_step({**rule, "H1_margin": 0.9}, pareto, history, tmp_path / "o.json", tmp_path / "o.log",
-                         verdicts, "g000-i006")
+    tight = optimum_step(
+        {**rule, "H1_margin": 0.9}, pareto, history, tmp_path / "o.json", tmp_path / "o.log", verdicts, "g000-i006"
+    )
     assert (tight["id"], tight["met"]) == ("g001-i000", False)  # none within 0.4: the least H1
     assert "no Pareto point has H1 <= 0.4 m (0.10 x the modified sine's 4): the least H1 (1) is taken" == tight["note"]
     assert tight["note"] in (tmp_path / "o.log").read_text()
@@ -115,6 +123,7 @@ def test_missing_bound_and_bad_rule_name_the_field():
 
 # -- a real study's report -----------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
     work = tmp_path_factory.mktemp("report")
@@ -130,8 +139,15 @@ def test_study_makes_every_report_output(study):
     for name in TABLES:
         assert (report / name).stat().st_size > 0
     logs = sorted(p.name for p in (report / "logs").iterdir())
-    assert logs == ["convergence.log", "curves.log", "optimum.log", "pareto_front.log", "response.log", "speedup.log",
-                    "standards.log"]
+    assert logs == [
+        "convergence.log",
+        "curves.log",
+        "optimum.log",
+        "pareto_front.log",
+        "response.log",
+        "speedup.log",
+        "standards.log",
+    ]
 
 
 def test_default_optimum_is_the_least_H2_a_quarter_below_the_modified_sine(study):
@@ -146,8 +162,12 @@ def test_default_optimum_is_the_least_H2_a_quarter_below_the_modified_sine(study
     assert opt["met"] is False and opt["id"] == min(pareto, key=lambda r: float(r["H1"]))["id"]
     assert "the least H1" in opt["note"] and opt["note"] in (root / "report/logs/optimum.log").read_text()
     # the optimum's curve CSV is the Pareto curve itself
-    assert np.allclose(np.loadtxt(root / "report/optimum_curve.csv", delimiter=",", skiprows=1),
-                       np.loadtxt(root / opt["curve_csv"], delimiter=",", skiprows=1), rtol=0, atol=0)
+    assert np.allclose(
+        np.loadtxt(root / "report/optimum_curve.csv", delimiter=",", skiprows=1),
+        np.loadtxt(root / opt["curve_csv"], delimiter=",", skiprows=1),
+        rtol=0,
+        atol=0,
+    )
 
 
 def test_standards_table_beside_the_optimum(study):
@@ -170,7 +190,12 @@ def test_standards_table_beside_the_optimum(study):
         assert float(row["H2"]) == pytest.approx(float(v["H2"]), rel=1e-5)
     # the 4 left out of generation 0 (population 12 < 16) are evaluated for the report
     late = [r for r in rows[1:] if r["source"].startswith("evaluated for the report")]
-    assert [r["curve"] for r in late] == ["unsymmetrical-poly7", "unsymmetrical-cycloidal", "ferguson-iv", "makino-trapezoid"]
+    assert [r["curve"] for r in late] == [
+        "unsymmetrical-poly7",
+        "unsymmetrical-cycloidal",
+        "ferguson-iv",
+        "makino-trapezoid",
+    ]
     assert all(float(r["H1"]) > 0 for r in late)
     opt = json.loads((root / "report/optimum.json").read_text())
     assert rows[0]["curve"] == f"optimum {opt['id']}" and float(rows[0]["H1"]) == pytest.approx(opt["H1"], rel=1e-5)
@@ -195,8 +220,10 @@ def test_report_speedup_is_the_search_on_the_optimum_and_the_modified_sine_at_it
         return SurrogateEvaluator(m, pendulum, t_r).evaluate([c])[0]
 
     want = find_speedup(evaluate, curve, standard_curve("modified-sine"), motion, 0.6, rel_tol=0.01).as_dict()
-    assert got["status"] == want["status"] == "found" and got["curve"] == json.loads(
-        (root / "report/optimum.json").read_text())["id"]
+    assert (
+        got["status"] == want["status"] == "found"
+        and got["curve"] == json.loads((root / "report/optimum.json").read_text())["id"]
+    )
     for key in ("t_f_s", "index_time_reduction", "throughput_gain", "reference_H1", "reference_H2"):
         assert got[key] == pytest.approx(want[key], rel=1e-6), key
     assert got["evaluations"] == want["evaluations"] and len(got["probes"]) == len(want["probes"])

@@ -4,15 +4,13 @@ import math
 
 import numpy as np
 import pytest
-
 import yaml
-
 from conftest import REPO, run_snakemake
-from sloshopt.optimize.drive import DriveLimits
-from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.curves.curve import read_curve_csv
 from sloshopt.evaluators import SurrogateEvaluator
+from sloshopt.optimize.drive import DriveLimits
 from sloshopt.physics.pendulum import PendulumParams
+from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.study.records import read_population
 from sloshopt.study.steps import write_seeds
 from sloshopt.study.surrogate_seeds import SurrogateSeeding, seeds_step, tuned_pendulum
@@ -54,12 +52,15 @@ def test_the_surrogate_evaluator_and_count_0_take_no_surrogate_seeds():
     assert StudySettings.from_config({"surrogate_seeds": {"count": 0}, "population": 16}).surrogate_seeding() is None
 
 
-@pytest.mark.parametrize("override, field", [
-    ({"evaluator": "cfd", "population": 19, "surrogate_seeds": {"count": 4}}, "'population'"),
-    ({"surrogate_seeds": {"count": -1}}, "'surrogate_seeds.count'"),
-    ({"surrogate_seeds": {"generations": 0}}, "'surrogate_seeds.generations'"),
-    ({"surrogate_seeds": {"populaton": 36}}, "populaton"),
-])
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ({"evaluator": "cfd", "population": 19, "surrogate_seeds": {"count": 4}}, "'population'"),
+        ({"surrogate_seeds": {"count": -1}}, "'surrogate_seeds.count'"),
+        ({"surrogate_seeds": {"generations": 0}}, "'surrogate_seeds.generations'"),
+        ({"surrogate_seeds": {"populaton": 36}}, "populaton"),
+    ],
+)
 def test_bad_surrogate_seed_settings_name_the_field(override, field):
     with pytest.raises(ConfigError, match=field):
         validate_config(override)
@@ -68,7 +69,9 @@ def test_bad_surrogate_seed_settings_name_the_field(override, field):
 @pytest.fixture(scope="module")
 def seeded(tmp_path_factory):
     out = tmp_path_factory.mktemp("surrogate-seeds")
-    s = StudySettings.from_config({"evaluator": "cfd", "n_points": 257, "surrogate_seeds": {"count": 4}, "population": 20})
+    s = StudySettings.from_config(
+        {"evaluator": "cfd", "n_points": 257, "surrogate_seeds": {"count": 4}, "population": 20}
+    )
     seeding = SurrogateSeeding(**{**vars(s.surrogate_seeding()), "generations": 12, "population": 20})
     seeds_step(seeding, [], 257, out / "seeds.npz", out / "seeds.csv", out / "curves", out / "log")
     return seeding, out
@@ -81,7 +84,8 @@ def test_surrogate_seeds_are_spread_along_a_front_of_feasible_curves(seeded):
     F = z["F"]
     assert np.all(np.diff(F[:, 0]) > 0) and np.all(np.diff(F[:, 1]) < 0)  # along the front: no seed dominates another
     again = SurrogateEvaluator(seeding.motion, seeding.pendulum, seeding.t_r).evaluate(
-        [read_curve_csv(out / "curves" / f"{n}.csv", 257) for n in z["names"]])
+        [read_curve_csv(out / "curves" / f"{n}.csv", 257) for n in z["names"]]
+    )
     np.testing.assert_allclose([[r.H1, r.H2] for r in again], F, rtol=1e-9)
     assert all(read_curve_csv(out / "curves" / f"{n}.csv", 257).check().ok for n in z["names"])
     assert "pendulum l = 14.28 mm (the bottle's first mode along the motion, 4.17 Hz)" in (out / "log").read_text()
@@ -92,14 +96,21 @@ def test_surrogate_seeds_are_reproducible_and_depend_on_the_seed(seeded, tmp_pat
     for seed, same in ((seeding.seed, True), (seeding.seed + 1, False)):
         d = tmp_path / str(seed)
         seeds_step(SurrogateSeeding(**{**vars(seeding), "seed": seed}), [], 257, d / "s.npz", d / "s.csv", d / "c")
-        assert np.array_equal(read_population(d / "s.npz")["samples"], read_population(out / "seeds.npz")["samples"]) is same
+        assert (
+            np.array_equal(read_population(d / "s.npz")["samples"], read_population(out / "seeds.npz")["samples"])
+            is same
+        )
 
 
 def test_the_seed_file_puts_them_after_the_standard_curves(seeded, tmp_path):
     _, out = seeded
     write_seeds([], 257, tmp_path / "seeds.npz", tmp_path / "seeds.csv", surrogate_npz=out / "seeds.npz")
     z = read_population(tmp_path / "seeds.npz")
-    assert len(z["names"]) == 20 and z["names"][0] == "cubic" and list(z["names"][16:]) == list(read_population(out / "seeds.npz")["names"])
+    assert (
+        len(z["names"]) == 20
+        and z["names"][0] == "cubic"
+        and list(z["names"][16:]) == list(read_population(out / "seeds.npz")["names"])
+    )
     np.testing.assert_array_equal(z["samples"][16:], read_population(out / "seeds.npz")["samples"])
 
 
@@ -107,7 +118,9 @@ def test_a_cfd_study_starts_from_the_standard_curves_and_the_surrogate_seeds(tmp
     from sloshopt.foam import have_interfoam
 
     if not have_interfoam():
-        pytest.skip("interFoam is not installed here (scripts/setup.sh installs it): a CFD study does not load without it")
+        pytest.skip(
+            "interFoam is not installed here (scripts/setup.sh installs it): a CFD study does not load without it"
+        )
     # Generation 0 of the default study, built for real (the surrogate study, the seeds, the population); no CFD run.
     target = "results/cfd-screened/gen000/population.npz"
     run_snakemake(tmp_path, "--cores", "2", target, "--config", "n_points=257")
@@ -116,8 +129,17 @@ def test_a_cfd_study_starts_from_the_standard_curves_and_the_surrogate_seeds(tmp
     assert [p[0] for p in pop["parents"][16:]] == list(mine["names"]) == [f"surrogate-{k}" for k in range(1, 5)]
     np.testing.assert_array_equal(pop["samples"][16:], mine["samples"])
     assert "surrogate study: 50 x 36" in (root / "logs" / "surrogate_seeds.log").read_text()
-    plan = run_snakemake(tmp_path, "-n", "--cores", "1", target, "--config", "n_points=257", "surrogate_seeds={count: 0}",
-                         "population=16").stdout
+    plan = run_snakemake(
+        tmp_path,
+        "-n",
+        "--cores",
+        "1",
+        target,
+        "--config",
+        "n_points=257",
+        "surrogate_seeds={count: 0}",
+        "population=16",
+    ).stdout
     assert "rule surrogate_seeds:" not in plan and "rule seeds:" in plan
 
 
@@ -143,8 +165,15 @@ def test_under_an_envelope_the_seeds_come_from_a_robust_surrogate_study(tmp_path
     from sloshopt.curves.curve import Curve
     from sloshopt.physics.motion import MotionParams
 
-    s = StudySettings.from_config({"evaluator": "cfd", "n_points": 257, "surrogate_seeds": {"count": 3},
-                                   "population": 20, "envelope": {"t_f_scale": [0.9, 1.1], "rest_level": [0.02, 0.03]}})
+    s = StudySettings.from_config(
+        {
+            "evaluator": "cfd",
+            "n_points": 257,
+            "surrogate_seeds": {"count": 3},
+            "population": 20,
+            "envelope": {"t_f_scale": [0.9, 1.1], "rest_level": [0.02, 0.03]},
+        }
+    )
     seeding = SurrogateSeeding(**{**vars(s.surrogate_seeding()), "generations": 6, "population": 16})
     assert [p.label for p, _ in seeding.points] == ["tf0.9-h0.02", "tf0.9-h0.03", "tf1.1-h0.02", "tf1.1-h0.03"]
     k = J11 / 0.025  # the default bottle's body radius

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import REPO, SNAKEMAKE, read_csv, run_snakemake
 
 SMALL = ["evaluator=surrogate", "mode=plain", "generations=12", "population=12", "seed=3", "study=small"]
@@ -43,8 +42,12 @@ def test_small_study_outputs(small_study):
     # Every Pareto curve is a curve CSV that `sloshopt evaluate` accepts and scores the same.
     sloshopt = Path(sys.executable).with_name("sloshopt")
     for row in pareto[:3]:
-        out = subprocess.run([str(sloshopt), "evaluate", str(small_study / row["curve_csv"]), "--json"],
-                             capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [str(sloshopt), "evaluate", str(small_study / row["curve_csv"]), "--json"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         import json
 
         got = json.loads(out.stdout)
@@ -74,8 +77,17 @@ def kill_at_and_resume(workdir, config, marker, finished_glob, study):
     """Run the study, kill -9 its process group once ``marker`` exists, then unlock and resume.
 
     Returns the mtimes of the ``finished_glob`` files as they were at the kill and after the resume."""
-    cmd = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir), "--cores", "2",
-           "--config", *config]
+    cmd = [
+        str(SNAKEMAKE),
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--cores",
+        "2",
+        "--config",
+        *config,
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
     while not marker.exists() and time.time() < deadline and proc.poll() is None:
@@ -92,8 +104,9 @@ def kill_at_and_resume(workdir, config, marker, finished_glob, study):
 
 
 def test_kill_and_resume_finishes_without_rerunning(small_study, tmp_path):
-    before, after = kill_at_and_resume(tmp_path, SMALL, tmp_path / "results/small/gen005/survivors.npz",
-                                       "gen00[0-4]/verdicts.csv", "small")
+    before, after = kill_at_and_resume(
+        tmp_path, SMALL, tmp_path / "results/small/gen005/survivors.npz", "gen00[0-4]/verdicts.csv", "small"
+    )
     assert len(before) == 5
     assert after == before, "finished evaluations were run again"
     assert all_verdicts(tmp_path / "results/small") == all_verdicts(small_study)
@@ -116,9 +129,15 @@ def test_kill_and_resume_finishes_without_rerunning(small_study, tmp_path):
         ("t_f=inf", ["t_f"]),
         ("resources={runtime: 0}", ["resources.runtime", ">= 1"]),
         (("extra_seeds=[no-such-seed.csv]", "population=21"), ["extra_seeds", "no-such-seed.csv"]),
-        (("extra_seeds=[a.csv]", "population=20"), ["population", ">= 21", "16 standard curves + 1 extra_seeds + surrogate_seeds.count 4"]),
+        (
+            ("extra_seeds=[a.csv]", "population=20"),
+            ["population", ">= 21", "16 standard curves + 1 extra_seeds + surrogate_seeds.count 4"],
+        ),
         ("confirm={mesh: fine, count: 40}", ["confirm.count", "population = 20"]),
-        ("cfd={geometry: {profile: no-such-bottle.csv, rest_level: 0.02}}", ["config field 'cfd'", "no-such-bottle.csv"]),
+        (
+            "cfd={geometry: {profile: no-such-bottle.csv, rest_level: 0.02}}",
+            ["config field 'cfd'", "no-such-bottle.csv"],
+        ),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, override, words):
@@ -134,7 +153,9 @@ def test_bad_config_stops_before_any_job(tmp_path, override, words):
 def test_binary_seed_file_is_named_before_any_job(tmp_path):
     seed = tmp_path / "seed.csv"
     seed.write_bytes(b"\x00\x01\xff\xfe garbage")
-    proc = run_snakemake(tmp_path, "--cores", "1", "--config", "evaluator=surrogate", f"extra_seeds=[{seed}]", check=False)
+    proc = run_snakemake(
+        tmp_path, "--cores", "1", "--config", "evaluator=surrogate", f"extra_seeds=[{seed}]", check=False
+    )
     assert proc.returncode != 0
     assert "extra_seeds" in proc.stderr and str(seed) in proc.stderr and "UTF-8" in proc.stderr
     assert not (tmp_path / "results").exists()
@@ -166,9 +187,24 @@ def test_cfd_study_without_openfoam_stops_at_once_saying_how_to_install(tmp_path
     for tool in ("which", "bash", "sh", "env", "uname", "cat"):
         (bin_dir / tool).symlink_to(shutil.which(tool))
     env = {**os.environ, "PATH": f"{SNAKEMAKE.parent}:{bin_dir}"}
-    proc = subprocess.run([str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(tmp_path),
-                           "-n", "--cores", "1", "--config", "evaluator=cfd"], capture_output=True, text=True, env=env,
-                          timeout=120)
+    proc = subprocess.run(
+        [
+            str(SNAKEMAKE),
+            "--snakefile",
+            str(REPO / "Snakefile"),
+            "--directory",
+            str(tmp_path),
+            "-n",
+            "--cores",
+            "1",
+            "--config",
+            "evaluator=cfd",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert proc.returncode != 0
     assert "interFoam is not on PATH" in proc.stderr + proc.stdout
     assert "scripts/install-openfoam.sh" in proc.stderr + proc.stdout
@@ -177,16 +213,25 @@ def test_cfd_study_without_openfoam_stops_at_once_saying_how_to_install(tmp_path
 
 # -- screened studies (the model picks which children are evaluated) -----------------------
 
-SCREENED = ["evaluator=surrogate", "mode=screened", "generations=8", "population=12", "seed=4", "study=scr",
-            "screening={evaluations: 6, pool: 48, explore: 0.34}",
-            "optimum={rule: min_H2_with_H1_margin, H1_margin: 0.1}"]  # a margin the surrogate reaches: focus picks
+SCREENED = [
+    "evaluator=surrogate",
+    "mode=screened",
+    "generations=8",
+    "population=12",
+    "seed=4",
+    "study=scr",
+    "screening={evaluations: 6, pool: 48, explore: 0.34}",
+    "optimum={rule: min_H2_with_H1_margin, H1_margin: 0.1}",
+]  # a margin the surrogate reaches: focus picks
 
 
 def screened_files(root):
     """Everything a screened generation decides: verdicts, the picks and their predictions."""
-    return {p.relative_to(root).as_posix(): p.read_text()
-            for pattern in ("gen*/verdicts.csv", "gen*/predictions.csv", "gen*/population.csv", "pareto.csv")
-            for p in sorted(Path(root).glob(pattern))}
+    return {
+        p.relative_to(root).as_posix(): p.read_text()
+        for pattern in ("gen*/verdicts.csv", "gen*/predictions.csv", "gen*/population.csv", "pareto.csv")
+        for p in sorted(Path(root).glob(pattern))
+    }
 
 
 @pytest.fixture(scope="module")
@@ -243,8 +288,9 @@ def test_screened_study_same_with_one_core(screened_study, tmp_path):
 
 def test_screened_kill_and_resume_gives_the_same_study(screened_study, tmp_path):
     root, _ = screened_study
-    before, after = kill_at_and_resume(tmp_path, SCREENED, tmp_path / "results/scr/gen003/predictions.csv",
-                                       "gen00[0-2]/verdicts.csv", "scr")
+    before, after = kill_at_and_resume(
+        tmp_path, SCREENED, tmp_path / "results/scr/gen003/predictions.csv", "gen00[0-2]/verdicts.csv", "scr"
+    )
     assert len(before) == 3
     assert after == before, "finished evaluations were run again"
     assert screened_files(tmp_path / "results" / "scr") == screened_files(root)
@@ -252,8 +298,15 @@ def test_screened_kill_and_resume_gives_the_same_study(screened_study, tmp_path)
 
 def test_too_few_results_fall_back_to_the_stated_rule_and_the_study_goes_on(tmp_path):
     config = [c for c in SCREENED if not c.startswith(("generations", "screening"))]
-    run_snakemake(tmp_path, "--cores", "2", "--config", *config, "generations=3",
-                  "screening={evaluations: 4, pool: 16, min_results: 20}")
+    run_snakemake(
+        tmp_path,
+        "--cores",
+        "2",
+        "--config",
+        *config,
+        "generations=3",
+        "screening={evaluations: 4, pool: 16, min_results: 20}",
+    )
     root = tmp_path / "results" / "scr"
     log = (root / "gen001/screen.log").read_text()
     # generation 0's curves within the default drive limits (the rest get no evaluation: invalid)
@@ -265,11 +318,14 @@ def test_too_few_results_fall_back_to_the_stated_rule_and_the_study_goes_on(tmp_
     assert read_csv(root / "history.csv")[-1]["evaluations"] == "20"
 
 
-@pytest.mark.parametrize("override, words", [
-    ("screening={pool: 2}", ["screening.pool", ">= screening.evaluations = 16"]),
-    ("mode=clever", ["mode", "one of auto, screened, plain"]),
-    ("confirm={mesh: sm0ke}", ["confirm.mesh", "none, smoke, study, fine"]),
-])
+@pytest.mark.parametrize(
+    "override, words",
+    [
+        ("screening={pool: 2}", ["screening.pool", ">= screening.evaluations = 16"]),
+        ("mode=clever", ["mode", "one of auto, screened, plain"]),
+        ("confirm={mesh: sm0ke}", ["confirm.mesh", "none, smoke, study, fine"]),
+    ],
+)
 def test_bad_screening_config_stops_before_any_job(tmp_path, override, words):
     proc = run_snakemake(tmp_path, "--cores", "1", "--config", "evaluator=surrogate", override, check=False)
     assert proc.returncode != 0

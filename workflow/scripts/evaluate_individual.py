@@ -52,8 +52,12 @@ EXIT_RETRY = 128 + signal.SIGTERM
 
 
 def note(text: str) -> None:
-    stamp = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-    where = f"{socket.gethostname()} slurm job {os.environ['SLURM_JOB_ID']}" if os.environ.get("SLURM_JOB_ID") else socket.gethostname()
+    stamp = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
+    where = (
+        f"{socket.gethostname()} slurm job {os.environ['SLURM_JOB_ID']}"
+        if os.environ.get("SLURM_JOB_ID")
+        else socket.gethostname()
+    )
     with NOTES.open("a") as fh:
         fh.write(f"{stamp} attempt {ATTEMPT}/{CFD_ATTEMPTS + 1} ({where}): {text}\n")
 
@@ -78,8 +82,9 @@ def stopped(signum: int) -> int:
         signal.signal(sig, signal.SIG_IGN)
     note(f"terminated by signal {signum} ({signal_name(signum)})")
     if ATTEMPT >= CFD_ATTEMPTS:
-        write_failed(f"terminated by signal {signum} ({signal_name(signum)}) on the last attempt; "
-                     f"attempts: {notes_text()}")
+        write_failed(
+            f"terminated by signal {signum} ({signal_name(signum)}) on the last attempt; attempts: {notes_text()}"
+        )
         return 0
     return EXIT_RETRY
 
@@ -89,7 +94,8 @@ with open(sm.log[0], "w") as log:
     logging.basicConfig(stream=log, level=logging.INFO)
     logging.info("attempt %d of %d (the last one only records a failed verdict)", ATTEMPT, CFD_ATTEMPTS + 1)
     if ATTEMPT > CFD_ATTEMPTS:
-        msg = f"no CFD attempt finished ({CFD_ATTEMPTS} tried); attempts: {notes_text() or 'lost without a note (killed or node lost)'}"
+        lost = notes_text() or "lost without a note (killed or node lost)"
+        msg = f"no CFD attempt finished ({CFD_ATTEMPTS} tried); attempts: {lost}"
         logging.info(msg)
         write_failed(msg)
         sys.exit(0)
@@ -101,8 +107,13 @@ with open(sm.log[0], "w") as log:
         # SIGTERM/SIGHUP raise Interrupted; Ctrl-C of a local run stays a KeyboardInterrupt
         # (a stop, never a verdict).  Either way the solver is stopped before this exits.
         with raising_stop_signals():
-            evaluate_one_step(sm.params.evaluation, sm.input.population, sm.wildcards.ident, sm.output.result,
-                              list(getattr(sm.input, "known", [])))  # the confirmation's runs have none
+            evaluate_one_step(
+                sm.params.evaluation,
+                sm.input.population,
+                sm.wildcards.ident,
+                sm.output.result,
+                list(getattr(sm.input, "known", [])),
+            )  # the confirmation's runs have none
     except Interrupted as exc:
         code = stopped(exc.signum)
         sys.stdout.flush()

@@ -15,8 +15,8 @@ import sys
 from pathlib import Path
 
 from .curves.curve import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
-from .optimize.drive import DriveLimits, wheel_peaks
 from .evaluators.base import MEASURED
+from .optimize.drive import DriveLimits, wheel_peaks
 from .study.export import MAX_RATE, MIN_RATE
 from .study.signals import Interrupted, raising_stop_signals, signal_name
 
@@ -62,6 +62,7 @@ def _bounded(kind: type, lo: float, hi: float, unit: str = ""):
         if value is None or not math.isfinite(value) or not lo <= value <= hi:
             raise argparse.ArgumentTypeError(f"got {text!r}, allowed: {allowed}")
         return value
+
     return parse
 
 
@@ -98,19 +99,31 @@ def cmd_curves(args) -> int:
     rows = []
     for name, entry in STANDARD_CURVES.items():
         curve = standard_curve(name, args.points)
-        rows.append({"number": entry.number, "name": name, **_drive_values(curve),
-                     "over_drive_limits": limits.broken(curve.samples), "confidence": entry.confidence,
-                     "source": entry.source})
+        rows.append(
+            {
+                "number": entry.number,
+                "name": name,
+                **_drive_values(curve),
+                "over_drive_limits": limits.broken(curve.samples),
+                "confidence": entry.confidence,
+                "source": entry.source,
+            }
+        )
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
     print(f"{'No':>2}  {'name':<28} {'Vm':>7} {'+A':>8} {'-A':>8} {'|J|':>8} {'|A·V|':>7}  {'confidence':<10} source")
     for r in rows:
         mark = "  OVER " + "; ".join(r["over_drive_limits"]) if r["over_drive_limits"] else ""
-        print(f"{r['number']:>2}  {r['name']:<28} {r['Vm']:7.4f} {r['A_max']:8.4f} {r['A_min']:8.4f} {r['J_abs_max']:8.2f} "
-              f"{r['AV_abs_max']:7.4f}  {r['confidence']:<10} {r['source']}{mark}")
+        print(
+            f"{r['number']:>2}  {r['name']:<28} {r['Vm']:7.4f} {r['A_max']:8.4f} {r['A_min']:8.4f} "
+            f"{r['J_abs_max']:8.2f} "
+            f"{r['AV_abs_max']:7.4f}  {r['confidence']:<10} {r['source']}{mark}"
+        )
     if limits.active:
-        print("drive limits of " + str(args.config) + ": " + ", ".join(f"{k} {v:g}" for k, v in limits.as_dict().items()))
+        print(
+            "drive limits of " + str(args.config) + ": " + ", ".join(f"{k} {v:g}" for k, v in limits.as_dict().items())
+        )
     return 0
 
 
@@ -188,8 +201,14 @@ def _write_evaluation(curve, result, out_dir, t_f: float, t_r: float) -> Path:
     stem = re.sub(r"[^A-Za-z0-9._-]+", "-", curve.name).strip("-") or "curve"
     path = write_result(result, out_dir / f"{stem}.json")
     if result.series.size:
-        plot_series([(curve.name, result.t, result.series)], result.units, t_f, t_r, out_dir / f"{stem}.png",
-                    objectives=[(result.H1, result.H2)])
+        plot_series(
+            [(curve.name, result.t, result.series)],
+            result.units,
+            t_f,
+            t_r,
+            out_dir / f"{stem}.png",
+            objectives=[(result.H1, result.H2)],
+        )
     return path
 
 
@@ -226,12 +245,30 @@ def cmd_evaluate(args) -> int:
     result = _evaluator(args, motion, cfd).evaluate([curve])[0]
     broken = _broken_constraints(curve) + args.drive.broken(curve.samples)
     drive = _drive_values(curve)
-    wheel = wheel_peaks({"A_plus": drive["A_max"], "A_minus": drive["A_min"], "max_abs_J": drive["J_abs_max"],
-                         "max_AV": drive["AV_abs_max"]}, motion.theta_f, motion.t_f)
-    summary = {"curve": curve.name, **result.summary(), "min_V": check.min_V, "feasible": not broken,
-               "broken_constraints": broken, "drive": drive,
-               "drive_wheel": {"A_max_rad_s2": wheel["A_plus"], "A_min_rad_s2": wheel["A_minus"],
-                               "J_abs_max_rad_s3": wheel["max_abs_J"], "AV_abs_max_rad2_s3": wheel["max_AV"]}}
+    wheel = wheel_peaks(
+        {
+            "A_plus": drive["A_max"],
+            "A_minus": drive["A_min"],
+            "max_abs_J": drive["J_abs_max"],
+            "max_AV": drive["AV_abs_max"],
+        },
+        motion.theta_f,
+        motion.t_f,
+    )
+    summary = {
+        "curve": curve.name,
+        **result.summary(),
+        "min_V": check.min_V,
+        "feasible": not broken,
+        "broken_constraints": broken,
+        "drive": drive,
+        "drive_wheel": {
+            "A_max_rad_s2": wheel["A_plus"],
+            "A_min_rad_s2": wheel["A_minus"],
+            "J_abs_max_rad_s3": wheel["max_abs_J"],
+            "AV_abs_max_rad2_s3": wheel["max_AV"],
+        },
+    }
     if args.out is not None:
         summary["result_json"] = str(_write_evaluation(curve, result, args.out, t_f, args.t_r))
     if args.render and result.status in MEASURED:
@@ -247,14 +284,24 @@ def cmd_evaluate(args) -> int:
         print(f"H1      {_fmt(result.H1)} {result.units}   (max over [0, t_c])")
         print(f"H2      {_fmt(result.H2)} {result.units}   (max over [t_r, t_c], t_r = {args.t_r:g} s)")
         print(f"min V   {_fmt(check.min_V)}   (eq 24 wants >= 0)")
-        print(f"drive   Vm {drive['Vm']:.4g}  +A {drive['A_max']:.4g}  -A {drive['A_min']:.4g}  |J| {drive['J_abs_max']:.4g}  "
-              f"|A·V| {drive['AV_abs_max']:.4g}   (dimensionless)")
-        print(f"wheel   +A {wheel['A_plus']:.4g}  -A {wheel['A_minus']:.4g} rad/s²  |J| {wheel['max_abs_J']:.4g} rad/s³  "
-              f"|A·V| {wheel['max_AV']:.4g} rad²/s³   (theta_f {motion.theta_f:g} rad in t_f {motion.t_f:g} s)")
-        limits = ("" if not args.drive.active else
-                  ", drive limits of " + ", ".join(f"{k} {v:g}" for k, v in args.drive.as_dict().items()))
-        print("limits  " + (f"feasible (eqs 4, 24{limits})" if not broken else
-                            f"INFEASIBLE in a study: breaks {'; '.join(broken)}"))
+        print(
+            f"drive   Vm {drive['Vm']:.4g}  +A {drive['A_max']:.4g}  -A {drive['A_min']:.4g}  "
+            f"|J| {drive['J_abs_max']:.4g}  "
+            f"|A·V| {drive['AV_abs_max']:.4g}   (dimensionless)"
+        )
+        print(
+            f"wheel   +A {wheel['A_plus']:.4g}  -A {wheel['A_minus']:.4g} rad/s²  |J| {wheel['max_abs_J']:.4g} rad/s³  "
+            f"|A·V| {wheel['max_AV']:.4g} rad²/s³   (theta_f {motion.theta_f:g} rad in t_f {motion.t_f:g} s)"
+        )
+        limits = (
+            ""
+            if not args.drive.active
+            else ", drive limits of " + ", ".join(f"{k} {v:g}" for k, v in args.drive.as_dict().items())
+        )
+        print(
+            "limits  "
+            + (f"feasible (eqs 4, 24{limits})" if not broken else f"INFEASIBLE in a study: breaks {'; '.join(broken)}")
+        )
         for key, label in (("cells", "cells"), ("wall_time_s", "wall s")):
             if key in result.info:
                 print(f"{label:<7} {result.info[key]}")
@@ -279,8 +326,12 @@ def cmd_speedup(args) -> int:
 
     def evaluate(c, m, t_r):
         result = _evaluator(args, m, cfd, t_r).evaluate([c])[0]
-        print(f"sloshopt: {c.name} at t_f = {m.t_f:.4g} s: {result.status}, H1 {_fmt(result.H1, 4)} "
-              f"H2 {_fmt(result.H2, 4)} {result.units}", file=sys.stderr, flush=True)
+        print(
+            f"sloshopt: {c.name} at t_f = {m.t_f:.4g} s: {result.status}, H1 {_fmt(result.H1, 4)} "
+            f"H2 {_fmt(result.H2, 4)} {result.units}",
+            file=sys.stderr,
+            flush=True,
+        )
         return result
 
     found = find_speedup(evaluate, curve, reference, motion, args.t_r, rel_tol=args.tol)
@@ -289,13 +340,17 @@ def cmd_speedup(args) -> int:
         print(json.dumps(out))
     else:
         print(f"curve      {curve.name} against {reference.name} ({args.evaluator})")
-        print(f"reference  H1 {_fmt(found.reference_H1)} H2 {_fmt(found.reference_H2)} {found.units} "
-              f"at t_f = {found.design_t_f_s:g} s, cycle {found.cycle_s:g} s")
+        print(
+            f"reference  H1 {_fmt(found.reference_H1)} H2 {_fmt(found.reference_H2)} {found.units} "
+            f"at t_f = {found.design_t_f_s:g} s, cycle {found.cycle_s:g} s"
+        )
         if found.status == "found":
             print(f"t_f        {found.t_f_s:.4g} s   ({found.message})")
             print(f"index time {-100 * found.index_time_reduction:+.1f} %")
-            print(f"throughput {100 * found.throughput_gain:+.1f} %   (dwell t_c - t_f = "
-                  f"{found.cycle_s - found.design_t_f_s:g} s kept)")
+            print(
+                f"throughput {100 * found.throughput_gain:+.1f} %   (dwell t_c - t_f = "
+                f"{found.cycle_s - found.design_t_f_s:g} s kept)"
+            )
         else:
             print(f"result     {found.status}: {found.message}")
         print(f"runs       {found.evaluations}")
@@ -316,18 +371,39 @@ def cmd_paper_section4(args) -> int:
         print(f"\r  runs {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)
 
     start = time.perf_counter()
-    best = run_section4(args.runs, args.seed, settings, pendulum=PendulumParams(reading=args.reading), progress=progress)
+    best = run_section4(
+        args.runs, args.seed, settings, pendulum=PendulumParams(reading=args.reading), progress=progress
+    )
     wall = time.perf_counter() - start
     table = summarize(best)
     if args.out:
-        np.savetxt(args.out, np.column_stack([best["proposed"], best["existing"]]), delimiter=",",
-                   header="proposed_rad,existing_rad", comments="", fmt="%.10g")
+        np.savetxt(
+            args.out,
+            np.column_stack([best["proposed"], best["existing"]]),
+            delimiter=",",
+            header="proposed_rad,existing_rad",
+            comments="",
+            fmt="%.10g",
+        )
     if args.json:
-        print(json.dumps({"runs": args.runs, "seed": args.seed, "reading": args.reading, "monotone": args.monotone,
-                          "wall_s": wall, "ours": table, "paper": PAPER_RESULTS}))
+        print(
+            json.dumps(
+                {
+                    "runs": args.runs,
+                    "seed": args.seed,
+                    "reading": args.reading,
+                    "monotone": args.monotone,
+                    "wall_s": wall,
+                    "ours": table,
+                    "paper": PAPER_RESULTS,
+                }
+            )
+        )
         return 0
-    print(f"Section IV: {args.runs} runs per algorithm, seed {args.seed}, reading {args.reading}, "
-          f"{'min V >= 0 enforced' if args.monotone else 'no monotonicity constraint (as eq 16)'}; {wall:.1f} s")
+    print(
+        f"Section IV: {args.runs} runs per algorithm, seed {args.seed}, reading {args.reading}, "
+        f"{'min V >= 0 enforced' if args.monotone else 'no monotonicity constraint (as eq 16)'}; {wall:.1f} s"
+    )
     print(f"{'':<22}{'min':>9}{'mean':>9}{'max':>9}   (max |phi|, rad)")
     for algo in ("proposed", "existing"):
         print(f"{algo + ' (this run)':<22}" + "".join(f"{v:9.4f}" for v in table[algo]))
@@ -394,27 +470,62 @@ def cmd_plot(args) -> int:
 
 def _add_operating_point(p) -> None:
     """The options that set where a curve is evaluated: evaluator, machine (--config), bottle, mesh, t_r."""
-    p.add_argument("--evaluator", choices=("surrogate", "cfd"), default=None,
-                   help="default surrogate, or the --config file's evaluator")
-    p.add_argument("--reading", choices=("physical", "paper"), default="physical",
-                   help="surrogate model reading (see docs/method.md)")
-    p.add_argument("--mesh", choices=("smoke", "study", "fine"), default=None,
-                   help="CFD mesh preset (default study, or the --config file's cfd.mesh)")
-    p.add_argument("--bottle", metavar="PATH", default=None,
-                   help="CFD bottle: a profile CSV z_m,r_m from the cut to the mouth, or a closed surface "
-                        "(.stl, .obj, .ply, .off, .vtk, .vtu; metres) (docs/bottles.md)")
-    p.add_argument("--rest-level", type=float, default=None,
-                   help="CFD rest level, m above the cut (default 0.025, or the --config file's)")
-    p.add_argument("--config", metavar="CONFIGFILE", default=None,
-                   help="study config giving the motion (R_w, theta_f, t_f, t_c, tau), t_r and the cfd section; "
-                        "flags given override it")
-    p.add_argument("--out", default=None,
-                   help="folder for the result JSON, its series CSV and plot, and CFD cases "
-                        "(CFD default ./sloshopt-evaluations; surrogate: none written unless given)")
-    p.add_argument("--t-r", type=_bounded(float, 0.0, math.inf, " s, and at most t_c"), default=None,
-                   help="start of the residual-vibration window, s (default 0.6, or the --config file's)")
-    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
-                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
+    p.add_argument(
+        "--evaluator",
+        choices=("surrogate", "cfd"),
+        default=None,
+        help="default surrogate, or the --config file's evaluator",
+    )
+    p.add_argument(
+        "--reading",
+        choices=("physical", "paper"),
+        default="physical",
+        help="surrogate model reading (see docs/method.md)",
+    )
+    p.add_argument(
+        "--mesh",
+        choices=("smoke", "study", "fine"),
+        default=None,
+        help="CFD mesh preset (default study, or the --config file's cfd.mesh)",
+    )
+    p.add_argument(
+        "--bottle",
+        metavar="PATH",
+        default=None,
+        help="CFD bottle: a profile CSV z_m,r_m from the cut to the mouth, or a closed surface "
+        "(.stl, .obj, .ply, .off, .vtk, .vtu; metres) (docs/bottles.md)",
+    )
+    p.add_argument(
+        "--rest-level",
+        type=float,
+        default=None,
+        help="CFD rest level, m above the cut (default 0.025, or the --config file's)",
+    )
+    p.add_argument(
+        "--config",
+        metavar="CONFIGFILE",
+        default=None,
+        help="study config giving the motion (R_w, theta_f, t_f, t_c, tau), t_r and the cfd section; "
+        "flags given override it",
+    )
+    p.add_argument(
+        "--out",
+        default=None,
+        help="folder for the result JSON, its series CSV and plot, and CFD cases "
+        "(CFD default ./sloshopt-evaluations; surrogate: none written unless given)",
+    )
+    p.add_argument(
+        "--t-r",
+        type=_bounded(float, 0.0, math.inf, " s, and at most t_c"),
+        default=None,
+        help="start of the residual-vibration window, s (default 0.6, or the --config file's)",
+    )
+    p.add_argument(
+        "--points",
+        type=POINTS,
+        default=DEFAULT_POINTS,
+        help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -427,34 +538,57 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("curves", help="list the standard cam curves of Table I")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
-                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
-    p.add_argument("--config", metavar="FILE", default=None,
-                   help="a study config: mark the curves over its drive limits (default: no limits)")
+    p.add_argument(
+        "--points",
+        type=POINTS,
+        default=DEFAULT_POINTS,
+        help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them",
+    )
+    p.add_argument(
+        "--config",
+        metavar="FILE",
+        default=None,
+        help="a study config: mark the curves over its drive limits (default: no limits)",
+    )
     p.set_defaults(func=cmd_curves)
 
     p = sub.add_parser("evaluate", help="evaluate one curve: H1, H2")
     p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     _add_operating_point(p)
-    p.add_argument("--render", action="store_true",
-                   help="CFD: keep the fields every 10 ms and write pictures of the liquid at the H1 and H2 instants, "
-                        "a frame strip of the cycle and the free surface as a ParaView series (.pvd)")
+    p.add_argument(
+        "--render",
+        action="store_true",
+        help="CFD: keep the fields every 10 ms and write pictures of the liquid at the H1 and H2 instants, "
+        "a frame strip of the cycle and the free surface as a ParaView series (.pvd)",
+    )
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("speedup", help="the shortest index time at which a curve sloshes no more than a reference")
     p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
-    p.add_argument("--reference", metavar="SPEC", default="modified-sine",
-                   help="the curve to match at the config's t_f (default modified-sine)")
+    p.add_argument(
+        "--reference",
+        metavar="SPEC",
+        default="modified-sine",
+        help="the curve to match at the config's t_f (default modified-sine)",
+    )
     _add_operating_point(p)
-    p.add_argument("--tol", type=_bounded(float, 1e-4, 0.2), default=0.005,
-                   help="width of the final bracket as a fraction of t_f (default 0.005)")
+    p.add_argument(
+        "--tol",
+        type=_bounded(float, 1e-4, 0.2),
+        default=0.005,
+        help="width of the final bracket as a fraction of t_f (default 0.005)",
+    )
     p.set_defaults(func=cmd_speedup)
 
     p = sub.add_parser("paper-section4", help="rerun the paper's Section IV comparison (Table III)")
     p.add_argument("--runs", type=_bounded(int, 1, 100_000), default=1000, help="runs of each algorithm")
     p.add_argument("--seed", type=_bounded(int, 0, 2**32 - 1), default=1, help="seed of the random draws")
-    p.add_argument("--reading", choices=("physical", "paper"), default="paper",
-                   help="surrogate reading (default paper: the one under which Section IV's magnitudes arise)")
+    p.add_argument(
+        "--reading",
+        choices=("physical", "paper"),
+        default="paper",
+        help="surrogate reading (default paper: the one under which Section IV's magnitudes arise)",
+    )
     p.add_argument("--monotone", action="store_true", help="also reject proposed children with min V < 0")
     p.add_argument("--out", help="write each run's best values to this CSV (default: none written)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -463,25 +597,42 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("export", help="a curve as the machine's motion table or cam table (CSV or JSON)")
     p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     p.add_argument("--format", choices=("csv", "json"), default="csv", help="csv: one table; json: both tables")
-    p.add_argument("--table", choices=("motion", "cam"), default="motion",
-                   help="CSV table: motion (time, theta_ref, velocity, acceleration) or cam (master 0..360 deg, theta_ref)")
-    p.add_argument("--rate", type=_bounded(float, MIN_RATE, MAX_RATE, " Hz"), default=1000.0,
-                   help="controller sample rate, Hz; rate * t_c must be a whole number")
+    p.add_argument(
+        "--table",
+        choices=("motion", "cam"),
+        default="motion",
+        help="CSV table: motion (time, theta_ref, velocity, acceleration) or cam (master 0..360 deg, theta_ref)",
+    )
+    p.add_argument(
+        "--rate",
+        type=_bounded(float, MIN_RATE, MAX_RATE, " Hz"),
+        default=1000.0,
+        help="controller sample rate, Hz; rate * t_c must be a whole number",
+    )
     p.add_argument("--units", choices=("deg", "rad"), default="deg", help="wheel angle unit (default deg)")
     p.add_argument("--plain", action="store_true", help="CSV without the '#' comment lines (header row only)")
     p.add_argument("-o", "--output", help="output file (default stdout)")
-    p.add_argument("--config", metavar="CONFIGFILE", help="study config giving theta_f, t_f, t_c (default: the schema defaults)")
+    p.add_argument(
+        "--config", metavar="CONFIGFILE", help="study config giving theta_f, t_f, t_c (default: the schema defaults)"
+    )
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("plot", help="draw S, V, A, J of curves on shared axes, or a bottle (--bottle)")
     p.add_argument("specs", nargs="*", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
     p.add_argument("--title", default="", help="title above the legend (default: none)")
-    p.add_argument("--points", type=POINTS, default=DEFAULT_POINTS,
-                   help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them")
-    p.add_argument("--bottle", metavar="PATH", default=None,
-                   help="instead of curves: a bottle profile CSV or surface file, drawn with its mesh cut(s) "
-                        "and rest level")
+    p.add_argument(
+        "--points",
+        type=POINTS,
+        default=DEFAULT_POINTS,
+        help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them",
+    )
+    p.add_argument(
+        "--bottle",
+        metavar="PATH",
+        default=None,
+        help="instead of curves: a bottle profile CSV or surface file, drawn with its mesh cut(s) and rest level",
+    )
     p.add_argument("--rest-level", type=float, default=0.025, help="with --bottle: rest level, m above the cut")
     p.add_argument("--mesh", choices=("smoke", "study", "fine"), default="study", help="with --bottle: mesh preset")
     p.set_defaults(func=cmd_plot)

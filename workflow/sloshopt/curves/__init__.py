@@ -10,6 +10,19 @@ from .specs import resolve_spec
 from .standard import STANDARD_CURVES, standard_curve, standard_curves
 from .universal import UNIVERSAL_PRESETS, universal_curve
 
-__all__ = ["DEFAULT_POINTS", "STANDARD_CURVES", "UNIVERSAL_PRESETS", "Curve", "CurveCheck", "CurveError", "check_curve",
-           "grid", "read_curve_csv", "resolve_spec", "standard_curve", "standard_curves", "universal_curve",
-           "write_curve_csv"]
+__all__ = [
+    "DEFAULT_POINTS",
+    "STANDARD_CURVES",
+    "UNIVERSAL_PRESETS",
+    "Curve",
+    "CurveCheck",
+    "CurveError",
+    "check_curve",
+    "grid",
+    "read_curve_csv",
+    "resolve_spec",
+    "standard_curve",
+    "standard_curves",
+    "universal_curve",
+    "write_curve_csv",
+]

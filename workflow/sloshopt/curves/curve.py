@@ -66,7 +66,7 @@ class Curve:
         object.__setattr__(self, "samples", samples)
 
     @classmethod
-    def from_function(cls, fn, n_points: int = DEFAULT_POINTS, name: str = "", **meta) -> "Curve":
+    def from_function(cls, fn, n_points: int = DEFAULT_POINTS, name: str = "", **meta) -> Curve:
         """Sample ``fn(T) -> (S, V, A, J)`` on the uniform grid."""
         T = grid(n_points)
         return cls(np.array([np.broadcast_to(np.asarray(c, float), T.shape) for c in fn(T)]), name, meta)
@@ -95,7 +95,7 @@ class Curve:
             "AVm": float(np.max(np.abs(self.A * self.V))),
         }
 
-    def check(self, tol: float = END_TOLERANCE) -> "CurveCheck":
+    def check(self, tol: float = END_TOLERANCE) -> CurveCheck:
         return check_curve(self, tol)
 
 

@@ -20,11 +20,13 @@ UNIVERSAL_PREFIX = "universal:"
 def resolve_spec(spec: str, n_points: int = DEFAULT_POINTS) -> Curve:
     """The curve a SPEC names; raises CurveError saying what is wrong."""
     if spec.startswith(UNIVERSAL_PREFIX):
-        body = spec[len(UNIVERSAL_PREFIX):]
+        body = spec[len(UNIVERSAL_PREFIX) :]
         try:
             values = [float(v) for v in body.split(",")]
         except ValueError:
-            raise CurveError(f"malformed universal vector {body!r}: expected 6 comma-separated numbers T1..T6") from None
+            raise CurveError(
+                f"malformed universal vector {body!r}: expected 6 comma-separated numbers T1..T6"
+            ) from None
         return universal_curve(values, n_points)
     if spec in STANDARD_CURVES:
         return standard_curve(spec, n_points)

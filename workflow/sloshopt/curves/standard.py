@@ -18,9 +18,9 @@ construction with parabolic arches and p = 1/2.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Callable
 
 import numpy as np
 from numpy.polynomial import Polynomial
@@ -113,8 +113,13 @@ class StandardCurve:
 
     def curve(self, n_points: int = DEFAULT_POINTS) -> Curve:
         """The curve on the uniform grid; ``meta`` carries number, title, source, confidence."""
-        meta = {"number": self.number, "title": self.title, "source": self.source,
-                "confidence": self.confidence, "dwell_rise_dwell": self.dwell_rise_dwell}
+        meta = {
+            "number": self.number,
+            "title": self.title,
+            "source": self.source,
+            "confidence": self.confidence,
+            "dwell_rise_dwell": self.dwell_rise_dwell,
+        }
         if self.breakpoints is not None:
             meta["breakpoints"] = list(self.breakpoints)
         return Curve(self.samples(grid(n_points)), self.name, meta)
@@ -122,13 +127,18 @@ class StandardCurve:
 
 # --- closed forms -----------------------------------------------------------------
 
+
 def _cubic(T):
     return 3 * T**2 - 2 * T**3, 6 * T * (1 - T), 6 - 12 * T, -12.0
 
 
 def _poly5(T):
-    return (10 * T**3 - 15 * T**4 + 6 * T**5, 30 * T**2 * (1 - T) ** 2,
-            60 * T * (1 - T) * (1 - 2 * T), 60 - 360 * T + 360 * T**2)
+    return (
+        10 * T**3 - 15 * T**4 + 6 * T**5,
+        30 * T**2 * (1 - T) ** 2,
+        60 * T * (1 - T) * (1 - 2 * T),
+        60 - 360 * T + 360 * T**2,
+    )
 
 
 def _harmonic(T, coeffs):
@@ -204,8 +214,12 @@ def _arch_phase(t, length, a, b, v_peak):
     arch = Polynomial([0, 1]) ** a * Polynomial([1, -1]) ** b
     unit = arch / arch.integ()(1.0)  # unit area over u in [0, 1]
     vel = unit.integ()
-    return (length * v_peak * vel.integ()(u), v_peak * vel(u),
-            v_peak / length * unit(u), v_peak / length**2 * unit.deriv()(u))
+    return (
+        length * v_peak * vel.integ()(u),
+        v_peak * vel(u),
+        v_peak / length * unit(u),
+        v_peak / length**2 * unit.deriv()(u),
+    )
 
 
 def _two_phase_arch(T, peak, a, b):
@@ -232,8 +246,10 @@ def _arch_formula(peak, a, b):
         return f"{var}" + (f"^{exp_a}" if exp_a > 1 else "") + f"(1-{var})" + (f"^{exp_b}" if exp_b > 1 else "")
 
     up, down = v_peak / (peak * beta), v_peak / ((1 - peak) * beta)
-    return (f"A = {up:.6g} {arch('u', a, b)}, u = T/{peak:g} on [0, {peak:g}]; "
-            f"A = -{down:.6g} {arch('w', a, b)}, w = (1-T)/{1 - peak:g} on [{peak:g}, 1]; V(T={peak:g}) = {v_peak:.6g}")
+    return (
+        f"A = {up:.6g} {arch('u', a, b)}, u = T/{peak:g} on [0, {peak:g}]; "
+        f"A = -{down:.6g} {arch('w', a, b)}, w = (1-T)/{1 - peak:g} on [{peak:g}, 1]; V(T={peak:g}) = {v_peak:.6g}"
+    )
 
 
 # --- Table I ------------------------------------------------------------------------
@@ -247,123 +263,213 @@ _ARCH_RULE = (
 
 _ENTRIES = (
     StandardCurve(
-        1, "cubic", "Cubic", "S = 3T^2 - 2T^3",
+        1,
+        "cubic",
+        "Cubic",
+        "S = 3T^2 - 2T^3",
         "classical cubic ('2-3 polynomial'), Norton, Cam Design and Manufacturing Handbook (2009), ch. 3",
         "high",
         "NOT dwell-rise-dwell: S and V meet eq 4 but A(0) = 6 and A(1) = -6, so the acceleration jumps "
         "at both ends and the jerk is infinite there (Table I lists it anyway).",
-        {}, _cubic, dwell_rise_dwell=False),
+        {},
+        _cubic,
+        dwell_rise_dwell=False,
+    ),
     StandardCurve(
-        2, "poly5", "5th Power Polynomial", "S = 10T^3 - 15T^4 + 6T^5",
-        "3-4-5 polynomial, Rothbart, Cam Design Handbook (2004), ch. 4; Norton (2009)", "high",
+        2,
+        "poly5",
+        "5th Power Polynomial",
+        "S = 10T^3 - 15T^4 + 6T^5",
+        "3-4-5 polynomial, Rothbart, Cam Design Handbook (2004), ch. 4; Norton (2009)",
+        "high",
         "Lowest-degree polynomial meeting eq 4; Jm = J(0) = 60.",
-        {"Vm": 1.875, "Am": 5.7735}, _poly5),
+        {"Vm": 1.875, "Am": 5.7735},
+        _poly5,
+    ),
     StandardCurve(
-        3, "cycloidal", "Cycloidal", "S = T - sin(2 pi T)/(2 pi); universal cam (1/4, 1/4, 1/2, 1/2, 3/4, 3/4)",
+        3,
+        "cycloidal",
+        "Cycloidal",
+        "S = T - sin(2 pi T)/(2 pi); universal cam (1/4, 1/4, 1/2, 1/2, 3/4, 3/4)",
         "classical cycloidal; values from the universal-cam table of Makino's characteristic values "
-        "(hikari-cam.co.jp, 'CY 2.000 6.283 39.48')", "high",
+        "(hikari-cam.co.jp, 'CY 2.000 6.283 39.48')",
+        "high",
         "Built through the universal cam; equal to the closed form.",
-        {"Vm": 2.0, "Am": 6.283, "Jm": 39.48}, breakpoints=UNIVERSAL_PRESETS["cycloidal"]),
+        {"Vm": 2.0, "Am": 6.283, "Jm": 39.48},
+        breakpoints=UNIVERSAL_PRESETS["cycloidal"],
+    ),
     StandardCurve(
-        4, "gutman-f3", "Gutman F-3", "S = T - 15/(32 pi) sin(2 pi T) - 1/(96 pi) sin(6 pi T)",
+        4,
+        "gutman-f3",
+        "Gutman F-3",
+        "S = T - 15/(32 pi) sin(2 pi T) - 1/(96 pi) sin(6 pi T)",
         "Gutman (1951), 'To avoid vibration, try this new cam profile', via Chen, Mechanics and Design of "
-        "Cam Mechanisms (1982) and Rothbart (2004) sec. 4 ('Gutman 1-3 harmonic', fig. 4.10, dated 1961 there)", "medium",
+        "Cam Mechanisms (1982) and Rothbart (2004) sec. 4 ('Gutman 1-3 harmonic', fig. 4.10, dated 1961 there)",
+        "medium",
         "Harmonics 1 and 3 of 2 pi T. Checked here: its coefficients are exactly those that minimise the "
         "peak acceleration among such curves with V(0) = 0 (Am = 2 pi sqrt(2/3) = 5.1302); that rule "
         "defines gutman-f5. No published characteristic values found.",
-        {}, partial(_harmonic, coeffs=GUTMAN_F3)),
+        {},
+        partial(_harmonic, coeffs=GUTMAN_F3),
+    ),
     StandardCurve(
-        5, "gutman-f5", "Gutman F-5",
-        "S = T - sum_k v_k sin(2 pi k T)/(2 pi k), k = 1, 3, 5; v1 = {:.10f}, v3 = {:.10f}, v5 = {:.10f}".format(
-            GUTMAN_F5[1], GUTMAN_F5[3], GUTMAN_F5[5]),
+        5,
+        "gutman-f5",
+        "Gutman F-5",
+        f"S = T - sum_k v_k sin(2 pi k T)/(2 pi k), k = 1, 3, 5; v1 = {GUTMAN_F5[1]:.10f}, "
+        f"v3 = {GUTMAN_F5[3]:.10f}, v5 = {GUTMAN_F5[5]:.10f}",
         "derived here: harmonics 1, 3, 5 (Rothbart 2004 sec. 4: Gutman's fifth-order harmonic curve keeps the "
         "first three terms of the parabolic curve's Fourier series), coefficients by the rule that reproduces "
-        "F-3 exactly: least peak acceleration subject to V(0) = 0", "low",
+        "F-3 exactly: least peak acceleration subject to V(0) = 0",
+        "low",
         "Derivation: A/(2 pi) = sum k v_k sin(k x), x = 2 pi T, with sum v_k = 1 (V(0) = 0; A(0) = 0 and "
         "S(1) = 1 hold for any v). Minimising max A equalises the peaks at T = 1/4 and where "
         "cos^2(2 pi T) = 3/5, giving Am = 2 pi * 9/(4 + 5 sqrt(5/2)) = 4.7497 (F-3 by the same rule: 5.1302). "
         "Gutman's own coefficients were not available to us.",
-        {}, partial(_harmonic, coeffs=GUTMAN_F5)),
+        {},
+        partial(_harmonic, coeffs=GUTMAN_F5),
+    ),
     StandardCurve(
-        6, "modified-trapezoid", "Modified Trapezoid", "universal cam (1/8, 3/8, 1/2, 1/2, 5/8, 7/8)",
+        6,
+        "modified-trapezoid",
+        "Modified Trapezoid",
+        "universal cam (1/8, 3/8, 1/2, 1/2, 5/8, 7/8)",
         "Makino's universal cam curve (1977); values from the same characteristic-value table "
-        "(hikari-cam.co.jp, 'MT 2.000 4.888 61.43')", "high",
+        "(hikari-cam.co.jp, 'MT 2.000 4.888 61.43')",
+        "high",
         "Quarter sine, constant, quarter cosine in each half of the acceleration.",
-        {"Vm": 2.0, "Am": 4.888, "Jm": 61.43}, breakpoints=UNIVERSAL_PRESETS["modified-trapezoid"]),
+        {"Vm": 2.0, "Am": 4.888, "Jm": 61.43},
+        breakpoints=UNIVERSAL_PRESETS["modified-trapezoid"],
+    ),
     StandardCurve(
-        7, "modified-sine", "Modified Sine", "universal cam (1/8, 1/8, 1/2, 1/2, 7/8, 7/8)",
+        7,
+        "modified-sine",
+        "Modified Sine",
+        "universal cam (1/8, 1/8, 1/2, 1/2, 7/8, 7/8)",
         "Makino's universal cam curve (1977); Rothbart (2004) sec. 3; values from the characteristic-value "
-        "table (hikari-cam.co.jp)", "high",
+        "table (hikari-cam.co.jp)",
+        "high",
         "Jm = 69.47 is the positive jerk at the ends; the negative jerk is -23.16.",
-        {"Vm": 1.7596, "Am": 5.528, "Jm": 69.47}, breakpoints=UNIVERSAL_PRESETS["modified-sine"]),
+        {"Vm": 1.7596, "Am": 5.528, "Jm": 69.47},
+        breakpoints=UNIVERSAL_PRESETS["modified-sine"],
+    ),
     StandardCurve(
-        8, "modified-constant-velocity", "Modified Constant Velocity", "universal cam (1/16, 1/16, 1/4, 3/4, 15/16, 15/16)",
-        "Makino's universal cam curve (1977); values from the characteristic-value table "
-        "(hikari-cam.co.jp, MCV50)", "medium",
+        8,
+        "modified-constant-velocity",
+        "Modified Constant Velocity",
+        "universal cam (1/16, 1/16, 1/4, 3/4, 15/16, 15/16)",
+        "Makino's universal cam curve (1977); values from the characteristic-value table (hikari-cam.co.jp, MCV50)",
+        "medium",
         "The MCV50 variant (constant velocity over the middle half); Table I does not say which "
         "constant-velocity fraction it means.",
-        {"Vm": 1.2753, "Am": 8.0127, "Jm": 201.3}, breakpoints=UNIVERSAL_PRESETS["modified-constant-velocity"]),
+        {"Vm": 1.2753, "Am": 8.0127, "Jm": 201.3},
+        breakpoints=UNIVERSAL_PRESETS["modified-constant-velocity"],
+    ),
     StandardCurve(
-        9, "kubota-parabolic-sine", "Kubota Parabolic Sine",
+        9,
+        "kubota-parabolic-sine",
+        "Kubota Parabolic Sine",
         "S = 8T^3 - 8T^4 on [0, 1/2], S(T) = 1 - S(1 - T) on [1/2, 1] (A = 96 T (1/2 - T) on [0, 1/2])",
-        "derived here: the cycloid's half-sine acceleration arches replaced by parabolic arches", "low",
+        "derived here: the cycloid's half-sine acceleration arches replaced by parabolic arches",
+        "low",
         "Derivation: 'parabolic sine' read as a parabola in place of each sine half-wave of the cycloidal "
         "acceleration; the unsymmetrical construction with p = 1/2, a = b = 1 (" + _ARCH_RULE + ") "
         "Vm = 2, Am = 6, Jm = 48 (at the ends and at T = 1/2). Not expressible by the universal cam, as the "
         "paper says. Kubota's definition was not available to us.",
-        {}, partial(_two_phase_arch, peak=0.5, a=1, b=1)),
+        {},
+        partial(_two_phase_arch, peak=0.5, a=1, b=1),
+    ),
     StandardCurve(
-        10, "jimbo-exponential", "Jimbo Exponential", "S = 1/(1 + exp(1/T - 1/(1 - T))), S(0) = 0, S(1) = 1",
+        10,
+        "jimbo-exponential",
+        "Jimbo Exponential",
+        "S = 1/(1 + exp(1/T - 1/(1 - T))), S(0) = 0, S(1) = 1",
         "derived here: the standard C-infinity exponential transition exp(-1/T) / (exp(-1/T) + exp(-1/(1-T)))",
         "low",
         "Derivation: the exponential curve whose every derivative vanishes at both dwells (so eq 4 holds to "
         "all orders); symmetric, Vm = V(1/2) = 2. V, A, J are the exact chain-rule derivatives of the "
         "logistic in phi = 1/T - 1/(1-T). Jimbo's definition was not available to us.",
-        {}, _exponential),
+        {},
+        _exponential,
+    ),
     StandardCurve(
-        11, "unsymmetrical-poly4", "Unsymmetrical 4th Power Polynomial", _arch_formula(_P, 1, 1),
-        f"derived here: unsymmetrical arch construction, degree 4 (a = b = 1), velocity peak at T = {_P:g}", "low",
+        11,
+        "unsymmetrical-poly4",
+        "Unsymmetrical 4th Power Polynomial",
+        _arch_formula(_P, 1, 1),
+        f"derived here: unsymmetrical arch construction, degree 4 (a = b = 1), velocity peak at T = {_P:g}",
+        "low",
         "Derivation: " + _ARCH_RULE + " Degree 4 is the lowest for which a phase can leave a dwell and end "
         "with A = 0 (a parabolic arch; no single quartic meets eq 4). The jerk jumps at T = p.",
-        {}, partial(_two_phase_arch, peak=_P, a=1, b=1)),
+        {},
+        partial(_two_phase_arch, peak=_P, a=1, b=1),
+    ),
     StandardCurve(
-        12, "unsymmetrical-poly6", "Unsymmetrical 6th Power Polynomial", _arch_formula(_P, 2, 2),
-        f"derived here: unsymmetrical arch construction, degree 6 (a = b = 2), velocity peak at T = {_P:g}", "low",
+        12,
+        "unsymmetrical-poly6",
+        "Unsymmetrical 6th Power Polynomial",
+        _arch_formula(_P, 2, 2),
+        f"derived here: unsymmetrical arch construction, degree 6 (a = b = 2), velocity peak at T = {_P:g}",
+        "low",
         "Derivation: " + _ARCH_RULE + " a = b = 2 also makes J = 0 at both dwells and at T = p, so the jerk "
         "is continuous.",
-        {}, partial(_two_phase_arch, peak=_P, a=2, b=2)),
+        {},
+        partial(_two_phase_arch, peak=_P, a=2, b=2),
+    ),
     StandardCurve(
-        13, "unsymmetrical-poly7", "Unsymmetrical 7th Power Polynomial", _arch_formula(_P, 3, 2),
-        f"derived here: unsymmetrical arch construction, degree 7 (a = 3, b = 2), velocity peak at T = {_P:g}", "low",
+        13,
+        "unsymmetrical-poly7",
+        "Unsymmetrical 7th Power Polynomial",
+        _arch_formula(_P, 3, 2),
+        f"derived here: unsymmetrical arch construction, degree 7 (a = 3, b = 2), velocity peak at T = {_P:g}",
+        "low",
         "Derivation: " + _ARCH_RULE + " The odd degree puts the extra zero of the arch at the dwells "
         "(J = dJ/dT = 0 there), which matter most for residual vibration; J is continuous (0 at T = p).",
-        {}, partial(_two_phase_arch, peak=_P, a=3, b=2)),
+        {},
+        partial(_two_phase_arch, peak=_P, a=3, b=2),
+    ),
     StandardCurve(
-        14, "unsymmetrical-cycloidal", "Unsymmetrical Cycloidal",
+        14,
+        "unsymmetrical-cycloidal",
+        "Unsymmetrical Cycloidal",
         f"universal cam ({_P / 2:g}, {_P / 2:g}, {_P:g}, {_P:g}, {(1 + _P) / 2:g}, {(1 + _P) / 2:g}): "
         f"A = (pi/{_P:g}) sin(pi T/{_P:g}) on [0, {_P:g}], -(pi/{1 - _P:g}) sin(pi (1-T)/{1 - _P:g}) after",
         f"derived here: half-sine acceleration over [0, p] and [p, 1], p = {_P:g} (the paper: expressible by the "
-        "universal cam)", "low",
+        "universal cam)",
+        "low",
         "Derivation: the cycloid with its velocity peak moved to T = p (the arch construction with sine "
         "arches); Vm = 2, Am = pi/p, Am- = pi/(1-p), Jm = (pi/p)^2. p is our choice.",
-        {}, breakpoints=(_P / 2, _P / 2, _P, _P, (1 + _P) / 2, (1 + _P) / 2)),
+        {},
+        breakpoints=(_P / 2, _P / 2, _P, _P, (1 + _P) / 2, (1 + _P) / 2),
+    ),
     StandardCurve(
-        15, "ferguson-iv", "Ferguson IV", "universal cam (1/6, 1/3, 1/2, 1/2, 2/3, 5/6)",
+        15,
+        "ferguson-iv",
+        "Ferguson IV",
+        "universal cam (1/6, 1/3, 1/2, 1/2, 2/3, 5/6)",
         "derived here: a modified trapezoid whose acceleration phases are split in equal thirds "
-        "(quarter sine, constant, quarter cosine)", "low",
+        "(quarter sine, constant, quarter cosine)",
+        "low",
         "Derivation: the paper says No. 15 is a universal cam; Japanese cam software lists Ferguson's curve "
         "among the modified trapezoids (hikari-cam.co.jp: 'one-dwell modified trapezoid, Ferguson'), so we take "
         "a symmetric modified trapezoid distinct from No. 6 (1:2:1 split) with a 1:1:1 split. The meaning "
         "of 'IV' was not found.",
-        {}, breakpoints=(1 / 6, 1 / 3, 1 / 2, 1 / 2, 2 / 3, 5 / 6)),
+        {},
+        breakpoints=(1 / 6, 1 / 3, 1 / 2, 1 / 2, 2 / 3, 5 / 6),
+    ),
     StandardCurve(
-        16, "makino-trapezoid", "Makino Trapezoid", "universal cam (1/8, 3/8, 1/2, 1/2, 3/4, 3/4)",
-        "derived here: read as Makino's trapecloid, modified-trapezoid acceleration then cycloidal "
-        "deceleration", "low",
+        16,
+        "makino-trapezoid",
+        "Makino Trapezoid",
+        "universal cam (1/8, 3/8, 1/2, 1/2, 3/4, 3/4)",
+        "derived here: read as Makino's trapecloid, modified-trapezoid acceleration then cycloidal deceleration",
+        "low",
         "Derivation: the first half is the modified trapezoid's (Amp = 4.888), the second the cycloid's "
         "(Amm = 2 pi); both reach V(1/2) = 2 and S(1/2) = 1/2, so the halves join with no rescaling. The jerk "
         "jumps at T = 1/2 (-61.43 to -39.48). Makino's own breakpoints were not available to us.",
-        {}, breakpoints=(1 / 8, 3 / 8, 1 / 2, 1 / 2, 3 / 4, 3 / 4)),
+        {},
+        breakpoints=(1 / 8, 3 / 8, 1 / 2, 1 / 2, 3 / 4, 3 / 4),
+    ),
 )
 
 STANDARD_CURVES: dict[str, StandardCurve] = {entry.name: entry for entry in _ENTRIES}

@@ -18,7 +18,13 @@ import numpy as np
 
 from .curve import DEFAULT_POINTS, Curve, CurveError, grid
 
-__all__ = ["universal_curve", "universal_samples", "universal_samples_batch", "validate_breakpoints", "UNIVERSAL_PRESETS"]
+__all__ = [
+    "universal_curve",
+    "universal_samples",
+    "universal_samples_batch",
+    "validate_breakpoints",
+    "UNIVERSAL_PRESETS",
+]
 
 UNIVERSAL_PRESETS = {
     "modified-sine": (1 / 8, 1 / 8, 1 / 2, 1 / 2, 7 / 8, 7 / 8),

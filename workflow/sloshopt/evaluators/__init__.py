@@ -4,5 +4,14 @@ from .base import MEASURED, STATUSES, Result, Status, read_result, write_result
 from .cfd import CFDEvaluator, CFDSettings
 from .surrogate import SurrogateEvaluator
 
-__all__ = ["MEASURED", "STATUSES", "CFDEvaluator", "CFDSettings", "Result", "Status", "SurrogateEvaluator", "read_result",
-           "write_result"]
+__all__ = [
+    "MEASURED",
+    "STATUSES",
+    "CFDEvaluator",
+    "CFDSettings",
+    "Result",
+    "Status",
+    "SurrogateEvaluator",
+    "read_result",
+    "write_result",
+]

@@ -22,13 +22,13 @@ __all__ = ["Status", "STATUSES", "MEASURED", "BOUNDED", "Result", "read_result",
 class Status(StrEnum):
     """The verdict of one evaluation; a ``str``, so it is written and compared as its value."""
 
-    OK = "ok"                    # H1, H2 valid
-    DIVERGED = "diverged"        # the run blew up (or its time step collapsed)
-    TIMEOUT = "timeout"          # the wall-time limit stopped it
+    OK = "ok"  # H1, H2 valid
+    DIVERGED = "diverged"  # the run blew up (or its time step collapsed)
+    TIMEOUT = "timeout"  # the wall-time limit stopped it
     REACHED_TOP = "reached_top"  # the liquid hit the top of the domain: H1 is a lower bound
-    INVALID = "invalid"          # the curve was rejected before any run
-    STOPPED = "stopped"          # stopped once dominated by a known result: H1, H2 are lower bounds
-    FAILED = "failed"            # a tool, a file or the run itself failed
+    INVALID = "invalid"  # the curve was rejected before any run
+    STOPPED = "stopped"  # stopped once dominated by a known result: H1, H2 are lower bounds
+    FAILED = "failed"  # a tool, a file or the run itself failed
 
 
 STATUSES = tuple(s.value for s in Status)
@@ -69,11 +69,18 @@ class Result:
 
     def summary(self) -> dict:
         """JSON-ready summary without the series."""
+
         def num(x):
             return None if x is None or not math.isfinite(x) else float(x)
 
-        return {"status": self.status, "H1": num(self.H1), "H2": num(self.H2), "units": self.units,
-                "message": self.message, **self.info}
+        return {
+            "status": self.status,
+            "H1": num(self.H1),
+            "H2": num(self.H2),
+            "units": self.units,
+            "message": self.message,
+            **self.info,
+        }
 
 
 def write_result(result: Result, path: str | Path) -> Path:
@@ -82,8 +89,14 @@ def write_result(result: Result, path: str | Path) -> Path:
     data = result.summary()
     if result.series.size:
         series_path = path.with_suffix(".series.csv")
-        np.savetxt(series_path, np.column_stack([result.t, result.series]), delimiter=",",
-                   header=f"t_s,value_{result.units}", comments="", fmt="%.10g")
+        np.savetxt(
+            series_path,
+            np.column_stack([result.t, result.series]),
+            delimiter=",",
+            header=f"t_s,value_{result.units}",
+            comments="",
+            fmt="%.10g",
+        )
         data["series"] = series_path.name
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data, indent=2) + "\n")
@@ -101,5 +114,13 @@ def read_result(path: str | Path) -> Result:
         t, series = arr[:, 0], arr[:, 1]
     core = {"status", "H1", "H2", "units", "message", "series"}
     nan = float("nan")
-    return Result(data["status"], nan if data["H1"] is None else data["H1"], nan if data["H2"] is None else data["H2"],
-                  data["units"], t, series, data.get("message", ""), {k: v for k, v in data.items() if k not in core})
+    return Result(
+        data["status"],
+        nan if data["H1"] is None else data["H1"],
+        nan if data["H2"] is None else data["H2"],
+        data["units"],
+        t,
+        series,
+        data.get("message", ""),
+        {k: v for k, v in data.items() if k not in core},
+    )

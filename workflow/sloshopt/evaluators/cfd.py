@@ -18,16 +18,16 @@ import hashlib
 import math
 import re
 import shutil
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
 from ..curves.curve import Curve
-from ..foam.field_strings import typed_fields
 from ..foam import acceleration, levels
 from ..foam.case import CASE_JSON, RunControl, write_case
+from ..foam.field_strings import typed_fields
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError
 from ..foam.mesh import MeshPreset, castellate, preset
 from ..foam.run import run_case, trim_case
@@ -107,14 +107,15 @@ class CFDSettings:
             raise ValueError(f"drive must be one of {', '.join(DRIVES)}, got {self.drive!r}")
 
     @classmethod
-    def from_dict(cls, data: dict) -> "CFDSettings":
+    def from_dict(cls, data: dict) -> CFDSettings:
         """Settings from plain data (a config section): ``geometry`` and ``motion`` may be
         dicts of their fields, ``mesh`` a preset name or a dict of ``MeshPreset`` fields."""
         data = typed_fields(cls, data)
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:
-            raise ValueError(f"unknown CFD setting(s): {', '.join(sorted(unknown))}; "
-                             f"allowed: {', '.join(cls.__dataclass_fields__)}")
+            raise ValueError(
+                f"unknown CFD setting(s): {', '.join(sorted(unknown))}; allowed: {', '.join(cls.__dataclass_fields__)}"
+            )
         if isinstance(data.get("geometry"), dict):
             try:
                 data["geometry"] = BottleGeometry.from_dict(data["geometry"])
@@ -175,8 +176,9 @@ class CFDEvaluator:
         """
         return [self.evaluate_one(c, index=i) for i, c in enumerate(curves)]
 
-    def evaluate_one(self, curve: Curve, case_dir: str | Path | None = None, index: int = 0,
-                     stop_against: np.ndarray | None = None) -> Result:
+    def evaluate_one(
+        self, curve: Curve, case_dir: str | Path | None = None, index: int = 0, stop_against: np.ndarray | None = None
+    ) -> Result:
         """Evaluate one curve in ``case_dir``.
 
         Default: a fresh directory under ``work_dir``.  A given ``case_dir`` must be
@@ -190,8 +192,15 @@ class CFDEvaluator:
         """
         s = self.settings
         mesh = s.mesh_preset
-        info = {"evaluator": self.name, "mesh": mesh.name, "drive": s.drive, "cells": None, "wall_time_s": 0.0,
-                "case_dir": None, "h1_lower_bound": False}
+        info = {
+            "evaluator": self.name,
+            "mesh": mesh.name,
+            "drive": s.drive,
+            "cells": None,
+            "wall_time_s": 0.0,
+            "case_dir": None,
+            "h1_lower_bound": False,
+        }
         check = curve.check()
         if not check.ok:
             return Result(Status.INVALID, math.nan, math.nan, "m", message="; ".join(check.errors), info=info)
@@ -215,8 +224,13 @@ class CFDEvaluator:
                 table = acceleration.from_curve(curve.samples, s.motion, t_end=t_c, dt=s.table_dt)
             else:
                 table = acceleration.wheel_angle(curve.samples, s.motion, t_end=t_c, dt=s.table_dt)
-            spec = write_case(case_dir, s.geometry, mesh, table,
-                              RunControl(end_time=t_c, write_interval=s.write_interval, threads=s.threads))
+            spec = write_case(
+                case_dir,
+                s.geometry,
+                mesh,
+                table,
+                RunControl(end_time=t_c, write_interval=s.write_interval, threads=s.threads),
+            )
         except (OSError, ValueError) as exc:
             return Result(Status.FAILED, math.nan, math.nan, "m", message=f"could not write the case: {exc}", info=info)
         info["cells"] = spec.cells
@@ -246,6 +260,7 @@ class CFDEvaluator:
                 return None  # nothing written yet
             point = first_dominated(mon.t, mon.h, t_r, known)
             return None if point is None else _stop_reason(point)
+
         return watch
 
     def _stopped(self, case_dir: Path, spec, known: np.ndarray, outcome, info) -> Result:
@@ -258,8 +273,15 @@ class CFDEvaluator:
         except (levels.MonitorMissing, OSError, ValueError) as exc:
             point, mon = None, exc
         if point is None:
-            return Result(Status.FAILED, math.nan, math.nan, "m", message=f"stopped early, but its monitors do not show "
-                          f"it dominated: {mon if isinstance(mon, Exception) else 'no dominated step'}", info=info)
+            return Result(
+                Status.FAILED,
+                math.nan,
+                math.nan,
+                "m",
+                message=f"stopped early, but its monitors do not show "
+                f"it dominated: {mon if isinstance(mon, Exception) else 'no dominated step'}",
+                info=info,
+            )
         keep = mon.t <= point.t_s
         t, series = levels.resample(levels.LevelSeries(mon.t[keep], mon.h[keep], {}), point.t_s, s.sample_interval)
         info.update(stopped_at_s=point.t_s, stopped_by=list(point.by), h1_lower_bound=True)
@@ -301,15 +323,21 @@ class CFDEvaluator:
         if status in MEASURED and s.write_interval is not None:
             try:
                 fld = levels.field_series(case_dir, spec)
-                common = [(i, j) for j, tv in enumerate(fld.t) if tv > 0
-                          for i in [int(np.argmin(np.abs(mon.t - tv)))] if abs(mon.t[i] - tv) < 1e-6]
+                common = [
+                    (i, j)
+                    for j, tv in enumerate(fld.t)
+                    if tv > 0
+                    for i in [int(np.argmin(np.abs(mon.t - tv)))]
+                    if abs(mon.t[i] - tv) < 1e-6
+                ]
                 if common:
                     diff = max(abs(mon.h[i] - fld.h[j]) for i, j in common)
                     info["extraction_max_diff_m"] = float(diff)
                     info["extraction_times"] = len(common)
                     if diff > levels.AGREEMENT_TOL:
                         message = (message + "; " if message else "") + (
-                            f"monitor and field extraction differ by {diff:.3g} m (> {levels.AGREEMENT_TOL:g})")
+                            f"monitor and field extraction differ by {diff:.3g} m (> {levels.AGREEMENT_TOL:g})"
+                        )
             except (levels.MonitorMissing, OSError, ValueError, KeyError) as exc:
                 info["extraction_error"] = str(exc)
         if not s.keep_time_dirs:
@@ -318,5 +346,7 @@ class CFDEvaluator:
 
 
 def _stop_reason(point: StopPoint) -> str:
-    return (f"dominated at t = {point.t_s:.4g} s: H1 >= {1e3 * point.H1:.2f} mm, H2 >= {1e3 * point.H2:.2f} mm "
-            f"against the known {1e3 * point.by[0]:.2f} / {1e3 * point.by[1]:.2f} mm")
+    return (
+        f"dominated at t = {point.t_s:.4g} s: H1 >= {1e3 * point.H1:.2f} mm, H2 >= {1e3 * point.H2:.2f} mm "
+        f"against the known {1e3 * point.by[0]:.2f} / {1e3 * point.by[1]:.2f} mm"
+    )

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -29,10 +29,12 @@ class SurrogateEvaluator:
             return []
         sim = simulate(np.stack([c.samples for c in curves]), self.motion, self.pendulum, self.t_r)
         results = []
-        for b, curve in enumerate(curves):
+        for b in range(len(curves)):
             info = {"evaluator": self.name, "reading": self.pendulum.reading}
             if not sim.finite[b]:
-                results.append(Result(Status.DIVERGED, np.nan, np.nan, "rad", message="pendulum state not finite", info=info))
+                results.append(
+                    Result(Status.DIVERGED, np.nan, np.nan, "rad", message="pendulum state not finite", info=info)
+                )
                 continue
             t, series = (sim.t, sim.phi[b]) if with_series else (np.empty(0), np.empty(0))
             results.append(Result(Status.OK, float(sim.H[b, 0]), float(sim.H[b, 1]), "rad", t, series, info=info))

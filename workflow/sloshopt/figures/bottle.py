@@ -53,8 +53,9 @@ def half_section(layout: Layout) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _cells(ax, u0, z0, liquid, dx: float):
     cells = [Rectangle((MM * a, MM * b), MM * dx, MM * dx) for a, b in zip(u0, z0)]
-    ax.add_collection(PatchCollection(cells, facecolors=np.where(liquid, LIQUID, AIR), edgecolors="#999999",
-                                      linewidths=0.4))
+    ax.add_collection(
+        PatchCollection(cells, facecolors=np.where(liquid, LIQUID, AIR), edgecolors="#999999", linewidths=0.4)
+    )
 
 
 def _surface_cut(geometry: BottleGeometry, along: str, offset: float) -> np.ndarray:
@@ -65,7 +66,7 @@ def _surface_cut(geometry: BottleGeometry, along: str, offset: float) -> np.ndar
     axis = 0 if along == "x" else 1
     points, lines, segments, k = cut.points, cut.lines, [], 0
     while k < len(lines):
-        ids = lines[k + 1: k + 1 + lines[k]]
+        ids = lines[k + 1 : k + 1 + lines[k]]
         segments += [(points[a], points[b]) for a, b in zip(ids[:-1], ids[1:])]
         k += lines[k] + 1
     seg = np.array(segments).reshape(-1, 2, 3)
@@ -73,8 +74,13 @@ def _surface_cut(geometry: BottleGeometry, along: str, offset: float) -> np.ndar
 
 
 def _levels(ax, geometry: BottleGeometry, layout: Layout):
-    ax.axhline(MM * geometry.rest_level, color="#08519c", lw=1.2, ls="--",
-               label=f"rest level {MM * geometry.rest_level:.4g} mm")
+    ax.axhline(
+        MM * geometry.rest_level,
+        color="#08519c",
+        lw=1.2,
+        ls="--",
+        label=f"rest level {MM * geometry.rest_level:.4g} mm",
+    )
     ax.axhline(MM * layout.top, color="#555555", lw=1.0, ls=":", label=f"mesh top (mouth) {MM * layout.top:.4g} mm")
     ax.axvline(0.0, color="#555555", lw=0.8)
     ax.set_aspect("equal")
@@ -110,8 +116,9 @@ def plot_bottle(geometry: BottleGeometry, mesh: MeshPreset, path, title: str = "
             ax.set_xlabel("r (mm), the axis at 0")
         else:
             u0, z0, liquid = section(layout, view)
-            ax.add_collection(LineCollection(MM * _surface_cut(geometry, view, 0.5 * dx), colors=OUTLINE, lw=1.6,
-                                             label="surface"))
+            ax.add_collection(
+                LineCollection(MM * _surface_cut(geometry, view, 0.5 * dx), colors=OUTLINE, lw=1.6, label="surface")
+            )
             ax.set_xlim(-1.1 * MM * R, 1.1 * MM * R)
             ax.set_xlabel(f"{view} (mm), {'away from the wheel' if view == 'x' else 'along the motion'}")
             ax.set_title(f"section at {'y' if view == 'x' else 'x'} = {MM * 0.5 * dx:.3g} mm", fontsize=8)
@@ -120,8 +127,15 @@ def plot_bottle(geometry: BottleGeometry, mesh: MeshPreset, path, title: str = "
         _levels(ax, geometry, layout)
     axes[-1].legend(loc="upper right", fontsize=7, framealpha=0.9)
     name = title or (Path(geometry.source).name if geometry.source != "geometry" else f"built-in {geometry.shape}")
-    fig.suptitle(f"{name}\nmesh {mesh.name}: {layout.cells:,} cells of {MM * dx:.3g} mm, "
-                 f"≥ {int(across.min())} across", fontsize=8)
+    fig.suptitle(
+        f"{name}\nmesh {mesh.name}: {layout.cells:,} cells of {MM * dx:.3g} mm, ≥ {int(across.min())} across",
+        fontsize=8,
+    )
     save(fig, path)
-    return {"cells": layout.cells, "dx": dx, "section_cells": int(drawn), "min_cells_across": int(across.min()),
-            "top": layout.top}
+    return {
+        "cells": layout.cells,
+        "dx": dx,
+        "section_cells": int(drawn),
+        "min_cells_across": int(across.min()),
+        "top": layout.top,
+    }

@@ -24,6 +24,7 @@ assert img.shape == (16, 16, 3) and img.std() > 0, "blank picture"
 print(p.ren_win.GetClassName())
 """
 
+
 class OffscreenUnavailable(RuntimeError):
     """No off-screen OpenGL (or no pyvista): the one-line message says what to install."""
 
@@ -41,10 +42,11 @@ def check_offscreen() -> str:
     try:
         proc = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=120)
     except subprocess.TimeoutExpired:
-        raise OffscreenUnavailable(f"off-screen rendering is not available (a test picture took > 120 s); {INSTALL}")
-    if proc.returncode != 0:
         raise OffscreenUnavailable(
-            f"off-screen rendering is not available{_vtk_reason(proc.stderr)}; {INSTALL}")
+            f"off-screen rendering is not available (a test picture took > 120 s); {INSTALL}"
+        ) from None
+    if proc.returncode != 0:
+        raise OffscreenUnavailable(f"off-screen rendering is not available{_vtk_reason(proc.stderr)}; {INSTALL}")
     window = proc.stdout.strip().splitlines()[-1]
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", window)
     return window

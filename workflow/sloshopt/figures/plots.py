@@ -9,27 +9,38 @@ steps that read a study's files and call them are in ``figures.report``.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
-import numpy as np
 import matplotlib as mpl
+import numpy as np
 from matplotlib.patches import Rectangle
 
 from ..curves.curve import Curve
 from .style import figure, save
 
 __all__ = [
-    "quantity_label", "legend_maxima", "plot_curves", "plot_series", "plot_pareto", "plot_convergence",
+    "quantity_label",
+    "legend_maxima",
+    "plot_curves",
+    "plot_series",
+    "plot_pareto",
+    "plot_convergence",
 ]
 
 QUANTITIES = ("S", "V", "A", "J")
-QUANTITY_NAMES = {"S": "displacement S", "V": "velocity V = dS/dT", "A": "acceleration A = d²S/dT²",
-                  "J": "jerk J = d³S/dT³"}
+QUANTITY_NAMES = {
+    "S": "displacement S",
+    "V": "velocity V = dS/dT",
+    "A": "acceleration A = d²S/dT²",
+    "J": "jerk J = d³S/dT³",
+}
 
 
 def quantity_label(units: str) -> str:
     """What the evaluator's series is, with its unit."""
-    return {"rad": "pendulum tilt φ (rad)", "m": "rise of the highest liquid level h_max (m)"}.get(units, f"value ({units})")
+    return {"rad": "pendulum tilt φ (rad)", "m": "rise of the highest liquid level h_max (m)"}.get(
+        units, f"value ({units})"
+    )
 
 
 def legend_maxima(label: str, curve: Curve) -> str:
@@ -70,25 +81,49 @@ def plot_curves(curves: Sequence[Curve], path, labels: Sequence[str] | None = No
     legend = [legend_maxima(lab, c) for lab, c in zip(labels, curves)]
     for k, (c, text) in enumerate(zip(curves, legend)):
         for q, ax in enumerate(axes):
-            ax.plot(c.T, c.samples[q], LINE_STYLES[k % len(LINE_STYLES)], lw=1.8 if k == 0 else 1.4,
-                    color=f"C{k % 10}", label=text if q == 0 else None)
+            ax.plot(
+                c.T,
+                c.samples[q],
+                LINE_STYLES[k % len(LINE_STYLES)],
+                lw=1.8 if k == 0 else 1.4,
+                color=f"C{k % 10}",
+                label=text if q == 0 else None,
+            )
     for q, ax in zip(QUANTITIES, axes):
         ax.set_ylabel(f"{QUANTITY_NAMES[q]} (–)")
         ax.grid(True, alpha=0.3)
         ax.axhline(0.0, color="0.5", lw=0.6)
     axes[-1].set_xlabel("dimensionless time T = t / t_f (–)")
     axes[-1].set_xlim(0.0, 1.0)
-    box = fig.legend(loc="outside upper center" if on_top else "outside right upper", ncols=1, fontsize=9,
-                     frameon=False, title=title or None, title_fontsize=10.5)
+    box = fig.legend(
+        loc="outside upper center" if on_top else "outside right upper",
+        ncols=1,
+        fontsize=9,
+        frameon=False,
+        title=title or None,
+        title_fontsize=10.5,
+    )
     save(fig, path)
     inches = fig.dpi_scale_trans.inverted()
     boxes = [tuple(artist.get_window_extent().transformed(inches).extents) for artist in (box, *axes)]
-    return {"legend": legend, "maxima": [c.maxima() for c in curves],
-            "T": [c.T for c in curves], "samples": [c.samples for c in curves], "boxes": boxes}
+    return {
+        "legend": legend,
+        "maxima": [c.maxima() for c in curves],
+        "T": [c.T for c in curves],
+        "samples": [c.samples for c in curves],
+        "boxes": boxes,
+    }
 
 
-def plot_series(series: Sequence[tuple[str, np.ndarray, np.ndarray]], units: str, t_f: float, t_r: float, path,
-                title: str = "", objectives: Sequence[tuple[float, float]] | None = None) -> dict:
+def plot_series(
+    series: Sequence[tuple[str, np.ndarray, np.ndarray]],
+    units: str,
+    t_f: float,
+    t_r: float,
+    path,
+    title: str = "",
+    objectives: Sequence[tuple[float, float]] | None = None,
+) -> dict:
     """phi(t) or h_max(t) of some curves over one cycle (the paper's Fig. 7).
 
     ``series`` holds ``(label, t, value)``; the move [0, t_f] and the H2 window
@@ -106,8 +141,11 @@ def plot_series(series: Sequence[tuple[str, np.ndarray, np.ndarray]], units: str
     for k, (label, t, value) in enumerate(series):
         t, value = np.asarray(t, float), np.asarray(value, float)
         late = value[t >= t_r - 1e-12]
-        H1, H2 = (objectives[k] if objectives is not None else
-                  (float(np.nanmax(value)), float(np.nanmax(late)) if late.size else float("nan")))
+        H1, H2 = (
+            objectives[k]
+            if objectives is not None
+            else (float(np.nanmax(value)), float(np.nanmax(late)) if late.size else float("nan"))
+        )
         ax.plot(t, value, color=f"C{k}", lw=1.5, label=f"{label}: H1 {H1:.4g} {units}, H2 {H2:.4g} {units}")
         for key, v in (("labels", label), ("t", t), ("value", value), ("H1", H1), ("H2", H2)):
             out[key].append(v)
@@ -127,7 +165,8 @@ def plot_series(series: Sequence[tuple[str, np.ndarray, np.ndarray]], units: str
 def _place_labels(ax, points: np.ndarray, texts: Sequence[str], avoid: np.ndarray, fontsize: float = 8.0, legend=None):
     """Annotate ``points`` with ``texts`` so that no two labels overlap each other or sit on
     a marker of ``avoid``; each label goes at the first free offset of a ring of
-    candidates.  Returns (text, x, y, dx, dy, free) per label; free is False where only a spot near a marker was left."""
+    candidates.  Returns (text, x, y, dx, dy, free) per label; free is False where only a spot
+    near a marker was left."""
     fig = ax.figure
     renderer = fig.canvas.get_renderer()
     taken = [legend.get_window_extent(renderer)] if legend is not None else []
@@ -138,9 +177,16 @@ def _place_labels(ax, points: np.ndarray, texts: Sequence[str], avoid: np.ndarra
     placed = []
 
     def attempt(x, y, text, dx, dy):
-        ann = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=fontsize,
-                          color="0.1", zorder=6,
-                          arrowprops=dict(arrowstyle="-", color="0.5", lw=0.5) if max(abs(dx), abs(dy)) > 12 else None)
+        ann = ax.annotate(
+            text,
+            (x, y),
+            xytext=(dx, dy),
+            textcoords="offset points",
+            fontsize=fontsize,
+            color="0.1",
+            zorder=6,
+            arrowprops=dict(arrowstyle="-", color="0.5", lw=0.5) if max(abs(dx), abs(dy)) > 12 else None,
+        )
         return ann, ann.get_window_extent(renderer).expanded(1.05, 1.1)
 
     for (x, y), text in zip(points, texts):
@@ -149,8 +195,14 @@ def _place_labels(ax, points: np.ndarray, texts: Sequence[str], avoid: np.ndarra
             ann, box = attempt(x, y, text, dx, dy)
             inside = ax_box.contains(box.x0, box.y0) and ax_box.contains(box.x1, box.y1)
             clash = any(box.overlaps(b) for b in taken)
-            on_marker = bool(np.any((marker_px[:, 0] > box.x0 - 6) & (marker_px[:, 0] < box.x1 + 6)
-                                    & (marker_px[:, 1] > box.y0 - 6) & (marker_px[:, 1] < box.y1 + 6)))
+            on_marker = bool(
+                np.any(
+                    (marker_px[:, 0] > box.x0 - 6)
+                    & (marker_px[:, 0] < box.x1 + 6)
+                    & (marker_px[:, 1] > box.y0 - 6)
+                    & (marker_px[:, 1] < box.y1 + 6)
+                )
+            )
             ann.remove()
             if inside and not clash and not on_marker:
                 chosen = (dx, dy)
@@ -174,9 +226,18 @@ def _limits(points: np.ndarray, pad_frac: float, min_pad: np.ndarray | None = No
     return (lo[0] - pad[0], hi[0] + pad[0]), (max(0.0, lo[1] - pad[1]), hi[1] + pad[1])
 
 
-def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, units: str,
-                standards: Sequence[tuple[str, float, float, bool]] = (), optimum: tuple[str, float, float] | None = None,
-                infeasible: np.ndarray | None = None, rule: str = "", title: str = "") -> dict:
+def plot_pareto(
+    generations: Sequence[np.ndarray],
+    front: np.ndarray,
+    path,
+    *,
+    units: str,
+    standards: Sequence[tuple[str, float, float, bool]] = (),
+    optimum: tuple[str, float, float] | None = None,
+    infeasible: np.ndarray | None = None,
+    rule: str = "",
+    title: str = "",
+) -> dict:
     """Every evaluated point coloured by generation, the final front, the standard curves, the optimum.
 
     Two panels: the whole objective space (left) and a zoom on the final front (right).
@@ -203,8 +264,11 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
     front = np.asarray(front, float).reshape(-1, 2)
     bad = np.asarray(infeasible if infeasible is not None else np.empty((0, 2)), float).reshape(-1, 2)
     # The 4th field is True / "" for a feasible curve, else False or the reason it is infeasible.
-    std = [(lab, float(h1), float(h2), "" if why is True or not why else "infeasible" if why is False else str(why))
-           for lab, h1, h2, why in standards if np.isfinite(h1) and np.isfinite(h2)]
+    std = [
+        (lab, float(h1), float(h2), "" if why is True or not why else "infeasible" if why is False else str(why))
+        for lab, h1, h2, why in standards
+        if np.isfinite(h1) and np.isfinite(h2)
+    ]
     ok_pts = np.array([(h1, h2) for _, h1, h2, why in std if not why]).reshape(-1, 2)
     reasons = sorted({why for *_, why in std if why})
     bad_by_reason = {r: np.array([(h1, h2) for _, h1, h2, why in std if why == r]).reshape(-1, 2) for r in reasons}
@@ -213,8 +277,11 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
 
     n_gen = max(len(gens), 1)
     cmap = mpl.colormaps["viridis"]
-    norm = (mpl.colors.BoundaryNorm(np.arange(-0.5, n_gen + 0.5), cmap.N) if n_gen <= 20
-            else mpl.colors.Normalize(0, n_gen - 1))
+    norm = (
+        mpl.colors.BoundaryNorm(np.arange(-0.5, n_gen + 0.5), cmap.N)
+        if n_gen <= 20
+        else mpl.colors.Normalize(0, n_gen - 1)
+    )
     fig = figure(14.0, 6.2)
     ax_all, ax_zoom = fig.subplots(1, 2)
 
@@ -223,21 +290,61 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
             ax.scatter(*bad.T, s=10, marker=".", color="0.7", zorder=1, label="evaluated, breaks a shape constraint")
         for g, F in enumerate(gens):
             if len(F):
-                ax.scatter(F[:, 0], F[:, 1], s=18, color=cmap(norm(g)), alpha=0.85, lw=0, zorder=2,
-                           label="evaluated curves (colour: generation)" if g == 0 else None)
+                ax.scatter(
+                    F[:, 0],
+                    F[:, 1],
+                    s=18,
+                    color=cmap(norm(g)),
+                    alpha=0.85,
+                    lw=0,
+                    zorder=2,
+                    label="evaluated curves (colour: generation)" if g == 0 else None,
+                )
         order = np.argsort(front[:, 0])
         ax.plot(front[order, 0], front[order, 1], "-", color="k", lw=0.8, zorder=3)
-        ax.scatter(front[:, 0], front[:, 1], s=46, facecolor="none", edgecolor="k", lw=1.3, zorder=4,
-                   label=f"final Pareto front ({len(front)} curves)")
+        ax.scatter(
+            front[:, 0],
+            front[:, 1],
+            s=46,
+            facecolor="none",
+            edgecolor="k",
+            lw=1.3,
+            zorder=4,
+            label=f"final Pareto front ({len(front)} curves)",
+        )
         if len(ok_pts):
-            ax.scatter(*ok_pts.T, s=50, marker="D", facecolor="#fff3b0", edgecolor="#8a6d00", lw=1.1, zorder=5,
-                       label="standard curve (Table I no.)")
+            ax.scatter(
+                *ok_pts.T,
+                s=50,
+                marker="D",
+                facecolor="#fff3b0",
+                edgecolor="#8a6d00",
+                lw=1.1,
+                zorder=5,
+                label="standard curve (Table I no.)",
+            )
         for k, (why, pts) in enumerate(bad_by_reason.items()):
-            ax.scatter(*pts.T, s=64, marker="XPs^v"[k % 5], facecolor=["#d62728", "#ff7f0e", "#9467bd"][k % 3],
-                       edgecolor="k", lw=0.6, zorder=5, label=f"standard curve, infeasible: {why}")
+            ax.scatter(
+                *pts.T,
+                s=64,
+                marker="XPs^v"[k % 5],
+                facecolor=["#d62728", "#ff7f0e", "#9467bd"][k % 3],
+                edgecolor="k",
+                lw=0.6,
+                zorder=5,
+                label=f"standard curve, infeasible: {why}",
+            )
         if optimum is not None:
-            ax.scatter(*opt_pt.T, s=280, marker="*", color="#e41a1c", edgecolor="k", lw=0.8, zorder=7,
-                       label=f"chosen optimum {optimum[0]}" + (f" ({rule})" if rule else ""))
+            ax.scatter(
+                *opt_pt.T,
+                s=280,
+                marker="*",
+                color="#e41a1c",
+                edgecolor="k",
+                lw=0.8,
+                zorder=7,
+                label=f"chosen optimum {optimum[0]}" + (f" ({rule})" if rule else ""),
+            )
         ax.set_xlabel(f"H1 = max over the cycle [0, t_c] ({units})")
         ax.set_ylabel(f"H2 = max over residual vibration [t_r, t_c] ({units})")
         ax.grid(True, alpha=0.3)
@@ -250,13 +357,16 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
     ax_all.set_xlim(*xlim)
     ax_all.set_ylim(ylim[0], ylim[1] + 0.45 * (ylim[1] - ylim[0]))  # headroom for the legend
     ax_all.legend(loc="upper left", fontsize=8, framealpha=0.92)
-    zx, zy = _limits(np.vstack([front, opt_pt]), 0.3, min_pad=0.02 * (everything.max(axis=0) - everything.min(axis=0) + 1e-12))
+    zx, zy = _limits(
+        np.vstack([front, opt_pt]), 0.3, min_pad=0.02 * (everything.max(axis=0) - everything.min(axis=0) + 1e-12)
+    )
     ax_zoom.set_xlim(*zx)
     ax_zoom.set_ylim(*zy)
     ax_zoom.set_title("zoom on the final Pareto front", fontsize=10)
     ax_all.set_title(title or "objective space", fontsize=10)
-    ax_all.add_patch(Rectangle((zx[0], zy[0]), zx[1] - zx[0], zy[1] - zy[0], fill=False, ls="--", lw=0.9,
-                               edgecolor="0.3", zorder=8))
+    ax_all.add_patch(
+        Rectangle((zx[0], zy[0]), zx[1] - zx[0], zy[1] - zy[0], fill=False, ls="--", lw=0.9, edgecolor="0.3", zorder=8)
+    )
     sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
     cbar = fig.colorbar(sm, ax=[ax_all, ax_zoom], pad=0.01, fraction=0.03)
     cbar.set_label("generation")
@@ -267,24 +377,52 @@ def plot_pareto(generations: Sequence[np.ndarray], front: np.ndarray, path, *, u
     avoid = np.vstack([std_pts, front, opt_pt])
     for key, ax in (("all", ax_all), ("zoom", ax_zoom)):
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-        inside = [(lab, p) for (lab, *_), p in zip(std, std_pts) if x0 <= p[0] <= x1 and y0 <= p[1] <= y1
-                  and not (key == "all" and zx[0] <= p[0] <= zx[1] and zy[0] <= p[1] <= zy[1])]  # labelled in the zoom
-        placed[key] = _place_labels(ax, np.array([p for _, p in inside]).reshape(-1, 2), [lab for lab, _ in inside],
-                                    avoid, legend=ax.get_legend()) if inside else []
+        inside = [
+            (lab, p)
+            for (lab, *_), p in zip(std, std_pts)
+            if x0 <= p[0] <= x1
+            and y0 <= p[1] <= y1
+            and not (key == "all" and zx[0] <= p[0] <= zx[1] and zy[0] <= p[1] <= zy[1])
+        ]  # labelled in the zoom
+        placed[key] = (
+            _place_labels(
+                ax,
+                np.array([p for _, p in inside]).reshape(-1, 2),
+                [lab for lab, _ in inside],
+                avoid,
+                legend=ax.get_legend(),
+            )
+            if inside
+            else []
+        )
     save(fig, path)
-    return {"generations": gens, "front": front, "standards": std, "optimum": optimum, "infeasible": bad,
-            "zoom": (zx, zy), "labels": placed}
+    return {
+        "generations": gens,
+        "front": front,
+        "standards": std,
+        "optimum": optimum,
+        "infeasible": bad,
+        "zoom": (zx, zy),
+        "labels": placed,
+    }
 
 
 def plot_convergence(generation, hypervolume, best_H1, best_H2, units: str, path, title: str = "") -> dict:
     """Hypervolume and the best H1, H2 of the survivors against the generation."""
     g = np.asarray(generation, float)
-    data = {"generation": g, "hypervolume": np.asarray(hypervolume, float),
-            "best_H1": np.asarray(best_H1, float), "best_H2": np.asarray(best_H2, float)}
+    data = {
+        "generation": g,
+        "hypervolume": np.asarray(hypervolume, float),
+        "best_H1": np.asarray(best_H1, float),
+        "best_H2": np.asarray(best_H2, float),
+    }
     fig = figure(8.0, 7.0)
     axes = fig.subplots(3, 1, sharex=True)
-    rows = (("hypervolume", f"hypervolume ({units}²)", "C0"), ("best_H1", f"best H1 ({units})", "C1"),
-            ("best_H2", f"best H2 ({units})", "C2"))
+    rows = (
+        ("hypervolume", f"hypervolume ({units}²)", "C0"),
+        ("best_H1", f"best H1 ({units})", "C1"),
+        ("best_H2", f"best H2 ({units})", "C2"),
+    )
     for ax, (key, ylabel, color) in zip(axes, rows):
         ax.plot(g, data[key], "o-", color=color, ms=3.5, lw=1.4)
         ax.set_ylabel(ylabel)

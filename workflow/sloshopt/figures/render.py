@@ -20,8 +20,8 @@ on the pictures are rises above the rest level in mm.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -31,8 +31,17 @@ from ..foam.case import read_case_spec
 from ..foam.geometry import BottleGeometry
 from .offscreen import check_offscreen
 
-__all__ = ["FIELD_SETTINGS", "ISO", "free_surface", "surface_series",
-           "read_series_times", "instant_of", "render_instants", "frame_strip", "render_evaluation"]
+__all__ = [
+    "FIELD_SETTINGS",
+    "ISO",
+    "free_surface",
+    "surface_series",
+    "read_series_times",
+    "instant_of",
+    "render_instants",
+    "frame_strip",
+    "render_evaluation",
+]
 
 WRITE_INTERVAL = 0.01
 """s: field output of a rendered run (see the module docstring for the choice)."""
@@ -71,8 +80,10 @@ class _Case:
         self.reader.cell_to_point_creation = True
         self.times = np.array([float(v) for v in self.reader.time_values])
         if self.times.size < 2:
-            raise ValueError(f"{self.dir}: no written fields to render; run it with render.FIELD_SETTINGS "
-                             "(keep_time_dirs and write_interval)")
+            raise ValueError(
+                f"{self.dir}: no written fields to render; run it with render.FIELD_SETTINGS "
+                "(keep_time_dirs and write_interval)"
+            )
         self.geometry = BottleGeometry.from_dict(self.spec.geometry)
 
     def nearest(self, t: float, result: Result | None = None) -> float:
@@ -120,8 +131,10 @@ def surface_series(case_dir: str | Path, out_path: str | Path) -> Path:
         name = f"{folder.name}/{k:04d}.vtp"
         surf.save(out_path.parent / name, binary=True, recompute_normals=False)
         entries.append(f'    <DataSet timestep="{t:.6g}" part="0" file={quoteattr(name)}/>')
-    text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
-            "  <Collection>\n" + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
+    text = (
+        '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
+        "  <Collection>\n" + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n"
+    )
     out_path.write_text(text)
     return out_path
 
@@ -155,20 +168,33 @@ def _outline(geometry: BottleGeometry):
     if geometry.shape == "surface":
         poly = geometry.load_surface().poly
         wall = poly.extract_cells(np.abs(poly.cell_data["Normals"][:, 2]) < 0.999).extract_surface(
-            algorithm="dataset_surface")
+            algorithm="dataset_surface"
+        )
         rings = [poly.slice(normal="z", origin=(0.0, 0.0, h)) for h in (1e-6 * H, geometry.rest_level, H * (1 - 1e-6))]
     else:
         z = np.linspace(0.0, H, 61)
         phi = np.linspace(0.0, 2 * math.pi, 73)
         r = geometry.radius(z)
-        wall = pv.StructuredGrid(r[:, None] * np.cos(phi), r[:, None] * np.sin(phi),
-                                 np.repeat(z[:, None], phi.size, axis=1)).extract_surface(algorithm="dataset_surface")
-        rings = [pv.Circle(radius=float(geometry.radius(h)), resolution=120).translate((0, 0, h)).extract_feature_edges(
-            boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False)
-            for h in (0.0, geometry.rest_level, H)]
+        wall = pv.StructuredGrid(
+            r[:, None] * np.cos(phi), r[:, None] * np.sin(phi), np.repeat(z[:, None], phi.size, axis=1)
+        ).extract_surface(algorithm="dataset_surface")
+        rings = [
+            pv.Circle(radius=float(geometry.radius(h)), resolution=120)
+            .translate((0, 0, h))
+            .extract_feature_edges(
+                boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False
+            )
+            for h in (0.0, geometry.rest_level, H)
+        ]
     R = geometry.body_radius
-    arrow = pv.Arrow(start=(1.3 * R, -0.6 * R, 0.0), direction=(0, 1, 0), scale=1.2 * R, tip_length=0.3,
-                     tip_radius=0.07, shaft_radius=0.025)
+    arrow = pv.Arrow(
+        start=(1.3 * R, -0.6 * R, 0.0),
+        direction=(0, 1, 0),
+        scale=1.2 * R,
+        tip_length=0.3,
+        tip_radius=0.07,
+        shaft_radius=0.025,
+    )
     return wall, rings, arrow
 
 
@@ -196,16 +222,18 @@ def _wetted_wall(surf, wall, geometry: BottleGeometry, n_phi: int = 72):
     top = np.bincount(k, weights=p[edge, 2], minlength=n_phi) / np.maximum(count, 1)
     centres = 0.5 * (bins[:-1] + bins[1:])
     have = count > 0
-    h = np.interp(centres, centres[have], top[have], period=2 * math.pi) if have.any() else np.full(n_phi,
-                                                                                                  geometry.rest_level)
+    h = (
+        np.interp(centres, centres[have], top[have], period=2 * math.pi)
+        if have.any()
+        else np.full(n_phi, geometry.rest_level)
+    )
     wet = wall.copy()
     q = wet.points
     wet.point_data["below_edge"] = np.interp(np.arctan2(q[:, 1], q[:, 0]), centres, h, period=2 * math.pi) - q[:, 2]
     return wet.clip_scalar(scalars="below_edge", value=0.0, invert=False)
 
 
-def _panel(plotter, geometry: BottleGeometry, surf, caption: str, clim: float, scalar_bar: bool,
-           labels: bool = True):
+def _panel(plotter, geometry: BottleGeometry, surf, caption: str, clim: float, scalar_bar: bool, labels: bool = True):
     """One picture: the free surface ``surf`` coloured by rise (+-``clim`` mm), in the bottle, captioned;
     ``labels``: name the rest-level ring and the travel arrow."""
     surf = _inside(surf, geometry)
@@ -221,12 +249,37 @@ def _panel(plotter, geometry: BottleGeometry, surf, caption: str, clim: float, s
     if labels:
         R, z0 = geometry.body_radius, geometry.rest_level
         points = [(1.3 * R, 0.7 * R, 0.0), (0.0, float(geometry.radius(z0)), z0)]
-        plotter.add_point_labels(points, ["travel", "rest level"], font_size=13, text_color="#333333", shape=None,
-                                 show_points=False, always_visible=True)
-    bar = dict(title="rise (mm)", n_labels=5, fmt="%.0f", vertical=True, position_x=0.82, position_y=0.2,
-               height=0.55, width=0.06, title_font_size=14, label_font_size=13, color="black")
-    plotter.add_mesh(surf, scalars="rise_mm", cmap="RdYlBu_r", clim=(-clim, clim), smooth_shading=True,
-                     show_scalar_bar=scalar_bar, scalar_bar_args=bar)
+        plotter.add_point_labels(
+            points,
+            ["travel", "rest level"],
+            font_size=13,
+            text_color="#333333",
+            shape=None,
+            show_points=False,
+            always_visible=True,
+        )
+    bar = dict(
+        title="rise (mm)",
+        n_labels=5,
+        fmt="%.0f",
+        vertical=True,
+        position_x=0.82,
+        position_y=0.2,
+        height=0.55,
+        width=0.06,
+        title_font_size=14,
+        label_font_size=13,
+        color="black",
+    )
+    plotter.add_mesh(
+        surf,
+        scalars="rise_mm",
+        cmap="RdYlBu_r",
+        clim=(-clim, clim),
+        smooth_shading=True,
+        show_scalar_bar=scalar_bar,
+        scalar_bar_args=bar,
+    )
     plotter.add_text(caption, position="upper_left", font_size=12, color="black")
     _camera(plotter, geometry)
 
@@ -246,8 +299,7 @@ def _plotter(rows: int, cols: int, panel: tuple[int, int]):
     check_offscreen()
     import pyvista as pv
 
-    p = pv.Plotter(off_screen=True, shape=(rows, cols), window_size=(panel[0] * cols, panel[1] * rows),
-                   border=False)
+    p = pv.Plotter(off_screen=True, shape=(rows, cols), window_size=(panel[0] * cols, panel[1] * rows), border=False)
     p.set_background("white")
     return p
 
@@ -260,8 +312,12 @@ def _h_at(result: Result, t: float) -> float:
     return float(np.interp(t, result.t, result.series))
 
 
-def render_instants(runs: Sequence[tuple[str, str | Path, Result]], out_png: str | Path,
-                    instants: Sequence[float] | None = None, t_r: float = 0.6) -> Path:
+def render_instants(
+    runs: Sequence[tuple[str, str | Path, Result]],
+    out_png: str | Path,
+    instants: Sequence[float] | None = None,
+    t_r: float = 0.6,
+) -> Path:
     """Each run at its H1 and H2 instants (or at the common ``instants``, s), one row per run.
 
     ``runs``: (label, case_dir, result) with fields written (``FIELD_SETTINGS``)
@@ -279,8 +335,13 @@ def render_instants(runs: Sequence[tuple[str, str | Path, Result]], out_png: str
             for which, value in (("H1", result.H1), ("H2", result.H2)):
                 t = instant_of(result, which, t_r)
                 shown = case.nearest(t, result)
-                row.append((shown, f"{label}: {which} = {_mm(value)} at t = {t:.3f} s\n"
-                                   f"shown: t = {shown:.3f} s, h_max = {_mm(_h_at(result, shown))}"))
+                row.append(
+                    (
+                        shown,
+                        f"{label}: {which} = {_mm(value)} at t = {t:.3f} s\n"
+                        f"shown: t = {shown:.3f} s, h_max = {_mm(_h_at(result, shown))}",
+                    )
+                )
         else:
             for t in instants:
                 shown = case.nearest(t)
@@ -295,8 +356,14 @@ def render_instants(runs: Sequence[tuple[str, str | Path, Result]], out_png: str
     return _save(p, out_png)
 
 
-def frame_strip(case_dir: str | Path, out_png: str | Path, n_frames: int = 12, result: Result | None = None,
-                cols: int = 6, t_end: float | None = None) -> Path:
+def frame_strip(
+    case_dir: str | Path,
+    out_png: str | Path,
+    n_frames: int = 12,
+    result: Result | None = None,
+    cols: int = 6,
+    t_end: float | None = None,
+) -> Path:
     """``n_frames`` pictures of the surface evenly over [0, t_end] (default: the run's end), ``cols`` per row.
 
     Captioned with the written time and, with ``result``, h_max there.  Returns ``out_png``.
@@ -337,6 +404,8 @@ def render_evaluation(label: str, result: Result, out_dir: str | Path, stem: str
     """
     out_dir = Path(out_dir)
     case_dir = result.info["case_dir"]
-    return [render_instants([(label, case_dir, result)], out_dir / f"{stem}.render.png", t_r=t_r),
-            frame_strip(case_dir, out_dir / f"{stem}.frames.png", result=result),
-            surface_series(case_dir, out_dir / f"{stem}.surface.pvd")]
+    return [
+        render_instants([(label, case_dir, result)], out_dir / f"{stem}.render.png", t_r=t_r),
+        frame_strip(case_dir, out_dir / f"{stem}.frames.png", result=result),
+        surface_series(case_dir, out_dir / f"{stem}.surface.pvd"),
+    ]

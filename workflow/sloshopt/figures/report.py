@@ -23,9 +23,16 @@ from ..optimize.genetics import shape_violations
 from ..optimize.model import accuracy
 from ..physics.motion import MotionParams
 from ..physics.pendulum import NUMBA_LOCK
-from ..study.records import (float_repr, read_population, read_predictions, read_seeds, read_verdicts, write_csv,
-                              write_log)
 from ..study.envelope import OperatingPoint, point_evaluation
+from ..study.records import (
+    float_repr,
+    read_population,
+    read_predictions,
+    read_seeds,
+    read_verdicts,
+    write_csv,
+    write_log,
+)
 from ..study.speedup import find_speedup, shifted_motion
 from ..study.steps import evaluate_batch, evaluator_from, make_evaluator
 from . import render
@@ -34,8 +41,17 @@ from .screening import plot_confirmation, plot_model_accuracy
 from .speedup import plot_speedup, probe_rows
 
 __all__ = [
-    "STANDARDS_HEADER", "ACCURACY_HEADER", "infeasibility", "standards_step", "pareto_step", "curves_step",
-    "series_step", "convergence_step", "model_accuracy_step", "confirmation_step", "liquid_step",
+    "STANDARDS_HEADER",
+    "ACCURACY_HEADER",
+    "infeasibility",
+    "standards_step",
+    "pareto_step",
+    "curves_step",
+    "series_step",
+    "convergence_step",
+    "model_accuracy_step",
+    "confirmation_step",
+    "liquid_step",
 ]
 
 
@@ -63,12 +79,27 @@ def infeasibility(violations, over_drive=()) -> str:
     return "; ".join(why)
 
 
-STANDARDS_HEADER = ["no", "curve", "H1", "H2", "units", "H1_vs_modified_sine", "H2_vs_modified_sine", "feasible",
-                    "Vm", "A_max", "A_min", "J_abs_max", "AV_abs_max", "source"]
+STANDARDS_HEADER = [
+    "no",
+    "curve",
+    "H1",
+    "H2",
+    "units",
+    "H1_vs_modified_sine",
+    "H2_vs_modified_sine",
+    "feasible",
+    "Vm",
+    "A_max",
+    "A_min",
+    "J_abs_max",
+    "AV_abs_max",
+    "source",
+]
 
 
-def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_json, survivors_npz, confirmed_csv,
-                   out_csv, log=None) -> list[dict]:
+def standards_step(
+    settings, seeds_npz, population_csv, verdicts_csv, optimum_json, survivors_npz, confirmed_csv, out_csv, log=None
+) -> list[dict]:
     """Table of H1, H2 of the optimum and every seed curve (the 16 standard curves and any extras).
 
     A seed's H1, H2 are its generation-0 verdict when it is among the first
@@ -101,8 +132,10 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
     for k in missing:
         values.setdefault(names[k], (np.nan, np.nan))
         sources.setdefault(names[k], "not evaluated (not in generation 0 of this study)")
-    feasible = [infeasibility(v, settings.drive.broken(x)) for v, x in zip(shape_violations(samples, settings.max_end_A),
-                                                                           samples)]
+    feasible = [
+        infeasibility(v, settings.drive.broken(x))
+        for v, x in zip(shape_violations(samples, settings.max_end_A), samples)
+    ]
     ref = values.get("modified-sine", (np.nan, np.nan))
     numbers = _standard_numbers()
     opt_curve = _optimum_curve(optimum_json, survivors_npz)[1]
@@ -110,12 +143,24 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
 
     def row(no, name, h, why, curve, source, ref=ref):
         m = curve.maxima()
-        rows.append({"no": no, "curve": name, "H1": _fnum(h[0]), "H2": _fnum(h[1]), "units": units,
-                     "H1_vs_modified_sine": _fnum(h[0] / ref[0]) if np.isfinite(ref[0]) else "",
-                     "H2_vs_modified_sine": _fnum(h[1] / ref[1]) if np.isfinite(ref[1]) else "",
-                     "feasible": "yes" if not why else f"no: {why}",
-                     "Vm": f"{m['Vm']:.4f}", "A_max": f"{m['Am']:.4f}", "A_min": f"{-m['Am-']:.4f}",
-                     "J_abs_max": f"{m['Jm']:.2f}", "AV_abs_max": f"{m['AVm']:.4f}", "source": source})
+        rows.append(
+            {
+                "no": no,
+                "curve": name,
+                "H1": _fnum(h[0]),
+                "H2": _fnum(h[1]),
+                "units": units,
+                "H1_vs_modified_sine": _fnum(h[0] / ref[0]) if np.isfinite(ref[0]) else "",
+                "H2_vs_modified_sine": _fnum(h[1] / ref[1]) if np.isfinite(ref[1]) else "",
+                "feasible": "yes" if not why else f"no: {why}",
+                "Vm": f"{m['Vm']:.4f}",
+                "A_max": f"{m['Am']:.4f}",
+                "A_min": f"{-m['Am-']:.4f}",
+                "J_abs_max": f"{m['Jm']:.2f}",
+                "AV_abs_max": f"{m['AVm']:.4f}",
+                "source": source,
+            }
+        )
 
     if confirmed_csv is None:
         row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve, f"Pareto set, rule {opt['rule']}")
@@ -123,11 +168,18 @@ def standards_step(settings, seeds_npz, population_csv, verdicts_csv, optimum_js
         ms = next(r for r in _read_csv(confirmed_csv) if not r["curve_csv"])
         zero = opt.get("values") == "extrapolated"  # chosen on the zero-step values: the ratios are of those
         h1, h2 = ("H1_extrapolated", "H2_extrapolated") if zero else ("H1", "H2")
-        row("opt", f"optimum {opt['id']}", (opt["H1"], opt["H2"]), "", opt_curve,
+        row(
+            "opt",
+            f"optimum {opt['id']}",
+            (opt["H1"], opt["H2"]),
+            "",
+            opt_curve,
             f"Pareto set, rule {opt['rule']}, confirmed on mesh {settings.confirm['mesh']}"
-            + (", extrapolated to zero step" if zero else "") + "; its ratios are to the modified sine confirmed there "
+            + (", extrapolated to zero step" if zero else "")
+            + "; its ratios are to the modified sine confirmed there "
             f"(H1 {_fnum(float(ms[h1]))}, H2 {_fnum(float(ms[h2]))} {units})",
-            ref=(float(ms[h1]), float(ms[h2])))
+            ref=(float(ms[h1]), float(ms[h2])),
+        )
     for k, name in enumerate(names):
         row(numbers.get(name, "extra"), name, values[name], feasible[k], Curve(samples[k]), sources[name])
     with open(out_csv, "w", newline="") as fh:
@@ -156,13 +208,32 @@ def pareto_step(settings, population_npzs, verdicts_csvs, pareto_csv, standards_
     """The Pareto figure of a study from its generation files, pareto.csv and the standards table."""
     gens, bad = _generation_points(settings, population_npzs, verdicts_csvs)
     front = np.array([[float(r["H1"]), float(r["H2"])] for r in _read_csv(pareto_csv)]).reshape(-1, 2)
-    std = [(r["no"], float(r["H1"] or "nan"), float(r["H2"] or "nan"), r["feasible"].removeprefix("no: ").removeprefix("yes"))
-           for r in _read_csv(standards_csv) if r["no"] != "opt"]
+    std = [
+        (
+            r["no"],
+            float(r["H1"] or "nan"),
+            float(r["H2"] or "nan"),
+            r["feasible"].removeprefix("no: ").removeprefix("yes"),
+        )
+        for r in _read_csv(standards_csv)
+        if r["no"] != "opt"
+    ]
     opt = json.loads(Path(optimum_json).read_text())
-    data = plot_pareto(gens, front, out_png, units=opt["units"], standards=std, optimum=(opt["id"], opt["H1"], opt["H2"]),
-                       infeasible=bad, rule=opt["rule"],
-                       title=f"study {settings.study}: {len(gens)} generations × {settings.population} ({settings.evaluator})")
-    write_log(log, f"Pareto figure: {sum(len(g) for g in gens)} feasible points, front of {len(front)}, {len(std)} seed curves")
+    data = plot_pareto(
+        gens,
+        front,
+        out_png,
+        units=opt["units"],
+        standards=std,
+        optimum=(opt["id"], opt["H1"], opt["H2"]),
+        infeasible=bad,
+        rule=opt["rule"],
+        title=f"study {settings.study}: {len(gens)} generations × {settings.population} ({settings.evaluator})",
+    )
+    write_log(
+        log,
+        f"Pareto figure: {sum(len(g) for g in gens)} feasible points, front of {len(front)}, {len(std)} seed curves",
+    )
     return data
 
 
@@ -183,15 +254,21 @@ def curves_step(settings, optimum_json, survivors_npz, seeds_npz, out_png, out_c
     """The paper's Fig. 6: S, V, A, J of the optimum and the modified sine; the optimum's curve CSV."""
     opt, curve = _optimum_curve(optimum_json, survivors_npz)
     ms = _modified_sine(seeds_npz)
-    data = plot_curves([curve, ms], out_png, [f"optimum {opt['id']}", "modified sine"],
-                       title=f"optimum ({opt['rule']}) and the modified sine")
+    data = plot_curves(
+        [curve, ms],
+        out_png,
+        [f"optimum {opt['id']}", "modified sine"],
+        title=f"optimum ({opt['rule']}) and the modified sine",
+    )
     if out_csv is not None:
         write_curve_csv(curve, out_csv)
     write_log(log, "; ".join(data["legend"]))
     return data
 
 
-def series_step(settings, optimum_json, survivors_npz, seeds_npz, reference_json, results_dir, out_png, log=None) -> dict:
+def series_step(
+    settings, optimum_json, survivors_npz, seeds_npz, reference_json, results_dir, out_png, log=None
+) -> dict:
     """The paper's Fig. 7: the evaluator's series (phi(t) or h_max(t)) of the optimum and the modified sine.
 
     Surrogate: both curves re-evaluated with the study's settings.  CFD: the
@@ -211,9 +288,21 @@ def series_step(settings, optimum_json, survivors_npz, seeds_npz, reference_json
         labels = labels[: len(results)]
     kept = [(lab, r) for lab, r in zip(labels, results) if r.series.size]
     units = results[0].units if results else opt["units"]
-    data = plot_series([(lab, r.t, r.series) for lab, r in kept], units, settings.motion.t_f, settings.t_r, out_png,
-                       title=f"{quantity_label(units)} over one cycle", objectives=[(r.H1, r.H2) for _, r in kept])
-    write_log(log, "; ".join(f"{lab}: H1 {h1:.6g} H2 {h2:.6g} {units}" for lab, h1, h2 in zip(data["labels"], data["H1"], data["H2"])))
+    data = plot_series(
+        [(lab, r.t, r.series) for lab, r in kept],
+        units,
+        settings.motion.t_f,
+        settings.t_r,
+        out_png,
+        title=f"{quantity_label(units)} over one cycle",
+        objectives=[(r.H1, r.H2) for _, r in kept],
+    )
+    write_log(
+        log,
+        "; ".join(
+            f"{lab}: H1 {h1:.6g} H2 {h2:.6g} {units}" for lab, h1, h2 in zip(data["labels"], data["H1"], data["H2"])
+        ),
+    )
     return data
 
 
@@ -225,20 +314,40 @@ def convergence_step(settings, history_csv, out_png, log=None) -> dict:
         return [float(r[key]) if r[key] not in ("", "None") else np.nan for r in rows]
 
     units = rows[-1]["units"] if rows else ""
-    data = plot_convergence(col("generation"), col("hypervolume"), col("best_H1"), col("best_H2"), units, out_png,
-                            title=f"study {settings.study}: convergence over {len(rows)} generations")
+    data = plot_convergence(
+        col("generation"),
+        col("hypervolume"),
+        col("best_H1"),
+        col("best_H2"),
+        units,
+        out_png,
+        title=f"study {settings.study}: convergence over {len(rows)} generations",
+    )
     write_log(log, f"convergence: {len(rows)} generations, final hypervolume {data['hypervolume'][-1]:.6g} {units}²")
     return data
 
 
 # -- screened studies and their confirmation ---------------------------------------------
 
-ACCURACY_HEADER = ["generation", "evaluated", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
-                   "cumulative_rho_H1", "cumulative_rho_H2", "cumulative_n", "surrogate_rho_H1", "surrogate_rho_H2",
-                   "model_f1_Hz"]
+ACCURACY_HEADER = [
+    "generation",
+    "evaluated",
+    "model_rho_H1",
+    "model_rho_H2",
+    "model_rel_err_H1",
+    "model_rel_err_H2",
+    "cumulative_rho_H1",
+    "cumulative_rho_H2",
+    "cumulative_n",
+    "surrogate_rho_H1",
+    "surrogate_rho_H2",
+    "model_f1_Hz",
+]
 
 
-def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, out_csv, out_png, log=None) -> list[dict]:
+def model_accuracy_step(
+    settings, history_csv, predictions_csvs, verdicts_csvs, out_csv, out_png, log=None
+) -> list[dict]:
     """The model's held-out accuracy per generation and over all its predictions so far, as a table and a figure.
 
     ``predictions_csvs``, ``verdicts_csvs``: generations 1 .. last (the screened ones).  A
@@ -256,29 +365,50 @@ def model_accuracy_step(settings, history_csv, predictions_csvs, verdicts_csvs, 
         g = int(Path(ver_path).parent.name.removeprefix("gen"))
         cum = accuracy(np.array(pred_all).reshape(-1, 2), np.array(true_all).reshape(-1, 2))
         h = history[g]
-        rows.append({"generation": g, "evaluated": len(pred), **{k: h.get(k) for k in ACCURACY_HEADER[2:6]},
-                     "cumulative_rho_H1": cum["rho_H1"], "cumulative_rho_H2": cum["rho_H2"],
-                     "cumulative_n": int(np.isfinite(np.array(true_all).reshape(-1, 2)).all(axis=1).sum()),
-                     "surrogate_rho_H1": h.get("surrogate_rho_H1"), "surrogate_rho_H2": h.get("surrogate_rho_H2"),
-                     "model_f1_Hz": h.get("model_f1_Hz")})
-    write_csv(out_csv, ACCURACY_HEADER, ([r[k] if not isinstance(r[k], float) else float_repr(r[k]) for k in ACCURACY_HEADER]
-                                          for r in rows))
-    plot_model_accuracy([{k: ("" if v is None else str(v)) for k, v in r.items()} for r in rows], out_png,
-                        title=f"study {settings.study}: held-out accuracy of the model")
+        rows.append(
+            {
+                "generation": g,
+                "evaluated": len(pred),
+                **{k: h.get(k) for k in ACCURACY_HEADER[2:6]},
+                "cumulative_rho_H1": cum["rho_H1"],
+                "cumulative_rho_H2": cum["rho_H2"],
+                "cumulative_n": int(np.isfinite(np.array(true_all).reshape(-1, 2)).all(axis=1).sum()),
+                "surrogate_rho_H1": h.get("surrogate_rho_H1"),
+                "surrogate_rho_H2": h.get("surrogate_rho_H2"),
+                "model_f1_Hz": h.get("model_f1_Hz"),
+            }
+        )
+    write_csv(
+        out_csv,
+        ACCURACY_HEADER,
+        ([r[k] if not isinstance(r[k], float) else float_repr(r[k]) for k in ACCURACY_HEADER] for r in rows),
+    )
+    plot_model_accuracy(
+        [{k: ("" if v is None else str(v)) for k, v in r.items()} for r in rows],
+        out_png,
+        title=f"study {settings.study}: held-out accuracy of the model",
+    )
     if log is not None and rows:
         last = rows[-1]
-        Path(log).write_text(f"last generation: model rho H1 {last['model_rho_H1']} H2 {last['model_rho_H2']}; over all "
-                             f"{last['cumulative_n']} predictions: rho H1 {last['cumulative_rho_H1']} H2 "
-                             f"{last['cumulative_rho_H2']}; surrogate rho H1 {last['surrogate_rho_H1']} "
-                             f"H2 {last['surrogate_rho_H2']}\n")
+        Path(log).write_text(
+            f"last generation: model rho H1 {last['model_rho_H1']} H2 {last['model_rho_H2']}; over all "
+            f"{last['cumulative_n']} predictions: rho H1 {last['cumulative_rho_H1']} H2 "
+            f"{last['cumulative_rho_H2']}; surrogate rho H1 {last['surrogate_rho_H1']} "
+            f"H2 {last['surrogate_rho_H2']}\n"
+        )
     return rows
 
 
 def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) -> dict:
     """The confirmation figure from confirmed.csv and the chosen optimum."""
     opt = json.loads(Path(optimum_json).read_text())
-    data = plot_confirmation(_read_csv(confirmed_csv), str(settings.cfd.get("mesh", "study")), settings.confirm["mesh"],
-                             out_png, optimum=opt.get("slot") or None)
+    data = plot_confirmation(
+        _read_csv(confirmed_csv),
+        str(settings.cfd.get("mesh", "study")),
+        settings.confirm["mesh"],
+        out_png,
+        optimum=opt.get("slot") or None,
+    )
     if log is not None:
         Path(log).write_text(f"{len(data['pairs'])} confirmed curves; optimum {opt['id']}\n")
     return data
@@ -286,8 +416,19 @@ def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) 
 
 # -- the liquid itself (CFD studies with ``render``) --------------------------------------
 
-def liquid_step(evaluation: dict, optimum_json, survivors_npz, seeds_npz, t_r: float, out_pair, out_same, out_frames,
-                out_dir, log=None) -> dict:
+
+def liquid_step(
+    evaluation: dict,
+    optimum_json,
+    survivors_npz,
+    seeds_npz,
+    t_r: float,
+    out_pair,
+    out_same,
+    out_frames,
+    out_dir,
+    log=None,
+) -> dict:
     """Run the optimum and the modified sine again with their fields kept (``render.FIELD_SETTINGS``) and
     draw the liquid: each at its own H1, H2 instants (``out_pair``), both at the modified sine's
     (``out_same``), the optimum over one cycle (``out_frames``); the free-surface series of both and the
@@ -311,7 +452,9 @@ def liquid_step(evaluation: dict, optimum_json, survivors_npz, seeds_npz, t_r: f
     for name, (_, case, _) in zip(("optimum", "modified-sine"), runs):
         render.surface_series(case, out_dir / f"{name}.surface.pvd")
         trim_case(case)
-    line = "; ".join(f"{lab}: H1 {r.H1 * 1e3:.2f} mm H2 {r.H2 * 1e3:.2f} mm ({r.info.get('mesh')})" for lab, _, r in runs)
+    line = "; ".join(
+        f"{lab}: H1 {r.H1 * 1e3:.2f} mm H2 {r.H2 * 1e3:.2f} mm ({r.info.get('mesh')})" for lab, _, r in runs
+    )
     write_log(log, line)
     return {"runs": [(lab, str(case), r.H1, r.H2) for lab, case, r in runs]}
 
@@ -327,8 +470,18 @@ def _none_for_nan(value):
     return value
 
 
-def speedup_step(evaluation: dict, tolerance: float, optimum_json, survivors_npz, seeds_npz, out_json, out_png,
-                 out_dir, log=None, threads: int = 1) -> dict:
+def speedup_step(
+    evaluation: dict,
+    tolerance: float,
+    optimum_json,
+    survivors_npz,
+    seeds_npz,
+    out_json,
+    out_png,
+    out_dir,
+    log=None,
+    threads: int = 1,
+) -> dict:
     """The optimum's speed-up against the modified sine (``study.speedup.find_speedup``, to ``tolerance`` x t_f)
     and the modified sine at each of the search's index times, ``threads`` runs at a time; ``out_json``:
     the search's answer (``Speedup.as_dict()``, with ``curve``, ``reference``, ``mesh`` and the modified
@@ -346,8 +499,10 @@ def speedup_step(evaluation: dict, tolerance: float, optimum_json, survivors_npz
         if ev.get("cfd") is not None:
             ev["cfd"] = {**ev["cfd"], "work_dir": str(out_dir / f"{c.name}.{point.label}")}
         result = evaluator_from(ev).evaluate([c])[0]
-        lines.append(f"{c.name} at t_f = {motion.t_f:.4g} s: {result.status}, H1 {result.H1:.5g} H2 {result.H2:.5g} "
-                     f"{result.units}")
+        lines.append(
+            f"{c.name} at t_f = {motion.t_f:.4g} s: {result.status}, H1 {result.H1:.5g} H2 {result.H2:.5g} "
+            f"{result.units}"
+        )
         return result
 
     found = find_speedup(lambda c, m, t_r: run(c, m), curve, ms, design, evaluation["t_r"], rel_tol=tolerance)
@@ -355,12 +510,25 @@ def speedup_step(evaluation: dict, tolerance: float, optimum_json, survivors_npz
     with ThreadPoolExecutor(max(1, threads)) as pool:
         ms_runs = list(pool.map(lambda t: run(ms, shifted_motion(design, evaluation["t_r"], t)[0]), others))
     reference = [(design.t_f, found.reference_H1, found.reference_H2)] + [
-        (t, r.H1 if r.ok else np.nan, r.H2 if r.ok else np.nan) for t, r in zip(others, ms_runs)]
-    out = {"curve": opt["id"], "reference": "modified-sine", "mesh": (evaluation.get("cfd") or {}).get("mesh", {}).get("name"),
-           **found.as_dict(), "reference_runs": [{"t_f": t, "H1": h1, "H2": h2} for t, h1, h2 in reference],
-           "runs": found.evaluations + len(others)}
+        (t, r.H1 if r.ok else np.nan, r.H2 if r.ok else np.nan) for t, r in zip(others, ms_runs)
+    ]
+    out = {
+        "curve": opt["id"],
+        "reference": "modified-sine",
+        "mesh": (evaluation.get("cfd") or {}).get("mesh", {}).get("name"),
+        **found.as_dict(),
+        "reference_runs": [{"t_f": t, "H1": h1, "H2": h2} for t, h1, h2 in reference],
+        "runs": found.evaluations + len(others),
+    }
     Path(out_json).write_text(json.dumps(_none_for_nan(out), indent=2, allow_nan=False) + "\n")
-    plot_speedup(design.t_f, probe_rows(out["probes"]), np.array(reference, dtype=float), out, out_png,
-                 units=found.units, labels=(f"optimum {opt['id']}", "modified sine"))
+    plot_speedup(
+        design.t_f,
+        probe_rows(out["probes"]),
+        np.array(reference, dtype=float),
+        out,
+        out_png,
+        units=found.units,
+        labels=(f"optimum {opt['id']}", "modified sine"),
+    )
     write_log(log, "\n".join(lines + [found.message]))
     return out

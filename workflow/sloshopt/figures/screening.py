@@ -4,12 +4,12 @@
 correlation and median relative error of the predictions made before the
 generation was evaluated; and the rank correlation over all its predictions so
 far, which spans a wider range of curves than one generation's picks), beside
-the rank correlation of the study's pendulum surrogate on the same curves.  ``plot_confirmation``: each confirmed curve's
+the rank correlation of the study's pendulum surrogate on the same curves.  ``plot_confirmation``:
+each confirmed curve's
 H1, H2 on the loop's mesh and on the confirmation mesh, joined by an arrow.
 """
 
 from __future__ import annotations
-
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
@@ -27,17 +27,41 @@ def plot_model_accuracy(history: list[dict], path, title: str = "") -> dict:
     """Per generation (rows of ``ACCURACY_HEADER``): Spearman rho of the model (that generation, and all its
     predictions so far) and of the surrogate against the evaluator; the model's median relative error."""
     g = _column(history, "generation")
-    data = {k: _column(history, k) for k in ("model_rho_H1", "model_rho_H2", "surrogate_rho_H1", "surrogate_rho_H2",
-                                              "model_rel_err_H1", "model_rel_err_H2", "cumulative_rho_H1",
-                                              "cumulative_rho_H2")}
+    data = {
+        k: _column(history, k)
+        for k in (
+            "model_rho_H1",
+            "model_rho_H2",
+            "surrogate_rho_H1",
+            "surrogate_rho_H2",
+            "model_rel_err_H1",
+            "model_rel_err_H2",
+            "cumulative_rho_H1",
+            "cumulative_rho_H2",
+        )
+    }
     fig = figure(8.0, 6.0)
     ax_rho, ax_err = fig.subplots(2, 1, sharex=True)
-    for j, (obj, color) in enumerate((("H1", "C0"), ("H2", "C3"))):
+    for obj, color in (("H1", "C0"), ("H2", "C3")):
         ax_rho.plot(g, data[f"model_rho_{obj}"], "o-", color=color, label=f"model, {obj}: this generation")
-        ax_rho.plot(g, data[f"cumulative_rho_{obj}"], "^-", color=color, lw=2.2, alpha=0.7,
-                    label=f"model, {obj}: all predictions so far")
-        ax_rho.plot(g, data[f"surrogate_rho_{obj}"], "s--", color=color, alpha=0.5, mfc="none",
-                    label=f"pendulum surrogate, {obj}")
+        ax_rho.plot(
+            g,
+            data[f"cumulative_rho_{obj}"],
+            "^-",
+            color=color,
+            lw=2.2,
+            alpha=0.7,
+            label=f"model, {obj}: all predictions so far",
+        )
+        ax_rho.plot(
+            g,
+            data[f"surrogate_rho_{obj}"],
+            "s--",
+            color=color,
+            alpha=0.5,
+            mfc="none",
+            label=f"pendulum surrogate, {obj}",
+        )
         ax_err.plot(g, 100 * data[f"model_rel_err_{obj}"], "o-", color=color, label=f"model, {obj}")
     ax_rho.axhline(0.9, color="0.5", lw=0.8, ls=":")
     ax_rho.set_ylim(-1.05, 1.05)
@@ -74,15 +98,31 @@ def plot_confirmation(rows: list[dict], loop_mesh: str, confirm_mesh: str, path,
         if r.get("H1_extrapolated"):  # the zero-step value, and the GCI band of the refined run around which it lies
             fine = np.array([float(r["H1_refined"]), float(r["H2_refined"])]) * 1e3
             zero = np.array([float(r["H1_extrapolated"]), float(r["H2_extrapolated"])]) * 1e3
-            ax.errorbar(*fine, xerr=1e3 * float(r["H1_u"]), yerr=1e3 * float(r["H2_u"]), fmt="none", ecolor=color,
-                        alpha=0.35, capsize=2)
+            ax.errorbar(
+                *fine,
+                xerr=1e3 * float(r["H1_u"]),
+                yerr=1e3 * float(r["H2_u"]),
+                fmt="none",
+                ecolor=color,
+                alpha=0.35,
+                capsize=2,
+            )
             ax.plot(*zero, "D", color=color, ms=5, alpha=0.8)
         pairs.append((r["slot"], loop, conf))
     ax.plot([], [], "o", mfc="none", color="0.4", label=f"loop mesh ({loop_mesh})")
     ax.plot([], [], "o", color="0.4", label=f"confirmed ({confirm_mesh})")
     if any(r.get("H1_extrapolated") for r in rows):
-        ax.errorbar([], [], xerr=[], yerr=[], fmt="D", color="0.4", ms=5, capsize=2,
-                    label="zero-step value; bars: GCI of the smaller step")
+        ax.errorbar(
+            [],
+            [],
+            xerr=[],
+            yerr=[],
+            fmt="D",
+            color="0.4",
+            ms=5,
+            capsize=2,
+            label="zero-step value; bars: GCI of the smaller step",
+        )
     ax.set_xlabel("H1, highest level rise over the cycle (mm)")
     ax.set_ylabel("H2, highest level rise in the residual window (mm)")
     ax.grid(True, alpha=0.3)

@@ -17,12 +17,21 @@ __all__ = ["probe_rows", "plot_speedup"]
 def probe_rows(probes: list[dict]) -> np.ndarray:
     """(n, 3) rows of (t_f s, H1, H2) from a search's probes (``Speedup.as_dict()["probes"]``), NaN where
     a probe's run did not end ``ok``."""
-    return np.array([(p["t_f"], p["H1"], p["H2"]) if p["status"] == "ok" else (p["t_f"], np.nan, np.nan)
-                     for p in probes], dtype=float).reshape(-1, 3)
+    return np.array(
+        [(p["t_f"], p["H1"], p["H2"]) if p["status"] == "ok" else (p["t_f"], np.nan, np.nan) for p in probes],
+        dtype=float,
+    ).reshape(-1, 3)
 
 
-def plot_speedup(t_f: float, optimum: np.ndarray, reference: np.ndarray, found: dict, path, units: str = "m",
-                 labels: tuple[str, str] = ("optimum", "modified sine")) -> dict:
+def plot_speedup(
+    t_f: float,
+    optimum: np.ndarray,
+    reference: np.ndarray,
+    found: dict,
+    path,
+    units: str = "m",
+    labels: tuple[str, str] = ("optimum", "modified sine"),
+) -> dict:
     """``optimum``, ``reference``: (n, 3) rows of (t_f s, H1, H2) in ``units`` (NaN where a run did not
     measure); ``t_f``: the design index time (s); ``found``: ``Speedup.as_dict()``.  H1, H2 in mm when
     ``units`` is m."""
@@ -35,8 +44,9 @@ def plot_speedup(t_f: float, optimum: np.ndarray, reference: np.ndarray, found: 
             rows = rows[np.argsort(rows[:, 0])] if len(rows) else rows.reshape(0, 3)
             ax.plot(rows[:, 0], scale * rows[:, col], style, lw=1.2, ms=5, label=label)
             data[f"{label} {name}"] = (rows[:, 0], scale * rows[:, col])
-        ax.axhline(scale * found[f"reference_{name}"], color="0.4", lw=0.8, ls=":",
-                   label=f"{labels[1]} at t_f = {t_f:g} s")
+        ax.axhline(
+            scale * found[f"reference_{name}"], color="0.4", lw=0.8, ls=":", label=f"{labels[1]} at t_f = {t_f:g} s"
+        )
         ax.axvline(t_f, color="0.6", lw=0.8)
         if found.get("t_f_s") is not None:
             ax.axvline(found["t_f_s"], color="C2", lw=1.2, ls="-.", label=f"shortest t_f, {found['t_f_s']:.4g} s")
@@ -45,8 +55,10 @@ def plot_speedup(t_f: float, optimum: np.ndarray, reference: np.ndarray, found: 
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7)
     if found.get("status") == "found":
-        title = (f"{labels[0]} at the modified sine's sloshing: index time {-100 * found['index_time_reduction']:+.1f} %, "
-                 f"throughput {100 * found['throughput_gain']:+.1f} % ({found['evaluations']} runs of the search)")
+        title = (
+            f"{labels[0]} at the modified sine's sloshing: index time {-100 * found['index_time_reduction']:+.1f} %, "
+            f"throughput {100 * found['throughput_gain']:+.1f} % ({found['evaluations']} runs of the search)"
+        )
     else:
         title = f"speed-up: {found.get('status')}: {found.get('message')}"
     fig.suptitle(title, fontsize=10)

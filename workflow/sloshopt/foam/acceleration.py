@@ -29,8 +29,17 @@ import numpy as np
 
 from ..physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
 
-__all__ = ["AccelerationTable", "WheelAngleTable", "from_curve", "lateral", "pulse", "at_rest", "write_table",
-           "wheel_angle", "write_motion_table"]
+__all__ = [
+    "AccelerationTable",
+    "WheelAngleTable",
+    "from_curve",
+    "lateral",
+    "pulse",
+    "at_rest",
+    "write_table",
+    "wheel_angle",
+    "write_motion_table",
+]
 
 
 @dataclass(frozen=True)
@@ -62,8 +71,9 @@ def _grid(t_end: float, dt: float, margin: float):
     return n_steps, n_steps * dt
 
 
-def from_curve(samples: np.ndarray, motion: MotionParams, t_end: float | None = None, dt: float = 1e-3,
-               margin: float = 0.05) -> AccelerationTable:
+def from_curve(
+    samples: np.ndarray, motion: MotionParams, t_end: float | None = None, dt: float = 1e-3, margin: float = 0.05
+) -> AccelerationTable:
     """Table of the lagged wheel motion of one curve.
 
     Parameters
@@ -96,12 +106,14 @@ def _with_lead(t, a, omega, domega, dt, margin):
     n_lead = max(int(np.ceil(margin / dt - 1e-9)), 2)
     t_lead = -dt * np.arange(n_lead, 0, -1)
     z = np.zeros((n_lead, 3))
-    return AccelerationTable(np.concatenate([t_lead, t]), np.vstack([z, a]), np.vstack([z, omega]),
-                             np.vstack([z, domega]))
+    return AccelerationTable(
+        np.concatenate([t_lead, t]), np.vstack([z, a]), np.vstack([z, omega]), np.vstack([z, domega])
+    )
 
 
-def lateral(accel: float, t_end: float, ramp: float, dt: float = 1e-3, margin: float = 0.05,
-            axis: int = 0) -> AccelerationTable:
+def lateral(
+    accel: float, t_end: float, ramp: float, dt: float = 1e-3, margin: float = 0.05, axis: int = 0
+) -> AccelerationTable:
     """Constant frame acceleration ``accel`` (m/s^2) along ``axis``, ramped in over ``ramp`` s
     by a raised cosine (smooth: zero slope at both ends), no rotation."""
     n_steps, t_last = _grid(t_end, dt, margin)
@@ -113,8 +125,9 @@ def lateral(accel: float, t_end: float, ramp: float, dt: float = 1e-3, margin: f
     return _with_lead(t, a, z, z.copy(), dt, margin)
 
 
-def pulse(accel: float, duration: float, t_end: float, dt: float = 1e-3, margin: float = 0.05,
-          axis: int = 0) -> AccelerationTable:
+def pulse(
+    accel: float, duration: float, t_end: float, dt: float = 1e-3, margin: float = 0.05, axis: int = 0
+) -> AccelerationTable:
     """One smooth pulse of frame acceleration along ``axis``: ``accel`` sin²(pi t / duration) (m/s^2) for
     t < ``duration`` (s), then none (the liquid then rings down freely), no rotation."""
     n_steps, t_last = _grid(t_end, dt, margin)
@@ -138,8 +151,11 @@ def write_table(table: AccelerationTable, path: str | Path) -> Path:
     def vec(v):
         return "(" + " ".join(fmt % x for x in v) + ")"
 
-    lines = [f"// sloshopt: t [s], ((a [m/s^2]) (Omega [rad/s]) (dOmega/dt [rad/s^2])); {table.t.size} rows",
-             str(table.t.size), "("]
+    lines = [
+        f"// sloshopt: t [s], ((a [m/s^2]) (Omega [rad/s]) (dOmega/dt [rad/s^2])); {table.t.size} rows",
+        str(table.t.size),
+        "(",
+    ]
     for i in range(table.t.size):
         lines.append(f"({fmt % table.t[i]} ({vec(table.a[i])} {vec(table.omega[i])} {vec(table.domega[i])}))")
     lines.append(")")
@@ -161,8 +177,9 @@ class WheelAngleTable:
     R_w: float
 
 
-def wheel_angle(samples: np.ndarray, motion: MotionParams, t_end: float | None = None, dt: float = 1e-3,
-                margin: float = 0.05) -> WheelAngleTable:
+def wheel_angle(
+    samples: np.ndarray, motion: MotionParams, t_end: float | None = None, dt: float = 1e-3, margin: float = 0.05
+) -> WheelAngleTable:
     t_end = motion.t_c if t_end is None else t_end
     n_steps, t_last = _grid(t_end, dt, margin)
     kin = wheel_kinematics(np.asarray(samples, float), motion, t_last, n_steps)

@@ -27,14 +27,25 @@ from .acceleration import AccelerationTable, WheelAngleTable, write_motion_table
 from .geometry import BottleGeometry
 from .mesh import Layout, MeshPreset, castellate
 
-__all__ = ["TEMPLATE_DIR", "RunControl", "CaseSpec", "write_case", "read_case_spec", "read_end_time",
-           "CASE_JSON"]
+__all__ = ["TEMPLATE_DIR", "RunControl", "CaseSpec", "write_case", "read_case_spec", "read_end_time", "CASE_JSON"]
 
 TEMPLATE_DIR = Path(__file__).resolve().parents[3] / "cases" / "bottle_top"
 CASE_JSON = "sloshopt-case.json"
-_TEMPLATE_ITEMS = ("0.orig", "constant/transportProperties", "constant/turbulenceProperties", "constant/g",
-                   "constant/fvOptions", "system/controlDict", "system/fvSolution", "system/fvSchemes",
-                   "system/decomposeParDict", "system/setFieldsDict", "Allrun", "Allclean", "case.foam")
+_TEMPLATE_ITEMS = (
+    "0.orig",
+    "constant/transportProperties",
+    "constant/turbulenceProperties",
+    "constant/g",
+    "constant/fvOptions",
+    "system/controlDict",
+    "system/fvSolution",
+    "system/fvSchemes",
+    "system/decomposeParDict",
+    "system/setFieldsDict",
+    "Allrun",
+    "Allclean",
+    "case.foam",
+)
 """What a case copies from the template unchanged; ``write_case`` writes the rest."""
 PARAMETERS = "system/caseParameters"
 """The per-run values the template's dictionaries read as ``$case...`` macros."""
@@ -43,7 +54,9 @@ _BANNER = """/*--------------------------------*- C++ -*------------------------
 | Written by sloshopt.foam.case: edits are overwritten                        |
 \\*---------------------------------------------------------------------------*/
 """
-HEADER = _BANNER + """FoamFile
+HEADER = (
+    _BANNER
+    + """FoamFile
 {{
     version     2.0;
     format      ascii;
@@ -54,6 +67,7 @@ HEADER = _BANNER + """FoamFile
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 """
+)
 INCLUDED = _BANNER + "// {what}\n\n"
 """Head of a file the template's dictionaries ``#include`` (no FoamFile header of its own)."""
 
@@ -71,9 +85,11 @@ class RunControl:
         if not (isinstance(self.end_time, (int, float)) and 0.0 < self.end_time <= 100.0):
             raise ValueError(f"end_time must be in (0, 100] s, got {self.end_time!r}")
         if self.write_interval is not None and not (
-                isinstance(self.write_interval, (int, float)) and 1e-4 <= self.write_interval <= self.end_time):
-            raise ValueError(f"write_interval must be None or in [1e-4, end_time = {self.end_time:g}] s, "
-                             f"got {self.write_interval!r}")
+            isinstance(self.write_interval, (int, float)) and 1e-4 <= self.write_interval <= self.end_time
+        ):
+            raise ValueError(
+                f"write_interval must be None or in [1e-4, end_time = {self.end_time:g}] s, got {self.write_interval!r}"
+            )
         if not isinstance(self.threads, int) or not 1 <= self.threads <= 1024:
             raise ValueError(f"threads must be an integer in [1, 1024], got {self.threads!r}")
 
@@ -106,8 +122,10 @@ class CaseSpec:
 def read_case_spec(case_dir: str | Path) -> CaseSpec:
     data = json.loads((Path(case_dir) / CASE_JSON).read_text())
     if "wall_columns" not in data or "groups" not in data:
-        raise ValueError(f"{Path(case_dir) / CASE_JSON}: written by an older sloshopt (levels at column centres "
-                         "only, no wall probes); write and run the case again")
+        raise ValueError(
+            f"{Path(case_dir) / CASE_JSON}: written by an older sloshopt (levels at column centres "
+            "only, no wall probes); write and run the case again"
+        )
     data["n"] = tuple(data["n"])
     data["groups"] = tuple(tuple(g) for g in data["groups"])
     data["pref_point"] = tuple(data["pref_point"])
@@ -189,8 +207,9 @@ mergePatchPairs
 
 def _boxes(layout: Layout, n_cells: int, z0: float, z1: float) -> str:
     """``boxes`` entries of boxToCell: the columns ``n_cells`` long, from z0 to z1 (m)."""
-    return "\n".join(f"            {_vec((x0, y0, z0))} {_vec((x1, y1, z1))}"
-                     for x0, y0, x1, y1 in layout.column_boxes(n_cells))
+    return "\n".join(
+        f"            {_vec((x0, y0, z0))} {_vec((x1, y1, z1))}" for x0, y0, x1, y1 in layout.column_boxes(n_cells)
+    )
 
 
 def topo_set_dict(layout: Layout) -> str:
@@ -201,7 +220,7 @@ def topo_set_dict(layout: Layout) -> str:
         // {n_columns} columns of {n_cells} cells
         name    bottle;
         type    cellSet;
-        action  {'new' if i == 0 else 'add'};
+        action  {"new" if i == 0 else "add"};
         source  boxToCell;
         sourceInfo
         {{
@@ -211,8 +230,10 @@ def topo_set_dict(layout: Layout) -> str:
             );
         }}
     }}""")
-    return ("// The castellated bottle: the cells whose centres lie inside the wall, column by column.\n"
-            "actions\n(\n" + "\n".join(acts) + "\n);\n")
+    return (
+        "// The castellated bottle: the cells whose centres lie inside the wall, column by column.\n"
+        "actions\n(\n" + "\n".join(acts) + "\n);\n"
+    )
 
 
 def topo_set_groups(layout: Layout) -> str:
@@ -240,8 +261,10 @@ def topo_set_groups(layout: Layout) -> str:
         source  setToCellZone;
         sourceInfo {{ set group{i}Set; }}
     }}""")
-    return ("// The columns of each length (cells above a face of the bottom patch); run after subsetMesh.\n"
-            "actions\n(\n" + "\n".join(acts) + "\n);\n")
+    return (
+        "// The columns of each length (cells above a face of the bottom patch); run after subsetMesh.\n"
+        "actions\n(\n" + "\n".join(acts) + "\n);\n"
+    )
 
 
 def wall_columns(layout: Layout) -> tuple[tuple, tuple]:
@@ -250,8 +273,10 @@ def wall_columns(layout: Layout) -> tuple[tuple, tuple]:
     pairs = layout.wall_pairs()
     columns, positions = np.unique(pairs, return_inverse=True)
     cells = layout.column_cells.ravel()[columns]
-    return (tuple((int(c), int(n)) for c, n in zip(columns, cells)),
-            tuple(tuple(int(v) for v in p) for p in positions.reshape(pairs.shape)))
+    return (
+        tuple((int(c), int(n)) for c, n in zip(columns, cells)),
+        tuple(tuple(int(v) for v in p) for p in positions.reshape(pairs.shape)),
+    )
 
 
 def case_parameters(layout: Layout, mesh: MeshPreset, control: RunControl) -> str:
@@ -287,8 +312,10 @@ caseWallProbes
 def level_groups(layout: Layout) -> str:
     """``system/levelGroups``: one ``group<i>`` monitor (controlDict's ``groupMonitor``) per
     cellZone of ``topoSetDict.groups``."""
-    return "".join(f"group{i} {{ $groupMonitor; name group{i}; }}  // {n_columns} columns of {n_cells} cells\n"
-                   for i, (n_cells, n_columns) in enumerate(layout.groups))
+    return "".join(
+        f"group{i} {{ $groupMonitor; name group{i}; }}  // {n_columns} columns of {n_cells} cells\n"
+        for i, (n_cells, n_columns) in enumerate(layout.groups)
+    )
 
 
 MOVING_U = """dimensions      [0 1 -1 0 0 0 0];
@@ -315,9 +342,15 @@ timeDataFileName "constant/wheel-motion.dat";
 """
 
 
-def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
-               table: AccelerationTable | WheelAngleTable, control: RunControl = RunControl(),
-               template: str | Path = TEMPLATE_DIR, sigma: float | None = None) -> CaseSpec:
+def write_case(
+    case_dir: str | Path,
+    geometry: BottleGeometry,
+    mesh: MeshPreset,
+    table: AccelerationTable | WheelAngleTable,
+    control: RunControl = RunControl(),
+    template: str | Path = TEMPLATE_DIR,
+    sigma: float | None = None,
+) -> CaseSpec:
     """Create ``case_dir`` (must not exist or be empty) ready for ``run.run_case``.
 
     Parameters
@@ -344,8 +377,9 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
         raise FileExistsError(f"case directory {case_dir} exists and is not empty")
     t0, t1 = (float(table.t[0]), float(table.t[-1]))
     if t0 > 0.0 or t1 < control.end_time + 1e-3:
-        raise ValueError(f"acceleration table covers [{t0:g}, {t1:g}] s but the run needs [0, "
-                         f"{control.end_time:g}] s with a margin")
+        raise ValueError(
+            f"acceleration table covers [{t0:g}, {t1:g}] s but the run needs [0, {control.end_time:g}] s with a margin"
+        )
     layout = castellate(geometry, mesh)
     final, case_dir = case_dir, case_dir.with_name(case_dir.name + ".writing")
     shutil.rmtree(case_dir, ignore_errors=True)  # what a killed attempt left
@@ -360,10 +394,14 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
     _write(case_dir / "system/blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(layout))
     _write(case_dir / "system/topoSetDict", "dictionary", "topoSetDict", topo_set_dict(layout))
     _write(case_dir / "system/topoSetDict.groups", "dictionary", "topoSetDict", topo_set_groups(layout))
-    _write_included(case_dir / PARAMETERS, "The values of this run that system/ reads as $case... macros.",
-                    case_parameters(layout, mesh, control))
-    _write_included(case_dir / "system/levelGroups", "The group<k> level monitors of controlDict's functions.",
-                    level_groups(layout))
+    _write_included(
+        case_dir / PARAMETERS,
+        "The values of this run that system/ reads as $case... macros.",
+        case_parameters(layout, mesh, control),
+    )
+    _write_included(
+        case_dir / "system/levelGroups", "The group<k> level monitors of controlDict's functions.", level_groups(layout)
+    )
     if sigma is not None:
         if not (isinstance(sigma, (int, float)) and 0.0 <= sigma <= 1.0):
             raise ValueError(f"sigma must be in [0, 1] N/m, got {sigma!r}")
@@ -379,8 +417,19 @@ def write_case(case_dir: str | Path, geometry: BottleGeometry, mesh: MeshPreset,
         write_motion_table(table, case_dir / "constant/wheel-motion.dat")
     else:
         write_table(table, case_dir / "constant/acceleration-terms.dat")
-    spec = CaseSpec(geometry.as_dict(), asdict(mesh), asdict(control), layout.cells, layout.dx, layout.n,
-                    layout.groups, layout.liquid_volume(), layout.pref_point(), (t0, t1), *wall_columns(layout))
+    spec = CaseSpec(
+        geometry.as_dict(),
+        asdict(mesh),
+        asdict(control),
+        layout.cells,
+        layout.dx,
+        layout.n,
+        layout.groups,
+        layout.liquid_volume(),
+        layout.pref_point(),
+        (t0, t1),
+        *wall_columns(layout),
+    )
     (case_dir / CASE_JSON).write_text(spec.to_json() + "\n")
     if final.exists():
         final.rmdir()  # empty (checked above)

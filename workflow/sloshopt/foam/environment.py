@@ -20,8 +20,10 @@ from pathlib import Path
 
 __all__ = ["FoamNotFound", "FoamInstallation", "find_openfoam", "foam_env", "have_interfoam", "INSTALL_HINT"]
 
-INSTALL_HINT = ("install it with `scripts/install-openfoam.sh` (Debian/Ubuntu: `apt-get install openfoam`, "
-                "which gives OpenFOAM.com v1912 on Debian 12)")
+INSTALL_HINT = (
+    "install it with `scripts/install-openfoam.sh` (Debian/Ubuntu: `apt-get install openfoam`, "
+    "which gives OpenFOAM.com v1912 on Debian 12)"
+)
 
 _SEARCH_GLOBS = (
     "/usr/lib/openfoam*/etc/bashrc",
@@ -77,7 +79,8 @@ def find_openfoam() -> FoamInstallation:
             return FoamInstallation(project, Path(interfoam).parent)
     raise FoamNotFound(
         "interFoam found at " + interfoam + " but no OpenFOAM project tree (etc/bashrc next to etc/controlDict) "
-        "was found via dpkg, $WM_PROJECT_DIR or " + ", ".join(_SEARCH_GLOBS) + "; set WM_PROJECT_DIR to it")
+        "was found via dpkg, $WM_PROJECT_DIR or " + ", ".join(_SEARCH_GLOBS) + "; set WM_PROJECT_DIR to it"
+    )
 
 
 def have_interfoam() -> bool:

@@ -33,5 +33,7 @@ def typed_fields(cls, data: dict) -> dict:
     """``data`` with each string value of a ``float``/``int``/``bool`` field of dataclass ``cls`` made
     that type (a string that does not read as one is left, for the class's own check to name)."""
     kinds = {f.name: str(f.type).split("|")[0].strip() for f in fields(cls)}
-    return {k: _typed(v, kinds[k]) if isinstance(v, str) and kinds.get(k) in ("float", "int", "bool") else v
-            for k, v in data.items()}
+    return {
+        k: _typed(v, kinds[k]) if isinstance(v, str) and kinds.get(k) in ("float", "int", "bool") else v
+        for k, v in data.items()
+    }

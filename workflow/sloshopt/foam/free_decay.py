@@ -27,10 +27,12 @@ from .run import run_case
 
 __all__ = ["FreeDecay", "free_decay"]
 
+
 @dataclass(frozen=True)
 class FreeDecay:
     """One free-decay run: ``mesh`` (name), ``cells``, ``step_s`` (the solver's mean time step over
-    the fitted window, s: the monitors write every step), ``t`` (m,) s and ``wall`` (m,) m (the cos(theta) amplitude of the wall level),
+    the fitted window, s: the monitors write every step), ``t`` (m,) s and ``wall`` (m,) m (the
+    cos(theta) amplitude of the wall level),
     ``fit`` (from ``fit_from_s``), ``theory_hz`` (the first mode, linear potential flow),
     ``solver_s`` (interFoam wall seconds)."""
 
@@ -45,8 +47,14 @@ class FreeDecay:
     solver_s: float
 
 
-def free_decay(work_dir: str | Path, mesh: str | MeshPreset = "smoke", geometry: BottleGeometry | None = None,
-               accel: float = 0.5, periods: float = 9.0, keep: bool = False) -> FreeDecay:
+def free_decay(
+    work_dir: str | Path,
+    mesh: str | MeshPreset = "smoke",
+    geometry: BottleGeometry | None = None,
+    accel: float = 0.5,
+    periods: float = 9.0,
+    keep: bool = False,
+) -> FreeDecay:
     """Run the free decay in ``work_dir`` (made anew) on ``mesh`` (a preset or a ``MeshPreset``, e.g.
     ``preset("study").with_step_divided(2)``); ``accel`` (m/s^2): the pulse's peak, small
     enough for linear sloshing; ``periods``: of the first mode, simulated after the pulse.
@@ -71,8 +79,17 @@ def free_decay(work_dir: str | Path, mesh: str | MeshPreset = "smoke", geometry:
     wall = rise @ cos / np.sum(cos**2)
     fit_from = duration + 1.0 / f1
     step = float(np.mean(np.diff(t[t >= fit_from])))  # the monitors write every time step
-    result = FreeDecay(mesh.name, spec.cells, step, t, wall, fit_damped_cosine(t, wall, fit_from), fit_from, f1,
-                       outcome.steps.get("log.interFoam", float("nan")))
+    result = FreeDecay(
+        mesh.name,
+        spec.cells,
+        step,
+        t,
+        wall,
+        fit_damped_cosine(t, wall, fit_from),
+        fit_from,
+        f1,
+        outcome.steps.get("log.interFoam", float("nan")),
+    )
     if not keep:
         shutil.rmtree(work_dir, ignore_errors=True)
     return result

@@ -43,13 +43,21 @@ from pathlib import Path
 import numpy as np
 
 from ..physics.modal import XI_1, section_wavenumber
-from .field_strings import typed_fields
 from .bottle_files import GeometryError, read_bottle_file
+from .field_strings import typed_fields
 from .surface import SURFACE_SUFFIXES, equal_area_radii, read_surface_file
 from .surface import wall_gap as surface_wall_gap
 
-__all__ = ["BottleGeometry", "GeometryError", "DEFAULT_BOTTLE", "cylinder", "read_profile", "read_surface",
-           "read_bottle", "PROFILE_HEADER"]
+__all__ = [
+    "BottleGeometry",
+    "GeometryError",
+    "DEFAULT_BOTTLE",
+    "cylinder",
+    "read_profile",
+    "read_surface",
+    "read_bottle",
+    "PROFILE_HEADER",
+]
 
 SHAPES = ("bottle", "cylinder", "profile", "surface")
 SECTION_STEP = 2.5e-4
@@ -92,20 +100,27 @@ class BottleGeometry:
         if not 0.002 <= self.body_radius <= 0.5:
             raise GeometryError(f"geometry.body_radius must be in [0.002, 0.5] m, got {self.body_radius!r}")
         if not 0.0 < self.rest_level < self.height:
-            raise GeometryError(f"geometry.rest_level must be in (0, height = {self.height:g}) m, "
-                                f"got {self.rest_level!r}")
+            raise GeometryError(
+                f"geometry.rest_level must be in (0, height = {self.height:g}) m, got {self.rest_level!r}"
+            )
         if not self.height <= 2.0:
             raise GeometryError(f"geometry.height must be in (rest_level, 2] m, got {self.height!r}")
         if self.shape == "bottle":
             if not 0.0 < self.neck_radius <= self.body_radius:
-                raise GeometryError(f"geometry.neck_radius must be in (0, body_radius = {self.body_radius:g}] m, "
-                                    f"got {self.neck_radius!r}")
+                raise GeometryError(
+                    f"geometry.neck_radius must be in (0, body_radius = {self.body_radius:g}] m, "
+                    f"got {self.neck_radius!r}"
+                )
             if not self.rest_level <= self.shoulder_start:
-                raise GeometryError(f"geometry.shoulder_start must be in [rest_level = {self.rest_level:g}, "
-                                    f"shoulder_end] m, got {self.shoulder_start!r}")
+                raise GeometryError(
+                    f"geometry.shoulder_start must be in [rest_level = {self.rest_level:g}, "
+                    f"shoulder_end] m, got {self.shoulder_start!r}"
+                )
             if not self.shoulder_start <= self.shoulder_end <= self.height:
-                raise GeometryError(f"geometry.shoulder_end must be in [shoulder_start = {self.shoulder_start:g}, "
-                                    f"height = {self.height:g}] m, got {self.shoulder_end!r}")
+                raise GeometryError(
+                    f"geometry.shoulder_end must be in [shoulder_start = {self.shoulder_start:g}, "
+                    f"height = {self.height:g}] m, got {self.shoulder_end!r}"
+                )
 
     @property
     def source(self) -> str:
@@ -118,8 +133,10 @@ class BottleGeometry:
         where = self.source
         _check_points(z, r, where)
         if self.body_radius != r[0] or self.height != z[-1] or self.neck_radius != r.min():
-            raise GeometryError(f"{where}: body_radius, height and neck_radius of a profile come from its points "
-                                f"(use BottleGeometry.from_profile)")
+            raise GeometryError(
+                f"{where}: body_radius, height and neck_radius of a profile come from its points "
+                f"(use BottleGeometry.from_profile)"
+            )
         self._check_rest_level()
 
     def _check_rest_level(self):
@@ -127,18 +144,28 @@ class BottleGeometry:
         if not (isinstance(self.rest_level, (int, float)) and np.isfinite(self.rest_level)):
             raise GeometryError(f"{where}: rest_level must be a finite number, got {self.rest_level!r}")
         if not 0.0 < self.rest_level < self.height:
-            raise GeometryError(f"{where}: rest level {self.rest_level:g} m must lie above the cut (z = 0) and below "
-                                f"the mouth (z = {self.height:g} m)")
+            raise GeometryError(
+                f"{where}: rest level {self.rest_level:g} m must lie above the cut (z = 0) and below "
+                f"the mouth (z = {self.height:g} m)"
+            )
 
     @classmethod
-    def from_profile(cls, z, r, rest_level: float, source: str | None = None, rows=None) -> "BottleGeometry":
+    def from_profile(cls, z, r, rest_level: float, source: str | None = None, rows=None) -> BottleGeometry:
         """A ``profile`` bottle from heights ``z`` (m, from 0 up to the mouth) and radii ``r`` (m), shape (n,);
         ``rows`` labels each point in error messages (default ``point i``)."""
         z, r = np.asarray(z, dtype=float), np.asarray(r, dtype=float)
         _check_points(z, r, source or "geometry", rows)
-        return cls(shape="profile", body_radius=float(r[0]), neck_radius=float(r.min()), rest_level=rest_level,
-                   shoulder_start=float(z[-1]), shoulder_end=float(z[-1]), height=float(z[-1]),
-                   profile=source, profile_points=tuple((float(a), float(b)) for a, b in zip(z, r)))
+        return cls(
+            shape="profile",
+            body_radius=float(r[0]),
+            neck_radius=float(r.min()),
+            rest_level=rest_level,
+            shoulder_start=float(z[-1]),
+            shoulder_end=float(z[-1]),
+            height=float(z[-1]),
+            profile=source,
+            profile_points=tuple((float(a), float(b)) for a, b in zip(z, r)),
+        )
 
     @property
     def freeboard(self) -> float:
@@ -203,7 +230,7 @@ class BottleGeometry:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict) -> "BottleGeometry":
+    def from_dict(cls, data: dict) -> BottleGeometry:
         """A geometry from config data: the built-in shapes' fields, ``{profile: PATH, rest_level: M}`` (a
         profile CSV) or ``{surface: PATH, rest_level: M}`` (a surface file); PATH relative to the working
         directory.  A recorded surface bottle (``as_dict``) is read from its file again, which must not have
@@ -254,8 +281,9 @@ def _check_points(z: np.ndarray, r: np.ndarray, where: str, rows=None):
     step = np.diff(z) <= 0
     if step.any():
         i = int(np.argmax(step)) + 1
-        raise GeometryError(f"{where}: z must increase strictly, but z = {z[i]:g} m on {rows[i]} follows "
-                            f"{z[i - 1]:g} m")
+        raise GeometryError(
+            f"{where}: z must increase strictly, but z = {z[i]:g} m on {rows[i]} follows {z[i - 1]:g} m"
+        )
     if np.any(r <= 0):
         i = int(np.argmax(r <= 0))
         raise GeometryError(f"{where}: radius must be > 0, got {r[i]:g} m on {rows[i]}")
@@ -263,8 +291,10 @@ def _check_points(z: np.ndarray, r: np.ndarray, where: str, rows=None):
         raise GeometryError(f"{where}: the radius at the cut must be in [0.002, 0.5] m, got {r[0]:g} m")
     if np.any(r > r[0]):
         i = int(np.argmax(r > r[0]))
-        raise GeometryError(f"{where}: radius {r[i]:g} m on {rows[i]} exceeds the body radius at the cut "
-                            f"({r[0]:g} m); every mesh column starts at the cut, so cut the bottle where it is widest")
+        raise GeometryError(
+            f"{where}: radius {r[i]:g} m on {rows[i]} exceeds the body radius at the cut "
+            f"({r[0]:g} m); every mesh column starts at the cut, so cut the bottle where it is widest"
+        )
     if z[-1] > 2.0:
         raise GeometryError(f"{where}: the mouth must be at most 2 m above the cut, got {z[-1]:g} m")
 
@@ -280,8 +310,11 @@ def read_profile(path: str | Path, rest_level: float) -> BottleGeometry:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise GeometryError(f"{where}: not a text CSV (binary content)") from None
-    lines = [(i, ln.strip()) for i, ln in enumerate(text.splitlines(), start=1)
-             if ln.strip() and not ln.lstrip().startswith("#")]
+    lines = [
+        (i, ln.strip())
+        for i, ln in enumerate(text.splitlines(), start=1)
+        if ln.strip() and not ln.lstrip().startswith("#")
+    ]
     if not lines:
         raise GeometryError(f"{where}: empty profile (expected the header {PROFILE_HEADER} and rows)")
     header = ",".join(h.strip() for h in lines[0][1].split(","))
@@ -310,10 +343,18 @@ def read_surface(path: str | Path, rest_level: float) -> BottleGeometry:
     z = np.linspace(0.0, surface.height, n)
     # The first and last sections just inside the caps (float32 vertices lie within ~1e-9 m of them).
     r = equal_area_radii(surface, np.clip(z, 1e-2 * SECTION_STEP, surface.height - 1e-2 * SECTION_STEP))
-    return BottleGeometry(shape="surface", body_radius=surface.half_width, neck_radius=float(r.min()),
-                          rest_level=rest_level, shoulder_start=surface.height, shoulder_end=surface.height,
-                          height=surface.height, profile_points=tuple(zip(z.tolist(), r.tolist())),
-                          surface=str(path), surface_sha256=surface.sha256)
+    return BottleGeometry(
+        shape="surface",
+        body_radius=surface.half_width,
+        neck_radius=float(r.min()),
+        rest_level=rest_level,
+        shoulder_start=surface.height,
+        shoulder_end=surface.height,
+        height=surface.height,
+        profile_points=tuple(zip(z.tolist(), r.tolist())),
+        surface=str(path),
+        surface_sha256=surface.sha256,
+    )
 
 
 def read_bottle(path: str | Path, rest_level: float) -> BottleGeometry:
@@ -332,5 +373,12 @@ def _is_float(text: str) -> bool:
 
 def cylinder(radius: float = 0.025, rest_level: float = 0.025, height: float = 0.06) -> BottleGeometry:
     """A plain cylinder (the physics checks use it: a tilted plane is exact there)."""
-    return BottleGeometry(shape="cylinder", body_radius=radius, neck_radius=radius, rest_level=rest_level,
-                          shoulder_start=height, shoulder_end=height, height=height)
+    return BottleGeometry(
+        shape="cylinder",
+        body_radius=radius,
+        neck_radius=radius,
+        rest_level=rest_level,
+        shoulder_start=height,
+        shoulder_end=height,
+        height=height,
+    )

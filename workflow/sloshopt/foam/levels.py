@@ -32,8 +32,21 @@ import numpy as np
 
 from .case import CaseSpec, read_case_spec
 
-__all__ = ["LevelSeries", "MonitorMissing", "monitor_series", "field_series", "column_levels", "resample", "objectives",
-           "wall_extrapolation", "wall_face_levels", "same_times", "AGREEMENT_TOL", "SAMPLE_INTERVAL", "TIME_RTOL"]
+__all__ = [
+    "LevelSeries",
+    "MonitorMissing",
+    "monitor_series",
+    "field_series",
+    "column_levels",
+    "resample",
+    "objectives",
+    "wall_extrapolation",
+    "wall_face_levels",
+    "same_times",
+    "AGREEMENT_TOL",
+    "SAMPLE_INTERVAL",
+    "TIME_RTOL",
+]
 
 AGREEMENT_TOL = 1e-5
 """m: largest |difference| allowed between the two methods at common times (the
@@ -88,8 +101,9 @@ def _dat(case_dir: Path, name: str, file: str) -> Path:
     base = case_dir / "postProcessing" / name
     paths = sorted(base.glob(f"*/{file}"), key=lambda p: float(p.parent.name))
     if not paths:
-        raise MonitorMissing(f"monitor output {base}/<time>/{file} does not exist "
-                             "(function object not run or unknown to this OpenFOAM)")
+        raise MonitorMissing(
+            f"monitor output {base}/<time>/{file} does not exist (function object not run or unknown to this OpenFOAM)"
+        )
     return paths[0] if len(paths) == 1 else paths[-1]
 
 
@@ -132,8 +146,9 @@ def _wall_rise(level: np.ndarray, spec: CaseSpec) -> np.ndarray:
     return _wall_faces(level, spec).max(axis=-1)
 
 
-def wall_face_levels(case_dir: str | Path, spec: CaseSpec | None = None,
-                     running: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def wall_face_levels(
+    case_dir: str | Path, spec: CaseSpec | None = None, running: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The rise at every wall face of the column grid at every time step, from the ``wallColumns`` probes.
 
     Returns ``t`` (m,) s, ``xy`` (faces, 2) m, the centre of each face in the horizontal plane,
@@ -189,13 +204,15 @@ def monitor_series(case_dir: str | Path, spec: CaseSpec | None = None, running: 
     levels = np.array([g[:, 1] * n * spec.dx for g, (n, _) in zip(groups, spec.groups)]) - rest
     wall = rise.max(axis=1)
     extra = {"group_levels": levels, "wall_level": wall}
-    for name, kind, key in (("liquidVolume", "volFieldValue.dat", "liquid_volume"),
-                            ("topContact", "surfaceFieldValue.dat", "top_alpha")):
+    for name, kind, key in (
+        ("liquidVolume", "volFieldValue.dat", "liquid_volume"),
+        ("topContact", "surfaceFieldValue.dat", "top_alpha"),
+    ):
         try:
             arr = _read_dat(_dat(case_dir, name, kind), running)
             extra[key] = np.interp(t, arr[:, 0], arr[:, 1])
         except MonitorMissing as exc:
-            warnings.warn(str(exc))
+            warnings.warn(str(exc), stacklevel=2)
     return LevelSeries(t, np.maximum(levels.max(axis=0), wall), extra)
 
 
@@ -267,8 +284,11 @@ def field_series(case_dir: str | Path, spec: CaseSpec | None = None) -> LevelSer
         wall.append(float(_wall_rise(level[probed], spec)))
         vol.append(alpha.sum() * dx**3)
     column, wall = np.array(column), np.array(wall)
-    return LevelSeries(np.array(times), np.maximum(column, wall),
-                       {"liquid_volume": np.array(vol), "column_level": column, "wall_level": wall})
+    return LevelSeries(
+        np.array(times),
+        np.maximum(column, wall),
+        {"liquid_volume": np.array(vol), "column_level": column, "wall_level": wall},
+    )
 
 
 def resample(series: LevelSeries, t_end: float, interval: float = SAMPLE_INTERVAL) -> tuple[np.ndarray, np.ndarray]:

@@ -80,7 +80,7 @@ class MeshPreset:
         dx = self.cell_size(geometry)
         return float(min(self.max_delta_t, 0.8 * np.sqrt(rho_mean * dx**3 / (2 * np.pi * sigma)))) / self.step_divisor
 
-    def with_step_divided(self, ratio: float) -> "MeshPreset":
+    def with_step_divided(self, ratio: float) -> MeshPreset:
         """This mesh with its time-step cap on every bottle divided by ``ratio`` (>= 1), named
         ``<name>-step-<ratio>``: the same refinement for each bottle of an envelope."""
         if not ratio >= 1:
@@ -145,8 +145,11 @@ class Layout:
         """Cell-centre coordinates x (nx,), y (ny,), z (nz,)."""
         nx, ny, nz = self.n
         R = self.geometry.body_radius
-        return (-R + (np.arange(nx) + 0.5) * self.dx, -R + (np.arange(ny) + 0.5) * self.dx,
-                (np.arange(nz) + 0.5) * self.dx)
+        return (
+            -R + (np.arange(nx) + 0.5) * self.dx,
+            -R + (np.arange(ny) + 0.5) * self.dx,
+            (np.arange(nz) + 0.5) * self.dx,
+        )
 
     def liquid_volume(self) -> float:
         """Volume of the kept cells below the rest level (what setFields fills), m^3."""
@@ -180,8 +183,10 @@ class Layout:
         edges = np.diff(mask.astype(np.int8), axis=1)  # +1 where a run starts, -1 after it ends
         R = self.geometry.body_radius
         starts, ends = np.nonzero(edges == 1), np.nonzero(edges == -1)
-        return [(-R + i0 * self.dx, -R + j * self.dx, -R + i1 * self.dx, -R + (j + 1) * self.dx)
-                for j, i0, i1 in zip(starts[0], starts[1], ends[1])]
+        return [
+            (-R + i0 * self.dx, -R + j * self.dx, -R + i1 * self.dx, -R + (j + 1) * self.dx)
+            for j, i0, i1 in zip(starts[0], starts[1], ends[1])
+        ]
 
 
 MIN_CELLS_ACROSS = 4
@@ -192,9 +197,11 @@ def _rest_on_grid(geometry: BottleGeometry, dx: float, mesh: MeshPreset) -> None
     k = geometry.rest_level / dx
     if abs(k - round(k)) > 1e-6 or round(k) < 1:
         lo, hi = max(1, int(np.floor(k))) * dx, max(1, int(np.floor(k)) + 1) * dx
-        raise GeometryError(f"{geometry.source}: rest_level = {geometry.rest_level:g} m must lie on a cell face of "
-                            f"mesh {mesh.name!r} (a multiple of the cell size {dx:.6g} m = body radius / "
-                            f"{mesh.cells_per_radius}), e.g. {lo:.6g} or {hi:.6g} m")
+        raise GeometryError(
+            f"{geometry.source}: rest_level = {geometry.rest_level:g} m must lie on a cell face of "
+            f"mesh {mesh.name!r} (a multiple of the cell size {dx:.6g} m = body radius / "
+            f"{mesh.cells_per_radius}), e.g. {lo:.6g} or {hi:.6g} m"
+        )
 
 
 def cells_across(keep: np.ndarray) -> np.ndarray:
@@ -209,9 +216,11 @@ def _check_cells_across(geometry: BottleGeometry, keep: np.ndarray, z: np.ndarra
     k = int(np.argmin(across))
     if across[k] < MIN_CELLS_ACROSS:
         kind = "equal-area radius" if geometry.shape == "surface" else "radius"
-        raise GeometryError(f"{geometry.source}: at z = {z[k]:.4g} m ({kind} {geometry.radius(z[k]):.4g} m) the "
-                            f"mesh {mesh.name!r} keeps {int(across[k])} cells across the bottle, at least "
-                            f"{MIN_CELLS_ACROSS} are needed: a radius >= {2 * dx:.4g} m there, or a finer mesh")
+        raise GeometryError(
+            f"{geometry.source}: at z = {z[k]:.4g} m ({kind} {geometry.radius(z[k]):.4g} m) the "
+            f"mesh {mesh.name!r} keeps {int(across[k])} cells across the bottle, at least "
+            f"{MIN_CELLS_ACROSS} are needed: a radius >= {2 * dx:.4g} m there, or a finer mesh"
+        )
 
 
 @functools.lru_cache(maxsize=16)
@@ -231,9 +240,11 @@ def castellate(geometry: BottleGeometry, mesh: MeshPreset) -> Layout:
     nz = int(np.floor(geometry.height / dx + 1e-6))
     _rest_on_grid(geometry, dx, mesh)
     if nz * dx <= geometry.rest_level + 0.5 * dx:
-        raise GeometryError(f"{geometry.source}: the mouth (z = {geometry.height:g} m, on mesh {mesh.name!r} the "
-                            f"face at {nz * dx:.6g} m) leaves no cell of air above the rest level "
-                            f"{geometry.rest_level:g} m")
+        raise GeometryError(
+            f"{geometry.source}: the mouth (z = {geometry.height:g} m, on mesh {mesh.name!r} the "
+            f"face at {nz * dx:.6g} m) leaves no cell of air above the rest level "
+            f"{geometry.rest_level:g} m"
+        )
     nx = ny = 2 * nr
     x = -geometry.body_radius + (np.arange(nx) + 0.5) * dx
     z = (np.arange(nz) + 0.5) * dx
@@ -241,19 +252,25 @@ def castellate(geometry: BottleGeometry, mesh: MeshPreset) -> Layout:
     keep = gap > 0
     # A centre within 1e-6 dx of the wall would make the choice a coin toss.
     if np.abs(gap).min() < 1e-6 * dx:
-        raise GeometryError(f"{geometry.source}: a cell centre of mesh {mesh.name!r} lies on the bottle wall; change "
-                            f"a radius or height of the shape slightly")
+        raise GeometryError(
+            f"{geometry.source}: a cell centre of mesh {mesh.name!r} lies on the bottle wall; change "
+            f"a radius or height of the shape slightly"
+        )
     _check_cells_across(geometry, keep, z, dx, mesh)
     ncol = keep.sum(axis=0)
     if np.any((ncol > 0) & ~keep[0]):
-        raise GeometryError(f"{geometry.source}: every column of mesh {mesh.name!r} must start at the bottom cut; "
-                            f"the bottle must not be wider above z = 0 than just above the cut")
+        raise GeometryError(
+            f"{geometry.source}: every column of mesh {mesh.name!r} must start at the bottom cut; "
+            f"the bottle must not be wider above z = 0 than just above the cut"
+        )
     restart = keep[1:] & ~keep[:-1]  # a column kept again above a layer where it was not
     if restart.any():
         k = int(np.nonzero(restart.any(axis=(1, 2)))[0][0]) + 1
-        raise GeometryError(f"{geometry.source}: the bottle widens again above a narrowing, at z = {k * dx:.4g} m "
-                            f"on mesh {mesh.name!r}: a column of cells would have a gap (a level is a column's "
-                            f"liquid from the cut up), so cut the bottle below the widening")
+        raise GeometryError(
+            f"{geometry.source}: the bottle widens again above a narrowing, at z = {k * dx:.4g} m "
+            f"on mesh {mesh.name!r}: a column of cells would have a gap (a level is a column's "
+            f"liquid from the cut up), so cut the bottle below the widening"
+        )
     lengths, counts = np.unique(ncol[ncol > 0], return_counts=True)
     groups = tuple((int(n), int(c)) for n, c in zip(lengths, counts))
     keep.flags.writeable = False

@@ -21,9 +21,9 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from .case import read_end_time
 from .environment import FoamNotFound, foam_env
@@ -39,8 +39,7 @@ MESH_STEPS = (
 )
 
 # The banner says "Floating point exception trapping enabled": match the trap itself.
-_DIVERGED = re.compile(r"Floating point exception(?! trapping)|sigFpe::sigHandler|\bnan\b|\b-?inf\b",
-                       re.IGNORECASE)
+_DIVERGED = re.compile(r"Floating point exception(?! trapping)|sigFpe::sigHandler|\bnan\b|\b-?inf\b", re.IGNORECASE)
 _FATAL = re.compile(r"FOAM FATAL (IO )?ERROR")
 _TIME = re.compile(r"^Time = ([0-9.eE+-]+)\s*$", re.MULTILINE)
 
@@ -94,8 +93,15 @@ def _stop(proc: subprocess.Popen) -> None:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
-def _run(cmd: list[str], cwd: Path, log: Path, env: dict, timeout: float,
-         watch: Callable[[Path], str | None] | None = None, poll_s: float = 1.0) -> tuple[int | None, float, str]:
+def _run(
+    cmd: list[str],
+    cwd: Path,
+    log: Path,
+    env: dict,
+    timeout: float,
+    watch: Callable[[Path], str | None] | None = None,
+    poll_s: float = 1.0,
+) -> tuple[int | None, float, str]:
     """Run ``cmd`` in its own session with output to ``log``.
 
     Returns (returncode, seconds, reason): returncode None when it was stopped,
@@ -111,9 +117,15 @@ def _run(cmd: list[str], cwd: Path, log: Path, env: dict, timeout: float,
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, held)
     try:
         with open(log, "w") as out:
-            proc = subprocess.Popen([*_unblocking(held), *_PDEATHSIG, *cmd], cwd=cwd, stdout=out,
-                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
-                                    start_new_session=True)
+            proc = subprocess.Popen(
+                [*_unblocking(held), *_PDEATHSIG, *cmd],
+                cwd=cwd,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                env=env,
+                start_new_session=True,
+            )
             try:
                 signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a signal held during the start runs here
                 return _watch(proc, t0, deadline, log, watch, poll_s)
@@ -155,12 +167,14 @@ def _log_tail(log: Path, nbytes: int = 200_000) -> str | None:
 def stall_watch(min_delta_t: float, steps: int = 20) -> Callable[[Path], str | None]:
     """A ``watch`` that stops interFoam once its last ``steps`` time steps were all
     below ``min_delta_t`` (a collapsing time step: the run would only end at the wall limit)."""
+
     def watch(log: Path) -> str | None:
         tail = _log_tail(log)
         values = [float(v) for v in _DELTA_T.findall(tail or "")[-steps:]]
         if len(values) == steps and max(values) < min_delta_t:
             return f"time step collapsed: the last {steps} steps were below {min_delta_t:g} s"
         return None
+
     return watch
 
 
@@ -172,8 +186,9 @@ def _to_stderr(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
-def progress_watch(end_time: float, emit: Callable[[str], None] = _to_stderr,
-                   interval_s: float = PROGRESS_INTERVAL_S) -> Callable[[Path], None]:
+def progress_watch(
+    end_time: float, emit: Callable[[str], None] = _to_stderr, interval_s: float = PROGRESS_INTERVAL_S
+) -> Callable[[Path], None]:
     """A ``watch`` that never stops the run: every ``interval_s`` s it emits the solver's
     simulated time from its log, ``interFoam: t = 0.84 / 1.50 s (56 %), 12 s elapsed``."""
     start = last = time.monotonic()
@@ -187,20 +202,22 @@ def progress_watch(end_time: float, emit: Callable[[str], None] = _to_stderr,
         times = _TIME.findall(_log_tail(log, 20_000) or "")
         if times:
             t = float(times[-1])
-            emit(f"interFoam: t = {t:.2f} / {end_time:.2f} s ({100 * t / end_time:.0f} %), "
-                 f"{now - start:.0f} s elapsed")
+            emit(f"interFoam: t = {t:.2f} / {end_time:.2f} s ({100 * t / end_time:.0f} %), {now - start:.0f} s elapsed")
         return None
+
     return watch
 
 
 def _watch_all(*watches: Callable[[Path], str | None]) -> Callable[[Path], str | None]:
     """One ``watch`` from several: the first reason to stop."""
+
     def watch(log: Path) -> str | None:
         for w in watches:
             reason = w(log)
             if reason:
                 return reason
         return None
+
     return watch
 
 
@@ -234,7 +251,7 @@ def solver_verdict(text: str, rc: int | None, end_time: float) -> tuple[str, str
     if m or rc in (-signal.SIGFPE, 128 + signal.SIGFPE, 136):
         return "diverged", f"solver diverged at t = {last:g} s ({m.group(0) if m else f'exit {rc}'})"
     if _FATAL.search(text):
-        return "failed", f"interFoam fatal error at t = {last:g} s: {_tail(text[_FATAL.search(text).start():], 8)}"
+        return "failed", f"interFoam fatal error at t = {last:g} s: {_tail(text[_FATAL.search(text).start() :], 8)}"
     return "failed", f"interFoam exited {rc} at t = {last:g} s: {_tail(text)}"
 
 
@@ -242,10 +259,16 @@ MIN_DELTA_T = 1e-6
 """s: a run whose time step stays below this (20 steps running) is stopped as diverged."""
 
 
-def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0, end_time: float | None = None,
-             env: dict | None = None, min_delta_t: float = MIN_DELTA_T,
-             progress: Callable[[str], None] | None = _to_stderr,
-             stop: Callable[[Path], str | None] | None = None) -> RunOutcome:
+def run_case(
+    case_dir: str | Path,
+    threads: int = 1,
+    wall_limit_s: float = 600.0,
+    end_time: float | None = None,
+    env: dict | None = None,
+    min_delta_t: float = MIN_DELTA_T,
+    progress: Callable[[str], None] | None = _to_stderr,
+    stop: Callable[[Path], str | None] | None = None,
+) -> RunOutcome:
     """Mesh and solve ``case_dir`` (written by ``case.write_case``).
 
     Parameters
@@ -324,8 +347,12 @@ def run_case(case_dir: str | Path, threads: int = 1, wall_limit_s: float = 600.0
         watches.append(caller_stop)
     solver_watch = _watch_all(*watches)
     if threads > 1:
-        rc, log = step("mpirun", ("--oversubscribe", "-np", str(threads), "interFoam", "-parallel"),
-                       label="interFoam", watch=solver_watch)
+        rc, log = step(
+            "mpirun",
+            ("--oversubscribe", "-np", str(threads), "interFoam", "-parallel"),
+            label="interFoam",
+            watch=solver_watch,
+        )
     else:
         rc, log = step("interFoam", (), watch=solver_watch)
     text = log.read_text(errors="replace")

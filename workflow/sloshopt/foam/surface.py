@@ -60,7 +60,9 @@ def _checked(where: str, sha256: str) -> Surface:
         import meshio
         import pyvista as pv
     except ImportError:
-        raise GeometryError(f"{where}: a bottle surface needs meshio and pyvista: pip install 'sloshopt[fields]'") from None
+        raise GeometryError(
+            f"{where}: a bottle surface needs meshio and pyvista: pip install 'sloshopt[fields]'"
+        ) from None
 
     try:
         with warnings.catch_warnings():  # meshio's format sniffing warns on bytes that are not its format
@@ -69,8 +71,11 @@ def _checked(where: str, sha256: str) -> Surface:
     except Exception as exc:  # meshio raises its own ReadError, or whatever its format reader hits
         reason = (str(exc).splitlines() or [type(exc).__name__])[0][:120]
         raise GeometryError(f"{where}: not a surface meshio can read ({reason})") from None
-    faces = [np.column_stack([np.full(len(b.data), b.data.shape[1]), b.data]).ravel()
-             for b in mesh.cells if b.type in ("triangle", "quad", "polygon") and len(b.data)]
+    faces = [
+        np.column_stack([np.full(len(b.data), b.data.shape[1]), b.data]).ravel()
+        for b in mesh.cells
+        if b.type in ("triangle", "quad", "polygon") and len(b.data)
+    ]
     if not faces:
         raise GeometryError(f"{where}: the file holds no triangles or polygons")
     points = np.asarray(mesh.points, dtype=float)
@@ -78,25 +83,33 @@ def _checked(where: str, sha256: str) -> Surface:
         raise GeometryError(f"{where}: the surface's points must be finite (x, y, z) in metres")
     # Vertices within 0.1 um are one (float32 files repeat a vertex with ~1e-9 m of noise).
     poly = pv.PolyData(points, np.concatenate(faces)).triangulate().clean(tolerance=1e-7, absolute=True)
-    shared = poly.extract_feature_edges(boundary_edges=False, non_manifold_edges=True, feature_edges=False,
-                                        manifold_edges=False).n_cells
+    shared = poly.extract_feature_edges(
+        boundary_edges=False, non_manifold_edges=True, feature_edges=False, manifold_edges=False
+    ).n_cells
     if shared:
         raise GeometryError(f"{where}: the surface is not manifold ({shared} edges shared by more than two triangles)")
     open_edges = poly.n_open_edges
     if open_edges:
-        raise GeometryError(f"{where}: the surface is not closed ({open_edges} open edges); the bottle must be "
-                            f"closed, with a flat cap at the cut (z = 0) and at the mouth")
-    poly = poly.compute_normals(cell_normals=True, point_normals=False, consistent_normals=True,
-                                auto_orient_normals=True, split_vertices=False)
+        raise GeometryError(
+            f"{where}: the surface is not closed ({open_edges} open edges); the bottle must be "
+            f"closed, with a flat cap at the cut (z = 0) and at the mouth"
+        )
+    poly = poly.compute_normals(
+        cell_normals=True, point_normals=False, consistent_normals=True, auto_orient_normals=True, split_vertices=False
+    )
     lo, hi = np.asarray(poly.bounds).reshape(3, 2).T
     if abs(lo[2]) > 10.0**-_DIGITS:
-        raise GeometryError(f"{where}: the lowest point is at z = {lo[2]:.6g} m; the cut through the liquid must be "
-                            f"at z = 0 (move the surface so that its flat bottom cap lies there)")
+        raise GeometryError(
+            f"{where}: the lowest point is at z = {lo[2]:.6g} m; the cut through the liquid must be "
+            f"at z = 0 (move the surface so that its flat bottom cap lies there)"
+        )
     half_width = round(float(np.max(np.abs([lo[:2], hi[:2]]))), _DIGITS)
     height = round(float(hi[2]), _DIGITS)
     if not 0.002 <= half_width <= 0.5:
-        raise GeometryError(f"{where}: the largest |x| or |y| of the surface is {half_width:.6g} m; it must be in "
-                            f"[0.002, 0.5] m (coordinates are metres: a file in mm needs scaling by 0.001)")
+        raise GeometryError(
+            f"{where}: the largest |x| or |y| of the surface is {half_width:.6g} m; it must be in "
+            f"[0.002, 0.5] m (coordinates are metres: a file in mm needs scaling by 0.001)"
+        )
     if not 0.0 < height <= 2.0:
         raise GeometryError(f"{where}: the mouth must be at most 2 m above the cut, got {height:.6g} m")
     if poly.volume <= 0.0:
@@ -139,7 +152,8 @@ def wall_gap(surface: Surface, points) -> np.ndarray:
     import pyvista as pv
 
     cloud = pv.PolyData(np.asarray(points, dtype=float).reshape(-1, 3))
-    inside = cloud.select_interior_points(surface.poly, method="cell_locator", check_surface=False,
-                                          locator_tolerance=1e-9)["selected_points"]
+    inside = cloud.select_interior_points(
+        surface.poly, method="cell_locator", check_surface=False, locator_tolerance=1e-9
+    )["selected_points"]
     distance = np.abs(cloud.compute_implicit_distance(surface.poly)["implicit_distance"])
     return np.where(inside, distance, -distance)

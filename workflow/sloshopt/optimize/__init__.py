@@ -12,6 +12,19 @@ from .nsga import hypervolume, non_dominated, survive
 from .operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling
 from .optimum import check_optimum_config, choose_optimum
 
-__all__ = ["CurveCrossover", "CurveMutation", "CurveProblem", "SeedSampling", "breed", "check_optimum_config",
-           "choose_optimum", "crossover", "hypervolume", "initial_population", "mutate", "non_dominated",
-           "shape_violations", "survive"]
+__all__ = [
+    "CurveCrossover",
+    "CurveMutation",
+    "CurveProblem",
+    "SeedSampling",
+    "breed",
+    "check_optimum_config",
+    "choose_optimum",
+    "crossover",
+    "hypervolume",
+    "initial_population",
+    "mutate",
+    "non_dominated",
+    "shape_violations",
+    "survive",
+]

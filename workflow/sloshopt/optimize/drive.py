@@ -28,14 +28,24 @@ def drive_peaks(samples: np.ndarray) -> dict[str, np.ndarray]:
     ``max_AV`` keyed as their limits, and the signed ``A_plus`` = max A, ``A_minus`` = min A."""
     s = np.asarray(samples, float).reshape(-1, *np.shape(samples)[-2:])
     V, A, J = s[:, 1], s[:, 2], s[:, 3]
-    return {"max_abs_A": np.abs(A).max(axis=-1), "max_abs_J": np.abs(J).max(axis=-1),
-            "max_AV": np.abs(A * V).max(axis=-1), "A_plus": A.max(axis=-1), "A_minus": A.min(axis=-1)}
+    return {
+        "max_abs_A": np.abs(A).max(axis=-1),
+        "max_abs_J": np.abs(J).max(axis=-1),
+        "max_AV": np.abs(A * V).max(axis=-1),
+        "A_plus": A.max(axis=-1),
+        "A_minus": A.min(axis=-1),
+    }
 
 
 def wheel_peaks(peaks: dict, theta_f: float, t_f: float) -> dict:
     """The dimensionless ``drive_peaks`` on the wheel: rad/s² (A), rad/s³ (J), rad²/s³ (A·V)."""
-    scale = {"max_abs_A": theta_f / t_f**2, "A_plus": theta_f / t_f**2, "A_minus": theta_f / t_f**2,
-             "max_abs_J": theta_f / t_f**3, "max_AV": theta_f**2 / t_f**3}
+    scale = {
+        "max_abs_A": theta_f / t_f**2,
+        "A_plus": theta_f / t_f**2,
+        "A_minus": theta_f / t_f**2,
+        "max_abs_J": theta_f / t_f**3,
+        "max_AV": theta_f**2 / t_f**3,
+    }
     return {k: v * scale[k] for k, v in peaks.items() if k in scale}
 
 
@@ -54,7 +64,7 @@ class DriveLimits:
                 raise ValueError(f"drive.{name}: got {value!r}, allowed: a number > 0")
 
     @classmethod
-    def from_dict(cls, data: dict | None) -> "DriveLimits":
+    def from_dict(cls, data: dict | None) -> DriveLimits:
         return cls(**(data or {}))
 
     def as_dict(self) -> dict:
@@ -74,6 +84,8 @@ class DriveLimits:
     def broken(self, samples: np.ndarray) -> list[str]:
         """What one curve ``samples`` ``(4, n)`` breaks, one phrase a limit ("peak |A| 9.77 > drive.max_abs_A 8.29")."""
         peaks = drive_peaks(samples)
-        return [f"{label} {peaks[name][0]:.4g} > drive.{name} {getattr(self, name):.4g}"
-                for name, label in LIMITS.items()
-                if getattr(self, name) is not None and peaks[name][0] > getattr(self, name)]
+        return [
+            f"{label} {peaks[name][0]:.4g} > drive.{name} {getattr(self, name):.4g}"
+            for name, label in LIMITS.items()
+            if getattr(self, name) is not None and peaks[name][0] > getattr(self, name)
+        ]

@@ -33,8 +33,15 @@ from ..physics.pendulum import PendulumParams, simulate
 
 __all__ = ["FEATURE_NAMES", "FeatureSettings", "feature_pendulum", "curve_features"]
 
-FEATURE_NAMES = ("linear_H1", "linear_H2", "pendulum_H1", "pendulum_H2", "fitted_pendulum_H1", "fitted_pendulum_H2",
-                 "peak_acceleration")
+FEATURE_NAMES = (
+    "linear_H1",
+    "linear_H2",
+    "pendulum_H1",
+    "pendulum_H2",
+    "fitted_pendulum_H1",
+    "fitted_pendulum_H2",
+    "peak_acceleration",
+)
 _TINY = 1e-12  # floor under every feature before the log (a level of 1e-12 m is no slosh)
 
 

@@ -25,8 +25,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .features import FeatureSettings, feature_pendulum
 from ..physics.pendulum import simulate
+from .features import FeatureSettings, feature_pendulum
 
 __all__ = ["SCALES", "FrequencyFit", "fit_frequency"]
 

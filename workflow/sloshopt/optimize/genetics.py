@@ -21,7 +21,15 @@ import numpy as np
 from ..curves.curve import grid
 from .drive import DriveLimits
 
-__all__ = ["crossover", "mutate", "draw_crossover_weights", "draw_mutation", "shape_violations", "breed", "initial_population"]
+__all__ = [
+    "crossover",
+    "mutate",
+    "draw_crossover_weights",
+    "draw_mutation",
+    "shape_violations",
+    "breed",
+    "initial_population",
+]
 
 DEFAULT_MAX_END_A = 1e-6
 """Largest |A(0)|, |A(1)| of a dwell-rise-dwell curve (eq 4)."""
@@ -117,8 +125,14 @@ def breed(
 
 
 def initial_population(
-    seeds: np.ndarray, size: int, sigma_c: float, sigma_m: float, rng: np.random.Generator, redraws: int = 100,
-    max_end_A: float = DEFAULT_MAX_END_A, drive: DriveLimits = DriveLimits(),
+    seeds: np.ndarray,
+    size: int,
+    sigma_c: float,
+    sigma_m: float,
+    rng: np.random.Generator,
+    redraws: int = 100,
+    max_end_A: float = DEFAULT_MAX_END_A,
+    drive: DriveLimits = DriveLimits(),
 ) -> np.ndarray:
     """``size`` curves ``(size, 4, n)``: the seeds (the first ``size`` of them if
     there are more), then children of uniformly drawn distinct seed pairs."""

@@ -69,9 +69,11 @@ def _pipeline(n_features: int, seed: int):
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import StandardScaler
 
-    kernel = (ConstantKernel(1.0, (1e-3, 1e2)) * Matern(np.ones(n_features), (1e-2, 1e3), nu=2.5)
-              + ConstantKernel(0.1, (1e-4, 1e2)) * DotProduct(1.0, (1e-2, 1e2))
-              + WhiteKernel(1e-2, (1e-5, 1.0)))
+    kernel = (
+        ConstantKernel(1.0, (1e-3, 1e2)) * Matern(np.ones(n_features), (1e-2, 1e3), nu=2.5)
+        + ConstantKernel(0.1, (1e-4, 1e2)) * DotProduct(1.0, (1e-2, 1e2))
+        + WhiteKernel(1e-2, (1e-5, 1.0))
+    )
     gp = GaussianProcessRegressor(kernel, normalize_y=True, n_restarts_optimizer=3, random_state=seed)
     return make_pipeline(StandardScaler(), gp)
 
@@ -107,5 +109,5 @@ def accuracy(predicted: np.ndarray, actual: np.ndarray) -> dict:
         use = np.isfinite(predicted[:, j]) & np.isfinite(actual[:, j])
         rho = spearmanr(predicted[use, j], actual[use, j]).statistic if use.sum() >= 3 else np.nan
         out[f"rho_{name}"] = None if not np.isfinite(rho) else float(rho)
-        out[f"rel_err_{name}"] = (float(np.median(np.abs(predicted[use, j] / actual[use, j] - 1))) if use.any() else None)
+        out[f"rel_err_{name}"] = float(np.median(np.abs(predicted[use, j] / actual[use, j] - 1))) if use.any() else None
     return out

@@ -51,7 +51,9 @@ def survive(F: np.ndarray, G: np.ndarray, n_survive: int, rng: np.random.Generat
     idx = RankAndCrowding().do(_PROBLEM, pop, n_survive=n_survive, random_state=rng, return_indices=True)
     idx = np.asarray(idx, dtype=int)
     rank = np.array([pop[i].get("rank") if pop[i].get("rank") is not None else len(pop) for i in idx], dtype=int)
-    crowding = np.array([pop[i].get("crowding") if pop[i].get("crowding") is not None else 0.0 for i in idx], dtype=float)
+    crowding = np.array(
+        [pop[i].get("crowding") if pop[i].get("crowding") is not None else 0.0 for i in idx], dtype=float
+    )
     return idx, rank, crowding
 
 
@@ -60,7 +62,10 @@ def select_parents(F, G, rank, crowding, n_matings: int, rng: np.random.Generato
     pop = _population(F, G, rank, crowding)
     algorithm = SimpleNamespace(tournament_type="comp_by_dom_and_crowding", random_state=rng)
     selection = TournamentSelection(func_comp=binary_tournament)
-    return np.asarray(selection.do(_PROBLEM, pop, n_matings, n_parents=2, to_pop=False, algorithm=algorithm, random_state=rng), dtype=int)
+    return np.asarray(
+        selection.do(_PROBLEM, pop, n_matings, n_parents=2, to_pop=False, algorithm=algorithm, random_state=rng),
+        dtype=int,
+    )
 
 
 def non_dominated(F: np.ndarray, feasible: np.ndarray) -> np.ndarray:

@@ -15,9 +15,24 @@ from pymoo.core.sampling import Sampling
 from ..curves.curve import Curve
 from ..evaluators.base import BOUNDED
 from .drive import DriveLimits
-from .genetics import DEFAULT_MAX_END_A, crossover, draw_crossover_weights, draw_mutation, initial_population, mutate, shape_violations
+from .genetics import (
+    DEFAULT_MAX_END_A,
+    crossover,
+    draw_crossover_weights,
+    draw_mutation,
+    initial_population,
+    mutate,
+    shape_violations,
+)
 
-__all__ = ["CurveProblem", "SeedSampling", "CurveCrossover", "CurveMutation", "to_samples", "objectives_and_constraints"]
+__all__ = [
+    "CurveProblem",
+    "SeedSampling",
+    "CurveCrossover",
+    "CurveMutation",
+    "to_samples",
+    "objectives_and_constraints",
+]
 
 
 def to_samples(X: np.ndarray) -> np.ndarray:
@@ -29,8 +44,9 @@ def to_samples(X: np.ndarray) -> np.ndarray:
 N_CONSTRAINTS = 4
 
 
-def objectives_and_constraints(results, samples: np.ndarray, max_end_A: float = DEFAULT_MAX_END_A,
-                               drive: DriveLimits = DriveLimits()) -> tuple[np.ndarray, np.ndarray]:
+def objectives_and_constraints(
+    results, samples: np.ndarray, max_end_A: float = DEFAULT_MAX_END_A, drive: DriveLimits = DriveLimits()
+) -> tuple[np.ndarray, np.ndarray]:
     """F ``(B, 2)`` = (H1, H2) and G ``(B, 4)`` for pymoo's constraint domination.
 
     G[:, :2] are the shape constraints of ``genetics.shape_violations``
@@ -70,7 +86,9 @@ class SeedSampling(Sampling):
         self.sigma_c, self.sigma_m, self.redraws = sigma_c, sigma_m, redraws
 
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
-        return initial_population(self.seeds, n_samples, self.sigma_c, self.sigma_m, random_state, self.redraws).reshape(n_samples, -1)
+        return initial_population(
+            self.seeds, n_samples, self.sigma_c, self.sigma_m, random_state, self.redraws
+        ).reshape(n_samples, -1)
 
 
 class CurveCrossover(Crossover):

@@ -37,8 +37,18 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["value_columns", "RULES", "MARGIN_RULE", "OptimumError", "OptimumRule", "check_optimum_config", "choose_optimum", "knee_index",
-           "reference_H1", "optimum_step"]
+__all__ = [
+    "value_columns",
+    "RULES",
+    "MARGIN_RULE",
+    "OptimumError",
+    "OptimumRule",
+    "check_optimum_config",
+    "choose_optimum",
+    "knee_index",
+    "reference_H1",
+    "optimum_step",
+]
 
 RULES = ("knee", "min_H2_with_H1_margin", "min_H2_with_H1_bound", "min_H1", "min_H2")
 MARGIN_RULE = "min_H2_with_H1_margin"
@@ -79,8 +89,10 @@ def check_optimum_config(optimum: dict) -> OptimumRule:
     bound = optimum.get("H1_bound")
     if rule == "min_H2_with_H1_bound":
         if bound is None:
-            raise OptimumError("config field 'optimum.H1_bound' is required by optimum.rule = min_H2_with_H1_bound "
-                               "(the largest H1 allowed, in the evaluator's units)")
+            raise OptimumError(
+                "config field 'optimum.H1_bound' is required by optimum.rule = min_H2_with_H1_bound "
+                "(the largest H1 allowed, in the evaluator's units)"
+            )
         if not np.isfinite(bound) or bound <= 0:
             raise OptimumError(f"config field 'optimum.H1_bound': got {bound!r}, allowed: number > 0")
     margin = optimum.get("H1_margin", DEFAULT_H1_MARGIN)
@@ -130,8 +142,14 @@ def knee_index(F: np.ndarray) -> int:
     return _least(F, idx[best], 0)
 
 
-def choose_optimum(F, rule: str = "knee", H1_bound: float | None = None, *, H1_margin: float = DEFAULT_H1_MARGIN,
-                   reference_H1: float | None = None) -> int:
+def choose_optimum(
+    F,
+    rule: str = "knee",
+    H1_bound: float | None = None,
+    *,
+    H1_margin: float = DEFAULT_H1_MARGIN,
+    reference_H1: float | None = None,
+) -> int:
     """Index into F (n, 2) = (H1, H2) of the point the rule picks.
 
     Parameters
@@ -169,8 +187,10 @@ def choose_optimum(F, rule: str = "knee", H1_bound: float | None = None, *, H1_m
     within = idx[F[idx, 0] <= bound]
     if within.size == 0:
         field = "optimum.H1_bound" if r.rule == "min_H2_with_H1_bound" else "optimum.H1_margin"
-        raise OptimumError(f"config field '{field}': the bound H1 <= {bound:.6g} is below every H1 of the Pareto set "
-                           f"(least H1 = {F[idx, 0].min():.6g}); raise the bound or use optimum.rule = min_H1")
+        raise OptimumError(
+            f"config field '{field}': the bound H1 <= {bound:.6g} is below every H1 of the Pareto set "
+            f"(least H1 = {F[idx, 0].min():.6g}); raise the bound or use optimum.rule = min_H1"
+        )
     return _least(F, within, 1)
 
 
@@ -196,15 +216,16 @@ def reference_H1(table_csv, ident: str) -> float | None:
 DESCRIPTIONS = {
     "knee": "knee of the front: farthest point from the line joining its extremes, objectives normalised to [0, 1]",
     MARGIN_RULE: "least H2 among the Pareto points with H1 at least {margin:.0%} below the modified sine's "
-                 "({reference:.6g} {units}): H1 <= {bound:.6g} {units}",
+    "({reference:.6g} {units}): H1 <= {bound:.6g} {units}",
     "min_H2_with_H1_bound": "least H2 among the Pareto points with H1 <= {bound:g} {units}",
     "min_H1": "least H1 on the Pareto set",
     "min_H2": "least H2 on the Pareto set",
 }
 
 
-def optimum_step(optimum: dict, pareto_csv, history_csv, out_json, log=None, reference_csv=None,
-                 reference_id: str = "modified-sine") -> dict:
+def optimum_step(
+    optimum: dict, pareto_csv, history_csv, out_json, log=None, reference_csv=None, reference_id: str = "modified-sine"
+) -> dict:
     """Read pareto.csv (or a confirmation's confirmed.csv), apply the configured rule, write the optimum as JSON.
 
     ``reference_csv``, ``reference_id``: the table and row (slot or id) holding the modified sine's H1, which
@@ -231,24 +252,42 @@ def optimum_step(optimum: dict, pareto_csv, history_csv, out_json, log=None, ref
             met = False
             k = knee_index(F) if bound is None else choose_optimum(F, "min_H1")
             where = f"in {reference_csv}" if reference_csv else "(this study does not evaluate it)"
-            note = (f"no measured H1 of the modified sine {where}: the knee is taken" if bound is None else
-                    f"no Pareto point has H1 <= {bound:.6g} {units} ({1 - r.H1_margin:.2f} x the modified sine's "
-                    f"{ref:.6g}): the least H1 ({F[k, 0]:.6g}) is taken")
+            note = (
+                f"no measured H1 of the modified sine {where}: the knee is taken"
+                if bound is None
+                else f"no Pareto point has H1 <= {bound:.6g} {units} ({1 - r.H1_margin:.2f} x the modified sine's "
+                f"{ref:.6g}): the least H1 ({F[k, 0]:.6g}) is taken"
+            )
     else:
         k = choose_optimum(F, r.rule, r.H1_bound)
     description = DESCRIPTIONS[r.rule].format(bound=bound or 0.0, units=units, margin=r.H1_margin, reference=ref or 0.0)
-    out = {"id": rows[k]["id"], "H1": float(F[k, 0]), "H2": float(F[k, 1]), "values": cols[0].replace("H1", "").strip("_") or "as run",
-           "units": units, "rule": r.rule,
-           "H1_bound": bound, "description": description, "pareto_size": len(rows), "pareto_row": k,
-           "curve_csv": rows[k]["curve_csv"], "result_json": rows[k].get("result_json", ""),
-           "slot": rows[k].get("slot", "")}
+    out = {
+        "id": rows[k]["id"],
+        "H1": float(F[k, 0]),
+        "H2": float(F[k, 1]),
+        "values": cols[0].replace("H1", "").strip("_") or "as run",
+        "units": units,
+        "rule": r.rule,
+        "H1_bound": bound,
+        "description": description,
+        "pareto_size": len(rows),
+        "pareto_row": k,
+        "curve_csv": rows[k]["curve_csv"],
+        "result_json": rows[k].get("result_json", ""),
+        "slot": rows[k].get("slot", ""),
+    }
     if cols[0] != "H1":
-        out.update({f"{h}_as_run": float(rows[k][h]) for h in ("H1", "H2")},
-                   **{f"{h}_u": float(rows[k][f"{h}_u"]) for h in ("H1", "H2")})
+        out.update(
+            {f"{h}_as_run": float(rows[k][h]) for h in ("H1", "H2")},
+            **{f"{h}_u": float(rows[k][f"{h}_u"]) for h in ("H1", "H2")},
+        )
     if r.needs_reference:
         out.update(H1_margin=r.H1_margin, reference_H1=ref, met=met, note=note)
     Path(out_json).write_text(json.dumps(out, indent=2) + "\n")
     if log is not None:
-        Path(log).write_text(f"optimum ({r.rule}): {out['id']}  H1 {out['H1']:.6g} {units}  H2 {out['H2']:.6g} {units}"
-                             + (f"\n{note}" if note else "") + "\n")
+        Path(log).write_text(
+            f"optimum ({r.rule}): {out['id']}  H1 {out['H1']:.6g} {units}  H2 {out['H2']:.6g} {units}"
+            + (f"\n{note}" if note else "")
+            + "\n"
+        )
     return out

@@ -26,10 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..curves.curve import grid
-from .genetics import crossover, mutate
+from ..curves.universal import universal_samples_batch
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams, simulate
-from ..curves.universal import universal_samples_batch
+from .genetics import crossover, mutate
 
 __all__ = ["Section4Settings", "PAPER_RESULTS", "run_section4", "summarize"]
 
@@ -126,9 +126,14 @@ def _chunk(rng, runs: int, s: Section4Settings, motion, pendulum) -> tuple[np.nd
     return fC.min(axis=1), fT.min(axis=1)
 
 
-def run_section4(runs: int, seed: int, settings: Section4Settings = Section4Settings(),
-                 motion: MotionParams = MotionParams(), pendulum: PendulumParams = PendulumParams(reading="paper"),
-                 progress=None) -> dict[str, np.ndarray]:
+def run_section4(
+    runs: int,
+    seed: int,
+    settings: Section4Settings = Section4Settings(),
+    motion: MotionParams = MotionParams(),
+    pendulum: PendulumParams = PendulumParams(reading="paper"),
+    progress=None,
+) -> dict[str, np.ndarray]:
     """Best objective value (rad) of each run, for both algorithms: {'proposed': (runs,), 'existing': (runs,)}."""
     best = {"proposed": [], "existing": []}
     for k, start in enumerate(range(0, runs, CHUNK)):

@@ -63,9 +63,19 @@ def _focus_at(n_exploit: int, n_focus: int) -> set[int]:
     return {k for k in range(n_exploit) if (k + 1) * n_focus // n_exploit > k * n_focus // n_exploit}
 
 
-def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, ref: np.ndarray, n_select: int,
-                    n_explore: int, kappa: float, eligible: np.ndarray, rng: np.random.Generator,
-                    H1_bound: float | None = None, focus: float = 0.0) -> Selection:
+def select_by_model(
+    mean: np.ndarray,
+    std: np.ndarray,
+    archive_F: np.ndarray,
+    ref: np.ndarray,
+    n_select: int,
+    n_explore: int,
+    kappa: float,
+    eligible: np.ndarray,
+    rng: np.random.Generator,
+    H1_bound: float | None = None,
+    focus: float = 0.0,
+) -> Selection:
     """Pick ``n_select`` pool members from log predictions ``mean``, ``std`` (P, 2).
 
     archive_F: objectives of every result so far (m, 2), +inf for failed runs;
@@ -95,8 +105,9 @@ def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, re
             front = np.vstack([front, believed[best]])
             continue
         base = hypervolume(front, np.ones(len(front), bool), unit) if len(front) else 0.0
-        gain = np.array([hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), unit) - base
-                         for k in left])
+        gain = np.array(
+            [hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), unit) - base for k in left]
+        )
         if gain.max() > 1e-15:
             best = left[int(np.argmax(gain))]
         else:
@@ -111,8 +122,9 @@ def select_by_model(mean: np.ndarray, std: np.ndarray, archive_F: np.ndarray, re
     return Selection(np.array(picks, dtype=int), tuple(reasons))
 
 
-def select_by_features(X: np.ndarray, columns: tuple[int, int], n_select: int, eligible: np.ndarray,
-                       rng: np.random.Generator) -> Selection:
+def select_by_features(
+    X: np.ndarray, columns: tuple[int, int], n_select: int, eligible: np.ndarray, rng: np.random.Generator
+) -> Selection:
     """The fallback rule: NSGA-II rank and crowding of two feature columns of ``X`` (P, d)."""
     left = np.flatnonzero(eligible)
     F = X[left][:, list(columns)]

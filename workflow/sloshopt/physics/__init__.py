@@ -9,5 +9,13 @@ from .modal import Modes, cylinder_modes, linear_levels
 from .motion import MotionParams, bottle_accelerations, wheel_kinematics
 from .pendulum import PendulumParams, simulate
 
-__all__ = ["Modes", "MotionParams", "PendulumParams", "bottle_accelerations", "cylinder_modes", "linear_levels",
-           "simulate", "wheel_kinematics"]
+__all__ = [
+    "Modes",
+    "MotionParams",
+    "PendulumParams",
+    "bottle_accelerations",
+    "cylinder_modes",
+    "linear_levels",
+    "simulate",
+    "wheel_kinematics",
+]

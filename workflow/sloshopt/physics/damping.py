@@ -50,10 +50,20 @@ def viscous_damping(radius: float, depth: float, nu: float = 1.0e-6, g: float = 
     # the walls have d(phi)/dn = 0, the surface d(phi)/dz = k tanh(k h) phi.
     energy2 = k * math.tanh(k * h) * math.pi * integrate.quad(lambda r: J1(r) ** 2 * r, 0, R)[0]
     # |u_t|^2 integrated over the wall (the theta integrals of sin^2 and cos^2 are both pi)
-    wall = math.pi * R * integrate.quad(
-        lambda z: ((J1(R) / R) ** 2 * math.cosh(k * (z + h)) ** 2 + (k * J1(R)) ** 2 * math.sinh(k * (z + h)) ** 2) / c2,
-        -h, 0)[0]
-    bottom = math.pi * integrate.quad(lambda r: (dJ1(r) ** 2 + (J1(r) / r) ** 2 if r > 0 else k**2 / 2) * r / c2, 0, R)[0]
+    wall = (
+        math.pi
+        * R
+        * integrate.quad(
+            lambda z: (
+                ((J1(R) / R) ** 2 * math.cosh(k * (z + h)) ** 2 + (k * J1(R)) ** 2 * math.sinh(k * (z + h)) ** 2) / c2
+            ),
+            -h,
+            0,
+        )[0]
+    )
+    bottom = (
+        math.pi * integrate.quad(lambda r: (dJ1(r) ** 2 + (J1(r) / r) ** 2 if r > 0 else k**2 / 2) * r / c2, 0, R)[0]
+    )
     layer = math.sqrt(nu * omega / 2) / 2  # mean dissipation per unit area per |u_t|^2 (over rho)
     zeta = lambda loss: loss / (2 * omega * energy2 / 2)  # noqa: E731
     # interior: a free wave's amplitude decays at 2 nu k^2 (Lamb); a few hundredths of a per cent here

@@ -36,8 +36,7 @@ from scipy.sparse.linalg import eigsh
 
 from .motion import MotionParams, bottle_accelerations, wheel_kinematics
 
-__all__ = ["Modes", "mode_omega", "cylinder_modes", "section_wavenumber", "wall_rise", "LinearLevels",
-           "linear_levels"]
+__all__ = ["Modes", "mode_omega", "cylinder_modes", "section_wavenumber", "wall_rise", "LinearLevels", "linear_levels"]
 
 XI_1 = float(special.jnp_zeros(1, 1)[0])  # 1.8412: the first zero of J1', k_1 R of a cylinder
 
@@ -83,14 +82,15 @@ def section_wavenumber(inside: np.ndarray, cell: float, n_modes: int = 8) -> flo
     inside = np.asarray(inside, dtype=bool)
     n = int(inside.sum())
     if inside.ndim != 2 or n < 4 * n_modes:
-        raise ValueError(f"the section must be a 2-D mask of at least {4 * n_modes} cells, got shape "
-                         f"{inside.shape} with {n} inside")
+        raise ValueError(
+            f"the section must be a 2-D mask of at least {4 * n_modes} cells, got shape {inside.shape} with {n} inside"
+        )
     index = np.full(inside.shape, -1)
     index[inside] = np.arange(n)
     pairs = []
     for di, dj in ((1, 0), (0, 1)):  # neighbours along y, along x
-        both = inside[di:, dj:] & inside[:inside.shape[0] - di, :inside.shape[1] - dj]
-        pairs.append((index[di:, dj:][both], index[:inside.shape[0] - di, :inside.shape[1] - dj][both]))
+        both = inside[di:, dj:] & inside[: inside.shape[0] - di, : inside.shape[1] - dj]
+        pairs.append((index[di:, dj:][both], index[: inside.shape[0] - di, : inside.shape[1] - dj][both]))
     i, j = (np.concatenate(v) for v in zip(*pairs))
     adjacency = sparse.coo_matrix((np.ones(2 * len(i)), (np.r_[i, j], np.r_[j, i])), shape=(n, n)).tocsr()
     laplacian = sparse.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
@@ -114,7 +114,9 @@ def _mode_response(a: np.ndarray, dt: float, omega: float, gain: float, zeta: fl
     return signal.lfilter(np.ravel(b), a_coef, a, axis=-1)
 
 
-def wall_rise(a_tangential: np.ndarray, a_centripetal: np.ndarray, dt: float, modes: Modes, zeta: float = 0.0) -> np.ndarray:
+def wall_rise(
+    a_tangential: np.ndarray, a_centripetal: np.ndarray, dt: float, modes: Modes, zeta: float = 0.0
+) -> np.ndarray:
     """Highest linear wall rise over the azimuth (m), same shape as the inputs (..., m).
 
     ``a_tangential``, ``a_centripetal``: the two lateral accelerations (m/s^2)
@@ -135,9 +137,18 @@ class LinearLevels:
     H2: np.ndarray
 
 
-def linear_levels(samples: np.ndarray, motion: MotionParams, radius: float, depth: float, t_r: float,
-                  zeta: float = 0.0, g: float = 9.81, n_modes: int = 3, dt: float = 1e-3,
-                  frequency_scale: float = 1.0) -> LinearLevels:
+def linear_levels(
+    samples: np.ndarray,
+    motion: MotionParams,
+    radius: float,
+    depth: float,
+    t_r: float,
+    zeta: float = 0.0,
+    g: float = 9.81,
+    n_modes: int = 3,
+    dt: float = 1e-3,
+    frequency_scale: float = 1.0,
+) -> LinearLevels:
     """H1 (max over [0, t_c]) and H2 (max over [t_r, t_c]) of the linear wall rise of curves ``samples`` (B, 4, n).
 
     ``frequency_scale`` multiplies every mode's frequency (1: the cylinder's own; a value fitted to

@@ -100,11 +100,17 @@ def _simulate_one(samples, theta_f, t_f, tau, radius, l, g, cm, n_steps, h, k_r,
         j = 2 * k
         ax1, ay1 = _accel(sx, cx, sy, cy, wx, wy, kin[1, j], kin[2, j], kr, kg, cm)
         p2x, w2x, p2y, w2y = px + hh * wx, wx + hh * ax1, py + hh * wy, wy + hh * ay1
-        ax2, ay2 = _accel(np.sin(p2x), np.cos(p2x), np.sin(p2y), np.cos(p2y), w2x, w2y, kin[1, j + 1], kin[2, j + 1], kr, kg, cm)
+        ax2, ay2 = _accel(
+            np.sin(p2x), np.cos(p2x), np.sin(p2y), np.cos(p2y), w2x, w2y, kin[1, j + 1], kin[2, j + 1], kr, kg, cm
+        )
         p3x, w3x, p3y, w3y = px + hh * w2x, wx + hh * ax2, py + hh * w2y, wy + hh * ay2
-        ax3, ay3 = _accel(np.sin(p3x), np.cos(p3x), np.sin(p3y), np.cos(p3y), w3x, w3y, kin[1, j + 1], kin[2, j + 1], kr, kg, cm)
+        ax3, ay3 = _accel(
+            np.sin(p3x), np.cos(p3x), np.sin(p3y), np.cos(p3y), w3x, w3y, kin[1, j + 1], kin[2, j + 1], kr, kg, cm
+        )
         p4x, w4x, p4y, w4y = px + h * w3x, wx + h * ax3, py + h * w3y, wy + h * ay3
-        ax4, ay4 = _accel(np.sin(p4x), np.cos(p4x), np.sin(p4y), np.cos(p4y), w4x, w4y, kin[1, j + 2], kin[2, j + 2], kr, kg, cm)
+        ax4, ay4 = _accel(
+            np.sin(p4x), np.cos(p4x), np.sin(p4y), np.cos(p4y), w4x, w4y, kin[1, j + 2], kin[2, j + 2], kr, kg, cm
+        )
         px += h / 6.0 * (wx + 2 * w2x + 2 * w3x + w4x)
         py += h / 6.0 * (wy + 2 * w2y + 2 * w3y + w4y)
         wx += h / 6.0 * (ax1 + 2 * ax2 + 2 * ax3 + ax4)
@@ -157,8 +163,17 @@ def simulate(samples: np.ndarray, motion: MotionParams, pendulum: PendulumParams
     h = motion.t_c / n_steps
     k_r = int(np.ceil(t_r / h - 1e-9))
     H, q = _simulate_batch(
-        samples, motion.theta_f, motion.t_f, motion.tau, effective_radius(motion, pendulum),
-        pendulum.l, pendulum.g, pendulum.c_m, n_steps, h, k_r,
+        samples,
+        motion.theta_f,
+        motion.t_f,
+        motion.tau,
+        effective_radius(motion, pendulum),
+        pendulum.l,
+        pendulum.g,
+        pendulum.c_m,
+        n_steps,
+        h,
+        k_r,
     )
     phi = np.arctan(np.sqrt(q))
     finite = np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(H), axis=1)

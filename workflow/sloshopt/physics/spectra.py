@@ -6,8 +6,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["dominant_frequency", "DampedCosine", "fit_damped_cosine", "fitted_frequency", "cylinder_mode_frequency", "tank_mode_frequency",
-           "BESSEL_J1_PRIME_ZERO"]
+__all__ = [
+    "dominant_frequency",
+    "DampedCosine",
+    "fit_damped_cosine",
+    "fitted_frequency",
+    "cylinder_mode_frequency",
+    "tank_mode_frequency",
+    "BESSEL_J1_PRIME_ZERO",
+]
 
 BESSEL_J1_PRIME_ZERO = 1.8412
 """First zero of J1': the first antisymmetric sloshing mode of an upright cylinder."""
@@ -66,9 +73,13 @@ def fit_damped_cosine(t: np.ndarray, value: np.ndarray, t_from: float = 0.0) -> 
         return a * np.exp(-gamma * (x - t0)) * np.cos(2 * np.pi * f * (x - t0) + phi) + c
 
     guess = [0.5 * np.ptp(v), f0, 0.0, 0.0, float(v.mean())]
-    best = min((curve_fit(model, tt, v, p0=guess[:3] + [phi] + guess[4:], maxfev=20000)[0]
-                for phi in (0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi)),
-               key=lambda p: float(np.sum((model(tt, *p) - v) ** 2)))
+    best = min(
+        (
+            curve_fit(model, tt, v, p0=guess[:3] + [phi] + guess[4:], maxfev=20000)[0]
+            for phi in (0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi)
+        ),
+        key=lambda p: float(np.sum((model(tt, *p) - v) ** 2)),
+    )
     rms = float(np.sqrt(np.mean((model(tt, *best) - v) ** 2)))
     return DampedCosine(float(abs(best[1])), float(best[2]), float(abs(best[0])), rms)
 
@@ -79,8 +90,9 @@ def fitted_frequency(t: np.ndarray, value: np.ndarray, t_from: float = 0.0) -> f
     return fit_damped_cosine(t, value, t_from).frequency_hz
 
 
-def tank_mode_frequency(length: float, depth: float, g: float = 9.81, sigma: float = 0.0, rho: float = 998.2,
-                        mode: int = 1) -> float:
+def tank_mode_frequency(
+    length: float, depth: float, g: float = 9.81, sigma: float = 0.0, rho: float = 998.2, mode: int = 1
+) -> float:
     """Sloshing mode ``mode`` (Hz) of liquid of ``depth`` (m) in a rectangular tank ``length`` (m) long in the
     direction of the motion: omega^2 = (g k + sigma k^3 / rho) tanh(k depth), k = mode pi / length (linear
     potential flow; ``sigma`` (N/m) and ``rho`` (kg/m^3) add capillary waves with a 90 degree contact angle)."""

@@ -44,21 +44,34 @@ def _allowed(spec: dict) -> str:
     if "enum" in spec:
         return "one of " + ", ".join(map(str, spec["enum"]))
     kind = spec.get("type", "value")
-    lo = (">= {}".format(spec["minimum"]) if "minimum" in spec else
-          "> {}".format(spec["exclusiveMinimum"]) if "exclusiveMinimum" in spec else None)
-    hi = ("<= {}".format(spec["maximum"]) if "maximum" in spec else
-          "< {}".format(spec["exclusiveMaximum"]) if "exclusiveMaximum" in spec else None)
+    lo = (
+        ">= {}".format(spec["minimum"])
+        if "minimum" in spec
+        else "> {}".format(spec["exclusiveMinimum"])
+        if "exclusiveMinimum" in spec
+        else None
+    )
+    hi = (
+        "<= {}".format(spec["maximum"])
+        if "maximum" in spec
+        else "< {}".format(spec["exclusiveMaximum"])
+        if "exclusiveMaximum" in spec
+        else None
+    )
     bounds = " and ".join(b for b in (lo, hi) if b)
     if "pattern" in spec:
         bounds = f"matching {spec['pattern']}"
     if "propertyNames" in spec:
-        bounds = (f"of {spec.get('minProperties', 0)} to {spec.get('maxProperties', 'any number of')} entries, "
-                  f"names matching {spec['propertyNames']['pattern']}")
+        bounds = (
+            f"of {spec.get('minProperties', 0)} to {spec.get('maxProperties', 'any number of')} entries, "
+            f"names matching {spec['propertyNames']['pattern']}"
+        )
     return f"{kind} {bounds}".strip()
 
 
 def _coerce(value, spec: dict):
-    """Numbers and true/false that arrive as strings (Snakemake's --config passes them so) become numbers and booleans."""
+    """Numbers and true/false that arrive as strings (Snakemake's --config passes them so) become numbers
+    and booleans."""
     kind = spec.get("type")
     if isinstance(value, str) and kind in ("integer", "number"):
         try:
@@ -121,23 +134,37 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     if full["mode"] == "auto":
         full["mode"] = "screened" if full["evaluator"] == "cfd" else "plain"
     if full["screening"]["pool"] < full["screening"]["evaluations"]:
-        raise ConfigError(f"config field 'screening.pool': got {full['screening']['pool']!r}, "
-                          f"allowed: integer >= screening.evaluations = {full['screening']['evaluations']}")
-    if full["evaluator"] == "cfd" and full["confirm"]["mesh"] != "none" and full["confirm"]["count"] > full["population"]:
-        raise ConfigError(f"config field 'confirm.count': got {full['confirm']['count']!r}, "
-                          f"allowed: integer <= population = {full['population']}")
+        raise ConfigError(
+            f"config field 'screening.pool': got {full['screening']['pool']!r}, "
+            f"allowed: integer >= screening.evaluations = {full['screening']['evaluations']}"
+        )
+    if (
+        full["evaluator"] == "cfd"
+        and full["confirm"]["mesh"] != "none"
+        and full["confirm"]["count"] > full["population"]
+    ):
+        raise ConfigError(
+            f"config field 'confirm.count': got {full['confirm']['count']!r}, "
+            f"allowed: integer <= population = {full['population']}"
+        )
     surrogate_count = full["surrogate_seeds"]["count"] if full["evaluator"] == "cfd" else 0  # CFD studies only
     n_seeds = 16 + len(full["extra_seeds"]) + surrogate_count
     if n_seeds > 16 and full["population"] < n_seeds:
-        raise ConfigError(f"config field 'population': got {full['population']!r}, allowed: integer >= {n_seeds} "
-                          f"(16 standard curves + {len(full['extra_seeds'])} extra_seeds + surrogate_seeds.count "
-                          f"{surrogate_count}: generation 0 holds every seed)")
+        raise ConfigError(
+            f"config field 'population': got {full['population']!r}, allowed: integer >= {n_seeds} "
+            f"(16 standard curves + {len(full['extra_seeds'])} extra_seeds + surrogate_seeds.count "
+            f"{surrogate_count}: generation 0 holds every seed)"
+        )
     if full["envelope"].get("rest_level") and full["evaluator"] != "cfd":
-        raise ConfigError(f"config field 'envelope.rest_level': got {full['envelope']['rest_level']!r}, allowed: "
-                          "only with evaluator cfd (the surrogate pendulum has no liquid level)")
+        raise ConfigError(
+            f"config field 'envelope.rest_level': got {full['envelope']['rest_level']!r}, allowed: "
+            "only with evaluator cfd (the surrogate pendulum has no liquid level)"
+        )
     if full["envelope"].get("bottles") and full["evaluator"] != "cfd":
-        raise ConfigError(f"config field 'envelope.bottles': got {sorted(full['envelope']['bottles'])!r}, allowed: "
-                          "only with evaluator cfd (the surrogate pendulum has no bottle)")
+        raise ConfigError(
+            f"config field 'envelope.bottles': got {sorted(full['envelope']['bottles'])!r}, allowed: "
+            "only with evaluator cfd (the surrogate pendulum has no bottle)"
+        )
     if full["t_c"] < full["t_f"]:
         raise ConfigError(f"config field 't_c': got {full['t_c']!r}, allowed: number >= t_f = {full['t_f']}")
     if full["t_r"] > full["t_c"]:
@@ -206,20 +233,40 @@ class StudySettings:
         return self.evaluator == "cfd" and self.early_stop
 
     @classmethod
-    def from_config(cls, config: dict) -> "StudySettings":
+    def from_config(cls, config: dict) -> StudySettings:
         c = validate_config(config)
         drive, points = DriveLimits.from_dict(c["drive"]), operating_points(c["envelope"])
         return cls(
-            study=c["study"], evaluator=c["evaluator"], generations=c["generations"], population=c["population"],
-            seed=c["seed"], sigma_c=c["sigma_c"], sigma_m=c["sigma_m"], redraws=c["redraws"], max_end_A=c["max_end_acceleration"],
-            n_points=c["n_points"], t_r=c["t_r"],
+            study=c["study"],
+            evaluator=c["evaluator"],
+            generations=c["generations"],
+            population=c["population"],
+            seed=c["seed"],
+            sigma_c=c["sigma_c"],
+            sigma_m=c["sigma_m"],
+            redraws=c["redraws"],
+            max_end_A=c["max_end_acceleration"],
+            n_points=c["n_points"],
+            t_r=c["t_r"],
             motion=MotionParams(R_w=c["R_w"], theta_f=c["theta_f"], t_f=c["t_f"], t_c=c["t_c"], tau=c["tau"]),
-            pendulum=PendulumParams(l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]),
-            extra_seeds=tuple(c["extra_seeds"]), cfd=dict(c["cfd"]), resources=dict(c["resources"]),
-            optimum=dict(c["optimum"]), mode=c["mode"], render=c["render"], screening=dict(c["screening"]), confirm=dict(c["confirm"]),
-            surrogate_seeds=dict(c["surrogate_seeds"]), drive=drive_at_fastest(drive, points),
-            early_stop=c["early_stop"], speedup=dict(c["speedup"]), envelope=tuple(points) if any(c["envelope"].get(k) for k in ("t_f_scale", "bottles", "rest_level")) else (),
-            envelope_bottles=dict(c["envelope"].get("bottles") or {}), drive_config=drive,
+            pendulum=PendulumParams(
+                l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]
+            ),
+            extra_seeds=tuple(c["extra_seeds"]),
+            cfd=dict(c["cfd"]),
+            resources=dict(c["resources"]),
+            optimum=dict(c["optimum"]),
+            mode=c["mode"],
+            render=c["render"],
+            screening=dict(c["screening"]),
+            confirm=dict(c["confirm"]),
+            surrogate_seeds=dict(c["surrogate_seeds"]),
+            drive=drive_at_fastest(drive, points),
+            early_stop=c["early_stop"],
+            speedup=dict(c["speedup"]),
+            envelope=tuple(points) if any(c["envelope"].get(k) for k in ("t_f_scale", "bottles", "rest_level")) else (),
+            envelope_bottles=dict(c["envelope"].get("bottles") or {}),
+            drive_config=drive,
         )
 
     def cfd_settings(self, mesh: str | None = None):
@@ -230,8 +277,15 @@ class StudySettings:
         set, a wall limit of 90 % of ``resources.runtime`` come from the study.
         """
         res = self.resources
-        data = {"mesh": "study", "wall_limit_s": 0.9 * 60 * res["runtime"], **self.cfd, **({"mesh": mesh} if mesh else {}),
-                "motion": self.motion, "t_r": self.t_r, "threads": res["threads"]}
+        data = {
+            "mesh": "study",
+            "wall_limit_s": 0.9 * 60 * res["runtime"],
+            **self.cfd,
+            **({"mesh": mesh} if mesh else {}),
+            "motion": self.motion,
+            "t_r": self.t_r,
+            "threads": res["threads"],
+        }
         return CFDSettings.from_dict(data)
 
     def evaluation(self, mesh: str | None = None, drive: bool = True) -> dict:
@@ -240,11 +294,16 @@ class StudySettings:
         the drive limits a curve must keep to be evaluated (none with ``drive=False``: the confirmation
         runs the modified sine whatever the limits), the envelope's points and, with ``envelope.bottles``,
         its bottles as recorded geometries (``bottles``)."""
-        return {"evaluator": self.evaluator, "t_r": self.t_r, "motion": self.motion.as_dict(),
-                "pendulum": self.pendulum.as_dict(),
-                "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None,
-                "drive": self.drive.as_dict() if drive else {}, "envelope": [p.as_dict() for p in self.envelope],
-                **({"bottles": {name: b.as_dict() for name, b in self.bottles().items()}} if self.envelope_bottles else {})}
+        return {
+            "evaluator": self.evaluator,
+            "t_r": self.t_r,
+            "motion": self.motion.as_dict(),
+            "pendulum": self.pendulum.as_dict(),
+            "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None,
+            "drive": self.drive.as_dict() if drive else {},
+            "envelope": [p.as_dict() for p in self.envelope],
+            **({"bottles": {name: b.as_dict() for name, b in self.bottles().items()}} if self.envelope_bottles else {}),
+        }
 
     def bottles(self) -> dict:
         """The envelope's bottles by name (``foam.geometry.BottleGeometry``; empty without ``envelope.bottles``).
@@ -262,7 +321,10 @@ class StudySettings:
         rendering, which ``render`` needs: ``figures.offscreen.check_render_setting``).
         Raises ConfigError naming the field or file."""
         if self.evaluator == "cfd":
-            for mesh, field_name in ((None, "cfd"), (self.confirm["mesh"] if self.confirming else None, "confirm.mesh")):
+            for mesh, field_name in (
+                (None, "cfd"),
+                (self.confirm["mesh"] if self.confirming else None, "confirm.mesh"),
+            ):
                 try:
                     self.cfd_settings(mesh)
                 except ValueError as exc:
@@ -290,25 +352,36 @@ class StudySettings:
                 try:
                     CFDSettings.from_dict(point_evaluation(evaluation, p)["cfd"])
                 except ValueError as exc:
-                    where = (f"envelope.rest_level.{levels.index(p.rest_level)}': got {p.rest_level!r}"
-                             if p.rest_level is not None else f"envelope.bottles.{p.bottle}'")
-                    raise ConfigError(f"config field '{where} (at {p.label}, mesh {mesh or self.cfd.get('mesh', 'study')}): "
-                                      f"{exc}") from None
+                    where = (
+                        f"envelope.rest_level.{levels.index(p.rest_level)}': got {p.rest_level!r}"
+                        if p.rest_level is not None
+                        else f"envelope.bottles.{p.bottle}'"
+                    )
+                    raise ConfigError(
+                        f"config field '{where} (at {p.label}, mesh {mesh or self.cfd.get('mesh', 'study')}): {exc}"
+                    ) from None
 
     def summary_line(self) -> str:
         """One line saying what the study runs: evaluator, mode (and why), generations and its budget."""
-        why = ("a model picks which children get a CFD run" if self.mode == "screened"
-               else "every child is evaluated, as in the paper")
-        line = (f"sloshopt: study '{self.study}': {self.evaluator} evaluator, mode {self.mode} ({why}); "
-                f"{self.generations} generations of {self.population}: {self.loop_budget} evaluations in the loop")
+        why = (
+            "a model picks which children get a CFD run"
+            if self.mode == "screened"
+            else "every child is evaluated, as in the paper"
+        )
+        line = (
+            f"sloshopt: study '{self.study}': {self.evaluator} evaluator, mode {self.mode} ({why}); "
+            f"{self.generations} generations of {self.population}: {self.loop_budget} evaluations in the loop"
+        )
         if self.confirming:
-            line += f" + {self.confirm_budget * max(len(self.envelope), 1)} confirmation runs on mesh {self.confirm['mesh']}"
+            runs = self.confirm_budget * max(len(self.envelope), 1)
+            line += f" + {runs} confirmation runs on mesh {self.confirm['mesh']}"
             if self.refines_step:
                 line += f" (each curve at its step and at 1/{self.confirm['step_ratio']:g} of it)"
         if self.envelope:
-            line += (f"; worst case over {len(self.envelope)} operating points ({', '.join(p.label for p in self.envelope)}): "
-                     f"{self.loop_budget * len(self.envelope)} CFD runs in the loop at most" if self.evaluator == "cfd" else
-                     f"; worst case over {len(self.envelope)} operating points ({', '.join(p.label for p in self.envelope)})")
+            labels = ", ".join(p.label for p in self.envelope)
+            line += f"; worst case over {len(self.envelope)} operating points ({labels})"
+            if self.evaluator == "cfd":
+                line += f": {self.loop_budget * len(self.envelope)} CFD runs in the loop at most"
         if self.drive.active:
             line += "; drive limits " + ", ".join(f"{LIMITS[k]} <= {v:g}" for k, v in self.drive.as_dict().items())
             if self.drive != self.drive_config:
@@ -317,8 +390,10 @@ class StudySettings:
             line += "; early stopping on (a loop run stops once an earlier result dominates it)"
         if self.reports_speedup and self.evaluator == "cfd":
             mesh = self.speedup_evaluation()["cfd"]["mesh"]["name"]
-            line += (f"; the report's speed-up: a search to {self.speedup['tolerance']:g} x t_f, about "
-                     f"{2 * SPEEDUP_TYPICAL_PROBES} runs on mesh {mesh}")
+            line += (
+                f"; the report's speed-up: a search to {self.speedup['tolerance']:g} x t_f, about "
+                f"{2 * SPEEDUP_TYPICAL_PROBES} runs on mesh {mesh}"
+            )
         return line
 
     @property
@@ -370,8 +445,14 @@ class StudySettings:
     def feature_settings(self):
         """Inputs of the learning model's features: machine, liquid of the bottle, t_r, zeta."""
         bottle = self.bottle()
-        return FeatureSettings(self.motion, float(bottle.radius(bottle.rest_level)), bottle.rest_level, self.t_r,
-                               self.screening["zeta"], self.pendulum.g)
+        return FeatureSettings(
+            self.motion,
+            float(bottle.radius(bottle.rest_level)),
+            bottle.rest_level,
+            self.t_r,
+            self.screening["zeta"],
+            self.pendulum.g,
+        )
 
     def point_feature_settings(self) -> list:
         """The features' settings at each operating point of the envelope (empty without one)."""
@@ -391,10 +472,29 @@ class StudySettings:
         for p, f in zip(self.envelope, self.point_feature_settings()):
             b = bottle if p.bottle is None else bottles[p.bottle]
             points.append((p, tuned_pendulum(b.mode_wavenumber(f.depth), f.depth, self.pendulum)))
-        return SurrogateSeeding(s["count"], s["generations"], s["population"], self.seed, self.sigma_c, self.sigma_m,
-                                self.motion, pendulum, self.t_r, self.drive, tuple(points))
+        return SurrogateSeeding(
+            s["count"],
+            s["generations"],
+            s["population"],
+            self.seed,
+            self.sigma_c,
+            self.sigma_m,
+            self.motion,
+            pendulum,
+            self.t_r,
+            self.drive,
+            tuple(points),
+        )
 
     def breeding(self) -> Breeding:
         """The settings seeding, breeding, screening and survival read (a rule's ``params``)."""
-        return Breeding(self.seed, self.population, self.screening["pool"] if self.mode == "screened" else None,
-                        self.sigma_c, self.sigma_m, self.redraws, self.max_end_A, self.drive)
+        return Breeding(
+            self.seed,
+            self.population,
+            self.screening["pool"] if self.mode == "screened" else None,
+            self.sigma_c,
+            self.sigma_m,
+            self.redraws,
+            self.max_end_A,
+            self.drive,
+        )

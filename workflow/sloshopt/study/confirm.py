@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 
 from ..curves.curve import Curve, write_curve_csv
+from ..evaluators.base import MEASURED
 from ..optimize.nsga import constraint_violation, non_dominated
 from ..optimize.optimum import check_optimum_config, choose_optimum
-from ..evaluators.base import MEASURED
 from .records import float_repr, read_population, read_seeds, read_verdicts, seed_result, write_csv, write_population
 from .uncertainty import extrapolate
 
@@ -47,8 +47,9 @@ study mesh H1 moved by -9 % to +2 % on the fronts of the default study's last tw
 for the modified sine (two curves 1 % beyond the bound on smoke came 4 % inside it on study)."""
 
 
-def spread_along_front(F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: int, must: int | None = None,
-                       H1_bound: float | None = None) -> np.ndarray:
+def spread_along_front(
+    F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: int, must: int | None = None, H1_bound: float | None = None
+) -> np.ndarray:
     """Rows of survivors F (m, 2) to confirm, shape (min(count, m),).
 
     Without ``H1_bound``: ``count`` spread evenly by H1 along the feasible front (its two ends and
@@ -74,8 +75,9 @@ def spread_along_front(F: np.ndarray, G: np.ndarray, rank: np.ndarray, count: in
     return np.concatenate([front, np.array(rest[: count - len(front)], dtype=int)]).astype(int)
 
 
-def select_step(settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_verdicts_csv, out_npz, out_csv, out_curves,
-                log=None):
+def select_step(
+    settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_verdicts_csv, out_npz, out_csv, out_curves, log=None
+):
     """Write the confirmation slots: curves (npz, and one curve CSV each in ``out_curves``), the study ids
     and their loop values."""
     surv = read_population(survivors_npz)
@@ -91,28 +93,52 @@ def select_step(settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_ve
     rule = check_optimum_config(settings.optimum)
     ms_H1 = ms_loop.H1 if ms_loop is not None and ms_loop.ok else None
     try:
-        must = int(front[choose_optimum(F[front], rule.rule, rule.H1_bound, H1_margin=rule.H1_margin,
-                                        reference_H1=ms_H1)]) if len(front) else None
+        must = (
+            int(front[choose_optimum(F[front], rule.rule, rule.H1_bound, H1_margin=rule.H1_margin, reference_H1=ms_H1)])
+            if len(front)
+            else None
+        )
     except ValueError:
         must = None
-    rows = spread_along_front(F, G, rank, settings.confirm["count"], must,
-                              rule.bound(ms_H1) if rule.needs_reference else None)
+    rows = spread_along_front(
+        F, G, rank, settings.confirm["count"], must, rule.bound(ms_H1) if rule.needs_reference else None
+    )
     names, seeds = read_seeds(seeds_npz)
     ids = slot_ids(settings.confirm["count"])[: len(rows)] + [REFERENCE]
     samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
     sources = [str(surv["ids"][k]) for k in rows] + [ms_id or REFERENCE]
-    loop_F = np.vstack([F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]])
+    loop_F = np.vstack(
+        [F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]]
+    )
     write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
     Path(out_curves).mkdir(parents=True, exist_ok=True)
     for ident, x in zip(ids, samples):
         write_curve_csv(Curve(x, ident), Path(out_curves) / f"{ident}.csv")
     if log is not None:
-        Path(log).write_text(f"confirming {len(rows)} of {len(front)} Pareto curves and {REFERENCE} "
-                             f"on mesh {settings.confirm['mesh']}: {', '.join(sources)}\n")
+        Path(log).write_text(
+            f"confirming {len(rows)} of {len(front)} Pareto curves and {REFERENCE} "
+            f"on mesh {settings.confirm['mesh']}: {', '.join(sources)}\n"
+        )
 
 
-TABLE_HEADER = ["slot", "id", "status", "loop_H1", "loop_H2", "H1", "H2", "units", "curve_csv", "result_json",
-                "H1_refined", "H2_refined", "H1_extrapolated", "H2_extrapolated", "H1_u", "H2_u"]
+TABLE_HEADER = [
+    "slot",
+    "id",
+    "status",
+    "loop_H1",
+    "loop_H2",
+    "H1",
+    "H2",
+    "units",
+    "curve_csv",
+    "result_json",
+    "H1_refined",
+    "H2_refined",
+    "H1_extrapolated",
+    "H2_extrapolated",
+    "H1_u",
+    "H2_u",
+]
 """``H1``, ``H2``: at the confirmation mesh's own step; with ``confirm.step_ratio`` > 1 also at the refined
 step, extrapolated to zero step, and ``*_u``: the GCI of the refined value (``study.uncertainty``)."""
 
@@ -136,11 +162,29 @@ def table_step(settings, population_npz, verdicts_csv, out_csv, log=None, refine
     for slot, source, (l1, l2) in zip(pop["ids"], pop["parents"][:, 0], pop["loop_F"]):
         r = results[str(slot)]
         curve_csv = "" if slot == REFERENCE else f"confirm/curves/{slot}.csv"
-        rows.append([str(slot), str(source), r.status, float_repr(l1), float_repr(l2), float_repr(r.H1), float_repr(r.H2), r.units, curve_csv,
-                     f"confirm/eval/{slot}.json", *_step_columns(settings, r, refined.get(str(slot)) if refined else None)])
+        rows.append(
+            [
+                str(slot),
+                str(source),
+                r.status,
+                float_repr(l1),
+                float_repr(l2),
+                float_repr(r.H1),
+                float_repr(r.H2),
+                r.units,
+                curve_csv,
+                f"confirm/eval/{slot}.json",
+                *_step_columns(settings, r, refined.get(str(slot)) if refined else None),
+            ]
+        )
     write_csv(out_csv, TABLE_HEADER, rows)
     if log is not None:
-        Path(log).write_text("".join(f"{r[0]} {r[1]}: loop {r[3]} / {r[4]}, confirmed {r[5]} / {r[6]} {r[7]} ({r[2]})"
-                                     + (f", refined {r[10]} / {r[11]}, zero step {r[12]} / {r[13]} (GCI {r[14]} / {r[15]})" if r[12] else "") + "\n"
-                                     for r in rows))
+        Path(log).write_text(
+            "".join(
+                f"{r[0]} {r[1]}: loop {r[3]} / {r[4]}, confirmed {r[5]} / {r[6]} {r[7]} ({r[2]})"
+                + (f", refined {r[10]} / {r[11]}, zero step {r[12]} / {r[13]} (GCI {r[14]} / {r[15]})" if r[12] else "")
+                + "\n"
+                for r in rows
+            )
+        )
     return [dict(zip(TABLE_HEADER, r)) for r in rows]

@@ -26,8 +26,15 @@ from ..optimize.drive import DriveLimits
 from ..physics.motion import MotionParams
 from .speedup import shifted_motion
 
-__all__ = ["OperatingPoint", "operating_points", "point_evaluation", "point_feature_settings", "worst_case",
-           "WorstCaseEvaluator", "drive_at_fastest"]
+__all__ = [
+    "OperatingPoint",
+    "operating_points",
+    "point_evaluation",
+    "point_feature_settings",
+    "worst_case",
+    "WorstCaseEvaluator",
+    "drive_at_fastest",
+]
 
 
 @dataclass(frozen=True)
@@ -42,13 +49,19 @@ class OperatingPoint:
     @property
     def label(self) -> str:
         """A short name, e.g. ``tf0.9-h0.02`` or ``tf1.1-narrow`` (``tf1`` for the design point)."""
-        return (f"tf{self.t_f_scale:g}" + ("" if self.bottle is None else f"-{self.bottle}")
-                + ("" if self.rest_level is None else f"-h{self.rest_level:g}"))
+        return (
+            f"tf{self.t_f_scale:g}"
+            + ("" if self.bottle is None else f"-{self.bottle}")
+            + ("" if self.rest_level is None else f"-h{self.rest_level:g}")
+        )
 
     def as_dict(self) -> dict:
         """Plain data (``OperatingPoint(**d)`` gives it back); ``bottle`` only when the point names one."""
-        return {"t_f_scale": self.t_f_scale, "rest_level": self.rest_level,
-                **({} if self.bottle is None else {"bottle": self.bottle})}
+        return {
+            "t_f_scale": self.t_f_scale,
+            "rest_level": self.rest_level,
+            **({} if self.bottle is None else {"bottle": self.bottle}),
+        }
 
 
 def operating_points(envelope: dict | None) -> list[OperatingPoint]:
@@ -58,8 +71,10 @@ def operating_points(envelope: dict | None) -> list[OperatingPoint]:
     scales = envelope.get("t_f_scale") or [1.0]
     bottles = list(envelope.get("bottles") or {}) or [None]
     levels = envelope.get("rest_level") or [None]
-    return [OperatingPoint(float(s), None if h is None else float(h), b)
-            for s, b, h in itertools.product(scales, bottles, levels)]
+    return [
+        OperatingPoint(float(s), None if h is None else float(h), b)
+        for s, b, h in itertools.product(scales, bottles, levels)
+    ]
 
 
 def point_evaluation(evaluation: dict, point: OperatingPoint | dict) -> dict:
@@ -67,8 +82,9 @@ def point_evaluation(evaluation: dict, point: OperatingPoint | dict) -> dict:
     and t_r shifted to its index time, the CFD bottle the point's (``evaluation["bottles"][name]``),
     filled to its rest level."""
     p = point if isinstance(point, OperatingPoint) else OperatingPoint(**point)
-    motion, t_r = shifted_motion(MotionParams(**evaluation["motion"]), evaluation["t_r"],
-                                 p.t_f_scale * evaluation["motion"]["t_f"])
+    motion, t_r = shifted_motion(
+        MotionParams(**evaluation["motion"]), evaluation["t_r"], p.t_f_scale * evaluation["motion"]["t_f"]
+    )
     out = {**evaluation, "motion": motion.as_dict(), "t_r": t_r, "envelope": []}
     if evaluation.get("cfd") is not None:
         cfd = {**evaluation["cfd"], "motion": motion.as_dict(), "t_r": t_r}
@@ -96,11 +112,21 @@ def worst_case(points: list[OperatingPoint], results: list[Result]) -> Result:
     case.  Any other status at a point (diverged, failed, ...) is the curve's: its worst case is
     unknown.  ``info["points"]``: each point with its status, H1 and H2; ``info["worst_point"]``:
     the points deciding H1 and H2."""
-    per_point = [{**p.as_dict(), "status": str(r.status), "H1": _num(r.H1), "H2": _num(r.H2),
-                  **({"saved_s": round(r.info["saved_s"], 3)} if r.info.get("saved_s") else {})}
-                 for p, r in zip(points, results)]
-    info = {k: v for k, v in (results[0].info if results else {}).items()
-            if k not in ("last_time_s", "stopped_at_s", "stopped_by", "case_dir", "saved_s")}
+    per_point = [
+        {
+            **p.as_dict(),
+            "status": str(r.status),
+            "H1": _num(r.H1),
+            "H2": _num(r.H2),
+            **({"saved_s": round(r.info["saved_s"], 3)} if r.info.get("saved_s") else {}),
+        }
+        for p, r in zip(points, results)
+    ]
+    info = {
+        k: v
+        for k, v in (results[0].info if results else {}).items()
+        if k not in ("last_time_s", "stopped_at_s", "stopped_by", "case_dir", "saved_s")
+    }
     info["points"] = per_point
     for key in ("steps", "cpu_s"):  # the tools' seconds, summed over the points
         if all(isinstance(r.info.get(key), dict) for r in results) and results:
@@ -112,8 +138,10 @@ def worst_case(points: list[OperatingPoint], results: list[Result]) -> Result:
         return Result(r.status, math.nan, math.nan, units, message=f"at {p.label}: {r.message}".strip(), info=info)
     H1 = max(r.H1 for r in results)
     H2 = max(r.H2 for r in results)
-    info["worst_point"] = {"H1": points[[r.H1 for r in results].index(H1)].label,
-                           "H2": points[[r.H2 for r in results].index(H2)].label}
+    info["worst_point"] = {
+        "H1": points[[r.H1 for r in results].index(H1)].label,
+        "H2": points[[r.H2 for r in results].index(H2)].label,
+    }
     status = next((s for s in (Status.STOPPED, Status.REACHED_TOP) if any(r.status == s for r in results)), Status.OK)
     message = "; ".join(f"{p.label}: {r.message}" for p, r in zip(points, results) if r.message)
     return Result(status, H1, H2, units, message=message, info=info)

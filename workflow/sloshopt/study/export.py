@@ -35,8 +35,18 @@ from ..curves.curve import DEFAULT_POINTS, Curve, CurveError, read_curve_csv
 from ..physics.motion import MotionParams, reference_motion
 from .config import validate_config
 
-__all__ = ["UNITS", "TABLES", "cycle_samples", "motion_table", "cam_table", "format_csv", "format_json",
-           "write_export", "read_export", "motion_from_config"]
+__all__ = [
+    "UNITS",
+    "TABLES",
+    "cycle_samples",
+    "motion_table",
+    "cam_table",
+    "format_csv",
+    "format_json",
+    "write_export",
+    "read_export",
+    "motion_from_config",
+]
 
 UNITS = ("deg", "rad")
 TABLES = ("motion", "cam")
@@ -71,8 +81,10 @@ def cycle_samples(rate: float, t_c: float) -> int:
         raise CurveError(f"sample rate must be in (0, {MAX_RATE:g}] Hz, got {rate!r}")
     periods = rate * t_c
     if abs(periods - round(periods)) > _SAMPLE_TOL * max(1.0, periods) or round(periods) < 2:
-        raise CurveError(f"rate {rate:g} Hz gives {periods:.6g} sample periods per cycle of t_c = {t_c:g} s; "
-                         f"choose a rate with rate * t_c a whole number >= 2")
+        raise CurveError(
+            f"rate {rate:g} Hz gives {periods:.6g} sample periods per cycle of t_c = {t_c:g} s; "
+            f"choose a rate with rate * t_c a whole number >= 2"
+        )
     return int(round(periods)) + 1
 
 
@@ -94,8 +106,11 @@ def motion_table(curve: Curve, motion: MotionParams, rate: float, units: str = "
     t = np.arange(n) / rate
     samples = np.ascontiguousarray(curve.samples, dtype=float)
     out = np.empty((3, n))
-    end = (motion.theta_f * samples[0, -1], motion.theta_f / motion.t_f * samples[1, -1],
-           motion.theta_f / motion.t_f**2 * samples[2, -1])
+    end = (
+        motion.theta_f * samples[0, -1],
+        motion.theta_f / motion.t_f * samples[1, -1],
+        motion.theta_f / motion.t_f**2 * samples[2, -1],
+    )
     for i, ti in enumerate(t):
         if abs(ti - motion.t_f) <= 1e-9 * max(1.0, motion.t_f):
             out[:, i] = end  # the end of the move, its left limit
@@ -103,8 +118,12 @@ def motion_table(curve: Curve, motion: MotionParams, rate: float, units: str = "
             out[:, i] = reference_motion(samples, float(ti), motion.theta_f, motion.t_f)
         else:
             out[:, i] = (motion.theta_f, 0.0, 0.0)
-    return {"time_s": t, f"theta_ref_{units}": k * out[0], f"velocity_{units}_per_s": k * out[1],
-            f"acceleration_{units}_per_s2": k * out[2]}
+    return {
+        "time_s": t,
+        f"theta_ref_{units}": k * out[0],
+        f"velocity_{units}_per_s": k * out[1],
+        f"acceleration_{units}_per_s2": k * out[2],
+    }
 
 
 def cam_table(curve: Curve, motion: MotionParams, rate: float, units: str = "deg") -> dict:
@@ -128,12 +147,15 @@ def _descriptions(units: str, motion: MotionParams) -> dict:
 
 
 def _meta_line(curve: Curve, motion: MotionParams, rate: float, units: str, kind: str, n: int) -> str:
-    return (f"sloshopt {kind} table: curve {curve.name or 'unnamed'}; theta_f = {motion.theta_f!r} rad, "
-            f"t_f = {motion.t_f!r} s, t_c = {motion.t_c!r} s; rate = {rate!r} Hz, {n} samples; units {units}")
+    return (
+        f"sloshopt {kind} table: curve {curve.name or 'unnamed'}; theta_f = {motion.theta_f!r} rad, "
+        f"t_f = {motion.t_f!r} s, t_c = {motion.t_c!r} s; rate = {rate!r} Hz, {n} samples; units {units}"
+    )
 
 
-def format_csv(curve: Curve, motion: MotionParams, rate: float, units: str = "deg", table: str = "motion",
-               comments: bool = True) -> str:
+def format_csv(
+    curve: Curve, motion: MotionParams, rate: float, units: str = "deg", table: str = "motion", comments: bool = True
+) -> str:
     """The motion or cam table as CSV text."""
     if table not in TABLES:
         raise CurveError(f"table must be one of {', '.join(TABLES)}, got {table!r}")
@@ -157,10 +179,15 @@ def format_json(curve: Curve, motion: MotionParams, rate: float, units: str = "d
     c = cam_table(curve, motion, rate, units)
     desc = _descriptions(units, motion)
     doc = {
-        "format": FORMAT_TAG, "curve": curve.name, "units": units, "rate_hz": rate, "samples": len(m["time_s"]),
-        "theta_f_rad": motion.theta_f, "t_f_s": motion.t_f, "t_c_s": motion.t_c,
-        "note": "theta_ref is the reference of eq 20; the drive lag (eq 19, tau = "
-                f"{motion.tau:g} s) is not applied",
+        "format": FORMAT_TAG,
+        "curve": curve.name,
+        "units": units,
+        "rate_hz": rate,
+        "samples": len(m["time_s"]),
+        "theta_f_rad": motion.theta_f,
+        "t_f_s": motion.t_f,
+        "t_c_s": motion.t_c,
+        "note": f"theta_ref is the reference of eq 20; the drive lag (eq 19, tau = {motion.tau:g} s) is not applied",
         "columns": {k: desc[k] for k in [*m, *c] if k in desc},
         "motion": {k: [float(f"{v:.12g}") for v in a] for k, a in m.items()},
         "cam": {k: [float(f"{v:.12g}") for v in a] for k, a in c.items()},
@@ -168,10 +195,22 @@ def format_json(curve: Curve, motion: MotionParams, rate: float, units: str = "d
     return json.dumps(doc, indent=1) + "\n"
 
 
-def write_export(curve: Curve, motion: MotionParams, path, fmt: str = "csv", rate: float = 1000.0, units: str = "deg",
-                 table: str = "motion", comments: bool = True) -> Path:
+def write_export(
+    curve: Curve,
+    motion: MotionParams,
+    path,
+    fmt: str = "csv",
+    rate: float = 1000.0,
+    units: str = "deg",
+    table: str = "motion",
+    comments: bool = True,
+) -> Path:
     """Write ``format_csv`` or ``format_json`` to ``path``."""
-    text = format_json(curve, motion, rate, units) if fmt == "json" else format_csv(curve, motion, rate, units, table, comments)
+    text = (
+        format_json(curve, motion, rate, units)
+        if fmt == "json"
+        else format_csv(curve, motion, rate, units, table, comments)
+    )
     path = Path(path)
     path.write_text(text)
     return path
@@ -266,7 +305,13 @@ def read_export(path, n_points: int = DEFAULT_POINTS, motion: MotionParams | Non
     with tempfile.TemporaryDirectory() as tmp:
         csv_path = Path(tmp) / f"{path.stem}.csv"
         names = list(given)
-        np.savetxt(csv_path, np.column_stack([given[q] for q in names]), delimiter=",", header=",".join(names),
-                   comments="", fmt="%.17g")
+        np.savetxt(
+            csv_path,
+            np.column_stack([given[q] for q in names]),
+            delimiter=",",
+            header=",".join(names),
+            comments="",
+            fmt="%.17g",
+        )
         curve = read_curve_csv(csv_path, n_points)
     return Curve(curve.samples, name=path.stem, meta={"source": str(path), "units": units})

@@ -31,9 +31,26 @@ from ..curves.standard import STANDARD_CURVES, standard_curves
 from ..evaluators.base import Result
 
 __all__ = [
-    "StudyFileError", "write_log", "individual_ids", "result_json", "save_npz", "write_csv", "float_repr", "CURVE_COLUMNS", "curve_rows",
-    "seed_index", "load_seeds", "read_seeds", "write_population", "read_population", "PREDICTION_HEADER",
-    "read_predictions", "VERDICT_HEADER", "verdict_row", "read_verdicts", "seed_result",
+    "StudyFileError",
+    "write_log",
+    "individual_ids",
+    "result_json",
+    "save_npz",
+    "write_csv",
+    "float_repr",
+    "CURVE_COLUMNS",
+    "curve_rows",
+    "seed_index",
+    "load_seeds",
+    "read_seeds",
+    "write_population",
+    "read_population",
+    "PREDICTION_HEADER",
+    "read_predictions",
+    "VERDICT_HEADER",
+    "verdict_row",
+    "read_verdicts",
+    "seed_result",
 ]
 
 
@@ -77,8 +94,10 @@ def _reading(path):
     try:
         yield
     except (OSError, ValueError, KeyError, EOFError, csv.Error, zipfile.BadZipFile) as exc:
-        raise StudyFileError(f"{path}: cannot be read ({type(exc).__name__}: {exc}); rebuild it and what follows "
-                             f"from it with: snakemake --cores 2 --forcerun {path}") from None
+        raise StudyFileError(
+            f"{path}: cannot be read ({type(exc).__name__}: {exc}); rebuild it and what follows "
+            f"from it with: snakemake --cores 2 --forcerun {path}"
+        ) from None
 
 
 def result_json(ident: str) -> str:
@@ -112,8 +131,15 @@ def curve_rows(ids, samples):
     for ident, s in zip(ids, samples):
         c = Curve(s)
         m = c.maxima()
-        yield [ident, f"{c.check().min_V:.6g}", f"{m['Vm']:.6g}", f"{m['Am']:.6g}", f"{-m['Am-']:.6g}", f"{m['Jm']:.6g}",
-               f"{m['AVm']:.6g}"]
+        yield [
+            ident,
+            f"{c.check().min_V:.6g}",
+            f"{m['Vm']:.6g}",
+            f"{m['Am']:.6g}",
+            f"{-m['Am-']:.6g}",
+            f"{m['Jm']:.6g}",
+            f"{m['AVm']:.6g}",
+        ]
 
 
 def seed_index(name: str) -> int:
@@ -149,8 +175,18 @@ def read_population(path) -> dict:
         return {k: z[k] for k in z.files}
 
 
-PREDICTION_HEADER = ["id", "candidate", "reason", "model", "n_train", "pred_H1", "pred_H2", "std_log_H1", "std_log_H2",
-                     "f1_Hz"]
+PREDICTION_HEADER = [
+    "id",
+    "candidate",
+    "reason",
+    "model",
+    "n_train",
+    "pred_H1",
+    "pred_H2",
+    "std_log_H1",
+    "std_log_H2",
+    "f1_Hz",
+]
 
 
 def read_predictions(path) -> dict[str, dict]:
@@ -169,22 +205,41 @@ def verdict_row(ident, r: Result):
     solver = (r.info.get("steps") or {}).get("log.interFoam")
     solved_to = r.info.get("last_time_s")
     points = r.info.get("points")
-    return [ident, r.status, float_repr(r.H1), float_repr(r.H2), r.units, r.message,
-            "" if solver is None else float_repr(solver), "" if solved_to is None else float_repr(solved_to),
-            "" if not points else json.dumps(points, separators=(",", ":"))]
+    return [
+        ident,
+        r.status,
+        float_repr(r.H1),
+        float_repr(r.H2),
+        r.units,
+        r.message,
+        "" if solver is None else float_repr(solver),
+        "" if solved_to is None else float_repr(solved_to),
+        "" if not points else json.dumps(points, separators=(",", ":")),
+    ]
 
 
 def read_verdicts(path) -> list[Result]:
     """The rows of a verdicts.csv as Results (ids in ``info["id"]``; ``solver_s``, ``solved_to_s``
     in ``info`` as floats when given)."""
+
     def timing(r):
-        return {**{k: float(r[k]) for k in ("solver_s", "solved_to_s") if r.get(k)},
-                **({"points": json.loads(r["points"])} if r.get("points") else {})}
+        return {
+            **{k: float(r[k]) for k in ("solver_s", "solved_to_s") if r.get(k)},
+            **({"points": json.loads(r["points"])} if r.get("points") else {}),
+        }
 
     with _reading(path), open(path, newline="") as fh:
-        return [Result(r["status"], float(r["H1"]), float(r["H2"]), r["units"], message=r["message"],
-                       info={"id": r["id"], **timing(r)})
-                for r in csv.DictReader(fh)]
+        return [
+            Result(
+                r["status"],
+                float(r["H1"]),
+                float(r["H2"]),
+                r["units"],
+                message=r["message"],
+                info={"id": r["id"], **timing(r)},
+            )
+            for r in csv.DictReader(fh)
+        ]
 
 
 def seed_result(gen0_population_npz, gen0_verdicts_csv, name: str) -> tuple[str | None, Result | None]:
@@ -194,4 +249,3 @@ def seed_result(gen0_population_npz, gen0_verdicts_csv, name: str) -> tuple[str 
     if not ids:
         return None, None
     return ids[0], next((r for r in read_verdicts(gen0_verdicts_csv) if r.info["id"] == ids[0]), None)
-

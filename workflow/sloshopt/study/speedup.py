@@ -18,8 +18,8 @@ whose run failed or timed out (``NOT_AN_ANSWER``) ends the search as ``failed``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Callable
 
 from ..curves.curve import Curve
 from ..evaluators.base import Result, Status
@@ -71,9 +71,23 @@ class Speedup:
     probes: list[Probe] = field(default_factory=list)
 
     def as_dict(self) -> dict:
-        out = {k: getattr(self, k) for k in ("status", "message", "t_f_s", "index_time_reduction", "throughput_gain",
-                                            "evaluations", "tolerance_s", "design_t_f_s", "cycle_s", "reference_H1",
-                                            "reference_H2", "units")}
+        out = {
+            k: getattr(self, k)
+            for k in (
+                "status",
+                "message",
+                "t_f_s",
+                "index_time_reduction",
+                "throughput_gain",
+                "evaluations",
+                "tolerance_s",
+                "design_t_f_s",
+                "cycle_s",
+                "reference_H1",
+                "reference_H2",
+                "units",
+            )
+        }
         out["probes"] = [vars(p) for p in self.probes]
         return out
 
@@ -84,9 +98,17 @@ def shifted_motion(motion: MotionParams, t_r: float, t_f: float) -> tuple[Motion
     return replace(motion, t_f=t_f, t_c=motion.t_c + shift), t_r + shift
 
 
-def find_speedup(evaluate: Evaluate, curve: Curve, reference: Curve, motion: MotionParams, t_r: float,
-                 rel_tol: float = 0.005, step: float = 0.9, min_t_f_scale: float = 0.3,
-                 max_t_f_scale: float = 2.0) -> Speedup:
+def find_speedup(
+    evaluate: Evaluate,
+    curve: Curve,
+    reference: Curve,
+    motion: MotionParams,
+    t_r: float,
+    rel_tol: float = 0.005,
+    step: float = 0.9,
+    min_t_f_scale: float = 0.3,
+    max_t_f_scale: float = 2.0,
+) -> Speedup:
     """Bracketing search of the shortest t_f at which ``curve`` meets ``reference`` at the design point
     (``motion``, ``t_r``); see the module docstring.  ``rel_tol``, ``step`` in (0, 1)."""
     if not 0 < rel_tol < 1 or not 0 < step < 1:
@@ -95,8 +117,12 @@ def find_speedup(evaluate: Evaluate, curve: Curve, reference: Curve, motion: Mot
     ref = evaluate(reference, motion, t_r)
     base = dict(design_t_f_s=t_f, cycle_s=motion.t_c, reference_H1=ref.H1, reference_H2=ref.H2, units=ref.units)
     if not ref.ok:
-        return Speedup("failed", f"the reference {reference.name} did not evaluate at the design point: {ref.status} "
-                                 f"{ref.message}".strip(), evaluations=1, **base)
+        return Speedup(
+            "failed",
+            f"the reference {reference.name} did not evaluate at the design point: {ref.status} {ref.message}".strip(),
+            evaluations=1,
+            **base,
+        )
 
     def probe(t: float) -> bool:
         m, tr = shifted_motion(motion, t_r, t)
@@ -110,16 +136,31 @@ def find_speedup(evaluate: Evaluate, curve: Curve, reference: Curve, motion: Mot
     try:
         return _search(probe, curve, reference, motion, rel_tol, step, min_t_f_scale, max_t_f_scale, probes, base)
     except _ProbeFailed as exc:
-        return Speedup("failed", f"the search stopped: {exc} (a run that says nothing of the sloshing)",
-                       evaluations=1 + len(probes), probes=probes, **base)
+        return Speedup(
+            "failed",
+            f"the search stopped: {exc} (a run that says nothing of the sloshing)",
+            evaluations=1 + len(probes),
+            probes=probes,
+            **base,
+        )
 
 
 class _ProbeFailed(RuntimeError):
     """A probe's run ended without a verdict on the sloshing (``NOT_AN_ANSWER``)."""
 
 
-def _search(probe, curve: Curve, reference: Curve, motion: MotionParams, rel_tol: float, step: float,
-            min_t_f_scale: float, max_t_f_scale: float, probes: list, base: dict) -> Speedup:
+def _search(
+    probe,
+    curve: Curve,
+    reference: Curve,
+    motion: MotionParams,
+    rel_tol: float,
+    step: float,
+    min_t_f_scale: float,
+    max_t_f_scale: float,
+    probes: list,
+    base: dict,
+) -> Speedup:
     """The bracketing walk and bisection of ``find_speedup`` over ``probe(t_f) -> meets``."""
     t_f = motion.t_f
     good, bad = (t_f, None) if probe(t_f) else (None, t_f)
@@ -132,15 +173,29 @@ def _search(probe, curve: Curve, reference: Curve, motion: MotionParams, rel_tol
             t = bad / step
             good, bad = (t, bad) if probe(t) else (None, t)
     if good is None:
-        return Speedup("none", f"{curve.name} does not meet {reference.name}'s H1 and H2 at any t_f up to "
-                               f"{max_t_f_scale:g} x {t_f:g} s", evaluations=1 + len(probes), probes=probes, **base)
+        return Speedup(
+            "none",
+            f"{curve.name} does not meet {reference.name}'s H1 and H2 at any t_f up to {max_t_f_scale:g} x {t_f:g} s",
+            evaluations=1 + len(probes),
+            probes=probes,
+            **base,
+        )
     while bad is not None and good - bad > rel_tol * t_f:
         t = 0.5 * (good + bad)
         good, bad = (t, bad) if probe(t) else (good, t)
     width = None if bad is None else good - bad
     at_floor = bad is None
-    message = (f"{curve.name} meets {reference.name} down to t_f = {good:.4g} s"
-               + (f" (the search's floor, {min_t_f_scale:g} x t_f)" if at_floor else f" (+{width:.2g} s)"))
-    return Speedup("found", message, t_f_s=good, index_time_reduction=1.0 - good / t_f,
-                   throughput_gain=motion.t_c / (good + motion.t_c - t_f) - 1.0, tolerance_s=width,
-                   evaluations=1 + len(probes), probes=probes, **base)
+    message = f"{curve.name} meets {reference.name} down to t_f = {good:.4g} s" + (
+        f" (the search's floor, {min_t_f_scale:g} x t_f)" if at_floor else f" (+{width:.2g} s)"
+    )
+    return Speedup(
+        "found",
+        message,
+        t_f_s=good,
+        index_time_reduction=1.0 - good / t_f,
+        throughput_gain=motion.t_c / (good + motion.t_c - t_f) - 1.0,
+        tolerance_s=width,
+        evaluations=1 + len(probes),
+        probes=probes,
+        **base,
+    )

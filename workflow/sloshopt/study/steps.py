@@ -17,12 +17,12 @@ import numpy as np
 from ..curves.curve import Curve, write_curve_csv
 from ..evaluators import CFDEvaluator, CFDSettings, SurrogateEvaluator
 from ..evaluators.base import BOUNDED, Result, Status, read_result, write_result
-from ..optimize.features import FEATURE_NAMES, curve_features
 from ..evaluators.early_stop import front_of
+from ..optimize.drive import DriveLimits
+from ..optimize.features import FEATURE_NAMES, curve_features
 from ..optimize.frequency_fit import fit_frequency
 from ..optimize.genetics import breed, initial_population, shape_violations
 from ..optimize.model import accuracy, fit_model
-from ..optimize.drive import DriveLimits
 from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
 from ..optimize.operators import objectives_and_constraints
 from ..optimize.optimum import check_optimum_config
@@ -32,14 +32,49 @@ from ..physics.pendulum import NUMBA_LOCK, PendulumParams
 from .config import Breeding, StudySettings
 from .confirm import REFERENCE
 from .envelope import OperatingPoint, WorstCaseEvaluator, point_evaluation, worst_case
-from .records import (CURVE_COLUMNS, PREDICTION_HEADER, VERDICT_HEADER, float_repr, individual_ids, load_seeds, read_population,
-                      read_predictions, read_seeds, read_verdicts, result_json, save_npz, seed_result, verdict_row,
-                      write_csv, write_log, write_population, curve_rows)
+from .records import (
+    CURVE_COLUMNS,
+    PREDICTION_HEADER,
+    VERDICT_HEADER,
+    curve_rows,
+    float_repr,
+    individual_ids,
+    load_seeds,
+    read_population,
+    read_predictions,
+    read_seeds,
+    read_verdicts,
+    result_json,
+    save_npz,
+    seed_result,
+    verdict_row,
+    write_csv,
+    write_log,
+    write_population,
+)
 
 __all__ = [
-    "STEP_SEED", "STEP_BREED", "STEP_SURVIVE", "STEP_SCREEN", "write_seeds", "seed_step", "breed_step",
-    "training_data", "fitted_mode", "screen_step", "evaluator_from", "make_evaluator", "over_the_drive", "evaluate_step",
-    "known_results", "evaluate_one_step", "gather_step", "survive_step", "solver_cost", "progress_line", "finalize_step",
+    "STEP_SEED",
+    "STEP_BREED",
+    "STEP_SURVIVE",
+    "STEP_SCREEN",
+    "write_seeds",
+    "seed_step",
+    "breed_step",
+    "training_data",
+    "fitted_mode",
+    "screen_step",
+    "evaluator_from",
+    "make_evaluator",
+    "over_the_drive",
+    "evaluate_step",
+    "known_results",
+    "evaluate_one_step",
+    "gather_step",
+    "survive_step",
+    "solver_cost",
+    "progress_line",
+    "finalize_step",
 ]
 
 STEP_SEED, STEP_BREED, STEP_SURVIVE, STEP_SCREEN = 0, 1, 2, 3
@@ -67,7 +102,9 @@ def seed_step(b: Breeding, seeds_npz, out_npz, out_csv, log=None) -> None:
     """Generation 0: the seed curves, filled up with children bred from them."""
     names, seeds = read_seeds(seeds_npz)
     size = b.population
-    samples = initial_population(seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A, b.drive)
+    samples = initial_population(
+        seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A, b.drive
+    )
     parents = [(str(n), "") for n in names[: min(size, len(names))]] + [("bred", "seeds")] * max(size - len(names), 0)
     write_population(out_npz, out_csv, individual_ids(0, size), samples, parents, [0] * size)
     write_log(log, f"generation 0: {min(size, len(names))} seed curves + {max(size - len(names), 0)} bred from them")
@@ -84,14 +121,26 @@ def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, 
     rng = b.rng(generation, STEP_BREED)
     size, kind = (b.population, "i") if b.pool is None else (b.pool, "p")
     pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], size, rng)
-    children, draws = breed(surv["samples"][pairs[:, 0]], surv["samples"][pairs[:, 1]], seeds,
-                            b.sigma_c, b.sigma_m, rng, b.redraws, b.max_end_A, b.drive)
+    children, draws = breed(
+        surv["samples"][pairs[:, 0]],
+        surv["samples"][pairs[:, 1]],
+        seeds,
+        b.sigma_c,
+        b.sigma_m,
+        rng,
+        b.redraws,
+        b.max_end_A,
+        b.drive,
+    )
     parents = [(str(surv["ids"][a]), str(surv["ids"][b])) for a, b in pairs]
     write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
     infeasible = int(np.sum(np.any(shape_violations(children, b.max_end_A) > 0, axis=1)))
     over = int(np.sum(b.drive.violations(children) > 0))
-    write_log(log, f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, {infeasible} still violating eq 4 or 24"
-                   + (f", {over} over the drive limits" if b.drive.active else ""))
+    write_log(
+        log,
+        f"generation {generation}: {len(children)} children, {int(draws.sum())} draws, "
+        f"{infeasible} still violating eq 4 or 24" + (f", {over} over the drive limits" if b.drive.active else ""),
+    )
 
 
 # -- pre-screening -------------------------------------------------------------------
@@ -152,9 +201,11 @@ def fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
     except ValueError as exc:
         return fs, cylinder + f" (fit failed: {exc})"
     fitted = replace(fs, frequency_scale=fit.scale)
-    return fitted, (f"fitted-pendulum features at a first mode of {fitted.first_mode_hz:.3f} Hz, fitted to "
-                    f"{fit.n} results ({fit.scale:.2f} x the cylinder's {fs.cylinder_mode_hz:.3f} Hz; rank "
-                    f"correlation H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f})")
+    return fitted, (
+        f"fitted-pendulum features at a first mode of {fitted.first_mode_hz:.3f} Hz, fitted to "
+        f"{fit.n} results ({fit.scale:.2f} x the cylinder's {fs.cylinder_mode_hz:.3f} Hz; rank "
+        f"correlation H1 {fit.rho_H1:.3f}, H2 {fit.rho_H2:.3f})"
+    )
 
 
 def _focus_bound(optimum: dict, gen0_population_npz, gen0_verdicts_csv) -> tuple[float | None, str]:
@@ -170,8 +221,22 @@ def _focus_bound(optimum: dict, gen0_population_npz, gen0_verdicts_csv) -> tuple
     return bound, f"H1 <= {bound:.6g} = {1 - rule.H1_margin:.2f} x {REFERENCE} {ms_id}'s {ms.H1:.6g}"
 
 
-def screen_step(generation: int, screening: dict, features, breeding: Breeding, optimum: dict, pool, populations,
-                verdicts, survivors, population, population_csv, predictions, log=None, point_features=()) -> None:
+def screen_step(
+    generation: int,
+    screening: dict,
+    features,
+    breeding: Breeding,
+    optimum: dict,
+    pool,
+    populations,
+    verdicts,
+    survivors,
+    population,
+    population_csv,
+    predictions,
+    log=None,
+    point_features=(),
+) -> None:
     """Pick ``screening.evaluations`` of the pool for evaluation (see ``sloshopt.screening``).
 
     The model is fitted to every earlier result of the study (``populations``,
@@ -187,8 +252,11 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
     sc, fs, b = screening, features, breeding
     cand = read_population(pool)
     train_samples, train_F, _ = training_data(b.max_end_A, populations, verdicts)
-    views = ([(fs, train_F)] if not point_features else
-             list(zip(point_features, point_objectives(verdicts, len(point_features)).transpose(1, 0, 2))))
+    views = (
+        [(fs, train_F)]
+        if not point_features
+        else list(zip(point_features, point_objectives(verdicts, len(point_features)).transpose(1, 0, 2)))
+    )
     fitted, X_pools, X_trains, F_views, mode_lines = [], [], [], [], []
     with NUMBA_LOCK:
         for fs_v, F_v in views:
@@ -203,8 +271,11 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
     X_pool = np.max(X_pools, axis=0)  # the worst case of each feature (NaN if any point is NaN)
     X_train = np.max(X_trains, axis=0)
     within_drive = b.drive.violations(cand["samples"]) <= 0  # never evaluated otherwise
-    eligible = (np.isfinite(X_pool).all(axis=1) & within_drive
-                & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1))
+    eligible = (
+        np.isfinite(X_pool).all(axis=1)
+        & within_drive
+        & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1)
+    )
     if not eligible.any():
         eligible = np.isfinite(X_pool).all(axis=1) & within_drive
     if not eligible.any():
@@ -224,40 +295,63 @@ def screen_step(generation: int, screening: dict, features, breeding: Breeding, 
         cols = (FEATURE_NAMES.index("pendulum_H1"), FEATURE_NAMES.index("pendulum_H2"))
         sel = select_by_features(X_pool, cols, n, eligible, rng)
         mean = std = np.full((len(X_pool), 2), np.nan)
-        line = (f"generation {generation}: fallback rule (rank and crowding of the tuned pendulum's H1, H2): {why}; "
-                f"{mode_line}")
+        line = (
+            f"generation {generation}: fallback rule (rank and crowding of the tuned pendulum's H1, H2): {why}; "
+            f"{mode_line}"
+        )
     else:
         mean, std = envelope_prediction([m.predict(X_v) for m, X_v in zip(model, X_pools)])
         eligible &= np.isfinite(mean).all(axis=1)
         surv = read_population(survivors)
         bound, focus_line = _focus_bound(optimum, populations[0], verdicts[0])
-        sel = select_by_model(mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng,
-                              bound, sc["focus"])
-        focus_line = (f" + {sel.reason.count('focus')} focus ({focus_line})" if bound is not None else
-                      f" ({focus_line})" if focus_line else "")
-        line = (f"generation {generation}: model of {model[0].n_train} results"
-                + (f" at each of {len(model)} operating points (worst case predicted)" if len(model) > 1 else "")
-                + f" picked {sel.reason.count('exploit')} exploit{focus_line} + {sel.reason.count('explore')} explore of "
-                f"{len(X_pool)} candidates; {mode_line}; kernels: {'; '.join(model[0].kernels())}")
+        sel = select_by_model(
+            mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng, bound, sc["focus"]
+        )
+        focus_line = (
+            f" + {sel.reason.count('focus')} focus ({focus_line})"
+            if bound is not None
+            else f" ({focus_line})"
+            if focus_line
+            else ""
+        )
+        line = (
+            f"generation {generation}: model of {model[0].n_train} results"
+            + (f" at each of {len(model)} operating points (worst case predicted)" if len(model) > 1 else "")
+            + f" picked {sel.reason.count('exploit')} exploit{focus_line} + {sel.reason.count('explore')} explore of "
+            f"{len(X_pool)} candidates; {mode_line}; kernels: {'; '.join(model[0].kernels())}"
+        )
     k = sel.index
     ids = individual_ids(generation, len(k))
     parents = [(str(p1), str(p2)) for p1, p2 in cand["parents"][k]]
     write_population(population, population_csv, ids, cand["samples"][k], parents, cand["draws"][k])
-    rows = ([i, str(cand["ids"][j]), r, "fallback" if model is None else "gp", 0 if model is None else model[0].n_train,
-             float_repr(np.exp(mean[j, 0])), float_repr(np.exp(mean[j, 1])), float_repr(std[j, 0]), float_repr(std[j, 1]),
-             float_repr(fs.first_mode_hz)]
-            for i, j, r in zip(ids, k, sel.reason))
+    rows = (
+        [
+            i,
+            str(cand["ids"][j]),
+            r,
+            "fallback" if model is None else "gp",
+            0 if model is None else model[0].n_train,
+            float_repr(np.exp(mean[j, 0])),
+            float_repr(np.exp(mean[j, 1])),
+            float_repr(std[j, 0]),
+            float_repr(std[j, 1]),
+            float_repr(fs.first_mode_hz),
+        ]
+        for i, j, r in zip(ids, k, sel.reason)
+    )
     write_csv(predictions, PREDICTION_HEADER, rows)
     write_log(log, line)
 
 
 # -- evaluation ----------------------------------------------------------------------
 
+
 def evaluator_from(evaluation: dict):
     """The evaluator that ``StudySettings.evaluation()`` describes."""
     if evaluation["evaluator"] == "surrogate":
-        return SurrogateEvaluator(MotionParams(**evaluation["motion"]), PendulumParams(**evaluation["pendulum"]),
-                                  evaluation["t_r"])
+        return SurrogateEvaluator(
+            MotionParams(**evaluation["motion"]), PendulumParams(**evaluation["pendulum"]), evaluation["t_r"]
+        )
     return CFDEvaluator(CFDSettings.from_dict(evaluation["cfd"]))
 
 
@@ -273,8 +367,14 @@ def over_the_drive(evaluation: dict, curve: Curve) -> Result | None:
     if not broken:
         return None
     units = "m" if evaluation["evaluator"] == "cfd" else "rad"
-    return Result(Status.INVALID, np.nan, np.nan, units, message="over the drive limits: " + "; ".join(broken),
-                  info={"evaluator": evaluation["evaluator"]})
+    return Result(
+        Status.INVALID,
+        np.nan,
+        np.nan,
+        units,
+        message="over the drive limits: " + "; ".join(broken),
+        info={"evaluator": evaluation["evaluator"]},
+    )
 
 
 def evaluate_batch(evaluation: dict, curves: list[Curve]) -> list[Result]:
@@ -283,11 +383,14 @@ def evaluate_batch(evaluation: dict, curves: list[Curve]) -> list[Result]:
     points = [OperatingPoint(**p) for p in evaluation.get("envelope") or []]
     if not points:
         return evaluator_from(evaluation).evaluate(curves)
-    return WorstCaseEvaluator(points, [evaluator_from(point_evaluation(evaluation, p)) for p in points]).evaluate(curves)
+    return WorstCaseEvaluator(points, [evaluator_from(point_evaluation(evaluation, p)) for p in points]).evaluate(
+        curves
+    )
 
 
 def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:
-    """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``: ``StudySettings.evaluation()``.
+    """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``:
+    ``StudySettings.evaluation()``.
     Curves over the drive limits are not evaluated (``over_the_drive``)."""
     pop = read_population(population_npz)
     curves = [Curve(s, str(i)) for i, s in zip(pop["ids"], pop["samples"])]
@@ -298,7 +401,10 @@ def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:
             results[k] = r
     write_csv(out_csv, VERDICT_HEADER, (verdict_row(i, r) for i, r in zip(pop["ids"], results)))
     counts = {s: sum(r.status == s for r in results) for s in sorted({r.status for r in results})}
-    write_log(log, f"{len(results)} evaluations ({evaluation['evaluator']}): " + ", ".join(f"{n} {s}" for s, n in counts.items()))
+    write_log(
+        log,
+        f"{len(results)} evaluations ({evaluation['evaluator']}): " + ", ".join(f"{n} {s}" for s, n in counts.items()),
+    )
 
 
 def known_results(verdicts_csvs) -> np.ndarray:
@@ -352,10 +458,13 @@ def evaluate_envelope(evaluation: dict, curve: Curve, case_dir: Path, known: np.
         result.status = Status.STOPPED
     # a point not run saves about one whole run: the mean of the points run, each scaled to its cycle
     full = float(np.mean([(r.info.get("steps") or {}).get("log.interFoam", 0.0) + r.info["saved_s"] for r in results]))
-    result.info["points"] += [{**p.as_dict(), "status": "not run", "H1": None, "H2": None, "saved_s": round(full, 3)}
-                              for p in skipped]
+    result.info["points"] += [
+        {**p.as_dict(), "status": "not run", "H1": None, "H2": None, "saved_s": round(full, 3)} for p in skipped
+    ]
     order = [OperatingPoint(**p) for p in evaluation["envelope"]]  # the envelope's order, as the model reads it
-    result.info["points"].sort(key=lambda q: order.index(OperatingPoint(q["t_f_scale"], q["rest_level"], q.get("bottle"))))
+    result.info["points"].sort(
+        key=lambda q: order.index(OperatingPoint(q["t_f_scale"], q["rest_level"], q.get("bottle")))
+    )
     return result
 
 
@@ -387,9 +496,20 @@ def gather_step(result_jsons, out_csv, log=None) -> None:
 
 # -- survival ------------------------------------------------------------------------
 
+
 def survive_step(
-    generation: int, breeding: Breeding, evaluation: dict, budget: int, population, verdicts, previous, predictions,
-    survivors, survivors_csv, summary, log=None
+    generation: int,
+    breeding: Breeding,
+    evaluation: dict,
+    budget: int,
+    population,
+    verdicts,
+    previous,
+    predictions,
+    survivors,
+    survivors_csv,
+    summary,
+    log=None,
 ) -> dict:
     """NSGA-II survival over the previous survivors and this generation; reports the progress line.
 
@@ -428,13 +548,49 @@ def survive_step(
     Fs, Gs, stopped_s = F[idx], G[idx], stopped[idx]
     feasible = constraint_violation(Gs) <= 0
     measured = feasible & ~stopped_s  # a stopped run's bounds are never a best value or on the front
-    save_npz(survivors, ids=all_ids[idx], samples=samples[idx], F=Fs, G=Gs, stopped=stopped_s, rank=rank,
-             crowding=crowding, hv_ref=ref, evaluations=evaluations, **cost)
-    write_csv(survivors_csv, ["id", "H1", "H2", "min_V_violation", "end_A_violation", "failed", "drive_violation", "stopped",
-                              "rank", "crowding"],
-              ([i, float_repr(f[0]), float_repr(f[1]), float_repr(max(g[0], 0.0)), float_repr(max(g[1], 0.0)), int(g[2] > 0),
-                float_repr(max(g[3], 0.0)), int(st), r, float_repr(c)]
-               for i, f, g, st, r, c in zip(all_ids[idx], Fs, Gs, stopped_s, rank, crowding)))
+    save_npz(
+        survivors,
+        ids=all_ids[idx],
+        samples=samples[idx],
+        F=Fs,
+        G=Gs,
+        stopped=stopped_s,
+        rank=rank,
+        crowding=crowding,
+        hv_ref=ref,
+        evaluations=evaluations,
+        **cost,
+    )
+    write_csv(
+        survivors_csv,
+        [
+            "id",
+            "H1",
+            "H2",
+            "min_V_violation",
+            "end_A_violation",
+            "failed",
+            "drive_violation",
+            "stopped",
+            "rank",
+            "crowding",
+        ],
+        (
+            [
+                i,
+                float_repr(f[0]),
+                float_repr(f[1]),
+                float_repr(max(g[0], 0.0)),
+                float_repr(max(g[1], 0.0)),
+                int(g[2] > 0),
+                float_repr(max(g[3], 0.0)),
+                int(st),
+                r,
+                float_repr(c),
+            ]
+            for i, f, g, st, r, c in zip(all_ids[idx], Fs, Gs, stopped_s, rank, crowding)
+        ),
+    )
     record = {
         "generation": generation,
         "evaluations": evaluations,
@@ -463,12 +619,20 @@ def solver_cost(results: list[Result], t_c: float) -> dict:
     timed = [r for r in results if "solver_s" in r.info]
     if not timed:
         return {}
-    saved = sum(sum(p.get("saved_s", 0.0) for p in r.info["points"]) if "points" in r.info else
-                _scaled_to_cycle(r.info["solver_s"], r.info["solved_to_s"], t_c)
-                for r in timed if r.status in BOUNDED and (r.info.get("solved_to_s", 0) > 0 or "points" in r.info))
+    saved = sum(
+        sum(p.get("saved_s", 0.0) for p in r.info["points"])
+        if "points" in r.info
+        else _scaled_to_cycle(r.info["solver_s"], r.info["solved_to_s"], t_c)
+        for r in timed
+        if r.status in BOUNDED and (r.info.get("solved_to_s", 0) > 0 or "points" in r.info)
+    )
     runs = sum(sum(p["status"] != "not run" for p in r.info["points"]) if "points" in r.info else 1 for r in timed)
-    return {"stopped_runs": sum(r.status in BOUNDED for r in results), "solver_s": sum(r.info["solver_s"] for r in timed),
-            "solver_saved_s": saved, "cfd_runs": runs}
+    return {
+        "stopped_runs": sum(r.status in BOUNDED for r in results),
+        "solver_s": sum(r.info["solver_s"] for r in timed),
+        "solver_saved_s": saved,
+        "cfd_runs": runs,
+    }
 
 
 def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], predictions_csv) -> dict:
@@ -485,7 +649,8 @@ def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], pre
             out.update({f"model_{k}": v for k, v in accuracy(predicted, actual).items()})
     with NUMBA_LOCK:
         pend = evaluator_from({**evaluation, "evaluator": "surrogate"}).evaluate(
-            [Curve(x) for x in pop["samples"]], with_series=False)
+            [Curve(x) for x in pop["samples"]], with_series=False
+        )
     surrogate = np.array([[r.H1, r.H2] for r in pend], dtype=float)
     acc = accuracy(surrogate, actual)
     return {**out, "surrogate_rho_H1": acc["rho_H1"], "surrogate_rho_H2": acc["rho_H2"]}
@@ -496,11 +661,13 @@ def progress_line(summary: dict) -> str:
     scale, units = (1e3, "mm") if summary["units"] == "m" else (1.0, summary["units"])
 
     def f(x, k=1):
-        return "-" if x is None else f"{x * scale ** k:.4g}"
+        return "-" if x is None else f"{x * scale**k:.4g}"
 
-    line = (f"generation {summary['generation']:>3}  evaluations {summary['evaluations']:>5}/{summary['budget']}  "
-            f"best H1 {f(summary['best_H1'])} best H2 {f(summary['best_H2'])} {units}  "
-            f"hypervolume {f(summary['hypervolume'], 2)} {units}²")
+    line = (
+        f"generation {summary['generation']:>3}  evaluations {summary['evaluations']:>5}/{summary['budget']}  "
+        f"best H1 {f(summary['best_H1'])} best H2 {f(summary['best_H2'])} {units}  "
+        f"hypervolume {f(summary['hypervolume'], 2)} {units}²"
+    )
     if summary.get("solver_s") is not None:
         if summary.get("run_budget", summary["budget"]) != summary["budget"]:  # an envelope: runs per curve
             line += f"  CFD runs {summary.get('cfd_runs', 0)}/{summary['run_budget']} at most"
@@ -514,8 +681,10 @@ def progress_line(summary: dict) -> str:
 
 # -- final outputs -------------------------------------------------------------------
 
-def finalize_step(settings: StudySettings, survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_history_csv,
-                  log=None) -> None:
+
+def finalize_step(
+    settings: StudySettings, survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_history_csv, log=None
+) -> None:
     """The final non-dominated set as pareto.csv (with each curve's CSV and, for CFD, its result) and one
     curve CSV each; the history table."""
     surv = read_population(survivors_npz)
@@ -528,12 +697,38 @@ def finalize_step(settings: StudySettings, survivors_npz, summaries, out_pareto_
     for k in front:
         ident = str(surv["ids"][k])
         write_curve_csv(Curve(surv["samples"][k], ident), out_dir / f"{ident}.csv")
-        rows.append([ident, float_repr(surv["F"][k, 0]), float_repr(surv["F"][k, 1]), f"pareto/{ident}.csv",
-                     result_json(ident) if settings.evaluator == "cfd" else ""])
+        rows.append(
+            [
+                ident,
+                float_repr(surv["F"][k, 0]),
+                float_repr(surv["F"][k, 1]),
+                f"pareto/{ident}.csv",
+                result_json(ident) if settings.evaluator == "cfd" else "",
+            ]
+        )
     write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv", "result_json"], rows)
     history = [json.loads(Path(p).read_text()) for p in summaries]
-    keys = ["generation", "evaluations", "budget", "best_H1", "best_H2", "hypervolume", "feasible_survivors",
-            "failed_this_generation", "stopped_runs", "cfd_runs", "solver_s", "solver_saved_s", "units", "model_rho_H1", "model_rho_H2", "model_rel_err_H1", "model_rel_err_H2",
-            "surrogate_rho_H1", "surrogate_rho_H2", "model_f1_Hz"]
+    keys = [
+        "generation",
+        "evaluations",
+        "budget",
+        "best_H1",
+        "best_H2",
+        "hypervolume",
+        "feasible_survivors",
+        "failed_this_generation",
+        "stopped_runs",
+        "cfd_runs",
+        "solver_s",
+        "solver_saved_s",
+        "units",
+        "model_rho_H1",
+        "model_rho_H2",
+        "model_rel_err_H1",
+        "model_rel_err_H2",
+        "surrogate_rho_H1",
+        "surrogate_rho_H2",
+        "model_f1_Hz",
+    ]
     write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
     write_log(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)

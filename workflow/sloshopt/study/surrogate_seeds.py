@@ -26,17 +26,17 @@ import numpy as np
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.optimize import minimize
 
-from .confirm import spread_along_front
-from .envelope import WorstCaseEvaluator
-from .speedup import shifted_motion
 from ..curves.curve import Curve, write_curve_csv
 from ..evaluators.surrogate import SurrogateEvaluator
-from ..physics.modal import mode_omega
-from ..physics.motion import MotionParams
 from ..optimize.drive import DriveLimits
 from ..optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
+from ..physics.modal import mode_omega
+from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
+from .confirm import spread_along_front
+from .envelope import WorstCaseEvaluator
 from .records import load_seeds, save_npz, write_csv, write_log
+from .speedup import shifted_motion
 
 __all__ = ["SurrogateSeeding", "tuned_pendulum", "surrogate_front", "seeds_step"]
 
@@ -45,8 +45,9 @@ def tuned_pendulum(wavenumber: float, depth: float, pendulum: PendulumParams) ->
     """``pendulum`` with its length set to g / omega_1^2 of the liquid's first mode (``wavenumber`` k in 1/m,
     e.g. ``BottleGeometry.mode_wavenumber``; ``depth`` in m): l = 1 / (k tanh(k depth))."""
     omega1 = float(mode_omega(wavenumber, depth, pendulum.g))
-    return PendulumParams(l=pendulum.g / omega1**2, g=pendulum.g, c_m=pendulum.c_m, reading=pendulum.reading,
-                          step=pendulum.step)
+    return PendulumParams(
+        l=pendulum.g / omega1**2, g=pendulum.g, c_m=pendulum.c_m, reading=pendulum.reading, step=pendulum.step
+    )
 
 
 @dataclass(frozen=True)
@@ -84,9 +85,13 @@ def surrogate_front(s: SurrogateSeeding, seeds: np.ndarray):
     study too, so its feasible front keeps them.
     """
     problem = CurveProblem(s.evaluator(), seeds.shape[-1], s.drive)
-    algorithm = NSGA2(pop_size=s.population, sampling=SeedSampling(seeds, s.sigma_c, s.sigma_m),
-                      crossover=CurveCrossover(s.sigma_c), mutation=CurveMutation(seeds, s.sigma_m),
-                      eliminate_duplicates=False)
+    algorithm = NSGA2(
+        pop_size=s.population,
+        sampling=SeedSampling(seeds, s.sigma_c, s.sigma_m),
+        crossover=CurveCrossover(s.sigma_c),
+        mutation=CurveMutation(seeds, s.sigma_m),
+        eliminate_duplicates=False,
+    )
     res = minimize(problem, algorithm, ("n_gen", s.generations), seed=s.seed, verbose=False)
     pop = res.pop
     return to_samples(pop.get("X")), pop.get("F"), pop.get("G"), pop.get("rank").astype(int)
@@ -103,15 +108,26 @@ def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv
     for out in (out_npz, out_csv):
         Path(out).parent.mkdir(parents=True, exist_ok=True)
     save_npz(out_npz, names=np.array(names), samples=samples[rows], F=F[rows])
-    write_csv(out_csv, ["name", "pendulum_H1_rad", "pendulum_H2_rad"],
-               ([n, repr(float(f[0])), repr(float(f[1]))] for n, f in zip(names, F[rows])))
+    write_csv(
+        out_csv,
+        ["name", "pendulum_H1_rad", "pendulum_H2_rad"],
+        ([n, repr(float(f[0])), repr(float(f[1]))] for n, f in zip(names, F[rows])),
+    )
     Path(out_curves).mkdir(parents=True, exist_ok=True)
     for name, x in zip(names, samples[rows]):
         write_curve_csv(Curve(x, name), Path(out_curves) / f"{name}.csv")
-    where = (f", worst case over {len(s.points)} points (pendulum l = "
-             + ", ".join(f"{1e3 * pend.l:.2f}" for _, pend in s.points) + " mm)" if s.points else "")
+    where = (
+        f", worst case over {len(s.points)} points (pendulum l = "
+        + ", ".join(f"{1e3 * pend.l:.2f}" for _, pend in s.points)
+        + " mm)"
+        if s.points
+        else ""
+    )
     hz = np.sqrt(s.pendulum.g / s.pendulum.l) / (2 * np.pi)
-    write_log(log, f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
-                 f"(the bottle's first mode along the motion, {hz:.2f} Hz), "
-                 f"c/m = {s.pendulum.c_m:g} 1/s{where}; {len(rows)} seeds from its front: "
-                 + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} rad)" for n, f in zip(names, F[rows])))
+    write_log(
+        log,
+        f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
+        f"(the bottle's first mode along the motion, {hz:.2f} Hz), "
+        f"c/m = {s.pendulum.c_m:g} 1/s{where}; {len(rows)} seeds from its front: "
+        + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} rad)" for n, f in zip(names, F[rows])),
+    )

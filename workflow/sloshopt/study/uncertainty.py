@@ -32,8 +32,9 @@ class StepEstimate:
     u: float
 
 
-def extrapolate(coarse: float, fine: float, ratio: float, order: float = 1.0,
-                safety: float = ASSUMED_ORDER_SAFETY) -> StepEstimate:
+def extrapolate(
+    coarse: float, fine: float, ratio: float, order: float = 1.0, safety: float = ASSUMED_ORDER_SAFETY
+) -> StepEstimate:
     """The zero-step estimate from ``coarse`` at a step ``ratio`` (> 1) times the step of ``fine``,
     for a scheme of ``order`` (> 0)."""
     if not ratio > 1 or not order > 0:
