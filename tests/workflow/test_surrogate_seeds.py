@@ -32,7 +32,7 @@ def test_the_default_cfd_study_seeds_from_the_bottle_tuned_surrogate():
     seeding = s.surrogate_seeding()
     assert seeding.count == 4 and s.population >= 16 + seeding.count
     assert seeding.pendulum.l == pytest.approx(0.01428, abs=5e-5)  # 4.17 Hz, the default bottle's first mode
-    assert s.loop_budget == s.population + (s.generations - 1) * s.screening["evaluations"] <= 150
+    assert s.loop_budget == s.population + (s.generations - 1) * s.screening.evaluations <= 150
 
 
 def test_a_surface_bottle_seeds_from_the_pendulum_of_its_mode_along_the_motion(tmp_path):

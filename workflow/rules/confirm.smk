@@ -29,7 +29,7 @@ if SETTINGS.confirming:
 
     # The confirmation runs: at the mesh's own time step ("eval") and, with confirm.step_ratio > 1,
     # again at that step divided by the ratio ("refined"), for the step's error (study.uncertainty).
-    CONFIRM_RUNS = {"eval": SETTINGS.evaluation(SETTINGS.confirm["mesh"], drive=False)}  # the modified sine runs whatever the limits
+    CONFIRM_RUNS = {"eval": SETTINGS.evaluation(SETTINGS.confirm.mesh, drive=False)}  # the modified sine runs whatever the limits
     if SETTINGS.refines_step:
         CONFIRM_RUNS["refined"] = SETTINGS.evaluation(SETTINGS.refined_mesh(), drive=False)
 
@@ -46,10 +46,10 @@ if SETTINGS.confirming:
                 f"{CONFIRM}/{run_name}/{{ident}}.log",
             params:
                 evaluation=run_evaluation,
-            threads: RES["threads"]
+            threads: RES.threads
             resources:
                 **CFD_RESOURCES,
-                runtime=lambda wildcards, attempt: RES["runtime"] if attempt <= CFD_ATTEMPTS else min(RES["runtime"], 5),
+                runtime=lambda wildcards, attempt: RES.runtime if attempt <= CFD_ATTEMPTS else min(RES.runtime, 5),
                 attempt=lambda wildcards, attempt: attempt,
             retries: CFD_ATTEMPTS
             script:
@@ -59,7 +59,7 @@ if SETTINGS.confirming:
             name:
                 "confirm_gather" if run_name == "eval" else f"confirm_gather_{run_name}"
             input:
-                [f"{CONFIRM}/{run_name}/{i}.json" for i in confirmation.slot_ids(SETTINGS.confirm["count"])],
+                [f"{CONFIRM}/{run_name}/{i}.json" for i in confirmation.slot_ids(SETTINGS.confirm.count)],
             output:
                 verdicts=f"{CONFIRM}/verdicts.csv" if run_name == "eval" else f"{CONFIRM}/{run_name}_verdicts.csv",
             log:

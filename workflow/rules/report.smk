@@ -189,7 +189,7 @@ if SETTINGS.evaluator == "cfd" and SETTINGS.render:
             frames=report(f"{REPORT}/liquid_frames_optimum.png", caption="../report/liquid.rst", category="Figures"),
             runs=directory(f"{REPORT}/liquid"),
         params:
-            evaluation=SETTINGS.evaluation(SETTINGS.confirm["mesh"] if SETTINGS.confirming else None),
+            evaluation=SETTINGS.evaluation(SETTINGS.confirm.mesh if SETTINGS.confirming else None),
         log:
             f"{REPORT}/logs/liquid.log",
         localrule: True
@@ -213,7 +213,7 @@ if SETTINGS.reports_speedup:
             runs=directory(f"{REPORT}/speedup"),
         params:
             evaluation=SETTINGS.speedup_evaluation(),
-            tolerance=SETTINGS.speedup["tolerance"],
+            tolerance=SETTINGS.speedup.tolerance,
         threads: 2
         log:
             f"{REPORT}/logs/speedup.log",

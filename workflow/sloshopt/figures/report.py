@@ -174,7 +174,7 @@ def standards_step(
             (opt["H1"], opt["H2"]),
             "",
             opt_curve,
-            f"Pareto set, rule {opt['rule']}, confirmed on mesh {settings.confirm['mesh']}"
+            f"Pareto set, rule {opt['rule']}, confirmed on mesh {settings.confirm.mesh}"
             + (", extrapolated to zero step" if zero else "")
             + "; its ratios are to the modified sine confirmed there "
             f"(H1 {_fnum(float(ms[h1]))}, H2 {_fnum(float(ms[h2]))} {units})",
@@ -404,8 +404,8 @@ def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) 
     opt = json.loads(Path(optimum_json).read_text())
     data = plot_confirmation(
         _read_csv(confirmed_csv),
-        str(settings.cfd.get("mesh", "study")),
-        settings.confirm["mesh"],
+        str(settings.cfd.mesh or "study"),
+        settings.confirm.mesh,
         out_png,
         optimum=opt.get("slot") or None,
     )

@@ -67,6 +67,14 @@ class OptimumRule:
     H1_bound: float | None = None
     H1_margin: float = DEFAULT_H1_MARGIN
 
+    def as_dict(self) -> dict:
+        """The ``optimum`` section of this rule (``check_optimum_config`` gives the rule back)."""
+        return {
+            "rule": self.rule,
+            "H1_margin": self.H1_margin,
+            **({} if self.H1_bound is None else {"H1_bound": self.H1_bound}),
+        }
+
     @property
     def needs_reference(self) -> bool:
         """Whether the rule measures H1 against the modified sine's."""
@@ -81,8 +89,10 @@ class OptimumRule:
         return None
 
 
-def check_optimum_config(optimum: dict) -> OptimumRule:
-    """The checked rule of a config ``optimum`` section, or OptimumError naming the field."""
+def check_optimum_config(optimum: dict | OptimumRule) -> OptimumRule:
+    """The checked rule of a config ``optimum`` section (or of a rule), or OptimumError naming the field."""
+    if isinstance(optimum, OptimumRule):
+        optimum = optimum.as_dict()
     rule = optimum.get("rule", "knee")
     if rule not in RULES:
         raise OptimumError(f"config field 'optimum.rule': got {rule!r}, allowed: one of {', '.join(RULES)}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import jsonschema
@@ -16,10 +16,20 @@ from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry
 from ..foam.mesh import preset
 from ..optimize.drive import LIMITS, DriveLimits
 from ..optimize.features import FeatureSettings
+from ..optimize.optimum import OptimumError, OptimumRule, check_optimum_config
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
 from .envelope import drive_at_fastest, operating_points, point_evaluation, point_feature_settings
 from .records import load_seeds
+from .settings import (
+    CFDSection,
+    ConfirmSettings,
+    EnvelopeSettings,
+    ResourceSettings,
+    ScreeningSettings,
+    SpeedupSettings,
+    SurrogateSeedSettings,
+)
 from .surrogate_seeds import SurrogateSeeding, tuned_pendulum
 
 __all__ = ["ConfigError", "SCHEMA_PATH", "validate_config", "Breeding", "StudySettings", "step_rng"]
@@ -212,30 +222,43 @@ class StudySettings:
     motion: MotionParams
     pendulum: PendulumParams
     extra_seeds: tuple[str, ...] = ()
-    cfd: dict = field(default_factory=dict)
-    resources: dict = field(default_factory=dict)
-    optimum: dict = field(default_factory=dict)
+    cfd: CFDSection = CFDSection()
+    resources: ResourceSettings = ResourceSettings()
+    optimum: OptimumRule = OptimumRule()
     mode: str = "plain"
     render: bool = True
-    screening: dict = field(default_factory=dict)
-    confirm: dict = field(default_factory=dict)
-    surrogate_seeds: dict = field(default_factory=dict)
+    screening: ScreeningSettings = ScreeningSettings()
+    confirm: ConfirmSettings = ConfirmSettings()
+    surrogate_seeds: SurrogateSeedSettings = SurrogateSeedSettings()
     drive: DriveLimits = DriveLimits()  # at the fastest point of the envelope (``envelope.drive_at_fastest``)
     early_stop: bool = True
     envelope: tuple = ()  # the operating points (``envelope.OperatingPoint``); empty: the design point alone
-    envelope_bottles: dict = field(default_factory=dict)  # name -> geometry config data (``envelope.bottles``)
+    envelope_settings: EnvelopeSettings = EnvelopeSettings()  # the config's ``envelope`` section
     drive_config: DriveLimits = DriveLimits()  # the config's limits, at the design t_f
-    speedup: dict = field(default_factory=lambda: {"mesh": "none"})
+    speedup: SpeedupSettings = SpeedupSettings(mesh="none")
 
     @property
     def stops_early(self) -> bool:
         """Whether the loop's CFD runs stop once earlier generations' results dominate them."""
         return self.evaluator == "cfd" and self.early_stop
 
+    @property
+    def envelope_bottles(self) -> dict:
+        """The envelope's bottles by name, as geometry config data (``envelope.bottles``; empty without)."""
+        return dict(self.envelope_settings.bottles or {})
+
     @classmethod
     def from_config(cls, config: dict) -> StudySettings:
+        """The settings of a config (validated here: ConfigError naming the first bad field)."""
         c = validate_config(config)
         drive, points = DriveLimits.from_dict(c["drive"]), operating_points(c["envelope"])
+        envelope = EnvelopeSettings.from_dict(c["envelope"])
+        try:
+            cfd, optimum = CFDSection.from_dict(c["cfd"]), check_optimum_config(c["optimum"])
+        except OptimumError as exc:
+            raise ConfigError(str(exc)) from None
+        except ValueError as exc:
+            raise ConfigError(f"config field 'cfd': {exc}") from None
         return cls(
             study=c["study"],
             evaluator=c["evaluator"],
@@ -253,19 +276,19 @@ class StudySettings:
                 l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]
             ),
             extra_seeds=tuple(c["extra_seeds"]),
-            cfd=dict(c["cfd"]),
-            resources=dict(c["resources"]),
-            optimum=dict(c["optimum"]),
+            cfd=cfd,
+            resources=ResourceSettings.from_dict(c["resources"]),
+            optimum=optimum,
             mode=c["mode"],
             render=c["render"],
-            screening=dict(c["screening"]),
-            confirm=dict(c["confirm"]),
-            surrogate_seeds=dict(c["surrogate_seeds"]),
+            screening=ScreeningSettings.from_dict(c["screening"]),
+            confirm=ConfirmSettings.from_dict(c["confirm"]),
+            surrogate_seeds=SurrogateSeedSettings.from_dict(c["surrogate_seeds"]),
             drive=drive_at_fastest(drive, points),
             early_stop=c["early_stop"],
-            speedup=dict(c["speedup"]),
-            envelope=tuple(points) if any(c["envelope"].get(k) for k in ("t_f_scale", "bottles", "rest_level")) else (),
-            envelope_bottles=dict(c["envelope"].get("bottles") or {}),
+            speedup=SpeedupSettings.from_dict(c["speedup"]),
+            envelope=tuple(points) if envelope.active else (),
+            envelope_settings=envelope,
             drive_config=drive,
         )
 
@@ -276,15 +299,14 @@ class StudySettings:
         ranks per run (``resources.threads``) and, unless ``cfd.wall_limit_s`` is
         set, a wall limit of 90 % of ``resources.runtime`` come from the study.
         """
-        res = self.resources
         data = {
             "mesh": "study",
-            "wall_limit_s": 0.9 * 60 * res["runtime"],
-            **self.cfd,
+            "wall_limit_s": self.resources.wall_limit_s,
+            **self.cfd.as_dict(),
             **({"mesh": mesh} if mesh else {}),
             "motion": self.motion,
             "t_r": self.t_r,
-            "threads": res["threads"],
+            "threads": self.resources.threads,
         }
         return CFDSettings.from_dict(data)
 
@@ -323,7 +345,7 @@ class StudySettings:
         if self.evaluator == "cfd":
             for mesh, field_name in (
                 (None, "cfd"),
-                (self.confirm["mesh"] if self.confirming else None, "confirm.mesh"),
+                (self.confirm.mesh if self.confirming else None, "confirm.mesh"),
             ):
                 try:
                     self.cfd_settings(mesh)
@@ -346,7 +368,7 @@ class StudySettings:
             except ValueError as exc:
                 raise ConfigError(f"config field 'envelope.bottles.{name}': {exc}") from None
         levels = [h for h in dict.fromkeys(p.rest_level for p in self.envelope) if h is not None]
-        for mesh in dict.fromkeys([None, self.confirm["mesh"] if self.confirming else None]):
+        for mesh in dict.fromkeys([None, self.confirm.mesh if self.confirming else None]):
             evaluation = self.evaluation(mesh, drive=False)
             for p in self.envelope:
                 try:
@@ -358,7 +380,7 @@ class StudySettings:
                         else f"envelope.bottles.{p.bottle}'"
                     )
                     raise ConfigError(
-                        f"config field '{where} (at {p.label}, mesh {mesh or self.cfd.get('mesh', 'study')}): {exc}"
+                        f"config field '{where} (at {p.label}, mesh {mesh or self.cfd.mesh or 'study'}): {exc}"
                     ) from None
 
     def summary_line(self) -> str:
@@ -374,9 +396,9 @@ class StudySettings:
         )
         if self.confirming:
             runs = self.confirm_budget * max(len(self.envelope), 1)
-            line += f" + {runs} confirmation runs on mesh {self.confirm['mesh']}"
+            line += f" + {runs} confirmation runs on mesh {self.confirm.mesh}"
             if self.refines_step:
-                line += f" (each curve at its step and at 1/{self.confirm['step_ratio']:g} of it)"
+                line += f" (each curve at its step and at 1/{self.confirm.step_ratio:g} of it)"
         if self.envelope:
             labels = ", ".join(p.label for p in self.envelope)
             line += f"; worst case over {len(self.envelope)} operating points ({labels})"
@@ -391,7 +413,7 @@ class StudySettings:
         if self.reports_speedup and self.evaluator == "cfd":
             mesh = self.speedup_evaluation()["cfd"]["mesh"]["name"]
             line += (
-                f"; the report's speed-up: a search to {self.speedup['tolerance']:g} x t_f, about "
+                f"; the report's speed-up: a search to {self.speedup.tolerance:g} x t_f, about "
                 f"{2 * SPEEDUP_TYPICAL_PROBES} runs on mesh {mesh}"
             )
         return line
@@ -399,22 +421,22 @@ class StudySettings:
     @property
     def reports_speedup(self) -> bool:
         """Whether the report searches the optimum's speed-up against the modified sine (``speedup.mesh``)."""
-        return self.speedup.get("mesh", "none") != "none"
+        return self.speedup.active
 
     def speedup_evaluation(self) -> dict:
         """The evaluation of the speed-up search's runs (``evaluation()`` on ``speedup.mesh``, no drive limits:
         the modified sine runs whatever they are)."""
-        mesh = self.speedup["mesh"]
+        mesh = self.speedup.mesh
         return self.evaluation(None if mesh == "loop" or self.evaluator != "cfd" else mesh, drive=False)
 
     def generation_size(self, generation: int) -> int:
         """Evaluations of one generation: the population at first, then ``screening.evaluations`` when screened."""
-        return self.population if generation == 0 or self.mode == "plain" else self.screening["evaluations"]
+        return self.population if generation == 0 or self.mode == "plain" else self.screening.evaluations
 
     @property
     def confirming(self) -> bool:
         """Whether the final Pareto set is re-evaluated on the ``confirm.mesh`` (CFD studies only)."""
-        return self.evaluator == "cfd" and self.confirm.get("mesh", "none") != "none"
+        return self.evaluator == "cfd" and self.confirm.mesh != "none"
 
     @property
     def loop_budget(self) -> int:
@@ -425,21 +447,21 @@ class StudySettings:
     def confirm_budget(self) -> int:
         """Confirmation runs: ``confirm.count`` Pareto curves plus the modified sine, twice when the step is
         refined (0 without confirmation)."""
-        return (self.confirm["count"] + 1) * (2 if self.refines_step else 1) if self.confirming else 0
+        return (self.confirm.count + 1) * (2 if self.refines_step else 1) if self.confirming else 0
 
     @property
     def refines_step(self) -> bool:
         """Whether each confirmed curve runs again at a smaller time step (``confirm.step_ratio`` > 1)."""
-        return self.confirming and self.confirm.get("step_ratio", 1) > 1
+        return self.confirming and self.confirm.step_ratio > 1
 
     def refined_mesh(self) -> dict:
         """The confirmation mesh with its time-step cap (``MeshPreset.time_step_cap``, on each bottle) divided
         by ``confirm.step_ratio``, as a ``MeshPreset``'s fields."""
-        return asdict(preset(self.confirm["mesh"]).with_step_divided(self.confirm["step_ratio"]))
+        return asdict(preset(self.confirm.mesh).with_step_divided(self.confirm.step_ratio))
 
     def bottle(self):
         """The bottle of the ``cfd`` section (``foam.geometry.BottleGeometry``; the default bottle if none is given)."""
-        data = self.cfd.get("geometry")
+        data = self.cfd.geometry
         return BottleGeometry.from_dict(data) if isinstance(data, dict) else DEFAULT_BOTTLE
 
     def feature_settings(self):
@@ -450,7 +472,7 @@ class StudySettings:
             float(bottle.radius(bottle.rest_level)),
             bottle.rest_level,
             self.t_r,
-            self.screening["zeta"],
+            self.screening.zeta,
             self.pendulum.g,
         )
 
@@ -464,7 +486,7 @@ class StudySettings:
         its pendulum retuned to the bottle's liquid (and under an envelope to each point's bottle and fill);
         None when ``surrogate_seeds.count`` is 0 or the study's evaluator is the surrogate itself."""
         s = self.surrogate_seeds
-        if not s.get("count") or self.evaluator != "cfd":
+        if not s.count or self.evaluator != "cfd":
             return None
         bottle, bottles = self.bottle(), self.bottles()
         pendulum = tuned_pendulum(bottle.mode_wavenumber(bottle.rest_level), bottle.rest_level, self.pendulum)
@@ -473,9 +495,9 @@ class StudySettings:
             b = bottle if p.bottle is None else bottles[p.bottle]
             points.append((p, tuned_pendulum(b.mode_wavenumber(f.depth), f.depth, self.pendulum)))
         return SurrogateSeeding(
-            s["count"],
-            s["generations"],
-            s["population"],
+            s.count,
+            s.generations,
+            s.population,
             self.seed,
             self.sigma_c,
             self.sigma_m,
@@ -491,7 +513,7 @@ class StudySettings:
         return Breeding(
             self.seed,
             self.population,
-            self.screening["pool"] if self.mode == "screened" else None,
+            self.screening.pool if self.mode == "screened" else None,
             self.sigma_c,
             self.sigma_m,
             self.redraws,

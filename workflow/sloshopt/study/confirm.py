@@ -101,10 +101,10 @@ def select_step(
     except ValueError:
         must = None
     rows = spread_along_front(
-        F, G, rank, settings.confirm["count"], must, rule.bound(ms_H1) if rule.needs_reference else None
+        F, G, rank, settings.confirm.count, must, rule.bound(ms_H1) if rule.needs_reference else None
     )
     names, seeds = read_seeds(seeds_npz)
-    ids = slot_ids(settings.confirm["count"])[: len(rows)] + [REFERENCE]
+    ids = slot_ids(settings.confirm.count)[: len(rows)] + [REFERENCE]
     samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
     sources = [str(surv["ids"][k]) for k in rows] + [ms_id or REFERENCE]
     loop_F = np.vstack(
@@ -117,7 +117,7 @@ def select_step(
     if log is not None:
         Path(log).write_text(
             f"confirming {len(rows)} of {len(front)} Pareto curves and {REFERENCE} "
-            f"on mesh {settings.confirm['mesh']}: {', '.join(sources)}\n"
+            f"on mesh {settings.confirm.mesh}: {', '.join(sources)}\n"
         )
 
 
@@ -147,7 +147,7 @@ def _step_columns(settings, shipped, refined) -> list[str]:
     """H1/H2 refined, extrapolated and their GCI for one slot (empty strings where not both measured)."""
     if refined is None or shipped.status not in MEASURED or refined.status not in MEASURED:
         return [""] * 6
-    r, p = settings.confirm["step_ratio"], settings.confirm["step_order"]
+    r, p = settings.confirm.step_ratio, settings.confirm.step_order
     e1, e2 = extrapolate(shipped.H1, refined.H1, r, p), extrapolate(shipped.H2, refined.H2, r, p)
     return [float_repr(v) for v in (refined.H1, refined.H2, e1.extrapolated, e2.extrapolated, e1.u, e2.u)]
 

@@ -191,11 +191,11 @@ def fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
     ``screening.min_results`` usable results, or when the fit fails.
     """
     cylinder = f"fitted-pendulum features at the cylinder's first mode {fs.cylinder_mode_hz:.3f} Hz"
-    if not screening["fit_frequency"]:
+    if not screening.fit_frequency:
         return fs, cylinder + " (screening.fit_frequency is off)"
     usable = int(np.isfinite(F).all(axis=1).sum())
-    if usable < screening["min_results"]:
-        return fs, cylinder + f" ({usable} usable results < screening.min_results = {screening['min_results']})"
+    if usable < screening.min_results:
+        return fs, cylinder + f" ({usable} usable results < screening.min_results = {screening.min_results})"
     try:
         fit = fit_frequency(samples, F, fs)
     except ValueError as exc:
@@ -282,10 +282,10 @@ def screen_step(
         eligible = np.isfinite(X_pool).all(axis=1)
     rng = b.rng(generation, STEP_SCREEN)
     usable = int((np.isfinite(X_train).all(axis=1) & np.isfinite(train_F).all(axis=1)).sum())
-    n, n_explore = sc["evaluations"], int(round(sc["explore"] * sc["evaluations"]))
+    n, n_explore = sc.evaluations, sc.explore_count
     model, why = None, ""
-    if usable < sc["min_results"]:
-        why = f"{usable} usable results < screening.min_results = {sc['min_results']}"
+    if usable < sc.min_results:
+        why = f"{usable} usable results < screening.min_results = {sc.min_results}"
     else:
         try:
             model = [fit_model(X_v, F_v, b.seed + generation) for X_v, F_v in zip(X_trains, F_views)]
@@ -305,7 +305,7 @@ def screen_step(
         surv = read_population(survivors)
         bound, focus_line = _focus_bound(optimum, populations[0], verdicts[0])
         sel = select_by_model(
-            mean, std, train_F, surv["hv_ref"], n, n_explore, sc["kappa"], eligible, rng, bound, sc["focus"]
+            mean, std, train_F, surv["hv_ref"], n, n_explore, sc.kappa, eligible, rng, bound, sc.focus
         )
         focus_line = (
             f" + {sel.reason.count('focus')} focus ({focus_line})"
