@@ -110,5 +110,5 @@ def test_a_cfd_candidate_over_a_limit_gets_no_run(tmp_path):
 
 def test_the_confirmation_runs_whatever_the_limits():
     s = StudySettings.from_config({"evaluator": "cfd", "drive": {"max_abs_A": 5.0}})
-    assert s.evaluation()["drive"] == {"max_abs_A": 5.0}
-    assert s.evaluation("study", drive=False)["drive"] == {}
+    assert s.evaluation().drive.as_dict() == {"max_abs_A": 5.0}
+    assert s.evaluation("study", drive=False).drive.as_dict() == {}

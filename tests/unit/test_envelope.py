@@ -7,14 +7,13 @@ import pytest
 from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.evaluators.base import Result, Status
-from sloshopt.evaluators.cfd import CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, PRESETS
 from sloshopt.foam.geometry import read_profile
 from sloshopt.optimize.drive import DriveLimits, drive_peaks, wheel_peaks
 from sloshopt.optimize.model import Prediction
 from sloshopt.physics.motion import MotionParams
 from sloshopt.study.config import SCHEMA_PATH, ConfigError, StudySettings
-from sloshopt.study.envelope import OperatingPoint, drive_at_fastest, operating_points, point_evaluation, worst_case
+from sloshopt.study.envelope import OperatingPoint, drive_at_fastest, operating_points, worst_case
 from sloshopt.study.steps import envelope_prediction, evaluate_batch
 
 SCALES = [0.9, 1.0, 1.1]
@@ -89,7 +88,7 @@ def test_study_holds_curves_to_the_fastest_points_limits():
     s = _surrogate_settings(drive={"max_abs_A": 6.91})
     assert s.drive.max_abs_A == pytest.approx(6.91 * 0.81)
     assert s.drive_config.max_abs_A == 6.91
-    assert s.breeding().drive == s.drive and s.evaluation()["drive"] == s.drive.as_dict()
+    assert s.breeding().drive == s.drive and s.evaluation().drive == s.drive
     assert "fastest point t_f x 0.9" in s.summary_line()
 
 
@@ -114,7 +113,7 @@ def test_feature_settings_follow_each_point():
     # a shallower fill in the same body: a lower first mode (tanh(kh) falls with h)
     assert fs[0].cylinder_mode_hz < fs[1].cylinder_mode_hz
     cfd = s.evaluation()
-    assert [p["rest_level"] for p in cfd["envelope"]] == [0.02, 0.03, 0.02, 0.03]
+    assert [p.rest_level for p in cfd.envelope] == [0.02, 0.03, 0.02, 0.03]
 
 
 @pytest.mark.parametrize(
@@ -174,7 +173,7 @@ def test_the_robust_config_states_its_budget():
 def test_no_lists_no_envelope():
     """The default config (an envelope section with its aggregate only) is the design point alone."""
     s = StudySettings.from_config({"evaluator": "cfd", "envelope": {"aggregate": "worst"}})
-    assert s.envelope == () and s.evaluation()["envelope"] == []
+    assert s.envelope == () and s.evaluation().envelope == ()
     assert "operating points" not in s.summary_line()
 
 
@@ -205,7 +204,7 @@ def test_each_point_runs_in_its_bottle_at_its_fill():
     s.check_inputs()
     evaluation = s.evaluation()
     for p in s.envelope:
-        cfd = CFDSettings.from_dict(point_evaluation(evaluation, p)["cfd"])
+        cfd = evaluation.at_point(p).cfd
         assert cfd.geometry.body_radius == (0.015 if p.bottle == "narrow" else DEFAULT_BOTTLE.body_radius)
         assert cfd.geometry.rest_level == p.rest_level
         assert cfd.motion.t_f == pytest.approx(p.t_f_scale * s.motion.t_f)

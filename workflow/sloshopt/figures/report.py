@@ -16,14 +16,15 @@ import numpy as np
 
 from ..curves.curve import Curve, write_curve_csv
 from ..curves.standard import STANDARD_CURVES
-from ..evaluators import CFDEvaluator, CFDSettings
+from ..evaluators import CFDEvaluator
 from ..evaluators.base import Status, read_result
 from ..foam.run import trim_case
 from ..optimize.genetics import shape_violations
 from ..optimize.model import accuracy
 from ..physics.motion import MotionParams
 from ..physics.pendulum import NUMBA_LOCK
-from ..study.envelope import OperatingPoint, point_evaluation
+from ..study.envelope import OperatingPoint
+from ..study.evaluation import Evaluation
 from ..study.records import (
     float_repr,
     read_population,
@@ -34,7 +35,7 @@ from ..study.records import (
     write_log,
 )
 from ..study.speedup import find_speedup, shifted_motion
-from ..study.steps import evaluate_batch, evaluator_from, make_evaluator
+from ..study.steps import evaluate_batch, make_evaluator
 from . import render
 from .plots import plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
 from .screening import plot_confirmation, plot_model_accuracy
@@ -418,7 +419,7 @@ def confirmation_step(settings, confirmed_csv, optimum_json, out_png, log=None) 
 
 
 def liquid_step(
-    evaluation: dict,
+    evaluation: Evaluation,
     optimum_json,
     survivors_npz,
     seeds_npz,
@@ -437,7 +438,7 @@ def liquid_step(
     ms = _modified_sine(seeds_npz)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    settings = dataclasses.replace(CFDSettings.from_dict(evaluation["cfd"]), work_dir=out_dir, **render.FIELD_SETTINGS)
+    settings = dataclasses.replace(evaluation.cfd, work_dir=out_dir, **render.FIELD_SETTINGS)
     runs = []
     for name, label, c in (("optimum", f"optimum {opt['id']}", curve), ("modified-sine", "modified sine", ms)):
         case = out_dir / f"{name}.case"
@@ -471,7 +472,7 @@ def _none_for_nan(value):
 
 
 def speedup_step(
-    evaluation: dict,
+    evaluation: Evaluation,
     tolerance: float,
     optimum_json,
     survivors_npz,
@@ -490,32 +491,34 @@ def speedup_step(
     ms = _modified_sine(seeds_npz)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    design = MotionParams(**evaluation["motion"])
+    design = evaluation.motion
     lines = []
 
     def run(c: Curve, motion: MotionParams):
         point = OperatingPoint(motion.t_f / design.t_f)
-        ev = point_evaluation(evaluation, point)
-        if ev.get("cfd") is not None:
-            ev["cfd"] = {**ev["cfd"], "work_dir": str(out_dir / f"{c.name}.{point.label}")}
-        result = evaluator_from(ev).evaluate([c])[0]
+        ev = evaluation.at_point(point)
+        if ev.cfd is not None:
+            ev = dataclasses.replace(
+                ev, cfd=dataclasses.replace(ev.cfd, work_dir=str(out_dir / f"{c.name}.{point.label}"))
+            )
+        result = ev.new_evaluator().evaluate([c])[0]
         lines.append(
             f"{c.name} at t_f = {motion.t_f:.4g} s: {result.status}, H1 {result.H1:.5g} H2 {result.H2:.5g} "
             f"{result.units}"
         )
         return result
 
-    found = find_speedup(lambda c, m, t_r: run(c, m), curve, ms, design, evaluation["t_r"], rel_tol=tolerance)
+    found = find_speedup(lambda c, m, t_r: run(c, m), curve, ms, design, evaluation.t_r, rel_tol=tolerance)
     others = sorted({p.t_f for p in found.probes} - {design.t_f})
     with ThreadPoolExecutor(max(1, threads)) as pool:
-        ms_runs = list(pool.map(lambda t: run(ms, shifted_motion(design, evaluation["t_r"], t)[0]), others))
+        ms_runs = list(pool.map(lambda t: run(ms, shifted_motion(design, evaluation.t_r, t)[0]), others))
     reference = [(design.t_f, found.reference_H1, found.reference_H2)] + [
         (t, r.H1 if r.ok else np.nan, r.H2 if r.ok else np.nan) for t, r in zip(others, ms_runs)
     ]
     out = {
         "curve": opt["id"],
         "reference": "modified-sine",
-        "mesh": (evaluation.get("cfd") or {}).get("mesh", {}).get("name"),
+        "mesh": None if evaluation.cfd is None else evaluation.cfd.mesh_preset.name,
         **found.as_dict(),
         "reference_runs": [{"t_f": t, "H1": h1, "H2": h2} for t, h1, h2 in reference],
         "runs": found.evaluations + len(others),

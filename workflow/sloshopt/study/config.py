@@ -19,7 +19,8 @@ from ..optimize.features import FeatureSettings
 from ..optimize.optimum import OptimumError, OptimumRule, check_optimum_config
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
-from .envelope import drive_at_fastest, operating_points, point_evaluation, point_feature_settings
+from .envelope import drive_at_fastest, operating_points, point_feature_settings
+from .evaluation import Evaluation
 from .records import load_seeds
 from .settings import (
     CFDSection,
@@ -310,22 +311,21 @@ class StudySettings:
         }
         return CFDSettings.from_dict(data)
 
-    def evaluation(self, mesh: str | None = None, drive: bool = True) -> dict:
-        """Everything an evaluation depends on, as plain data (a rule's ``params``; ``steps.evaluator_from``
-        builds the evaluator from it): the evaluator, t_r, motion, pendulum, the typed CFD settings and
-        the drive limits a curve must keep to be evaluated (none with ``drive=False``: the confirmation
-        runs the modified sine whatever the limits), the envelope's points and, with ``envelope.bottles``,
-        its bottles as recorded geometries (``bottles``)."""
-        return {
-            "evaluator": self.evaluator,
-            "t_r": self.t_r,
-            "motion": self.motion.as_dict(),
-            "pendulum": self.pendulum.as_dict(),
-            "cfd": self.cfd_settings(mesh).as_dict() if self.evaluator == "cfd" else None,
-            "drive": self.drive.as_dict() if drive else {},
-            "envelope": [p.as_dict() for p in self.envelope],
-            **({"bottles": {name: b.as_dict() for name, b in self.bottles().items()}} if self.envelope_bottles else {}),
-        }
+    def evaluation(self, mesh: str | dict | None = None, drive: bool = True) -> Evaluation:
+        """Everything an evaluation depends on (a rule's ``params``; ``Evaluation.new_evaluator`` builds the
+        evaluator): the evaluator, t_r, motion, pendulum, the CFD settings (on ``mesh`` if given) and the
+        drive limits a curve must keep to be evaluated (none with ``drive=False``: the confirmation runs
+        the modified sine whatever the limits), the envelope's points and bottles."""
+        return Evaluation(
+            evaluator=self.evaluator,
+            t_r=self.t_r,
+            motion=self.motion,
+            pendulum=self.pendulum,
+            cfd=self.cfd_settings(mesh) if self.evaluator == "cfd" else None,
+            drive=self.drive if drive else DriveLimits(),
+            envelope=tuple(self.envelope),
+            bottles=self.bottles(),
+        )
 
     def bottles(self) -> dict:
         """The envelope's bottles by name (``foam.geometry.BottleGeometry``; empty without ``envelope.bottles``).
@@ -372,7 +372,7 @@ class StudySettings:
             evaluation = self.evaluation(mesh, drive=False)
             for p in self.envelope:
                 try:
-                    CFDSettings.from_dict(point_evaluation(evaluation, p)["cfd"])
+                    evaluation.at_point(p)
                 except ValueError as exc:
                     where = (
                         f"envelope.rest_level.{levels.index(p.rest_level)}': got {p.rest_level!r}"
@@ -411,7 +411,7 @@ class StudySettings:
         if self.stops_early:
             line += "; early stopping on (a loop run stops once an earlier result dominates it)"
         if self.reports_speedup and self.evaluator == "cfd":
-            mesh = self.speedup_evaluation()["cfd"]["mesh"]["name"]
+            mesh = self.speedup_evaluation().cfd.mesh_preset.name
             line += (
                 f"; the report's speed-up: a search to {self.speedup.tolerance:g} x t_f, about "
                 f"{2 * SPEEDUP_TYPICAL_PROBES} runs on mesh {mesh}"

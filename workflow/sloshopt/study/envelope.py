@@ -23,13 +23,11 @@ from dataclasses import dataclass, replace
 
 from ..evaluators.base import BOUNDED, MEASURED, Result, Status
 from ..optimize.drive import DriveLimits
-from ..physics.motion import MotionParams
 from .speedup import shifted_motion
 
 __all__ = [
     "OperatingPoint",
     "operating_points",
-    "point_evaluation",
     "point_feature_settings",
     "worst_case",
     "WorstCaseEvaluator",
@@ -75,25 +73,6 @@ def operating_points(envelope: dict | None) -> list[OperatingPoint]:
         OperatingPoint(float(s), None if h is None else float(h), b)
         for s, b, h in itertools.product(scales, bottles, levels)
     ]
-
-
-def point_evaluation(evaluation: dict, point: OperatingPoint | dict) -> dict:
-    """The evaluation (``StudySettings.evaluation()``'s plain data) at one operating point: the motion
-    and t_r shifted to its index time, the CFD bottle the point's (``evaluation["bottles"][name]``),
-    filled to its rest level."""
-    p = point if isinstance(point, OperatingPoint) else OperatingPoint(**point)
-    motion, t_r = shifted_motion(
-        MotionParams(**evaluation["motion"]), evaluation["t_r"], p.t_f_scale * evaluation["motion"]["t_f"]
-    )
-    out = {**evaluation, "motion": motion.as_dict(), "t_r": t_r, "envelope": []}
-    if evaluation.get("cfd") is not None:
-        cfd = {**evaluation["cfd"], "motion": motion.as_dict(), "t_r": t_r}
-        if p.bottle is not None:
-            cfd["geometry"] = evaluation["bottles"][p.bottle]
-        if p.rest_level is not None:
-            cfd["geometry"] = {**cfd["geometry"], "rest_level": p.rest_level}
-        out["cfd"] = cfd
-    return out
 
 
 def point_feature_settings(fs, point: OperatingPoint, bottle):

@@ -15,10 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from ..curves.curve import Curve, write_curve_csv
-from ..evaluators import CFDEvaluator, CFDSettings, SurrogateEvaluator
 from ..evaluators.base import BOUNDED, Result, Status, read_result, write_result
 from ..evaluators.early_stop import front_of
-from ..optimize.drive import DriveLimits
 from ..optimize.features import FEATURE_NAMES, curve_features
 from ..optimize.frequency_fit import fit_frequency
 from ..optimize.genetics import breed, initial_population, shape_violations
@@ -27,11 +25,11 @@ from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, se
 from ..optimize.operators import objectives_and_constraints
 from ..optimize.optimum import check_optimum_config
 from ..optimize.screening import select_by_features, select_by_model
-from ..physics.motion import MotionParams
-from ..physics.pendulum import NUMBA_LOCK, PendulumParams
+from ..physics.pendulum import NUMBA_LOCK
 from .config import Breeding, StudySettings
 from .confirm import REFERENCE
-from .envelope import OperatingPoint, WorstCaseEvaluator, point_evaluation, worst_case
+from .envelope import OperatingPoint, WorstCaseEvaluator, worst_case
+from .evaluation import Evaluation
 from .records import (
     CURVE_COLUMNS,
     PREDICTION_HEADER,
@@ -64,7 +62,6 @@ __all__ = [
     "training_data",
     "fitted_mode",
     "screen_step",
-    "evaluator_from",
     "make_evaluator",
     "over_the_drive",
     "evaluate_step",
@@ -346,49 +343,37 @@ def screen_step(
 # -- evaluation ----------------------------------------------------------------------
 
 
-def evaluator_from(evaluation: dict):
-    """The evaluator that ``StudySettings.evaluation()`` describes."""
-    if evaluation["evaluator"] == "surrogate":
-        return SurrogateEvaluator(
-            MotionParams(**evaluation["motion"]), PendulumParams(**evaluation["pendulum"]), evaluation["t_r"]
-        )
-    return CFDEvaluator(CFDSettings.from_dict(evaluation["cfd"]))
-
-
 def make_evaluator(settings: StudySettings, mesh: str | None = None):
     """The study's evaluator (CFD settings: ``StudySettings.cfd_settings``, on ``mesh`` if given)."""
-    return evaluator_from(settings.evaluation(mesh))
+    return settings.evaluation(mesh).new_evaluator()
 
 
-def over_the_drive(evaluation: dict, curve: Curve) -> Result | None:
+def over_the_drive(evaluation: Evaluation, curve: Curve) -> Result | None:
     """The ``invalid`` verdict of a curve over the evaluation's drive limits (None when it keeps them):
     such a curve is never run."""
-    broken = DriveLimits.from_dict(evaluation.get("drive")).broken(curve.samples)
+    broken = evaluation.drive.broken(curve.samples)
     if not broken:
         return None
-    units = "m" if evaluation["evaluator"] == "cfd" else "rad"
     return Result(
         Status.INVALID,
         np.nan,
         np.nan,
-        units,
+        evaluation.units,
         message="over the drive limits: " + "; ".join(broken),
-        info={"evaluator": evaluation["evaluator"]},
+        info={"evaluator": evaluation.evaluator},
     )
 
 
-def evaluate_batch(evaluation: dict, curves: list[Curve]) -> list[Result]:
+def evaluate_batch(evaluation: Evaluation, curves: list[Curve]) -> list[Result]:
     """Results of ``curves`` in one batch (the surrogate's path): at the design point, or the worst case over
     the evaluation's ``envelope`` (``envelope.worst_case``), every curve at every point."""
-    points = [OperatingPoint(**p) for p in evaluation.get("envelope") or []]
+    points = evaluation.envelope
     if not points:
-        return evaluator_from(evaluation).evaluate(curves)
-    return WorstCaseEvaluator(points, [evaluator_from(point_evaluation(evaluation, p)) for p in points]).evaluate(
-        curves
-    )
+        return evaluation.new_evaluator().evaluate(curves)
+    return WorstCaseEvaluator(points, [evaluation.at_point(p).new_evaluator() for p in points]).evaluate(curves)
 
 
-def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:
+def evaluate_step(evaluation: Evaluation, population_npz, out_csv, log=None) -> None:
     """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``:
     ``StudySettings.evaluation()``.
     Curves over the drive limits are not evaluated (``over_the_drive``)."""
@@ -403,7 +388,7 @@ def evaluate_step(evaluation: dict, population_npz, out_csv, log=None) -> None:
     counts = {s: sum(r.status == s for r in results) for s in sorted({r.status for r in results})}
     write_log(
         log,
-        f"{len(results)} evaluations ({evaluation['evaluator']}): " + ", ".join(f"{n} {s}" for s, n in counts.items()),
+        f"{len(results)} evaluations ({evaluation.evaluator}): " + ", ".join(f"{n} {s}" for s, n in counts.items()),
     )
 
 
@@ -413,7 +398,7 @@ def known_results(verdicts_csvs) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, 2)
 
 
-def evaluate_one_step(evaluation: dict, population_npz, ident: str, out_json, known_verdicts=()) -> None:
+def evaluate_one_step(evaluation: Evaluation, population_npz, ident: str, out_json, known_verdicts=()) -> None:
     """Evaluate one individual (the CFD path: one job per individual); ``evaluation``: ``StudySettings.evaluation()``.
 
     ``known_verdicts``: the earlier generations' verdicts.csv (early stopping; empty: the run
@@ -426,27 +411,27 @@ def evaluate_one_step(evaluation: dict, population_npz, ident: str, out_json, kn
     known = known_results(known_verdicts) if known_verdicts else None
     case_dir = Path(out_json).with_suffix(".case")
     result = over_the_drive(evaluation, curve)
-    if result is None and evaluation.get("envelope"):
+    if result is None and evaluation.envelope:
         result = evaluate_envelope(evaluation, curve, case_dir, known)
     elif result is None:
-        result = evaluator_from(evaluation).evaluate_one(curve, case_dir=case_dir, stop_against=known)
+        result = evaluation.new_evaluator().evaluate_one(curve, case_dir=case_dir, stop_against=known)
     write_result(result, out_json)
 
 
-def evaluate_envelope(evaluation: dict, curve: Curve, case_dir: Path, known: np.ndarray | None) -> Result:
+def evaluate_envelope(evaluation: Evaluation, curve: Curve, case_dir: Path, known: np.ndarray | None) -> Result:
     """One curve's worst case over the evaluation's ``envelope`` (the CFD path), one case per point
     (``case_dir``/``<point label>``), the fastest point first (it most often decides the worst case).
 
     With ``known`` results (early stopping) a point's run stops once one of them dominates its running
     bounds, and once a point's values (finished or stopped: lower bounds of the worst case) are
     dominated by a known result the points still to run are not run: the curve is ``stopped``."""
-    points = sorted((OperatingPoint(**p) for p in evaluation["envelope"]), key=lambda p: p.t_f_scale)
+    points = sorted(evaluation.envelope, key=lambda p: p.t_f_scale)
     done, results = [], []
     case_dir.mkdir(parents=True, exist_ok=True)
     for p in points:
-        ev = point_evaluation(evaluation, p)
-        r = evaluator_from(ev).evaluate_one(curve, case_dir=case_dir / p.label, stop_against=known)
-        r.info["saved_s"] = _saved_seconds(r, ev["motion"]["t_c"])
+        ev = evaluation.at_point(p)
+        r = ev.new_evaluator().evaluate_one(curve, case_dir=case_dir / p.label, stop_against=known)
+        r.info["saved_s"] = _saved_seconds(r, ev.motion.t_c)
         done.append(p)
         results.append(r)
         bounds = worst_case(done, results)
@@ -461,7 +446,7 @@ def evaluate_envelope(evaluation: dict, curve: Curve, case_dir: Path, known: np.
     result.info["points"] += [
         {**p.as_dict(), "status": "not run", "H1": None, "H2": None, "saved_s": round(full, 3)} for p in skipped
     ]
-    order = [OperatingPoint(**p) for p in evaluation["envelope"]]  # the envelope's order, as the model reads it
+    order = list(evaluation.envelope)  # the envelope's order, as the model reads it
     result.info["points"].sort(
         key=lambda q: order.index(OperatingPoint(q["t_f_scale"], q["rest_level"], q.get("bottle")))
     )
@@ -531,7 +516,7 @@ def survive_step(
     F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A, b.drive)
     stopped = np.array([r.status in BOUNDED for r in results], dtype=bool)
     samples, all_ids, evaluations = pop["samples"], pop["ids"], len(ids)
-    cost = solver_cost(results, evaluation["motion"]["t_c"])
+    cost = solver_cost(results, evaluation.motion.t_c)
     if previous_npz is not None:
         prev = read_population(previous_npz)
         F, G = np.concatenate([prev["F"], F]), np.concatenate([prev["G"], G])
@@ -603,7 +588,7 @@ def survive_step(
         "failed_this_generation": int(sum(not (r.ok or r.status in BOUNDED) for r in results)),
         "units": results[0].units if results else "",
         "budget": budget,
-        "run_budget": budget * max(len(evaluation.get("envelope") or []), 1),
+        "run_budget": budget * max(len(evaluation.envelope), 1),
         **_generation_accuracy(evaluation, pop, results, predictions_csv),
     }
     Path(summary).write_text(json.dumps(record, indent=2) + "\n")
@@ -648,9 +633,7 @@ def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], pre
             predicted = np.array([[r["pred_H1"], r["pred_H2"]] for r in rows])
             out.update({f"model_{k}": v for k, v in accuracy(predicted, actual).items()})
     with NUMBA_LOCK:
-        pend = evaluator_from({**evaluation, "evaluator": "surrogate"}).evaluate(
-            [Curve(x) for x in pop["samples"]], with_series=False
-        )
+        pend = evaluation.as_surrogate().new_evaluator().evaluate([Curve(x) for x in pop["samples"]], with_series=False)
     surrogate = np.array([[r.H1, r.H2] for r in pend], dtype=float)
     acc = accuracy(surrogate, actual)
     return {**out, "surrogate_rho_H1": acc["rho_H1"], "surrogate_rho_H2": acc["rho_H2"]}

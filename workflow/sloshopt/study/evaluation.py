@@ -1,0 +1,70 @@
+"""What one evaluation of a study depends on, typed: the evaluator, the machine, the surrogate's pendulum,
+the CFD runs' settings, the drive limits a curve must keep and the operating envelope.
+
+``StudySettings.evaluation()`` builds it once; a rule passes it as ``params`` (it pickles, and its
+``repr`` tells Snakemake when it changed); ``Evaluation.evaluator()`` builds the evaluator it describes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from ..evaluators import CFDEvaluator, CFDSettings, SurrogateEvaluator
+from ..foam.geometry import BottleGeometry
+from ..optimize.drive import DriveLimits
+from ..physics.motion import MotionParams
+from ..physics.pendulum import PendulumParams
+from .envelope import OperatingPoint
+from .speedup import shifted_motion
+
+__all__ = ["Evaluation"]
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One study's evaluations.
+
+    evaluator: ``surrogate`` or ``cfd``.
+    t_r: start of the residual window of H2, s.
+    motion, pendulum: the machine and the surrogate's pendulum.
+    cfd: the CFD runs' settings (None for the surrogate).
+    drive: the limits a curve must keep to be run (inactive: none).
+    envelope: the operating points (empty: the design point alone); ``bottles``: the envelope's bottles
+    by name, for the points that name one.
+    """
+
+    evaluator: str
+    t_r: float
+    motion: MotionParams
+    pendulum: PendulumParams
+    cfd: CFDSettings | None = None
+    drive: DriveLimits = DriveLimits()
+    envelope: tuple[OperatingPoint, ...] = ()
+    bottles: dict[str, BottleGeometry] = field(default_factory=dict)
+
+    @property
+    def units(self) -> str:
+        """The unit of H1 and H2: m (CFD) or rad (the surrogate's pendulum angle)."""
+        return "m" if self.evaluator == "cfd" else "rad"
+
+    def new_evaluator(self):
+        """The evaluator this describes (``SurrogateEvaluator`` or ``CFDEvaluator``)."""
+        if self.evaluator == "surrogate":
+            return SurrogateEvaluator(self.motion, self.pendulum, self.t_r)
+        return CFDEvaluator(self.cfd)
+
+    def as_surrogate(self) -> Evaluation:
+        """The same evaluation on the surrogate's pendulum."""
+        return replace(self, evaluator="surrogate")
+
+    def at_point(self, point: OperatingPoint) -> Evaluation:
+        """This evaluation at one operating point: the motion and t_r shifted to its index time, the CFD
+        bottle the point's (``bottles[point.bottle]``), filled to its rest level; no envelope."""
+        motion, t_r = shifted_motion(self.motion, self.t_r, point.t_f_scale * self.motion.t_f)
+        cfd = self.cfd
+        if cfd is not None:
+            geometry = cfd.geometry if point.bottle is None else self.bottles[point.bottle]
+            if point.rest_level is not None:
+                geometry = BottleGeometry.from_dict({**geometry.as_dict(), "rest_level": point.rest_level})
+            cfd = replace(cfd, motion=motion, t_r=t_r, geometry=geometry)
+        return replace(self, motion=motion, t_r=t_r, cfd=cfd, envelope=())
