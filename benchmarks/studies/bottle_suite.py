@@ -37,16 +37,15 @@ curves' H1 and H2 per bottle), as each bottle ends; ``--report-only`` rewrites t
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import shutil
-import subprocess
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, read_csv, run_logged, snakemake_command, write_csv  # noqa: E402
+
 BOTTLES = {
     "default": None,
     "narrow": {"profile": "cases/profiles/narrow.csv", "rest_level": 0.024},
@@ -106,6 +105,7 @@ ROLES = {
     "least H2 of the loop front with H1 at most the best standard curve's": "H2-first pick",
     "the study's optimum, optimum.H1_margin lowered": "optimum, lower H1 margin",
 }  # source -> label
+VALUES = ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u", "H2_u")  # a curve's values on study (m), as in TABLE
 H2_BAR = 0.30  # the suite's bar: the optimum's H2 this far below the best standard curve's
 
 
@@ -120,30 +120,11 @@ def geometry_config(bottle: str) -> list[str]:
 def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float | None:
     """Run (or resume) a study; its wall time, s (None when it had finished before)."""
     done = (workdir / "results" / study / "report" / "optimum.json").exists()
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--cores",
-        "2",
-        "--rerun-incomplete",
-        "--config",
-        f"study={study}",
-        "render=false",
-        "speedup={mesh: none}",
-        *config,
-    ]
-    t0 = time.monotonic()
-    with log.open("a") as fh:
-        fh.write(f"$ {' '.join(cmd)}\n")
-        fh.flush()
-        subprocess.run(cmd, cwd=workdir, stdout=fh, stderr=subprocess.STDOUT, check=True)
-    return None if done else time.monotonic() - t0
-
-
-def read_csv(path: Path) -> list[dict]:
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
+    cmd = snakemake_command(
+        [f"study={study}", "render=false", "speedup={mesh: none}", *config], options=["--rerun-incomplete"]
+    )
+    wall = run_logged(cmd, cwd=workdir, log=log)
+    return None if done else wall
 
 
 def settings_for(bottle: str):
@@ -248,7 +229,7 @@ def copy_study_files(study: Path, dest: Path, history: str) -> dict:
 
 def optimum_values(opt: dict) -> dict:
     """H1, H2 at zero step, as run and their GCI (m) of a study's optimum.json."""
-    return {k: opt[k] for k in ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u", "H2_u")}
+    return {k: opt[k] for k in VALUES}
 
 
 def bottle_row(
@@ -313,19 +294,22 @@ def bottle_row(
     def pct(v, ref, key):
         return "" if v is None else f"{v[key] / ref[key] - 1:+.3f}"
 
-    with (dest / "table.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(TABLE)
-        for name, source, v in rows:
-            w.writerow(
-                [name, source]
-                + (
-                    ["", "", "", "", "", ""]
-                    if v is None
-                    else [f"{1e3 * v[k]:.2f}" for k in ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u", "H2_u")]
-                )
-                + [pct(v, ref_best, "H1"), pct(v, ref_best, "H2"), pct(v, ms_v, "H1"), pct(v, ms_v, "H2")]
-            )
+    write_csv(
+        dest / "table.csv",
+        TABLE,
+        (
+            {
+                "curve": name,
+                "source": source,
+                **({} if v is None else {f"{k}_mm": f"{1e3 * v[k]:.2f}" for k in VALUES}),
+                "H1_vs_best_standard": pct(v, ref_best, "H1"),
+                "H2_vs_best_standard": pct(v, ref_best, "H2"),
+                "H1_vs_modified_sine": pct(v, ms_v, "H1"),
+                "H2_vs_modified_sine": pct(v, ms_v, "H2"),
+            }
+            for name, source, v in rows
+        ),
+    )
     stopped = sum(v["status"] == "stopped" for ver in sorted(screened.glob("gen*/verdicts.csv")) for v in read_csv(ver))
     return {
         "bottle": bottle,
@@ -395,10 +379,7 @@ def write_suite(rows: dict, out: Path) -> None:
     bottles = [b for b in BOTTLES if b in rows]
     for b in bottles:
         rows[b].update(drive_peaks_of(out / b / "optimum.csv"))
-    with (out / "bottle_suite.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, SUITE)
-        w.writeheader()
-        w.writerows(rows[b] for b in bottles)
+    write_csv(out / "bottle_suite.csv", SUITE, (rows[b] for b in bottles))
     lines = [
         "| bottle | optimum H1 / H2 (mm) | best standard curve H1 / H2 (mm) | H2 vs best standard | "
         "H1 vs modified sine | plain NSGA-II H1 / H2 (mm) | peak \\|A\\| / \\|J\\| | "
@@ -425,7 +406,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bottles", nargs="+", default=list(BOTTLES), choices=list(BOTTLES))
     ap.add_argument("--workdir", type=Path, default=ROOT)
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "bottle_suite")
+    ap.add_argument("--out", type=Path, default=RESULTS / "bottle_suite")
     ap.add_argument("--default-screened", type=Path, help="the default bottle's finished default study")
     ap.add_argument("--default-plain", type=Path, help="the default bottle's finished plain study")
     ap.add_argument("--h1-margin", type=float, help="also run the default study with optimum.H1_margin this low")

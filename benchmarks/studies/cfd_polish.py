@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "workflow"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, read_csv  # noqa: E402
 
 
 def directions(start: np.ndarray, max_end_A: float) -> tuple[list[str], np.ndarray]:
@@ -49,8 +49,7 @@ def plot(log_csv: Path, bound: float, out_png: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    with log_csv.open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    rows = read_csv(log_csv)
     run = np.array([int(r["run"]) for r in rows])
     H = np.array([[float(r["H1_mm"]), float(r["H2_mm"])] for r in rows])
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
@@ -97,7 +96,7 @@ def main(argv=None) -> int:
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
     mesh = args.mesh or settings.cfd.get("mesh")
     if args.out is None:
-        args.out = ROOT / "benchmarks" / "results" / "cfd_polish" / mesh
+        args.out = RESULTS / "cfd_polish" / mesh
     if args.plot:
         plot(args.out.with_suffix(".csv"), args.h1_bound_mm, args.out.with_suffix(".png"))
         return 0

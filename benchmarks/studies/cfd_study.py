@@ -28,29 +28,22 @@ Writes ``cfd_study.json`` / ``cfd_study.md`` (the comparison table), ``confirm_u
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "2"]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, read_csv, run_logged, snakemake_command, write_csv, write_json  # noqa: E402
 
 
 def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float:
     """Run (or resume) one study in ``workdir``; returns the wall time of this call, s."""
-    t0 = time.monotonic()
-    cmd = SNAKEMAKE + ["--rerun-incomplete", "--config", f"study={study}", *config]
-    with log.open("a") as fh:
-        fh.write(f"$ {' '.join(cmd)}\n")
-        fh.flush()
-        subprocess.run(cmd, cwd=workdir, stdout=fh, stderr=subprocess.STDOUT, check=True)
-    return time.monotonic() - t0
+    cmd = snakemake_command([f"study={study}", *config], options=["--rerun-incomplete"])
+    return run_logged(cmd, cwd=workdir, log=log)
 
 
 def study_mesh_result(workdir: Path, name: str, curve_csv: Path) -> dict:
@@ -72,20 +65,15 @@ def study_mesh_result(workdir: Path, name: str, curve_csv: Path) -> dict:
     return {"status": r.status, "H1": r.H1, "H2": r.H2, "wall_s": r.info.get("wall_s")}
 
 
-def read_csv(path: Path) -> list[dict]:
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
-
-
 def loop_front(results: Path) -> np.ndarray:
     return np.array([[float(r["H1"]), float(r["H2"])] for r in read_csv(results / "pareto.csv")]).reshape(-1, 2)
 
 
-def hypervolume(F: np.ndarray, ref: np.ndarray) -> float:
-    from pymoo.indicators.hv import HV
+def front_hypervolume(F: np.ndarray, ref: np.ndarray) -> float:
+    """Hypervolume of a loop front ``F`` (n, 2) below ``ref`` (2,) (m²): every point of a Pareto set is feasible."""
+    from sloshopt.optimize.nsga import hypervolume
 
-    F = F[np.all(F < ref, axis=1)]
-    return float(HV(ref_point=ref)(F)) if len(F) else 0.0
+    return hypervolume(F, np.ones(len(F), dtype=bool), ref)
 
 
 def copy_outputs(results: Path, dest: Path, names: list[str]) -> None:
@@ -106,7 +94,7 @@ def copy_outputs(results: Path, dest: Path, names: list[str]) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workdir", type=Path, default=ROOT, help="where the studies run (a copy of the repository)")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--out", type=Path, default=RESULTS)
     ap.add_argument("--reuse", nargs="*", default=[], choices=["plain", "pendulum"])
     ap.add_argument("--reuse-from", type=Path, help="the earlier cfd_study.json of --reuse")
     ap.add_argument("--table", action="store_true", help="run nothing: rewrite cfd_study.md from cfd_study.json")
@@ -133,7 +121,7 @@ def main(argv=None) -> int:
             summary.setdefault("wall_s", {})["plain"] = old["wall_s"]["plain"]
 
     def save():
-        summary_path.write_text(json.dumps(summary, indent=2) + "\n")
+        write_json(summary_path, summary)
 
     # 1. the default study
     s_res = work / "results" / args.screened_study
@@ -184,12 +172,12 @@ def main(argv=None) -> int:
         "screened": {
             "best_H1": float(fs[:, 0].min()),
             "best_H2": float(fs[:, 1].min()),
-            "hypervolume": hypervolume(fs, ref),
+            "hypervolume": front_hypervolume(fs, ref),
         },
         "plain": {
             "best_H1": float(fp[:, 0].min()),
             "best_H2": float(fp[:, 1].min()),
-            "hypervolume": hypervolume(fp, ref),
+            "hypervolume": front_hypervolume(fp, ref),
         },
     }
     save()
@@ -229,7 +217,7 @@ def write_uncertainty(confirmed: dict, optimum_id: str, path: Path) -> None:
         }
         for name, r in (("modified-sine", confirmed["modified-sine"]), ("optimum", opt))
     ]
-    numerics = ROOT / "benchmarks" / "results" / "cfd_numerics.csv"
+    numerics = RESULTS / "cfd_numerics.csv"
     finest = next(
         (
             r
@@ -251,10 +239,7 @@ def write_uncertainty(confirmed: dict, optimum_id: str, path: Path) -> None:
                 "source": f"cfd_numerics.csv ({FINEST[0]})",
             }
         )
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, UNCERTAINTY)
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(path, UNCERTAINTY, rows)
 
 
 def run_plain(work: Path, p_res: Path, summary: dict, out: Path, log: Path) -> None:

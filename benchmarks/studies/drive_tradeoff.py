@@ -21,14 +21,13 @@ rows are kept; ``none`` runs when the file has no row for it or with ``--none``)
 from __future__ import annotations
 
 import argparse
-import csv
 import json
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, read_csv, run_logged, snakemake_command, write_csv  # noqa: E402
+
 MS_PEAK_A, MS_PEAK_J = 5.528, 69.47
 COLUMNS = [
     "limit",
@@ -56,10 +55,8 @@ def study_row(results: Path, label: str, limits: dict, wall_s: float | None) -> 
     from sloshopt.optimize.drive import drive_peaks
 
     opt = json.loads((results / "report" / "optimum.json").read_text())
-    with (results / "confirm" / "confirmed.csv").open(newline="") as fh:
-        ms = next(r for r in csv.DictReader(fh) if r["slot"] == "modified-sine")
-    with (results / "history.csv").open(newline="") as fh:
-        runs = int(list(csv.DictReader(fh))[-1]["evaluations"])
+    ms = next(r for r in read_csv(results / "confirm" / "confirmed.csv") if r["slot"] == "modified-sine")
+    runs = int(read_csv(results / "history.csv")[-1]["evaluations"])
     peaks = drive_peaks(read_curve_csv(results / "report" / "optimum_curve.csv").samples)
     H1, H2, m1, m2 = opt["H1"], opt["H2"], float(ms["H1"]), float(ms["H2"])
     return {
@@ -96,36 +93,25 @@ def run_limited(workdir: Path, factor: float | None, jerk: float | None, log: Pa
         study = f"drive-A{factor:g}" + (f"-J{jerk:g}" if jerk else "")
         drive = "{" + ", ".join(f"{k}: {v}" for k, v in limits.items()) + "}"
         label = f"|A| <= {factor:g} x MS" + (f", |J| <= {jerk:g} x MS" if jerk else "")
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--cores",
-        "2",
-        "--rerun-incomplete",
-        "--config",
-        f"study={study}",
-        f"drive={drive}",
-        "render=false",
-        "early_stop=false",
-        "confirm={step_ratio: 1}",
-        "speedup={mesh: none}",
-    ]
-    t0 = time.monotonic()
-    with log.open("a") as fh:
-        fh.write(f"$ {' '.join(cmd)}\n")
-        fh.flush()
-        subprocess.run(cmd, cwd=workdir, stdout=fh, stderr=subprocess.STDOUT, check=True)
-    return study_row(workdir / "results" / study, label, limits, time.monotonic() - t0)
+    cmd = snakemake_command(
+        [
+            f"study={study}",
+            f"drive={drive}",
+            "render=false",
+            "early_stop=false",
+            "confirm={step_ratio: 1}",
+            "speedup={mesh: none}",
+        ],
+        options=["--rerun-incomplete"],
+    )
+    wall = run_logged(cmd, cwd=workdir, log=log)
+    return study_row(workdir / "results" / study, label, limits, wall)
 
 
 def write_outputs(rows: list[dict], out: Path) -> None:
     from sloshopt.figures.style import figure, save
 
-    with (out / "drive_tradeoff.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(out / "drive_tradeoff.csv", COLUMNS, rows)
     fig = figure(7.5, 4.8)
     ax = fig.add_subplot()
     for r in rows:
@@ -157,15 +143,12 @@ def main(argv=None) -> int:
     ap.add_argument("--jerk-factor", type=float, default=None, help="also limit peak |J| to this multiple of 69.47")
     ap.add_argument("--none", action="store_true", help="run the unlimited study even when the file has its row")
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
     log = args.workdir / "results" / "drive_tradeoff.log"  # the studies' Snakemake output (not a result)
     log.parent.mkdir(parents=True, exist_ok=True)
     path = args.out / "drive_tradeoff.csv"
-    kept = {}
-    if path.exists():
-        with path.open(newline="") as fh:
-            kept = {r["limit"]: r for r in csv.DictReader(fh)}
+    kept = {r["limit"]: r for r in read_csv(path)} if path.exists() else {}
     if args.none or "none" not in kept:
         kept["none"] = run_limited(args.workdir, None, None, log)
     for f in args.factors:

@@ -20,15 +20,14 @@ Writes ``early_stop.csv``, one row per arm (replaced on a rerun), as each arm en
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, read_csv, run_logged, snakemake_command, write_csv  # noqa: E402
+
 COLUMNS = [
     "arm",
     "cfd_runs",
@@ -58,12 +57,8 @@ def solver_seconds(jsons, kind: str = "cpu_s") -> float:
 
 
 def arm_row(results: Path, arm: str, wall_s: float | None, load: str) -> dict:
-    with (results / "history.csv").open(newline="") as fh:
-        runs = int(list(csv.DictReader(fh))[-1]["evaluations"])
-    stopped = 0
-    for ver in sorted(results.glob("gen*/verdicts.csv")):
-        with ver.open(newline="") as fh:
-            stopped += sum(r["status"] == "stopped" for r in csv.DictReader(fh))
+    runs = int(read_csv(results / "history.csv")[-1]["evaluations"])
+    stopped = sum(r["status"] == "stopped" for ver in sorted(results.glob("gen*/verdicts.csv")) for r in read_csv(ver))
     opt = json.loads((results / "report" / "optimum.json").read_text())
     summaries = sorted(results.glob("gen*/summary.json"))
     started = min(p.stat().st_mtime for p in results.iterdir())  # its first file (the surrogate seeds)
@@ -88,7 +83,7 @@ def arm_row(results: Path, arm: str, wall_s: float | None, load: str) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--out", type=Path, default=RESULTS)
     ap.add_argument("--arms", nargs="+", default=["off", "on"], choices=["off", "on"])
     ap.add_argument(
         "--off-config",
@@ -99,41 +94,27 @@ def main(argv=None) -> int:
     )
     args = ap.parse_args(argv)
     out_csv = args.out / "early_stop.csv"
-    rows = {}
-    if out_csv.exists():
-        with out_csv.open(newline="") as fh:
-            rows = {r["arm"]: r for r in csv.DictReader(fh)}
+    rows = {r["arm"]: r for r in read_csv(out_csv)} if out_csv.exists() else {}
     log = args.workdir / "results" / "early_stop.log"  # the studies' Snakemake output (not a result)
     log.parent.mkdir(parents=True, exist_ok=True)
     for arm in args.arms:
         study = f"es-{arm}"
         results = args.workdir / "results" / study
         fresh = not (results / "report" / "optimum.json").exists()
-        cmd = [
-            sys.executable,
-            "-m",
-            "snakemake",
-            "--cores",
-            "2",
-            "--rerun-incomplete",
-            "--config",
-            f"study={study}",
-            f"early_stop={'true' if arm == 'on' else 'false'}",
-            *(args.off_config if arm == "off" else []),
-        ]
+        cmd = snakemake_command(
+            [
+                f"study={study}",
+                f"early_stop={'true' if arm == 'on' else 'false'}",
+                *(args.off_config if arm == "off" else []),
+            ],
+            options=["--rerun-incomplete"],
+        )
         load = f"{os.getloadavg()[0]:.2f}"
-        t0 = time.monotonic()
-        with log.open("a") as fh:
-            fh.write(f"$ {' '.join(cmd)}\n")
-            fh.flush()
-            subprocess.run(cmd, cwd=args.workdir, stdout=fh, stderr=subprocess.STDOUT, check=True)
+        wall = run_logged(cmd, cwd=args.workdir, log=log)
         old = rows.get(arm, {})
-        wall = time.monotonic() - t0 if fresh else (float(old["wall_s"]) if old.get("wall_s") else None)
+        wall = wall if fresh else (float(old["wall_s"]) if old.get("wall_s") else None)
         rows[arm] = arm_row(results, arm, wall, load if fresh else old.get("load", ""))
-        with out_csv.open("w", newline="") as fh:
-            w = csv.DictWriter(fh, COLUMNS)
-            w.writeheader()
-            w.writerows(rows[a] for a in ("off", "on") if a in rows)
+        write_csv(out_csv, COLUMNS, (rows[a] for a in ("off", "on") if a in rows))
         print(rows[arm], flush=True)
     return 0
 

@@ -23,16 +23,16 @@ Two runs at a time; each stage writes its files as it ends.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import shutil
 import subprocess
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, read_csv, run_logged, snakemake_command, write_csv, write_json  # noqa: E402
+
 SCALES = (0.9, 1.0, 1.1)
 LEVELS = (0.020, 0.025, 0.030)
 POINT_COLUMNS = ["curve", "t_f_scale", "rest_level_mm", "mesh", "status", "H1_mm", "H2_mm"]
@@ -65,7 +65,7 @@ def curves(work: Path, out: Path) -> dict:
 
     found = {
         "modified-sine": standard_curve("modified-sine"),
-        "point optimum": read_curve_csv(ROOT / "benchmarks" / "results" / "cfd_study_optimum.csv"),
+        "point optimum": read_curve_csv(RESULTS / "cfd_study_optimum.csv"),
     }
     robust = out / "optimum.csv"
     if robust.exists():
@@ -99,21 +99,8 @@ def evaluate_at(jobs: list[tuple], cache: Path) -> dict:
 def stage_study(work: Path, out: Path, log: Path) -> None:
     study = work / "results" / "cfd-robust"
     done = (study / "report" / "optimum.json").exists()
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--cores",
-        "2",
-        "--rerun-incomplete",
-        "--configfile",
-        str(ROOT / "config" / "robust.yaml"),
-    ]
-    t0 = time.monotonic()
-    with log.open("a") as fh:
-        fh.write(f"$ {' '.join(cmd)}\n")
-        fh.flush()
-        subprocess.run(cmd, cwd=work, stdout=fh, stderr=subprocess.STDOUT, check=True)
+    cmd = snakemake_command(options=["--rerun-incomplete", "--configfile", str(ROOT / "config" / "robust.yaml")])
+    wall = run_logged(cmd, cwd=work, log=log)
     opt = json.loads((study / "report" / "optimum.json").read_text())
     out.mkdir(parents=True, exist_ok=True)
     for name in ("history.csv", "pareto.csv", "confirm/confirmed.csv", "report/optimum.json"):
@@ -121,7 +108,7 @@ def stage_study(work: Path, out: Path, log: Path) -> None:
     shutil.copy2(study / opt["curve_csv"], out / "optimum.csv")
     write_confirmed_points(study, out / "confirmed_points.csv")
     if not done:
-        (out / "study_wall.json").write_text(json.dumps({"wall_s": round(time.monotonic() - t0)}) + "\n")
+        write_json(out / "study_wall.json", {"wall_s": round(wall)}, indent=None)
 
 
 def write_confirmed_points(study: Path, path: Path) -> None:
@@ -144,11 +131,6 @@ def write_confirmed_points(study: Path, path: Path) -> None:
                 }
             )
     write_csv(path, ["slot", "id", "t_f_scale", "rest_level_mm", "status", "H1_mm", "H2_mm"], rows)
-
-
-def read_csv(path: Path) -> list[dict]:
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
 
 
 def stage_points(work: Path, out: Path) -> list[dict]:
@@ -246,7 +228,7 @@ def stage_speedup(work: Path, out: Path, log: Path) -> None:
     path = out / "speedup.json"
     found = json.loads(path.read_text()) if path.exists() else {}
     specs = {
-        "point optimum": ROOT / "benchmarks" / "results" / "cfd_study_optimum.csv",
+        "point optimum": RESULTS / "cfd_study_optimum.csv",
         "robust optimum": out / "optimum.csv",
     }
     todo = [(name, spec) for name, spec in specs.items() if name not in found and spec.exists()]
@@ -272,7 +254,7 @@ def stage_speedup(work: Path, out: Path, log: Path) -> None:
         with log.open("a") as fh:
             proc = subprocess.run(cmd, cwd=work, stdout=subprocess.PIPE, stderr=fh, text=True)
         found[name] = json.loads(proc.stdout)
-        path.write_text(json.dumps(found, indent=2) + "\n")
+        write_json(path, found)
 
     with ThreadPoolExecutor(2) as pool:
         list(pool.map(one, todo))
@@ -296,13 +278,6 @@ def plot_speedups(found: dict, out: Path) -> None:
             units=sp["units"],
             labels=(name, "modified sine"),
         )
-
-
-def write_csv(path: Path, columns: list[str], rows: list[dict]) -> None:
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, columns)
-        w.writeheader()
-        w.writerows(rows)
 
 
 def plot_points(rows: list[dict], path: Path) -> None:
@@ -342,7 +317,7 @@ def plot_points(rows: list[dict], path: Path) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workdir", type=Path, default=ROOT, help="where the study and runs go (a copy of the repository)")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "envelope")
+    ap.add_argument("--out", type=Path, default=RESULTS / "envelope")
     ap.add_argument(
         "--stages",
         nargs="+",

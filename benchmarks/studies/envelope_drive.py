@@ -24,12 +24,13 @@ them).  Writes ``envelope_drive.csv`` (one row per limit, budget and seed) and
 from __future__ import annotations
 
 import argparse
-import csv
 import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, read_csv, run_logged, snakemake_command, write_csv  # noqa: E402
+
 MS_PEAK_A, MS_PEAK_J, JERK_FACTOR = 5.528, 69.47, 10.0
 ENVELOPE = "envelope={t_f_scale: [0.9, 1.0, 1.1]}"
 H1_MARGIN, H2_TARGET = 0.25, 0.50
@@ -66,35 +67,26 @@ def run_study(workdir: Path, factor: float | None, population: int, generations:
         if factor is None
         else f"{{max_abs_A: {round(factor * MS_PEAK_A, 4)}, max_abs_J: {round(JERK_FACTOR * MS_PEAK_J, 2)}}}"
     )
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--cores",
-        "1",
-        "--config",
-        "evaluator=surrogate",
-        f"study={study}",
-        f"population={population}",
-        f"generations={generations}",
-        f"seed={seed}",
-        ENVELOPE,
-        f"drive={drive}",
-        "speedup={mesh: none}",
-    ]
-    with log.open("a") as fh:
-        fh.write(f"$ {' '.join(cmd)}\n")
-        fh.flush()
-        done = subprocess.run(cmd, cwd=workdir, stdout=fh, stderr=subprocess.STDOUT)
-    # a limit no curve keeps at the fastest point leaves an empty front, and the report no optimum to show
-    if done.returncode and not ((results / "pareto.csv").exists() and not read_csv(results / "pareto.csv")):
-        raise RuntimeError(f"{study} failed (exit {done.returncode}); see {log}")
+    cmd = snakemake_command(
+        [
+            "evaluator=surrogate",
+            f"study={study}",
+            f"population={population}",
+            f"generations={generations}",
+            f"seed={seed}",
+            ENVELOPE,
+            f"drive={drive}",
+            "speedup={mesh: none}",
+        ],
+        cores=1,
+    )
+    try:
+        run_logged(cmd, cwd=workdir, log=log)
+    except subprocess.CalledProcessError as failed:
+        # a limit no curve keeps at the fastest point leaves an empty front, and the report no optimum to show
+        if not ((results / "pareto.csv").exists() and not read_csv(results / "pareto.csv")):
+            raise RuntimeError(f"{study} failed (exit {failed.returncode}); see {log}") from failed
     return results
-
-
-def read_csv(path: Path) -> list[dict]:
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
 
 
 def modified_sine(results: Path) -> tuple[float, float]:
@@ -186,7 +178,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--budgets", nargs="+", default=["16x7", "40x30"], help="population x generations")
     ap.add_argument("--workdir", type=Path, default=ROOT, help="repository to run the studies in (default: this one)")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
     budgets = [tuple(int(n) for n in b.split("x")) for b in args.budgets]
     log = args.workdir / "results" / "envelope_drive.log"  # the studies' Snakemake output (not a result)
@@ -200,10 +192,7 @@ def main(argv=None) -> int:
                 rows.append(row)
                 print(row, flush=True)
                 fronts[(row["limit"], population * generations, seed)] = front(results, modified_sine(results))
-    with (args.out / "envelope_drive.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(args.out / "envelope_drive.csv", COLUMNS, rows)
     plot(fronts, args.out)
     return 0
 

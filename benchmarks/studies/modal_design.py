@@ -36,7 +36,6 @@ A design is ``K:amax:h1`` (harmonics, peak |A| or ``none``, linear H1 bound in m
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import sys
 import time
@@ -54,7 +53,9 @@ from sloshopt.foam.levels import wall_face_levels
 from sloshopt.physics.modal import linear_levels
 from sloshopt.physics.motion import MotionParams
 
-RESULTS = Path(__file__).resolve().parents[1] / "results"
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, read_csv, write_csv  # noqa: E402
+
 OUT = RESULTS / "modal_design"
 OPTIMUM = RESULTS / "cfd_study_optimum.csv"
 FIELDS = (
@@ -229,10 +230,7 @@ def write_azimuthal(work_dir: Path, names: list[str]) -> None:
         cases = sorted((work_dir / name).glob("*/sloshopt-case.json"))
         if cases:
             rows.append({"curve": name, **azimuthal_modes(cases[-1].parent)})
-    with open(AZIMUTHAL, "w", newline="") as fh:
-        w = csv.DictWriter(fh, ["curve", *(f"m{m}_mm" for m in MODES)])
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(AZIMUTHAL, ["curve", *(f"m{m}_mm" for m in MODES)], rows)
 
 
 def mode_frequency(xi: float, g: float = 9.81) -> float:
@@ -249,7 +247,7 @@ def plot(out_png: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = list(csv.DictReader(open(RESULTS / "modal_design.csv")))
+    rows = read_csv(RESULTS / "modal_design.csv")
     fig, (left, right, modes) = plt.subplots(1, 3, figsize=(17, 4.8), constrained_layout=True)
     for k, r in enumerate(rows):
         x, y = float(r["linear_H2_mm"]), float(r["H2_mm"])
@@ -299,7 +297,7 @@ def plot(out_png: Path) -> None:
     )
     right.legend(fontsize=7)
     if AZIMUTHAL.exists():
-        az = list(csv.DictReader(open(AZIMUTHAL)))
+        az = read_csv(AZIMUTHAL)
         width = 0.8 / len(az)
         for k, r in enumerate(az):
             modes.bar(
@@ -342,7 +340,7 @@ def main(argv=None) -> int:
             print(case, " ".join(f"{k} {v}" for k, v in azimuthal_modes(case).items()))
         return 0
     if args.azimuthal:
-        names = [r["curve"] for r in csv.DictReader(open(RESULTS / "modal_design.csv"))]
+        names = [r["curve"] for r in read_csv(RESULTS / "modal_design.csv")]
         write_azimuthal(Path(args.work_dir), names)
     if args.plot or args.azimuthal:
         plot(RESULTS / "modal_design.png")
@@ -384,10 +382,7 @@ def main(argv=None) -> int:
         for r in rows:
             for q in ("H1", "H2"):
                 r[f"{q}_vs_ms_pct"] = round(100 * (r[f"{q}_mm"] / ms[f"{q}_mm"] - 1), 1) if ms else ""
-        with open(out, "w", newline="") as fh:
-            w = csv.DictWriter(fh, FIELDS)
-            w.writeheader()
-            w.writerows(rows)
+        write_csv(out, FIELDS, rows)
         print(
             f"{curve.name}: linear {rows[-1]['linear_H1_mm']} / {rows[-1]['linear_H2_mm']} mm, CFD {cfd['status']} "
             f"{cfd['H1_mm']} / {cfd['H2_mm']} mm, {cfd['wall_time_s']} s",

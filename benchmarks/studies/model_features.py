@@ -21,7 +21,6 @@ variant and generation, and prints the means.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -29,7 +28,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+from common import RESULTS, ROOT, write_rows  # noqa: E402
 from frequency_fit import study_results  # noqa: E402  (benchmarks/validation/frequency_fit.py)
 from sloshopt.optimize.features import FEATURE_NAMES, curve_features
 from sloshopt.optimize.frequency_fit import fit_frequency
@@ -37,7 +38,6 @@ from sloshopt.optimize.model import fit_model
 from sloshopt.physics.modal import linear_levels
 from sloshopt.study.config import StudySettings, validate_config
 
-ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ("cylinder", "replaced", "added")
 
 
@@ -65,7 +65,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("results", nargs="+", help="[LABEL=]RESULTS_DIR")
     ap.add_argument("--config", type=Path, default=ROOT / "config" / "config.yaml")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "model_features.csv")
+    ap.add_argument("--out", type=Path, default=RESULTS / "model_features.csv")
     args = ap.parse_args()
     settings = StudySettings.from_config(validate_config(yaml.safe_load(args.config.read_text())))
     fs0 = settings.feature_settings()
@@ -85,10 +85,7 @@ def main() -> None:
                     [label, variant, g, int(train.sum()), f"{fs.frequency_scale:.2f}", f"{rho[0]:.4f}", f"{rho[1]:.4f}"]
                 )
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    with args.out.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["study", "variant", "generation", "n_train", "fitted_scale", "rho_H1", "rho_H2"])
-        w.writerows(rows)
+    write_rows(args.out, ["study", "variant", "generation", "n_train", "fitted_scale", "rho_H1", "rho_H2"], rows)
     for label in studies:
         for variant in VARIANTS:
             r = np.array([[float(x[5]), float(x[6])] for x in rows if x[0] == label and x[1] == variant])

@@ -32,7 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT  # noqa: E402
 
 
 class PredictingEvaluator:
@@ -162,7 +163,7 @@ def main(argv=None) -> int:
     ap.add_argument("--generations", type=int, default=40)
     ap.add_argument("--population", type=int, default=64)
     ap.add_argument("--cfd", type=int, default=0, metavar="K", help="run interFoam on K predicted curves")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "model_front")
+    ap.add_argument("--out", type=Path, default=RESULTS / "model_front")
     args = ap.parse_args(argv)
     import yaml
     from sloshopt.study.config import StudySettings

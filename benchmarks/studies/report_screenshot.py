@@ -25,22 +25,12 @@ import sys
 import time
 from pathlib import Path
 
-RESULTS = Path(__file__).resolve().parents[1] / "results"
-REPO = Path(__file__).resolve().parents[2]
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, snakemake_command  # noqa: E402
 
 
-def _snakemake(work: Path, config: list[str], *extra: str):
-    cmd = [
-        str(SNAKEMAKE),
-        "--snakefile",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(work),
-        *extra,
-        "--config",
-        *config,
-    ]
+def _snakemake(cmd: list[str]) -> None:
+    """Run a Snakemake command; its error output on failure."""
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{proc.stderr[-3000:]}")
@@ -96,9 +86,9 @@ def main(argv=None) -> int:
         "study=rtest",
     ]
     t0 = time.perf_counter()
-    _snakemake(work, config, "--cores", "2")
+    _snakemake(snakemake_command(config, directory=work))
     html = work / "report.html"
-    _snakemake(work, config, "--report", str(html))
+    _snakemake(snakemake_command(config, cores=None, options=["--report", str(html)], directory=work))
     t1 = time.perf_counter()
     png = screenshot(html, Path(args.out), args.size)
     print(

@@ -20,14 +20,14 @@ each point's H1, H2 (mm).
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, write_rows  # noqa: E402
 
 
 def settings_for(configfile: Path):
@@ -79,7 +79,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--configfile", type=Path, default=ROOT / "config" / "robust.yaml")
     ap.add_argument("--workdir", type=Path, default=None, help="cases and cached results (default: a temporary folder)")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
     settings = settings_for(args.configfile)
     if not settings.envelope:
@@ -102,28 +102,27 @@ def main(argv=None) -> int:
         "H2_vs_ms",
         "dominates_ms",
     ] + [f"{label}_{k}_mm" for label in labels for k in ("H1", "H2")]
-    with (args.out / "robust_seeds.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(columns)
-        for (kind, name, _, pend), r in zip(curves, results):
-            per_point = [
-                f"{1e3 * q[k]:.2f}" if q.get(k) is not None else "" for q in r.info["points"] for k in ("H1", "H2")
+    rows = []
+    for (kind, name, _, pend), r in zip(curves, results):
+        per_point = [
+            f"{1e3 * q[k]:.2f}" if q.get(k) is not None else "" for q in r.info["points"] for k in ("H1", "H2")
+        ]
+        rows.append(
+            [
+                kind,
+                name,
+                *(f"{v:.4f}" if v != "" else "" for v in pend),
+                str(r.status),
+                f"{1e3 * r.H1:.2f}",
+                f"{1e3 * r.H2:.2f}",
+                f"{r.H1 / ms.H1 - 1:+.3f}",
+                f"{r.H2 / ms.H2 - 1:+.3f}",
+                r.H1 < ms.H1 and r.H2 < ms.H2,
             ]
-            w.writerow(
-                [
-                    kind,
-                    name,
-                    *(f"{v:.4f}" if v != "" else "" for v in pend),
-                    str(r.status),
-                    f"{1e3 * r.H1:.2f}",
-                    f"{1e3 * r.H2:.2f}",
-                    f"{r.H1 / ms.H1 - 1:+.3f}",
-                    f"{r.H2 / ms.H2 - 1:+.3f}",
-                    r.H1 < ms.H1 and r.H2 < ms.H2,
-                ]
-                + per_point
-            )
-            print(kind, name, r.status, f"{1e3 * r.H1:.2f} / {1e3 * r.H2:.2f} mm", flush=True)
+            + per_point
+        )
+        print(kind, name, r.status, f"{1e3 * r.H1:.2f} / {1e3 * r.H2:.2f} mm", flush=True)
+    write_rows(args.out / "robust_seeds.csv", columns, rows)
     return 0
 
 
