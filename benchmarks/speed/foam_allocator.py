@@ -20,7 +20,6 @@ shows about 1.0 after the first minute; above 1.5 another process shared the cor
 from __future__ import annotations
 
 import argparse
-import csv
 import ctypes.util
 import os
 import sys
@@ -31,7 +30,9 @@ from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import INSTALL_HINT, have_interfoam
 
-RESULTS = Path(__file__).resolve().parents[1] / "results"
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, append_csv, write_csv  # noqa: E402
+
 FIELDS = ("curve", "mesh", "allocator", "pair", "status", "H1_mm", "H2_mm", "wall_time_s", "solver_s", "load")
 CURVES = ("modified-sine", "modified-trapezoid", "gutman-f5", "cycloidal", "poly5")
 TCMALLOC = ctypes.util.find_library("tcmalloc_minimal")
@@ -75,8 +76,7 @@ def main(argv=None) -> int:
         return 2
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    with open(out, "w", newline="") as fh:
-        csv.DictWriter(fh, FIELDS).writeheader()
+    write_csv(out, FIELDS, [])
     stamp = time.strftime("%Y%m%dT%H%M%S")
     for pair, curve in enumerate(args.curves):
         order = ("system", "tcmalloc") if pair % 2 == 0 else ("tcmalloc", "system")
@@ -84,8 +84,7 @@ def main(argv=None) -> int:
         for allocator in order:
             row = evaluate(curve, args.mesh, allocator, Path(args.work_dir) / f"{stamp}-{curve}-{allocator}")
             runs[allocator] = row
-            with open(out, "a", newline="") as fh:
-                csv.DictWriter(fh, FIELDS).writerow({**row, "pair": pair})
+            append_csv(out, FIELDS, [{**row, "pair": pair}])
         a, b = runs["system"], runs["tcmalloc"]
         same = (a["H1_mm"], a["H2_mm"]) == (b["H1_mm"], b["H2_mm"])
         print(

@@ -20,7 +20,6 @@ The committed CSV: ``--meshes smoke --write-intervals 0.005 0.01 0.02``, then
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
 import os
 import resource
@@ -34,7 +33,9 @@ from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.figures import offscreen, render
 from sloshopt.foam import INSTALL_HINT, have_interfoam
 
-RESULTS = Path(__file__).resolve().parents[1] / "results"
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, write_csv  # noqa: E402
+
 FIELDS = (
     "mesh",
     "mode",
@@ -132,10 +133,7 @@ def main(argv=None) -> int:
             work = Path(args.work_dir) / f"{mesh}-{'plain' if wi is None else f'{wi * 1e3:g}ms'}"
             rows.append(run_one(mesh, work, wi))
             print(", ".join(f"{k} {v}" for k, v in rows[-1].items()), flush=True)
-            with open(args.out, "w", newline="") as fh:
-                w = csv.DictWriter(fh, fieldnames=FIELDS)
-                w.writeheader()
-                w.writerows(rows)
+            write_csv(args.out, FIELDS, rows)
     print(f"written {os.path.relpath(args.out)}; pictures and series under {args.work_dir}")
     return 0
 

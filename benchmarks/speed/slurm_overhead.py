@@ -20,7 +20,6 @@ Prints the figures and writes benchmarks/results/slurm_overhead.csv.
 from __future__ import annotations
 
 import argparse
-import csv
 import filecmp
 import os
 import subprocess
@@ -30,9 +29,10 @@ import threading
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-SLURM = ["--workflow-profile", str(REPO / "profiles/slurm"), "--profile", str(REPO / "profiles/slurm-local")]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, snakemake_command, write_csv  # noqa: E402
+
+SLURM = ["--workflow-profile", str(ROOT / "profiles/slurm"), "--profile", str(ROOT / "profiles/slurm-local")]
 CFD = [
     "evaluator=cfd",
     "mode=plain",
@@ -90,20 +90,8 @@ class SqueuePoller(threading.Thread):
 
 def study(work: Path, config: list[str], slurm: bool, poll: bool = False) -> dict:
     work.mkdir(parents=True)
-    cmd = [
-        "timeout",
-        "-k",
-        "10",
-        "900",
-        SNAKEMAKE,
-        "--snakefile",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(work),
-        *(SLURM if slurm else ["--cores", "2"]),
-        "--config",
-        *config,
-    ]
+    run = snakemake_command(config, cores=None if slurm else 2, options=SLURM if slurm else [], directory=work)
+    cmd = ["timeout", "-k", "10", "900", *run]
     poller = SqueuePoller(env()) if poll else None
     if poller:
         poller.start()
@@ -193,13 +181,10 @@ def main():
                     identical=ident,
                 )
             )
-    out = REPO / "benchmarks/results/slurm_overhead.csv"
+    out = RESULTS / "slurm_overhead.csv"
     out.parent.mkdir(exist_ok=True)
-    with out.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    print(f"written {out.relative_to(REPO)}")
+    write_csv(out, list(rows[0]), rows)
+    print(f"written {out.relative_to(ROOT)}")
 
 
 def _r(x):

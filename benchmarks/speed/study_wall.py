@@ -10,14 +10,14 @@ Writes benchmarks/results/study_wall.csv.
 """
 
 import argparse
-import csv
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, read_csv, snakemake_command  # noqa: E402
 
 
 def main():
@@ -30,28 +30,17 @@ def main():
     with tempfile.TemporaryDirectory() as work:
         start = time.perf_counter()
         subprocess.run(
-            [
-                str(Path(sys.executable).with_name("snakemake")),
-                "--snakefile",
-                str(REPO / "Snakefile"),
-                "--directory",
-                work,
-                "--cores",
-                str(args.cores),
-                "--quiet",
-                "--config",
-                "study=bench",
-                "evaluator=surrogate",
-                "mode=plain",
-                "generations=50",
-                "population=36",
-            ],
+            snakemake_command(
+                ["study=bench", "evaluator=surrogate", "mode=plain", "generations=50", "population=36"],
+                cores=args.cores,
+                options=["--quiet"],
+                directory=Path(work),
+            ),
             check=True,
             capture_output=True,
         )
         wall = time.perf_counter() - start
-        with open(Path(work) / "results/bench/pareto.csv", newline="") as fh:
-            front = [(float(r["H1"]), float(r["H2"])) for r in csv.DictReader(fh)]
+        front = [(float(r["H1"]), float(r["H2"])) for r in read_csv(Path(work) / "results/bench/pareto.csv")]
     ms = SurrogateEvaluator().evaluate([standard_curve("modified-sine")])[0]
     best_h1, best_h2 = min(f[0] for f in front), min(f[1] for f in front)
     both = [f for f in front if f[0] <= 0.7 * ms.H1 and f[1] <= 0.3 * ms.H2]
@@ -62,7 +51,7 @@ def main():
         f"best H2 {best_h2:.5f} rad ({100 * (1 - best_h2 / ms.H2):.0f} % lower)"
     )
     print(f"{len(both)} of {len(front)} Pareto curves beat it by >= 30 % in H1 and >= 70 % in H2 at once")
-    out = REPO / "benchmarks/results/study_wall.csv"
+    out = RESULTS / "study_wall.csv"
     out.parent.mkdir(exist_ok=True)
     out.write_text(
         "cores,wall_s,ms_H1,ms_H2,best_H1,best_H2,pareto,both_targets\n"

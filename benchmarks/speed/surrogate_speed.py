@@ -8,7 +8,7 @@ per core.
 """
 
 import argparse
-import csv
+import sys
 import time
 from pathlib import Path
 
@@ -18,6 +18,9 @@ from sloshopt.curves.curve import grid
 from sloshopt.curves.universal import universal_samples_batch
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams, simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, write_csv  # noqa: E402
 
 
 def rate(samples, threads, repeats=3):
@@ -45,12 +48,8 @@ def main():
             f"threads {threads}: {r:,.0f} evaluations/s ({r / threads:,.0f} per core); "
             f"step {PendulumParams().step * 1e3:g} ms"
         )
-    out = Path(__file__).resolve().parents[1] / "results" / "surrogate_speed.csv"
-    out.parent.mkdir(exist_ok=True)
-    with out.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    RESULTS.mkdir(exist_ok=True)
+    write_csv(RESULTS / "surrogate_speed.csv", list(rows[0]), rows)
 
 
 if __name__ == "__main__":

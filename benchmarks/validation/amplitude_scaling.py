@@ -17,7 +17,6 @@ not run again); ``OUT.png`` draws H/theta_f against theta_f (``--plot`` redraws 
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 import time
 from dataclasses import replace
@@ -25,8 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "workflow"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, append_csv, read_csv  # noqa: E402
+from sloshopt.foam.mesh import PRESETS  # noqa: E402
 
 FIELDS = ("curve", "mesh", "scale", "theta_f_rad", "status", "H1_mm", "H2_mm", "H1_linear_mm", "H2_linear_mm", "wall_s")
 
@@ -85,20 +85,20 @@ def main(argv=None) -> int:
     ap.add_argument(
         "curves",
         nargs="*",
-        default=[str(ROOT / "benchmarks/results/cfd_study_optimum.csv"), "modified-sine"],
+        default=[str(RESULTS / "cfd_study_optimum.csv"), "modified-sine"],
         help="standard names or curve CSVs",
     )
     ap.add_argument(
         "--config", type=Path, default=ROOT / "config" / "config.yaml", help="study config: motion, t_r, cfd"
     )
-    ap.add_argument("--mesh", default="study", choices=("smoke", "study", "fine"))
+    ap.add_argument("--mesh", default="study", choices=list(PRESETS))
     ap.add_argument("--scales", type=float, nargs="+", default=[1.0, 0.5, 0.25], help="factors on the config's theta_f")
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/sloshopt-amplitude"))
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "amplitude_scaling")
+    ap.add_argument("--out", type=Path, default=RESULTS / "amplitude_scaling")
     ap.add_argument("--plot", action="store_true", help="run nothing: redraw OUT.png from OUT.csv")
     args = ap.parse_args(argv)
     log_path, png = args.out.with_suffix(".csv"), args.out.with_suffix(".png")
-    rows = list(csv.DictReader(log_path.open(newline=""))) if log_path.exists() else []
+    rows = read_csv(log_path) if log_path.exists() else []
     if args.plot:
         plot(rows, png)
         return 0
@@ -114,43 +114,37 @@ def main(argv=None) -> int:
     geometry = base.geometry
     done = {(r["curve"], r["mesh"], float(r["scale"])) for r in rows}
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    new_file = not log_path.exists()
-    with log_path.open("a", newline="") as fh:
-        out = csv.DictWriter(fh, fieldnames=FIELDS)
-        if new_file:
-            out.writeheader()
-        for spec in args.curves:
-            curve = resolve_spec(spec)
-            name = Path(spec).stem if spec.endswith(".csv") else spec
-            for scale in args.scales:
-                if (name, args.mesh, scale) in done:
-                    continue
-                motion = replace(base.motion, theta_f=scale * base.motion.theta_f)
-                linear = linear_levels(
-                    curve.samples[None],
-                    motion,
-                    float(geometry.radius(geometry.rest_level)),
-                    geometry.rest_level,
-                    base.t_r,
-                )
-                t0 = time.time()
-                r = CFDEvaluator(replace(base, motion=motion)).evaluate_one(curve)
-                row = {
-                    "curve": name,
-                    "mesh": args.mesh,
-                    "scale": scale,
-                    "theta_f_rad": f"{motion.theta_f:.6g}",
-                    "status": r.status,
-                    "H1_mm": f"{1e3 * r.H1:.4f}",
-                    "H2_mm": f"{1e3 * r.H2:.4f}",
-                    "H1_linear_mm": f"{1e3 * linear.H1[0]:.4f}",
-                    "H2_linear_mm": f"{1e3 * linear.H2[0]:.4f}",
-                    "wall_s": f"{time.time() - t0:.0f}",
-                }
-                out.writerow(row)
-                fh.flush()
-                rows.append(row)
-                print(" ".join(f"{k}={v}" for k, v in row.items()), flush=True)
+    for spec in args.curves:
+        curve = resolve_spec(spec)
+        name = Path(spec).stem if spec.endswith(".csv") else spec
+        for scale in args.scales:
+            if (name, args.mesh, scale) in done:
+                continue
+            motion = replace(base.motion, theta_f=scale * base.motion.theta_f)
+            linear = linear_levels(
+                curve.samples[None],
+                motion,
+                float(geometry.radius(geometry.rest_level)),
+                geometry.rest_level,
+                base.t_r,
+            )
+            t0 = time.time()
+            r = CFDEvaluator(replace(base, motion=motion)).evaluate_one(curve)
+            row = {
+                "curve": name,
+                "mesh": args.mesh,
+                "scale": scale,
+                "theta_f_rad": f"{motion.theta_f:.6g}",
+                "status": r.status,
+                "H1_mm": f"{1e3 * r.H1:.4f}",
+                "H2_mm": f"{1e3 * r.H2:.4f}",
+                "H1_linear_mm": f"{1e3 * linear.H1[0]:.4f}",
+                "H2_linear_mm": f"{1e3 * linear.H2[0]:.4f}",
+                "wall_s": f"{time.time() - t0:.0f}",
+            }
+            append_csv(log_path, FIELDS, [row])
+            rows.append(row)
+            print(" ".join(f"{k}={v}" for k, v in row.items()), flush=True)
     plot(rows, png)
     return 0
 

@@ -17,7 +17,6 @@ is not run again).
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import sys
 import tempfile
@@ -26,18 +25,18 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "workflow"))
-
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, append_csv, read_csv  # noqa: E402
 from sloshopt.curves.standard import standard_curve  # noqa: E402
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings  # noqa: E402
 from sloshopt.foam import INSTALL_HINT, have_interfoam  # noqa: E402
 from sloshopt.foam.geometry import read_surface  # noqa: E402
 from sloshopt.foam.levels import wall_face_levels  # noqa: E402
+from sloshopt.foam.mesh import PRESETS  # noqa: E402
 from sloshopt.physics.motion import MotionParams  # noqa: E402
 from sloshopt.physics.spectra import cylinder_mode_frequency, fitted_frequency, tank_mode_frequency  # noqa: E402
 
-OUT = ROOT / "benchmarks" / "results" / "box_tank_frequency.csv"
+OUT = RESULTS / "box_tank_frequency.csv"
 FIELDS = (
     "a_m",
     "b_m",
@@ -98,27 +97,19 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--a", type=float, default=0.025, help="half-width across the motion (x), m")
     ap.add_argument("--b", type=float, default=0.015, help="half-width along the motion (y), m")
-    ap.add_argument("--meshes", nargs="+", default=["smoke", "study", "fine"], choices=("smoke", "study", "fine"))
+    ap.add_argument("--meshes", nargs="+", default=["smoke", "study", "fine"], choices=list(PRESETS))
     args = ap.parse_args(argv)
     if not have_interfoam():
         print(f"box_tank_frequency: interFoam is not installed; {INSTALL_HINT}", file=sys.stderr)
         return 2
-    done = set()
-    if OUT.exists():
-        with OUT.open() as fh:
-            done = {(float(r["a_m"]), float(r["b_m"]), r["mesh"]) for r in csv.DictReader(fh)}
+    done = {(float(r["a_m"]), float(r["b_m"]), r["mesh"]) for r in read_csv(OUT)} if OUT.exists() else set()
     for mesh in args.meshes:
         if (args.a, args.b, mesh) in done:
             print(f"{mesh}: already in {OUT.name}")
             continue
         with tempfile.TemporaryDirectory(prefix="box-tank-") as work:
             row = run(args.a, args.b, mesh, Path(work))
-        new = not OUT.exists()
-        with OUT.open("a", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=FIELDS)
-            if new:
-                writer.writeheader()
-            writer.writerow(row)
+        append_csv(OUT, FIELDS, [row])
         print(
             f"{mesh}: {row['cells_along_motion']} cells along the motion, {row['f_measured_hz']:.4f} Hz against "
             f"{row['f_tank_hz']:.4f} Hz ({row['deviation_pct']:+.2f} %), {row['wall_time_s']:.0f} s"

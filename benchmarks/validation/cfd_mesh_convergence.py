@@ -24,7 +24,6 @@ an upper bound).
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import os
 import sys
@@ -37,7 +36,9 @@ from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, cylinder, have_interfoam
 from sloshopt.foam.mesh import PRESETS
 
-RESULTS = Path(__file__).resolve().parents[1] / "results"
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, read_csv, write_csv  # noqa: E402
+
 FIELDS = (
     "curve",
     "preset",
@@ -109,15 +110,11 @@ def _compare_and_write(rows: list, out: Path) -> None:
                 est, order = richardson([float(r["dx_mm"]) for r in last3], [r[f"H{q}_mm"] for r in last3])
                 finest[f"h{q}_richardson_mm"] = "" if math.isnan(est) else round(est, 3)
                 finest[f"h{q}_order"] = "" if math.isnan(order) else round(order, 2)
-    with open(out, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(out, FIELDS, rows)
 
 
 def _read(out: Path) -> list[dict]:
-    with open(out, newline="") as fh:
-        rows = [{k: r.get(k) or "" for k in FIELDS} for r in csv.DictReader(fh)]
+    rows = [{k: r.get(k) or "" for k in FIELDS} for r in read_csv(out)]
     for r in rows:
         for k in ("H1_mm", "H2_mm"):
             r[k] = float(r[k]) if r[k] else math.nan

@@ -26,7 +26,6 @@ was taken: rows before the case took cAlpha 2, p_rgh by GAMG and the level at th
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import os
 import re
@@ -45,7 +44,9 @@ from sloshopt.foam.run import run_case
 from sloshopt.physics.modal import linear_levels
 from sloshopt.physics.motion import MotionParams
 
-RESULTS = Path(__file__).resolve().parents[1] / "results"
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, append_csv, read_csv  # noqa: E402
+
 FIELDS = (
     "case",
     "curve",
@@ -242,10 +243,11 @@ def main(argv=None) -> int:
     if not have_interfoam():
         print(f"interFoam not found: {INSTALL_HINT}", file=sys.stderr)
         return 2
-    done = set()
-    if args.out.exists():
-        with args.out.open(newline="") as fh:
-            done = {(r["case"], r["curve"], int(r["cells_per_radius"]), r["variant"]) for r in csv.DictReader(fh)}
+    done = (
+        {(r["case"], r["curve"], int(r["cells_per_radius"]), r["variant"]) for r in read_csv(args.out)}
+        if args.out.exists()
+        else set()
+    )
     case, name = "small" if args.small else "bottle", curve_name(args.curve)
     for variant in args.variants:
         if (case, name, args.cells, variant) in done:
@@ -253,12 +255,7 @@ def main(argv=None) -> int:
         row = run_variant(
             args.curve, args.cells, variant, args.work_dir / f"{case}-{name}-{args.cells}-{variant}", args.small
         )
-        new = not args.out.exists()
-        with args.out.open("a", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=FIELDS)
-            if new:
-                w.writeheader()
-            w.writerow(row)
+        append_csv(args.out, FIELDS, [row])
         print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
     return 0
 

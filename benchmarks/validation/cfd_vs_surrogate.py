@@ -22,6 +22,7 @@ from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.figures.plots import plot_series
+from sloshopt.foam.mesh import PRESETS
 from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
 
 OUT = Path(__file__).resolve().parents[1] / "results"
@@ -29,7 +30,7 @@ OUT = Path(__file__).resolve().parents[1] / "results"
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--mesh", default="study", choices=("smoke", "study", "fine"))
+    parser.add_argument("--mesh", default="study", choices=list(PRESETS))
     args = parser.parse_args()
     curve = standard_curve("modified-sine")
     surrogate = SurrogateEvaluator()

@@ -16,7 +16,6 @@ take it again); each run's first-mode wall amplitude ``OUT/<mesh>-<ratio>.csv`` 
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import sys
 import tempfile
@@ -24,8 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "workflow"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, read_csv, write_csv  # noqa: E402
+from sloshopt.foam.mesh import PRESETS  # noqa: E402
 
 COLUMNS = [
     "mesh",
@@ -72,13 +72,6 @@ def run_one(mesh_name: str, ratio: float, work: Path) -> tuple[dict, object]:
     return row, r
 
 
-def read_rows(path: Path) -> list[dict]:
-    if not path.exists():
-        return []
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
-
-
 def series_path(out: Path, mesh: str, ratio: str) -> Path:
     return out / f"{mesh}-{float(ratio):g}.csv"
 
@@ -119,10 +112,10 @@ def main(argv=None) -> int:
         default=["smoke:1", "smoke:2", "smoke:4", "study:1", "study:2", "fine:1"],
         help="MESH:RATIO, the preset with its time-step cap divided by RATIO",
     )
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "damping")
+    ap.add_argument("--out", type=Path, default=RESULTS / "damping")
     args = ap.parse_args(argv)
     out_csv, out_png = args.out.with_suffix(".csv"), args.out.with_suffix(".png")
-    rows = read_rows(out_csv)
+    rows = read_csv(out_csv) if out_csv.exists() else []
     args.out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="damping-") as tmp:
         for spec in args.runs:
@@ -139,11 +132,8 @@ def main(argv=None) -> int:
                 comments="",
                 fmt="%.8g",
             )
-            rows.sort(key=lambda r: (["smoke", "study", "fine", "reference"].index(r["mesh"]), float(r["step_ratio"])))
-            with out_csv.open("w", newline="") as fh:
-                w = csv.DictWriter(fh, COLUMNS)
-                w.writeheader()
-                w.writerows(rows)
+            rows.sort(key=lambda r: (list(PRESETS).index(r["mesh"]), float(r["step_ratio"])))
+            write_csv(out_csv, COLUMNS, rows)
             print(row, flush=True)
     plot(rows, args.out, out_png)
     return 0

@@ -14,7 +14,7 @@ pendulum H1, H2 against the results' H1, H2; the fit's choice marked.  Writes
 from __future__ import annotations
 
 import argparse
-import csv
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -27,7 +27,8 @@ from sloshopt.physics.pendulum import simulate
 from sloshopt.study.config import StudySettings, validate_config
 from sloshopt.study.records import read_population, read_verdicts
 
-ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, ROOT, write_rows  # noqa: E402
 
 
 def study_results(root: Path, with_generation: bool = False):
@@ -51,7 +52,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("results", nargs="+", type=Path)
     ap.add_argument("--config", type=Path, default=ROOT / "config" / "config.yaml")
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "frequency_fit")
+    ap.add_argument("--out", type=Path, default=RESULTS / "frequency_fit")
     args = ap.parse_args()
     fs = StudySettings.from_config(validate_config(yaml.safe_load(args.config.read_text()))).feature_settings()
     parts = [study_results(r) for r in args.results]
@@ -68,10 +69,11 @@ def main() -> None:
         )
     fit = fit_frequency(samples, F, fs)
     args.out.mkdir(parents=True, exist_ok=True)
-    with (args.out / "frequency_fit.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["scale", "f1_Hz", "pendulum_rho_H1", "pendulum_rho_H2"])
-        w.writerows([f"{v:.6g}" for v in r] for r in rows)
+    write_rows(
+        args.out / "frequency_fit.csv",
+        ["scale", "f1_Hz", "pendulum_rho_H1", "pendulum_rho_H2"],
+        ([f"{v:.6g}" for v in r] for r in rows),
+    )
     plot(np.array(rows), fit, fs.first_mode_hz, len(F), args.out / "frequency_fit.png")
     cylinder = rows[list(SCALES).index(1.0)]
     print(

@@ -19,7 +19,6 @@ this extraction.  A row per run is appended to ``--out``.
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import re
 import shutil
@@ -29,8 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "workflow"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, append_csv  # noqa: E402
 
 # name: (study cells in each wall band, cells across the middle); None: the study box as shipped
 VARIANTS = {"uniform": None, "band5": (5, 16), "band6": (6, 12)}
@@ -167,24 +166,18 @@ def main(argv=None) -> int:
     ap.add_argument("--curve", default="modified-sine")
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--work-dir", type=Path, default=Path("/tmp/sloshopt-graded-box"))
-    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "graded_box.csv")
+    ap.add_argument("--out", type=Path, default=RESULTS / "graded_box.csv")
     args = ap.parse_args(argv)
     from sloshopt.foam import INSTALL_HINT, have_interfoam
 
     if not have_interfoam():
         print(f"graded_box: interFoam not found; {INSTALL_HINT}", file=sys.stderr)
         return 2
-    new = not args.out.exists()
-    with args.out.open("a", newline="") as fh:
-        out = csv.DictWriter(fh, fieldnames=FIELDS)
-        if new:
-            out.writeheader()
-        for variant in args.variants:
-            t0 = time.time()
-            row = run(args.curve, variant, args.work_dir)
-            out.writerow(row)
-            fh.flush()
-            print(" ".join(f"{k}={v}" for k, v in row.items()), f"wall={time.time() - t0:.0f}s", flush=True)
+    for variant in args.variants:
+        t0 = time.time()
+        row = run(args.curve, variant, args.work_dir)
+        append_csv(args.out, FIELDS, [row])
+        print(" ".join(f"{k}={v}" for k, v in row.items()), f"wall={time.time() - t0:.0f}s", flush=True)
     return 0
 
 

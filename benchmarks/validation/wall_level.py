@@ -20,7 +20,6 @@ the wall level was shipped were taken with the case of then (``euler``: cAlpha 1
 from __future__ import annotations
 
 import argparse
-import csv
 import shutil
 import sys
 from pathlib import Path
@@ -34,7 +33,9 @@ from sloshopt.foam.mesh import PRESETS
 from sloshopt.foam.run import run_case
 from sloshopt.physics.motion import MotionParams
 
-RESULTS = Path(__file__).resolve().parents[1] / "results"
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
+from common import RESULTS, append_csv  # noqa: E402
+
 T_R = 0.6  # s, the residual window's start, as in the studies
 
 
@@ -88,12 +89,7 @@ def main(argv=None) -> int:
             }
         )
         print(", ".join(f"{k} {v}" for k, v in rows[-1].items()), flush=True)
-    new = not args.out.exists()
-    with args.out.open("a", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        if new:
-            w.writeheader()
-        w.writerows(rows)
+    append_csv(args.out, list(rows[0]), rows)
     return 0
 
 
