@@ -133,15 +133,9 @@ def write_confirmed_points(study: Path, path: Path) -> None:
     write_csv(path, ["slot", "id", "t_f_scale", "rest_level_mm", "status", "H1_mm", "H2_mm"], rows)
 
 
-def stage_points(work: Path, out: Path) -> list[dict]:
-    from sloshopt.study.envelope import OperatingPoint
-
-    cs = curves(work, out)
-    points = [OperatingPoint(s, h) for s in SCALES for h in LEVELS]
-    results = evaluate_at(
-        [(n, c, p, "smoke") for n, c in cs.items() for p in points], work / "results" / "envelope-bench"
-    )
-    rows = [
+def point_rows(results: dict) -> list[dict]:
+    """The ``POINT_COLUMNS`` rows (mm) of ``evaluate_at``'s results."""
+    return [
         {
             "curve": n,
             "t_f_scale": p.t_f_scale,
@@ -153,6 +147,17 @@ def stage_points(work: Path, out: Path) -> list[dict]:
         }
         for (n, p, m), r in results.items()
     ]
+
+
+def stage_points(work: Path, out: Path) -> list[dict]:
+    from sloshopt.study.envelope import OperatingPoint
+
+    cs = curves(work, out)
+    points = [OperatingPoint(s, h) for s in SCALES for h in LEVELS]
+    results = evaluate_at(
+        [(n, c, p, "smoke") for n, c in cs.items() for p in points], work / "results" / "envelope-bench"
+    )
+    rows = point_rows(results)
     write_csv(out / "points.csv", POINT_COLUMNS, rows)
     write_csv(out / "worst.csv", WORST_COLUMNS, worst_rows(rows))
     plot_points(rows, out / "envelope.png")
@@ -204,22 +209,7 @@ def stage_worst(work: Path, out: Path, rows: list[dict]) -> None:
         [(n, c, p, "study") for n, c in cs.items() for p in sorted(at, key=lambda p: p.label)],
         work / "results" / "envelope-bench",
     )
-    write_csv(
-        out / "worst_study.csv",
-        POINT_COLUMNS,
-        [
-            {
-                "curve": n,
-                "t_f_scale": p.t_f_scale,
-                "rest_level_mm": f"{1e3 * p.rest_level:g}",
-                "mesh": m,
-                "status": str(r.status),
-                "H1_mm": f"{1e3 * r.H1:.3f}",
-                "H2_mm": f"{1e3 * r.H2:.3f}",
-            }
-            for (n, p, m), r in results.items()
-        ],
-    )
+    write_csv(out / "worst_study.csv", POINT_COLUMNS, point_rows(results))
 
 
 def stage_speedup(work: Path, out: Path, log: Path) -> None:

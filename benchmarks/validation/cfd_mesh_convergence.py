@@ -39,6 +39,8 @@ from sloshopt.foam.mesh import PRESETS
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
 from common import RESULTS, read_csv, write_csv  # noqa: E402
 
+# the columns filled from the other rows of a group (curve, drive, geometry): against the finest mesh, Richardson
+COMPARISONS = ("h1_vs_finest_pct", "h2_vs_finest_pct", "h1_richardson_mm", "h2_richardson_mm", "h1_order", "h2_order")
 FIELDS = (
     "curve",
     "preset",
@@ -52,12 +54,7 @@ FIELDS = (
     "wall_time_s",
     "load",
     "volume_drift",
-    "h1_vs_finest_pct",
-    "h2_vs_finest_pct",
-    "h1_richardson_mm",
-    "h2_richardson_mm",
-    "h1_order",
-    "h2_order",
+    *COMPARISONS,
 )
 ORDER = {name: k for k, name in enumerate(PRESETS)}
 
@@ -88,14 +85,7 @@ def _compare_and_write(rows: list, out: Path) -> None:
     rows.sort(key=lambda r: (r["curve"], r["drive"] != "acceleration", r["drive"], ORDER.get(r["preset"], 9)))
     groups: dict = {}
     for r in rows:
-        for k in (
-            "h1_vs_finest_pct",
-            "h2_vs_finest_pct",
-            "h1_richardson_mm",
-            "h2_richardson_mm",
-            "h1_order",
-            "h2_order",
-        ):
+        for k in COMPARISONS:
             r[k] = ""
         if r["status"] == "ok":
             groups.setdefault((r["curve"], r["drive"], r["geometry"]), []).append(r)
