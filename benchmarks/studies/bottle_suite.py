@@ -145,7 +145,6 @@ def on_study_mesh(settings, curves: dict, cache: Path) -> dict:
     """name -> (H1, H2 at the study step; at half of it; the zero-step estimates with their GCI), each
     curve's two runs cached as JSON in ``cache``; two runs at a time."""
     from sloshopt.evaluators.base import read_result, write_result
-    from sloshopt.study.steps import evaluator_from
     from sloshopt.study.uncertainty import extrapolate
 
     cache.mkdir(parents=True, exist_ok=True)
@@ -160,13 +159,13 @@ def on_study_mesh(settings, curves: dict, cache: Path) -> dict:
         path = cache / f"{name}.{kind}.json"
         if not path.exists():
             write_result(
-                evaluator_from(runs[kind]).evaluate_one(curves[name], case_dir=cache / f"{name}.{kind}.case"), path
+                runs[kind].new_evaluator().evaluate_one(curves[name], case_dir=cache / f"{name}.{kind}.case"), path
             )
         return job, read_result(path)
 
     with ThreadPoolExecutor(2) as pool:
         results = dict(pool.map(one, jobs))
-    r, p = settings.confirm["step_ratio"], settings.confirm["step_order"]
+    r, p = settings.confirm.step_ratio, settings.confirm.step_order
     out = {}
     for name in curves:
         a, b = results[(name, "eval")], results[(name, "refined")]

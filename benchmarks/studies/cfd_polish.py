@@ -94,7 +94,7 @@ def main(argv=None) -> int:
     from sloshopt.study.config import StudySettings
 
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
-    mesh = args.mesh or settings.cfd.get("mesh")
+    mesh = args.mesh or settings.cfd.mesh
     if args.out is None:
         args.out = RESULTS / "cfd_polish" / mesh
     if args.plot:

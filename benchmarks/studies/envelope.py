@@ -76,8 +76,6 @@ def curves(work: Path, out: Path) -> dict:
 def evaluate_at(jobs: list[tuple], cache: Path) -> dict:
     """(curve name, Curve, OperatingPoint, mesh) jobs -> Result, each cached as JSON; two at a time."""
     from sloshopt.evaluators.base import read_result, write_result
-    from sloshopt.study.envelope import point_evaluation
-    from sloshopt.study.steps import evaluator_from
 
     settings = default_settings()
     cache.mkdir(parents=True, exist_ok=True)
@@ -87,8 +85,8 @@ def evaluate_at(jobs: list[tuple], cache: Path) -> dict:
         stem = f"{name.replace(' ', '_')}.{point.label}.{mesh}"
         path = cache / f"{stem}.json"
         if not path.exists():
-            ev = point_evaluation(settings.evaluation(mesh, drive=False), point)
-            write_result(evaluator_from(ev).evaluate_one(curve, case_dir=cache / f"{stem}.case"), path)
+            ev = settings.evaluation(mesh, drive=False).at_point(point)
+            write_result(ev.new_evaluator().evaluate_one(curve, case_dir=cache / f"{stem}.case"), path)
             print(f"{stem}: done", flush=True)
         return (name, point, mesh), read_result(path)
 
