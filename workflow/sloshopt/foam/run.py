@@ -183,6 +183,8 @@ PROGRESS_INTERVAL_S = 5.0
 
 
 def _to_stderr(line: str) -> None:
+    """The default way out of the progress line: a report to the user (the terminal, or a study job's
+    log, its stderr), printed as it is whatever logging is configured."""
     print(line, file=sys.stderr, flush=True)
 
 
@@ -203,19 +205,6 @@ def progress_watch(
         if times:
             t = float(times[-1])
             emit(f"interFoam: t = {t:.2f} / {end_time:.2f} s ({100 * t / end_time:.0f} %), {now - start:.0f} s elapsed")
-        return None
-
-    return watch
-
-
-def _watch_all(*watches: Callable[[Path], str | None]) -> Callable[[Path], str | None]:
-    """One ``watch`` from several: the first reason to stop."""
-
-    def watch(log: Path) -> str | None:
-        for w in watches:
-            reason = w(log)
-            if reason:
-                return reason
         return None
 
     return watch
@@ -259,6 +248,92 @@ MIN_DELTA_T = 1e-6
 """s: a run whose time step stays below this (20 steps running) is stopped as diverged."""
 
 
+@dataclass(frozen=True)
+class SolverWatch:
+    """What may end interFoam before its end time, set once per run.
+
+    end_time : the run's end time (s), the progress line's 100 %.
+    min_delta_t : a time step that stays below this (s, 20 steps running) stops it as ``diverged``.
+    progress : gets the progress line (``progress_watch``); None: no progress.
+    stop : the caller's watch; a non-empty reason stops the solver as ``stopped``.
+    """
+
+    end_time: float
+    min_delta_t: float = MIN_DELTA_T
+    progress: Callable[[str], None] | None = None
+    stop: Callable[[Path], str | None] | None = None
+
+    def start(self) -> SolverStop:
+        """The stop record of one solver run; its progress clock starts now."""
+        watches = [stall_watch(self.min_delta_t)]
+        if self.progress is not None:
+            watches.append(progress_watch(self.end_time, self.progress))
+        return SolverStop(self, tuple(watches))
+
+
+@dataclass
+class SolverStop:
+    """Who stopped one solver run: ``watch`` is ``_run``'s watch; ``verdict`` reads the run's end."""
+
+    settings: SolverWatch
+    watches: tuple[Callable[[Path], str | None], ...]
+    caller_reason: str | None = None
+    """The reason the caller's ``stop`` gave, once it gave one."""
+
+    def watch(self, log: Path) -> str | None:
+        """The first reason to stop: a collapsing time step, then the caller's (remembered)."""
+        for w in self.watches:
+            reason = w(log)
+            if reason:
+                return reason
+        if self.settings.stop is None:
+            return None
+        reason = self.settings.stop(log)
+        if reason:
+            self.caller_reason = reason
+            return reason
+        return None
+
+    def verdict(self, text: str, rc: int | None, reason: str) -> tuple[str, str]:
+        """(status, message) of the solver from its log ``text``, exit code ``rc`` (None when stopped)
+        and the ``reason`` ``_run`` stopped it for ("" when it finished)."""
+        at = f"(stopped at t = {_last_time(text):g} s)"
+        if self.caller_reason is not None and reason == self.caller_reason:
+            return "stopped", f"{reason} {at}"
+        if reason and reason != "timeout":
+            return "diverged", f"{reason} {at}"
+        return solver_verdict(text, rc, self.settings.end_time)
+
+
+@dataclass(frozen=True)
+class _Tools:
+    """How one case's tools run: in ``case_dir`` with ``env``, all within the wall-time limit."""
+
+    case_dir: Path
+    env: dict
+    wall_limit_s: float
+    t_start: float
+
+    def run(self, outcome: RunOutcome, tool: str, args, label: str | None = None, watch=None):
+        """Run one tool to its ``log.<label>``, its wall and CPU seconds into ``outcome``;
+        returns (returncode, log, reason) as ``_run`` gives them."""
+        log = _log_name(self.case_dir, label or tool)
+        outcome.logs.append(log.name)
+        before = _children_cpu()
+        remaining = self.wall_limit_s - (time.monotonic() - self.t_start)
+        rc, dt, reason = _run([tool, *args], self.case_dir, log, self.env, remaining, watch)
+        outcome.steps[log.name] = round(dt, 3)
+        outcome.cpu[log.name] = round(_children_cpu() - before, 3)
+        return rc, log, reason
+
+    def done(self, outcome: RunOutcome, status: str | None = None, message: str = "") -> RunOutcome:
+        """``outcome`` with its wall time, and ``status`` and ``message`` when given."""
+        if status is not None:
+            outcome.status, outcome.message = status, message
+        outcome.wall_time_s = time.monotonic() - self.t_start
+        return outcome
+
+
 def run_case(
     case_dir: str | Path,
     threads: int = 1,
@@ -294,81 +369,52 @@ def run_case(
         return RunOutcome("failed", str(exc))
     if end_time is None:
         end_time = read_end_time(case_dir)
+    tools = _Tools(case_dir, env, wall_limit_s, t_start)
+    outcome = _mesh(tools, threads)
+    if outcome.status != "ok":
+        return outcome
+    watch = SolverWatch(end_time, min_delta_t, progress, stop)
+    return tools.done(_solve(tools, threads, watch, outcome))
+
+
+def _mesh(tools: _Tools, threads: int) -> RunOutcome:
+    """Mesh and fill the case (``MESH_STEPS``), decomposed for ``threads`` > 1; the outcome is
+    ``ok`` so far, or the ``failed`` / ``timeout`` of the tool that did not finish."""
     outcome = RunOutcome("ok")
-
-    def remaining():
-        return wall_limit_s - (time.monotonic() - t_start)
-
-    stop_reason = {}
-
-    def step(tool, args, label=None, watch=None):
-        log = _log_name(case_dir, label or tool)
-        outcome.logs.append(log.name)
-        before = _children_cpu()
-        rc, dt, reason = _run([tool, *args], case_dir, log, env, remaining(), watch)
-        outcome.steps[log.name] = round(dt, 3)
-        outcome.cpu[log.name] = round(_children_cpu() - before, 3)
-        stop_reason[log.name] = reason
-        return rc, log
-
     for tool, args in MESH_STEPS:
         if tool == "setFields":
-            zero = case_dir / "0"
+            zero = tools.case_dir / "0"
             if zero.exists():
                 shutil.rmtree(zero)
-            shutil.copytree(case_dir / "0.orig", zero)
-        rc, log = step(tool, args)
+            shutil.copytree(tools.case_dir / "0.orig", zero)
+        rc, log, _ = tools.run(outcome, tool, args)
         if rc != 0:
-            outcome.status = "timeout" if rc is None else "failed"
             text = log.read_text(errors="replace")
             what = "hit the wall-time limit" if rc is None else f"failed (exit {rc})"
-            outcome.message = f"{tool} {what}: {_tail(text)}"
-            outcome.wall_time_s = time.monotonic() - t_start
-            return outcome
+            return tools.done(outcome, "timeout" if rc is None else "failed", f"{tool} {what}: {_tail(text)}")
     if threads > 1:
-        rc, log = step("decomposePar", ("-force",))
+        rc, log, _ = tools.run(outcome, "decomposePar", ("-force",))
         if rc != 0:
-            outcome.status = "timeout" if rc is None else "failed"
-            outcome.message = f"decomposePar: {_tail(log.read_text())}"
-            outcome.wall_time_s = time.monotonic() - t_start
-            return outcome
-    stopped_by_caller = []
+            return tools.done(outcome, "timeout" if rc is None else "failed", f"decomposePar: {_tail(log.read_text())}")
+    return outcome
 
-    def caller_stop(log: Path) -> str | None:
-        reason = stop(log)
-        if reason:
-            stopped_by_caller.append(reason)
-        return reason
 
-    watches = [stall_watch(min_delta_t)]
-    if progress is not None:
-        watches.append(progress_watch(end_time, progress))
-    if stop is not None:
-        watches.append(caller_stop)
-    solver_watch = _watch_all(*watches)
+def _solve(tools: _Tools, threads: int, watch: SolverWatch, outcome: RunOutcome) -> RunOutcome:
+    """Run interFoam (under ``mpirun`` for ``threads`` > 1, then reconstructPar) on the meshed case;
+    ``outcome`` gets its last time and verdict."""
+    stop = watch.start()
     if threads > 1:
-        rc, log = step(
-            "mpirun",
-            ("--oversubscribe", "-np", str(threads), "interFoam", "-parallel"),
-            label="interFoam",
-            watch=solver_watch,
-        )
+        command = ("mpirun", ("--oversubscribe", "-np", str(threads), "interFoam", "-parallel"))
     else:
-        rc, log = step("interFoam", (), watch=solver_watch)
+        command = ("interFoam", ())
+    rc, log, reason = tools.run(outcome, *command, label="interFoam", watch=stop.watch)
     text = log.read_text(errors="replace")
     outcome.last_time = _last_time(text)
-    reason = stop_reason[log.name]
-    if stopped_by_caller and reason == stopped_by_caller[0]:
-        outcome.status, outcome.message = "stopped", f"{reason} (stopped at t = {outcome.last_time:g} s)"
-    elif reason and reason != "timeout":
-        outcome.status, outcome.message = "diverged", f"{reason} (stopped at t = {outcome.last_time:g} s)"
-    else:
-        outcome.status, outcome.message = solver_verdict(text, rc, end_time)
+    outcome.status, outcome.message = stop.verdict(text, rc, reason)
     if threads > 1 and outcome.status == "ok":
-        rc, log = step("reconstructPar", ())
+        rc, log, _ = tools.run(outcome, "reconstructPar", ())
         if rc != 0:
             outcome.status, outcome.message = "failed", f"reconstructPar: {_tail(log.read_text())}"
-    outcome.wall_time_s = time.monotonic() - t_start
     return outcome
 
 
