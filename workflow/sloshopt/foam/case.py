@@ -375,14 +375,47 @@ def write_case(
     case_dir, template = Path(case_dir), Path(template)
     if case_dir.exists() and any(case_dir.iterdir()):
         raise FileExistsError(f"case directory {case_dir} exists and is not empty")
-    t0, t1 = (float(table.t[0]), float(table.t[-1]))
-    if t0 > 0.0 or t1 < control.end_time + 1e-3:
-        raise ValueError(
-            f"acceleration table covers [{t0:g}, {t1:g}] s but the run needs [0, {control.end_time:g}] s with a margin"
-        )
+    span = _table_span(table, control.end_time)
     layout = castellate(geometry, mesh)
-    final, case_dir = case_dir, case_dir.with_name(case_dir.name + ".writing")
-    shutil.rmtree(case_dir, ignore_errors=True)  # what a killed attempt left
+    writing = case_dir.with_name(case_dir.name + ".writing")
+    shutil.rmtree(writing, ignore_errors=True)  # what a killed attempt left
+    _copy_template(template, writing)
+    _write_mesh_and_monitors(writing, layout, mesh, control)
+    if sigma is not None:
+        _set_sigma(writing, sigma)
+    _write_drive(writing, table)
+    spec = CaseSpec(
+        geometry.as_dict(),
+        asdict(mesh),
+        asdict(control),
+        layout.cells,
+        layout.dx,
+        layout.n,
+        layout.groups,
+        layout.liquid_volume(),
+        layout.pref_point(),
+        span,
+        *wall_columns(layout),
+    )
+    (writing / CASE_JSON).write_text(spec.to_json() + "\n")
+    if case_dir.exists():
+        case_dir.rmdir()  # empty (checked above)
+    writing.rename(case_dir)
+    return spec
+
+
+def _table_span(table: AccelerationTable | WheelAngleTable, end_time: float) -> tuple[float, float]:
+    """(first, last) time of ``table`` (s); raises ValueError unless it covers [0, end_time] with 1 ms to spare."""
+    t0, t1 = (float(table.t[0]), float(table.t[-1]))
+    if t0 > 0.0 or t1 < end_time + 1e-3:
+        raise ValueError(
+            f"acceleration table covers [{t0:g}, {t1:g}] s but the run needs [0, {end_time:g}] s with a margin"
+        )
+    return t0, t1
+
+
+def _copy_template(template: Path, case_dir: Path) -> None:
+    """Make ``case_dir`` with the template's unchanged items (``_TEMPLATE_ITEMS``)."""
     case_dir.mkdir(parents=True)
     for item in _TEMPLATE_ITEMS:
         src, dst = template / item, case_dir / item
@@ -391,6 +424,10 @@ def write_case(
             shutil.copytree(src, dst)
         else:
             shutil.copy2(src, dst)
+
+
+def _write_mesh_and_monitors(case_dir: Path, layout: Layout, mesh: MeshPreset, control: RunControl) -> None:
+    """The run's own dictionaries: blockMesh, the two topoSets, ``caseParameters`` and ``levelGroups``."""
     _write(case_dir / "system/blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(layout))
     _write(case_dir / "system/topoSetDict", "dictionary", "topoSetDict", topo_set_dict(layout))
     _write(case_dir / "system/topoSetDict.groups", "dictionary", "topoSetDict", topo_set_groups(layout))
@@ -402,14 +439,22 @@ def write_case(
     _write_included(
         case_dir / "system/levelGroups", "The group<k> level monitors of controlDict's functions.", level_groups(layout)
     )
-    if sigma is not None:
-        if not (isinstance(sigma, (int, float)) and 0.0 <= sigma <= 1.0):
-            raise ValueError(f"sigma must be in [0, 1] N/m, got {sigma!r}")
-        tp = case_dir / "constant/transportProperties"
-        text, n = re.subn(r"^sigma\s+[^;]+;", f"sigma           {sigma:.6g};", tp.read_text(), flags=re.MULTILINE)
-        if n != 1:
-            raise ValueError(f"{tp}: no single 'sigma' entry to replace")
-        tp.write_text(text)
+
+
+def _set_sigma(case_dir: Path, sigma: float) -> None:
+    """Replace the surface tension (N/m, in [0, 1]) of ``constant/transportProperties``."""
+    if not (isinstance(sigma, (int, float)) and 0.0 <= sigma <= 1.0):
+        raise ValueError(f"sigma must be in [0, 1] N/m, got {sigma!r}")
+    tp = case_dir / "constant/transportProperties"
+    text, n = re.subn(r"^sigma\s+[^;]+;", f"sigma           {sigma:.6g};", tp.read_text(), flags=re.MULTILINE)
+    if n != 1:
+        raise ValueError(f"{tp}: no single 'sigma' entry to replace")
+    tp.write_text(text)
+
+
+def _write_drive(case_dir: Path, table: AccelerationTable | WheelAngleTable) -> None:
+    """The drive: the acceleration table of the fvOption, or (``WheelAngleTable``) the moving mesh
+    that replaces it (no fvOption, moving-wall velocity, the solid-body motion and its table)."""
     if isinstance(table, WheelAngleTable):
         (case_dir / "constant/fvOptions").unlink()
         _write(case_dir / "0.orig/U", "volVectorField", "U", MOVING_U)
@@ -417,21 +462,3 @@ def write_case(
         write_motion_table(table, case_dir / "constant/wheel-motion.dat")
     else:
         write_table(table, case_dir / "constant/acceleration-terms.dat")
-    spec = CaseSpec(
-        geometry.as_dict(),
-        asdict(mesh),
-        asdict(control),
-        layout.cells,
-        layout.dx,
-        layout.n,
-        layout.groups,
-        layout.liquid_volume(),
-        layout.pref_point(),
-        (t0, t1),
-        *wall_columns(layout),
-    )
-    (case_dir / CASE_JSON).write_text(spec.to_json() + "\n")
-    if final.exists():
-        final.rmdir()  # empty (checked above)
-    case_dir.rename(final)
-    return spec
