@@ -123,6 +123,6 @@ with open(sm.log[0], "w") as log:
         note(f"raised {type(exc).__name__}: {exc}")
         if ATTEMPT < CFD_ATTEMPTS:
             raise
-        write_failed(f"{type(exc).__name__}: {exc}; attempts: {notes_text()}")
+        write_failed(f"{type(exc).__name__}: {exc} (traceback in {sm.log[0]}); attempts: {notes_text()}")
     else:
         note("finished")

@@ -4,20 +4,23 @@ For each curve: the lagged wheel motion (``motion.wheel_kinematics``) becomes a
 ``tabulatedAccelerationSource`` table, a case is written from
 ``cases/bottle_top`` and run, and h_max(t) (rise of the highest liquid level
 above rest, m: the highest column or wall face, ``foam.levels``) comes from the
-level monitors.  H1 = max over [0, t_c],
-H2 = max over [t_r, t_c] (paper eqs 21-23).  A bad run never raises: it comes
-back with its verdict (``diverged``, ``timeout``, ``failed``; ``reached_top``
-when liquid reached the mouth, then H1 is only a lower bound).  Given known results
-(``stop_against``), a run is stopped as soon as they dominate its running lower bounds
-(``early_stop``): its verdict is ``stopped``, H1 and H2 are those bounds.
+level monitors.  H1 = max over [0, t_c], H2 = max over [t_r, t_c] (paper eqs 21-23).
+A bad run never raises: it comes back with its verdict (``diverged``, ``timeout``,
+``failed``; ``reached_top`` when liquid reached the mouth, then H1 is only a lower
+bound).  An unexpected error (a bug) is a ``failed`` verdict too: its traceback goes to
+the case's ``log.sloshopt`` (which the message names) and to this module's logger.
+Given known results (``stop_against``), a run is stopped as soon as they dominate its
+running lower bounds (``early_stop``): its verdict is ``stopped``, H1 and H2 are those bounds.
 """
 
 from __future__ import annotations
 
 import hashlib
+import logging
 import math
 import re
 import shutil
+import traceback
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -26,7 +29,7 @@ import numpy as np
 
 from ..curves.curve import Curve
 from ..foam import acceleration, levels
-from ..foam.case import CASE_JSON, RunControl, write_case
+from ..foam.case import CASE_JSON, CaseSpec, RunControl, write_case
 from ..foam.field_strings import typed_fields
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError
 from ..foam.mesh import MeshPreset, castellate, preset
@@ -35,12 +38,17 @@ from ..physics.motion import MotionParams
 from .base import MEASURED, Result, Status
 from .early_stop import StopPoint, first_dominated
 
-__all__ = ["CFDSettings", "CFDEvaluator", "TOP_ALPHA"]
+__all__ = ["CFDSettings", "CFDEvaluator", "TOP_ALPHA", "CASE_LOG"]
+
+logger = logging.getLogger(__name__)
 
 DRIVES = ("acceleration", "moving-mesh")
 
 TOP_ALPHA = 0.5
 """Liquid has reached the mouth when a face of the top patch has alpha above this."""
+
+CASE_LOG = "log.sloshopt"
+"""The case's file of sloshopt's own: the traceback of an unexpected error (a ``failed`` verdict that names it)."""
 
 
 @dataclass(frozen=True)
@@ -191,10 +199,9 @@ class CFDEvaluator:
         at that step, the series ends there, ``info`` has ``stopped_at_s`` and ``stopped_by``.
         """
         s = self.settings
-        mesh = s.mesh_preset
         info = {
             "evaluator": self.name,
-            "mesh": mesh.name,
+            "mesh": s.mesh_preset.name,
             "drive": s.drive,
             "cells": None,
             "wall_time_s": 0.0,
@@ -204,50 +211,57 @@ class CFDEvaluator:
         check = curve.check()
         if not check.ok:
             return Result(Status.INVALID, math.nan, math.nan, "m", message="; ".join(check.errors), info=info)
-        if case_dir is None:
-            base = Path(s.work_dir)
-            case_dir = base / _slug(curve, index)
-            k = 1
-            while case_dir.exists():
-                case_dir = base / f"{_slug(curve, index)}.{k}"
-                k += 1
-        else:
-            case_dir = Path(case_dir)
-            if case_dir.exists() and (case_dir / CASE_JSON).is_file():
-                # A case of ours left by an interrupted run (e.g. a workflow rerun): start afresh.
-                shutil.rmtree(case_dir)
-        case_dir = Path(case_dir)
+        case_dir = self._case_dir(curve, case_dir, index)
         info["case_dir"] = str(case_dir)
-        t_c = s.motion.t_c
         try:
-            if s.drive == "acceleration":
-                table = acceleration.from_curve(curve.samples, s.motion, t_end=t_c, dt=s.table_dt)
-            else:
-                table = acceleration.wheel_angle(curve.samples, s.motion, t_end=t_c, dt=s.table_dt)
-            spec = write_case(
-                case_dir,
-                s.geometry,
-                mesh,
-                table,
-                RunControl(end_time=t_c, write_interval=s.write_interval, threads=s.threads),
-            )
+            spec = self._write_case(curve, case_dir)
         except (OSError, ValueError) as exc:
             return Result(Status.FAILED, math.nan, math.nan, "m", message=f"could not write the case: {exc}", info=info)
         info["cells"] = spec.cells
         info["dx_m"] = spec.dx
         try:
-            known = None if stop_against is None else np.asarray(stop_against, float).reshape(-1, 2)
-            stop = None if known is None or not len(known) else self._stop_watch(case_dir, spec, known)
-            outcome = run_case(case_dir, threads=s.threads, wall_limit_s=s.wall_limit_s, end_time=t_c, stop=stop)
-            info["wall_time_s"] = round(outcome.wall_time_s, 2)
-            info["steps"] = outcome.steps
-            info["cpu_s"] = outcome.cpu
-            info["last_time_s"] = outcome.last_time if math.isfinite(outcome.last_time) else None
-            if outcome.status == Status.STOPPED:
-                return self._stopped(case_dir, spec, known, outcome, info)
-            return self._extract(case_dir, spec, outcome, info)
-        except Exception as exc:  # a study must go on past one broken evaluation
-            return Result(Status.FAILED, math.nan, math.nan, "m", message=f"{type(exc).__name__}: {exc}", info=info)
+            return self._run(case_dir, spec, stop_against, info)
+        except Exception as exc:  # a study must go on past one broken evaluation; the traceback is kept
+            return Result(Status.FAILED, math.nan, math.nan, "m", message=_unexpected(exc, case_dir), info=info)
+
+    def _case_dir(self, curve: Curve, case_dir: str | Path | None, index: int) -> Path:
+        """Where the evaluation runs: ``case_dir`` (a sloshopt case there is removed first), or by
+        default a new directory under ``work_dir`` named after the curve (``.1``, ``.2``, ... when taken)."""
+        if case_dir is None:
+            base, slug = Path(self.settings.work_dir), _slug(curve, index)
+            found, k = base / slug, 1
+            while found.exists():
+                found, k = base / f"{slug}.{k}", k + 1
+            return found
+        case_dir = Path(case_dir)
+        if case_dir.exists() and (case_dir / CASE_JSON).is_file():
+            # A case of ours left by an interrupted run (e.g. a workflow rerun): start afresh.
+            shutil.rmtree(case_dir)
+        return case_dir
+
+    def _write_case(self, curve: Curve, case_dir: Path) -> CaseSpec:
+        """The case of ``curve``'s drive over [0, t_c] (``foam.case.write_case``)."""
+        s = self.settings
+        t_c = s.motion.t_c
+        drive = acceleration.from_curve if s.drive == "acceleration" else acceleration.wheel_angle
+        table = drive(curve.samples, s.motion, t_end=t_c, dt=s.table_dt)
+        control = RunControl(end_time=t_c, write_interval=s.write_interval, threads=s.threads)
+        return write_case(case_dir, s.geometry, s.mesh_preset, table, control)
+
+    def _run(self, case_dir: Path, spec: CaseSpec, stop_against: np.ndarray | None, info: dict) -> Result:
+        """Run the written case (stopped early against ``stop_against`` when given) and read its result;
+        ``info`` gets the run's times."""
+        s = self.settings
+        known = None if stop_against is None else np.asarray(stop_against, float).reshape(-1, 2)
+        stop = None if known is None or not len(known) else self._stop_watch(case_dir, spec, known)
+        outcome = run_case(case_dir, threads=s.threads, wall_limit_s=s.wall_limit_s, end_time=s.motion.t_c, stop=stop)
+        info["wall_time_s"] = round(outcome.wall_time_s, 2)
+        info["steps"] = outcome.steps
+        info["cpu_s"] = outcome.cpu
+        info["last_time_s"] = outcome.last_time if math.isfinite(outcome.last_time) else None
+        if outcome.status == Status.STOPPED:
+            return self._stopped(case_dir, spec, known, outcome, info)
+        return self._extract(case_dir, spec, outcome, info)
 
     def _stop_watch(self, case_dir: Path, spec, known: np.ndarray):
         """run_case's ``stop``: the reason to stop once the monitors so far are dominated by ``known``."""
@@ -343,6 +357,20 @@ class CFDEvaluator:
         if not s.keep_time_dirs:
             info["trimmed_bytes"] = trim_case(case_dir)
         return Result(status, H1, H2, "m", t, series, message, info)
+
+
+def _unexpected(exc: Exception, case_dir: Path) -> str:
+    """The message of the ``failed`` verdict an unexpected exception (a bug) gives: its type and text, and
+    where its traceback is, the case's ``CASE_LOG`` (also logged, so it reaches the run's log)."""
+    logger.error("evaluation in %s failed with an unexpected error", case_dir, exc_info=exc)
+    log = case_dir / CASE_LOG
+    try:
+        log.write_text("".join(traceback.format_exception(exc)))
+    except OSError:
+        where = "the run's log"
+    else:
+        where = str(log)
+    return f"{type(exc).__name__}: {exc} (traceback in {where})"
 
 
 def _stop_reason(point: StopPoint) -> str:
