@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import logging
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,8 @@ from .bottle_files import GeometryError, read_bottle_file
 __all__ = ["Surface", "read_surface_file", "SURFACE_SUFFIXES", "equal_area_radii", "wall_gap"]
 
 SURFACE_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".vtk", ".vtu")
+logger = logging.getLogger(__name__)
+
 _DIGITS = 7  # half-width and height are rounded to 0.1 um (float32 STL vertices carry ~1e-9 m of noise)
 
 
@@ -54,6 +57,18 @@ def read_surface_file(path: str | Path) -> Surface:
     return _checked(where, hashlib.sha256(read_bottle_file(path, "surface")).hexdigest())
 
 
+def _read_mesh(meshio, where: str):
+    """``meshio.read(where)``; a file it cannot read is a one-line GeometryError (its traceback logged at DEBUG)."""
+    try:
+        with warnings.catch_warnings():  # meshio's format sniffing warns on bytes that are not its format
+            warnings.simplefilter("ignore")
+            return meshio.read(where)
+    except Exception as exc:  # meshio raises its own ReadError, or whatever its format reader hits
+        logger.debug("meshio could not read %s", where, exc_info=True)
+        reason = (str(exc).splitlines() or [type(exc).__name__])[0][:120]
+        raise GeometryError(f"{where}: not a surface meshio can read ({reason})") from None
+
+
 @functools.lru_cache(maxsize=8)
 def _checked(where: str, sha256: str) -> Surface:
     try:
@@ -64,13 +79,7 @@ def _checked(where: str, sha256: str) -> Surface:
             f"{where}: a bottle surface needs meshio and pyvista: pip install 'sloshopt[fields]'"
         ) from None
 
-    try:
-        with warnings.catch_warnings():  # meshio's format sniffing warns on bytes that are not its format
-            warnings.simplefilter("ignore")
-            mesh = meshio.read(where)
-    except Exception as exc:  # meshio raises its own ReadError, or whatever its format reader hits
-        reason = (str(exc).splitlines() or [type(exc).__name__])[0][:120]
-        raise GeometryError(f"{where}: not a surface meshio can read ({reason})") from None
+    mesh = _read_mesh(meshio, where)
     faces = [
         np.column_stack([np.full(len(b.data), b.data.shape[1]), b.data]).ravel()
         for b in mesh.cells
