@@ -55,7 +55,10 @@ __all__ = [
 
 
 def write_log(log_path, line: str, echo: bool = False) -> None:
-    """Write a step's one-line report to its log (and to stdout when ``echo``)."""
+    """Write a step's one-line report to its log (and to stdout when ``echo``).
+
+    The echo is the step's report to the user (a study's progress line), not a diagnostic: it is
+    printed as it is, whatever logging is configured."""
     if log_path is not None:
         Path(log_path).write_text(line + "\n")
     if echo:
