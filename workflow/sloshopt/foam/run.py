@@ -314,7 +314,14 @@ class _Tools:
     wall_limit_s: float
     t_start: float
 
-    def run(self, outcome: RunOutcome, tool: str, args, label: str | None = None, watch=None):
+    def run(
+        self,
+        outcome: RunOutcome,
+        tool: str,
+        args: tuple[str, ...],
+        label: str | None = None,
+        watch: Callable[[Path], str | None] | None = None,
+    ) -> tuple[int | None, Path, str]:
         """Run one tool to its ``log.<label>``, its wall and CPU seconds into ``outcome``;
         returns (returncode, log, reason) as ``_run`` gives them."""
         log = _log_name(self.case_dir, label or tool)
