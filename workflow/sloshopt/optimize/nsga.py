@@ -2,20 +2,17 @@
 
 The study runs one generation per set of jobs, so the state between steps is
 arrays on disk, not a pymoo algorithm object.  These functions rebuild the
-pymoo populations they need, run pymoo's rank-and-crowding survival and its
-crowded binary tournament, and hand plain arrays back.
+pymoo populations they need, run pymoo's rank-and-crowding survival and the
+crowded binary tournament of pymoo's NSGA-II, and hand plain arrays back.
 """
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
-from pymoo.algorithms.moo.nsga2 import binary_tournament
+from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.population import Population
 from pymoo.core.problem import Problem
 from pymoo.indicators.hv import HV
-from pymoo.operators.selection.tournament import TournamentSelection
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
@@ -57,11 +54,23 @@ def survive(F: np.ndarray, G: np.ndarray, n_survive: int, rng: np.random.Generat
     return idx, rank, crowding
 
 
+def _nsga2(rng: np.random.Generator) -> NSGA2:
+    """pymoo's NSGA-II drawing from ``rng``: the algorithm its tournament compares for (it reads the
+    tournament type and the generator from it), as ``NSGA2.setup`` would leave it for a run."""
+    algorithm = NSGA2()
+    algorithm.random_state = rng
+    return algorithm
+
+
 def select_parents(F, G, rank, crowding, n_matings: int, rng: np.random.Generator) -> np.ndarray:
-    """Crowded binary tournament (NSGA-II): parent index pairs, shape (n_matings, 2)."""
+    """Crowded binary tournament (NSGA-II): parent index pairs, shape (n_matings, 2).
+
+    Feasible pairs are decided by domination, then larger crowding; a pair with an infeasible member by
+    smaller CV; remaining ties at random from ``rng``.
+    """
     pop = _population(F, G, rank, crowding)
-    algorithm = SimpleNamespace(tournament_type="comp_by_dom_and_crowding", random_state=rng)
-    selection = TournamentSelection(func_comp=binary_tournament)
+    algorithm = _nsga2(rng)
+    selection = algorithm.mating.selection
     return np.asarray(
         selection.do(_PROBLEM, pop, n_matings, n_parents=2, to_pop=False, algorithm=algorithm, random_state=rng),
         dtype=int,
