@@ -51,7 +51,7 @@ from sloshopt.curves.specs import resolve_spec
 from sloshopt.evaluators.cfd import CFDEvaluator, CFDSettings
 from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, have_interfoam
 from sloshopt.foam.levels import wall_face_levels
-from sloshopt.physics.modal import linear_levels
+from sloshopt.physics.modal import CylinderModel, linear_levels
 from sloshopt.physics.motion import MotionParams
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -112,7 +112,7 @@ def design(K: int, amax: float | None, h1: float, motion: MotionParams, starts: 
     def rises(c):
         """Linear wall rise (scales, 1 + m, time) at c and at c + eps e_j."""
         curves = base + np.tensordot(np.vstack([c, c + eps * np.eye(m)]), basis, axes=1)
-        return [linear_levels(curves, motion, RADIUS, DEPTH, T_R, frequency_scale=f) for f in SCALES]
+        return [linear_levels(curves, motion, CylinderModel(RADIUS, DEPTH, frequency_scale=f), T_R) for f in SCALES]
 
     bound = [h1]  # the H1 bound of the current stage, m
 
@@ -367,7 +367,7 @@ def main(argv=None) -> int:
     out = RESULTS / "modal_design.csv"
     rows = []
     for curve, extra in todo:
-        lin = linear_levels(curve.samples[None], motion, RADIUS, DEPTH, T_R)
+        lin = linear_levels(curve.samples[None], motion, CylinderModel(RADIUS, DEPTH), T_R)
         cfd = run_cfd(curve, args.mesh, Path(args.work_dir) / curve.name)
         rows.append(
             {

@@ -34,7 +34,7 @@ from frequency_fit import study_results  # noqa: E402  (benchmarks/validation/fr
 from sloshopt.optimize.features import FEATURE_NAMES, curve_features
 from sloshopt.optimize.frequency_fit import fit_frequency
 from sloshopt.optimize.model import fit_model
-from sloshopt.physics.modal import linear_levels
+from sloshopt.physics.modal import CylinderModel, linear_levels
 from sloshopt.study.config import StudySettings, validate_config
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -50,9 +50,8 @@ def features(variant: str, samples: np.ndarray, fs) -> np.ndarray:
         return cylinder
     if variant == "added":
         return X
-    lin = linear_levels(
-        samples, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g, frequency_scale=fs.frequency_scale
-    )
+    model = CylinderModel(fs.radius, fs.depth, fs.zeta, fs.g, frequency_scale=fs.frequency_scale)
+    lin = linear_levels(samples, fs.motion, model, fs.t_r)
     out = cylinder.copy()
     out[:, 0], out[:, 1] = np.log(lin.H1), np.log(lin.H2)
     out[:, 2:4] = X[:, fitted_cols]

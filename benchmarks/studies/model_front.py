@@ -57,7 +57,7 @@ def predictor(name: str, samples: np.ndarray, F: np.ndarray, settings):
     """predict(samples (B, 4, n)) -> H (B, 2) in m: the study's model fitted to (samples, F), or linear theory."""
     from sloshopt.optimize.features import curve_features
     from sloshopt.optimize.model import fit_model
-    from sloshopt.physics.modal import linear_levels
+    from sloshopt.physics.modal import CylinderModel, linear_levels
     from sloshopt.study.steps import fitted_mode
 
     fs, mode_line = fitted_mode(settings.feature_settings(), samples, F, settings.screening)
@@ -65,9 +65,8 @@ def predictor(name: str, samples: np.ndarray, F: np.ndarray, settings):
     if name == "linear":
 
         def linear(x):
-            lev = linear_levels(
-                x, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g, frequency_scale=fs.frequency_scale
-            )
+            model = CylinderModel(fs.radius, fs.depth, fs.zeta, fs.g, frequency_scale=fs.frequency_scale)
+            lev = linear_levels(x, fs.motion, model, fs.t_r)
             return np.column_stack([lev.H1, lev.H2])
 
         return linear

@@ -106,7 +106,7 @@ def main(argv=None) -> int:
     import yaml
     from sloshopt.curves.specs import resolve_spec
     from sloshopt.evaluators.cfd import CFDEvaluator
-    from sloshopt.physics.modal import linear_levels
+    from sloshopt.physics.modal import CylinderModel, linear_levels
     from sloshopt.study.config import StudySettings
 
     settings = StudySettings.from_config(yaml.safe_load(args.config.read_text()))
@@ -129,8 +129,7 @@ def main(argv=None) -> int:
                 linear = linear_levels(
                     curve.samples[None],
                     motion,
-                    float(geometry.radius(geometry.rest_level)),
-                    geometry.rest_level,
+                    CylinderModel(float(geometry.radius(geometry.rest_level)), geometry.rest_level),
                     base.t_r,
                 )
                 t0 = time.time()

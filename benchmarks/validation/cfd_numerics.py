@@ -42,7 +42,7 @@ from sloshopt.foam import DEFAULT_BOTTLE, INSTALL_HINT, acceleration, cylinder, 
 from sloshopt.foam.case import RunControl, write_case
 from sloshopt.foam.mesh import MeshPreset
 from sloshopt.foam.run import run_case
-from sloshopt.physics.modal import linear_levels
+from sloshopt.physics.modal import CylinderModel, linear_levels
 from sloshopt.physics.motion import MotionParams
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -158,7 +158,7 @@ def run_variant(curve: str, cells: int, variant: str, case_dir: Path, small: boo
         series = RESULTS / "cfd_numerics" / f"{'small-' if small else ''}{curve}-{cells}-{variant}.csv"
         series.parent.mkdir(parents=True, exist_ok=True)
         np.savetxt(series, np.c_[t, 1e3 * h], delimiter=",", header="t_s,h_max_mm", comments="", fmt="%.6g")
-    linear = linear_levels(samples[None], motion, 0.025, 0.025, t_r) if small else None
+    linear = linear_levels(samples[None], motion, CylinderModel(0.025, 0.025), t_r) if small else None
     return {
         "case": "small" if small else "bottle",
         "curve": curve,

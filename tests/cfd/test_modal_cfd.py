@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import special
 from sloshopt.curves.standard import standard_curve
-from sloshopt.physics.modal import Modes, cylinder_modes, linear_levels, wall_rise
+from sloshopt.physics.modal import CylinderModel, Modes, cylinder_modes, linear_levels, wall_rise
 from sloshopt.physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
 from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
 
@@ -42,7 +42,7 @@ def test_cfd_follows_linear_theory_at_small_amplitude(tmp_path):
         2 * modes.frequency[0],
         2 * cylinder_mode_frequency(R, H),
     )
-    plain = linear_levels(curve.samples[None], motion, R, H, t_r)
+    plain = linear_levels(curve.samples[None], motion, CylinderModel(R, H), t_r)
     print(
         f"\nCFD smoke vs linear theory with capillarity: H1 {1e3 * r.H1:.4f} / {1e3 * h1:.4f} mm "
         f"({100 * (r.H1 / h1 - 1):+.1f} %), H2 {1e3 * r.H2:.4f} / {1e3 * h2:.4f} mm ({100 * (r.H2 / h2 - 1):+.1f} %), "

@@ -8,7 +8,7 @@ from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.optimize.features import FeatureSettings
 from sloshopt.optimize.frequency_fit import SCALES, fit_frequency
 from sloshopt.optimize.genetics import breed
-from sloshopt.physics.modal import cylinder_modes, linear_levels
+from sloshopt.physics.modal import CylinderModel, cylinder_modes, linear_levels
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams
 
@@ -44,7 +44,7 @@ def test_fit_finds_the_frequency_of_linear_sloshing_that_made_the_results(curves
     # Small amplitude: the features' pendulum is the first mode's oscillator, so
     # results of the one-mode linear model with frequencies x scale give scale back.
     motion = MotionParams(theta_f=0.01)
-    lin = linear_levels(curves, motion, R, DEPTH, T_R, zeta=0.02, n_modes=1, frequency_scale=scale)
+    lin = linear_levels(curves, motion, CylinderModel(R, DEPTH, zeta=0.02, n_modes=1, frequency_scale=scale), T_R)
     fit = fit_frequency(curves, np.column_stack([lin.H1, lin.H2]), FeatureSettings(motion, R, DEPTH, T_R))
     assert fit.scale == pytest.approx(scale, abs=1e-9)
     assert min(fit.rho_H1, fit.rho_H2) > 0.999
@@ -53,7 +53,7 @@ def test_fit_finds_the_frequency_of_linear_sloshing_that_made_the_results(curves
 def test_failed_results_are_left_out_and_too_few_are_refused(curves):
     motion = MotionParams(theta_f=0.01)
     fs = FeatureSettings(motion, R, DEPTH, T_R)
-    lin = linear_levels(curves[:20], motion, R, DEPTH, T_R, zeta=0.02, n_modes=1, frequency_scale=0.9)
+    lin = linear_levels(curves[:20], motion, CylinderModel(R, DEPTH, zeta=0.02, n_modes=1, frequency_scale=0.9), T_R)
     H = np.column_stack([lin.H1, lin.H2])
     H[:4] = np.inf  # what a failed CFD run contributes
     fit = fit_frequency(curves[:20], H, fs)

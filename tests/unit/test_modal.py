@@ -37,7 +37,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from sloshopt.curves.standard import standard_curve
-from sloshopt.physics.modal import Modes, cylinder_modes, linear_levels, mode_omega, section_wavenumber, wall_rise
+from sloshopt.physics.modal import (
+    CylinderModel,
+    Modes,
+    cylinder_modes,
+    linear_levels,
+    mode_omega,
+    section_wavenumber,
+    wall_rise,
+)
 from sloshopt.physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
 from sloshopt.physics.spectra import cylinder_mode_frequency, tank_mode_frequency
 
@@ -100,7 +108,7 @@ def test_residual_wave_is_the_duhamel_integral():
     # amplitude c omega |int_0^t_r a(s) e^(i omega s) ds|, per lateral direction.
     motion, t_r, dt = MotionParams(theta_f=0.01), 0.6, 1e-3
     curve = standard_curve("modified-sine")
-    levels = linear_levels(curve.samples[None], motion, R, H, t_r, n_modes=1, dt=dt)
+    levels = linear_levels(curve.samples[None], motion, CylinderModel(R, H, n_modes=1), t_r, dt=dt)
     (omega,), (gain,) = cylinder_modes(R, H, G, n_modes=1).omega, cylinder_modes(R, H, G, n_modes=1).gain
     kin = wheel_kinematics(curve.samples[None], motion, motion.t_c, int(round(motion.t_c / dt)))
     early, late = kin.t <= t_r, kin.t >= t_r
@@ -110,7 +118,7 @@ def test_residual_wave_is_the_duhamel_integral():
         q.append(np.imag(amp * np.exp(-1j * omega * kin.t[late])))  # = -c w int a(s) sin w(t - s) ds
     assert levels.H2[0] == pytest.approx(np.hypot(*q).max(), rel=1e-3)
     # And it is linear in the wheel angle (the centripetal part, ~ theta_f^2, is 1e-4 of it).
-    double = linear_levels(curve.samples[None], MotionParams(theta_f=0.02), R, H, t_r, n_modes=1, dt=dt)
+    double = linear_levels(curve.samples[None], MotionParams(theta_f=0.02), CylinderModel(R, H, n_modes=1), t_r, dt=dt)
     assert double.H2[0] == pytest.approx(2 * levels.H2[0], rel=1e-3)
 
 

@@ -7,7 +7,7 @@ from sloshopt.curves.standard import standard_curves
 from sloshopt.optimize.features import FEATURE_NAMES, FeatureSettings, curve_features
 from sloshopt.optimize.model import fit_model
 from sloshopt.optimize.screening import select_by_features, select_by_model
-from sloshopt.physics.modal import cylinder_modes, linear_levels
+from sloshopt.physics.modal import CylinderModel, cylinder_modes, linear_levels
 from sloshopt.physics.motion import MotionParams
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.study.confirm import slot_ids, spread_along_front
@@ -24,7 +24,7 @@ def test_features_are_finite_logs_of_the_linear_levels(standards):
     motion = MotionParams()
     X = curve_features(standards, FeatureSettings(motion, R, DEPTH, 0.6))
     assert X.shape == (16, len(FEATURE_NAMES)) and np.isfinite(X).all()
-    lin = linear_levels(standards, motion, R, DEPTH, 0.6, zeta=0.02)
+    lin = linear_levels(standards, motion, CylinderModel(R, DEPTH, zeta=0.02), 0.6)
     assert np.allclose(np.exp(X[:, 0]), lin.H1, rtol=1e-12)
     assert np.allclose(np.exp(X[:, 1]), lin.H2, rtol=1e-12)
 
@@ -35,7 +35,7 @@ def test_tuned_pendulum_is_the_first_mode_at_small_amplitude(standards):
     # Two independent models (pendulum.simulate, modal.linear_levels) must agree.
     motion = MotionParams(theta_f=0.002)
     X = curve_features(standards, FeatureSettings(motion, R, DEPTH, 0.6))
-    one_mode = linear_levels(standards, motion, R, DEPTH, 0.6, zeta=0.02, n_modes=1)
+    one_mode = linear_levels(standards, motion, CylinderModel(R, DEPTH, zeta=0.02, n_modes=1), 0.6)
     gain = cylinder_modes(R, DEPTH, n_modes=1).gain[0] * 9.81  # wall rise per unit tilt, m
     assert np.allclose(np.exp(X[:, 2]) * gain, one_mode.H1, rtol=5e-3)
     assert np.allclose(np.exp(X[:, 3]) * gain, one_mode.H2, rtol=2e-2)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..physics.modal import cylinder_modes, linear_levels
+from ..physics.modal import CylinderModel, cylinder_modes, linear_levels
 from ..physics.motion import MotionParams, bottle_accelerations, wheel_kinematics
 from ..physics.pendulum import PendulumParams, simulate
 
@@ -81,7 +81,7 @@ def curve_features(samples: np.ndarray, fs: FeatureSettings) -> np.ndarray:
     A row is NaN where the pendulum left its finite range (such a curve is not predicted).
     """
     samples = np.asarray(samples, float)
-    lin = linear_levels(samples, fs.motion, fs.radius, fs.depth, fs.t_r, fs.zeta, fs.g)
+    lin = linear_levels(samples, fs.motion, CylinderModel(fs.radius, fs.depth, fs.zeta, fs.g), fs.t_r)
     pend = simulate(samples, fs.motion, feature_pendulum(fs, fs.cylinder_mode_hz), fs.t_r)
     fitted = pend if fs.frequency_scale == 1.0 else simulate(samples, fs.motion, feature_pendulum(fs), fs.t_r)
     kin = wheel_kinematics(samples, fs.motion, fs.motion.t_f + 5 * fs.motion.tau, 600)

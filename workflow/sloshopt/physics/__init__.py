@@ -5,11 +5,12 @@ dual-pendulum surrogate), ``modal`` (linear sloshing modes of an upright cylinde
 ``spectra`` (measured and analytic sloshing frequencies).
 """
 
-from .modal import Modes, cylinder_modes, linear_levels
+from .modal import CylinderModel, Modes, cylinder_modes, linear_levels
 from .motion import MotionParams, bottle_accelerations, wheel_kinematics
 from .pendulum import PendulumParams, simulate
 
 __all__ = [
+    "CylinderModel",
     "Modes",
     "MotionParams",
     "PendulumParams",

@@ -36,7 +36,16 @@ from scipy.sparse.linalg import eigsh
 
 from .motion import MotionParams, bottle_accelerations, wheel_kinematics
 
-__all__ = ["Modes", "mode_omega", "cylinder_modes", "section_wavenumber", "wall_rise", "LinearLevels", "linear_levels"]
+__all__ = [
+    "Modes",
+    "mode_omega",
+    "cylinder_modes",
+    "section_wavenumber",
+    "wall_rise",
+    "CylinderModel",
+    "LinearLevels",
+    "linear_levels",
+]
 
 XI_1 = float(special.jnp_zeros(1, 1)[0])  # 1.8412: the first zero of J1', k_1 R of a cylinder
 
@@ -128,6 +137,28 @@ def wall_rise(
 
 
 @dataclass(frozen=True)
+class CylinderModel:
+    """The linear sloshing model of a bottle: liquid ``depth`` (m) deep in a cylinder of ``radius`` (m), its first
+    ``n_modes`` modes, each damped by the ratio ``zeta``, under gravity ``g`` (m/s^2).
+
+    ``frequency_scale`` multiplies every mode's frequency (1: the cylinder's own; a value fitted to
+    CFD results, ``frequency_fit``, accounts for what the cylinder does not: shoulder, large amplitude).
+    """
+
+    radius: float
+    depth: float
+    zeta: float = 0.0
+    g: float = 9.81
+    n_modes: int = 3
+    frequency_scale: float = 1.0
+
+    def modes(self) -> Modes:
+        """The model's modes, frequencies scaled by ``frequency_scale``."""
+        modes = cylinder_modes(self.radius, self.depth, self.g, self.n_modes)
+        return Modes(modes.omega * self.frequency_scale, modes.gain)
+
+
+@dataclass(frozen=True)
 class LinearLevels:
     """Linear wall rise of a batch of curves: ``t`` (m,), ``rise`` (B, m) in m, ``H1``/``H2`` (B,) in m."""
 
@@ -138,27 +169,13 @@ class LinearLevels:
 
 
 def linear_levels(
-    samples: np.ndarray,
-    motion: MotionParams,
-    radius: float,
-    depth: float,
-    t_r: float,
-    zeta: float = 0.0,
-    g: float = 9.81,
-    n_modes: int = 3,
-    dt: float = 1e-3,
-    frequency_scale: float = 1.0,
+    samples: np.ndarray, motion: MotionParams, model: CylinderModel, t_r: float, *, dt: float = 1e-3
 ) -> LinearLevels:
-    """H1 (max over [0, t_c]) and H2 (max over [t_r, t_c]) of the linear wall rise of curves ``samples`` (B, 4, n).
-
-    ``frequency_scale`` multiplies every mode's frequency (1: the cylinder's own; a value fitted to
-    CFD results, ``frequency_fit``, accounts for what the cylinder does not: shoulder, large amplitude).
-    """
+    """H1 (max over [0, t_c]) and H2 (max over [t_r, t_c]) of the linear wall rise of curves ``samples`` (B, 4, n)
+    on the bottle ``model``, from wheel kinematics sampled every ``dt`` s (about)."""
     n_steps = int(round(motion.t_c / dt))
     kin = wheel_kinematics(samples, motion, motion.t_c, n_steps)
     a_t, a_c = bottle_accelerations(kin, motion.R_w)
-    modes = cylinder_modes(radius, depth, g, n_modes)
-    modes = Modes(modes.omega * frequency_scale, modes.gain)
-    rise = wall_rise(a_t, a_c, motion.t_c / n_steps, modes, zeta)
+    rise = wall_rise(a_t, a_c, motion.t_c / n_steps, model.modes(), model.zeta)
     late = kin.t >= t_r
     return LinearLevels(kin.t, rise, rise.max(axis=1), rise[:, late].max(axis=1))
