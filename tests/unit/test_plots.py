@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from sloshopt.curves.standard import standard_curve
-from sloshopt.figures.plots import plot_convergence, plot_curves, plot_pareto, plot_series
+from sloshopt.figures.plots import ParetoData, plot_convergence, plot_curves, plot_pareto, plot_series
 
 SLOSHOPT = Path(sys.executable).with_name("sloshopt")
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -46,14 +46,16 @@ def test_pareto_marks_standards_front_and_optimum_without_clashing_labels(tmp_pa
     standards = [(str(k + 1), 0.65 + 0.03 * k, 0.1 + 0.02 * (k % 5), True) for k in range(15)]
     standards[0] = ("1", 0.67, 0.08, "end acceleration ≠ 0 (eq 4)")
     data = plot_pareto(
-        gens,
-        front,
+        ParetoData(
+            gens,
+            front,
+            units="rad",
+            standards=standards,
+            optimum=("g005-i003", 0.62, 0.10),
+            infeasible=np.array([[0.9, 0.9]]),
+            rule="knee",
+        ),
         tmp_path / "p.png",
-        units="rad",
-        standards=standards,
-        optimum=("g005-i003", 0.62, 0.10),
-        infeasible=np.array([[0.9, 0.9]]),
-        rule="knee",
     )
     assert is_png(tmp_path / "p.png")
     assert len(data["standards"]) == 15 and data["standards"][0][3] == "end acceleration ≠ 0 (eq 4)"

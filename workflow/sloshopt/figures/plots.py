@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import matplotlib as mpl
 import numpy as np
@@ -23,6 +24,7 @@ __all__ = [
     "legend_maxima",
     "plot_curves",
     "plot_series",
+    "ParetoData",
     "plot_pareto",
     "plot_convergence",
 ]
@@ -226,21 +228,9 @@ def _limits(points: np.ndarray, pad_frac: float, min_pad: np.ndarray | None = No
     return (lo[0] - pad[0], hi[0] + pad[0]), (max(0.0, lo[1] - pad[1]), hi[1] + pad[1])
 
 
-def plot_pareto(
-    generations: Sequence[np.ndarray],
-    front: np.ndarray,
-    path,
-    *,
-    units: str,
-    standards: Sequence[tuple[str, float, float, bool]] = (),
-    optimum: tuple[str, float, float] | None = None,
-    infeasible: np.ndarray | None = None,
-    rule: str = "",
-    title: str = "",
-) -> dict:
-    """Every evaluated point coloured by generation, the final front, the standard curves, the optimum.
-
-    Two panels: the whole objective space (left) and a zoom on the final front (right).
+@dataclass(frozen=True)
+class ParetoData:
+    """What the Pareto figure shows; objectives H1, H2 in ``units``.
 
     Parameters
     ----------
@@ -248,6 +238,8 @@ def plot_pareto(
         H1, H2 of the feasible, successfully evaluated individuals of each generation.
     front : array (k, 2)
         The final Pareto set.
+    units : str
+        Unit of H1 and H2 (``"rad"``, ``"m"``).
     standards : (label, H1, H2, why)
         The seed curves; ``why`` is True or "" for a feasible one, else the reason it
         is infeasible (the cubic: end acceleration not 0), one marker per reason.
@@ -255,110 +247,164 @@ def plot_pareto(
         The chosen optimum.
     infeasible : array (r, 2)
         Evaluated individuals that break a shape constraint (drawn faint grey).
-
-    Returns
-    -------
-    dict with the plotted arrays, the zoom limits and the labels placed on each panel.
+    rule : str
+        The rule that chose the optimum, named in its legend entry.
+    title : str
+        Title of the left panel (default "objective space").
     """
-    gens = [np.asarray(F, float).reshape(-1, 2) for F in generations]
-    front = np.asarray(front, float).reshape(-1, 2)
-    bad = np.asarray(infeasible if infeasible is not None else np.empty((0, 2)), float).reshape(-1, 2)
-    # The 4th field is True / "" for a feasible curve, else False or the reason it is infeasible.
-    std = [
-        (lab, float(h1), float(h2), "" if why is True or not why else "infeasible" if why is False else str(why))
-        for lab, h1, h2, why in standards
-        if np.isfinite(h1) and np.isfinite(h2)
-    ]
-    ok_pts = np.array([(h1, h2) for _, h1, h2, why in std if not why]).reshape(-1, 2)
-    reasons = sorted({why for *_, why in std if why})
-    bad_by_reason = {r: np.array([(h1, h2) for _, h1, h2, why in std if why == r]).reshape(-1, 2) for r in reasons}
-    std_pts = np.array([(h1, h2) for _, h1, h2, _ in std]).reshape(-1, 2)
-    opt_pt = np.array([optimum[1:]], float) if optimum is not None else np.empty((0, 2))
 
-    n_gen = max(len(gens), 1)
+    generations: Sequence[np.ndarray]
+    front: np.ndarray
+    units: str
+    standards: Sequence[tuple[str, float, float, bool | str]] = ()
+    optimum: tuple[str, float, float] | None = None
+    infeasible: np.ndarray | None = None
+    rule: str = ""
+    title: str = ""
+
+
+@dataclass(frozen=True)
+class _ParetoMarks:
+    """The points of a ``ParetoData`` as arrays (n, 2), the standards split by why they are infeasible."""
+
+    gens: list
+    front: np.ndarray
+    bad: np.ndarray
+    std: list  # (label, H1, H2, reason): reason "" for a feasible curve
+    ok_pts: np.ndarray
+    bad_by_reason: dict
+    std_pts: np.ndarray
+    opt_pt: np.ndarray
+
+    @classmethod
+    def of(cls, data: ParetoData) -> _ParetoMarks:
+        bad = data.infeasible if data.infeasible is not None else np.empty((0, 2))
+        # The 4th field is True / "" for a feasible curve, else False or the reason it is infeasible.
+        std = [
+            (lab, float(h1), float(h2), "" if why is True or not why else "infeasible" if why is False else str(why))
+            for lab, h1, h2, why in data.standards
+            if np.isfinite(h1) and np.isfinite(h2)
+        ]
+        reasons = sorted({why for *_, why in std if why})
+        return cls(
+            gens=[np.asarray(F, float).reshape(-1, 2) for F in data.generations],
+            front=np.asarray(data.front, float).reshape(-1, 2),
+            bad=np.asarray(bad, float).reshape(-1, 2),
+            std=std,
+            ok_pts=np.array([(h1, h2) for _, h1, h2, why in std if not why]).reshape(-1, 2),
+            bad_by_reason={
+                r: np.array([(h1, h2) for _, h1, h2, why in std if why == r]).reshape(-1, 2) for r in reasons
+            },
+            std_pts=np.array([(h1, h2) for _, h1, h2, _ in std]).reshape(-1, 2),
+            opt_pt=np.array([data.optimum[1:]], float) if data.optimum is not None else np.empty((0, 2)),
+        )
+
+
+def _generation_colours(n_gen: int):
+    """(colormap, norm) of the generations 0 .. n_gen - 1: one colour band each up to 20, else continuous."""
     cmap = mpl.colormaps["viridis"]
     norm = (
         mpl.colors.BoundaryNorm(np.arange(-0.5, n_gen + 0.5), cmap.N)
         if n_gen <= 20
         else mpl.colors.Normalize(0, n_gen - 1)
     )
-    fig = figure(14.0, 6.2)
-    ax_all, ax_zoom = fig.subplots(1, 2)
+    return cmap, norm
 
-    def draw(ax):
-        if len(bad):
-            ax.scatter(*bad.T, s=10, marker=".", color="0.7", zorder=1, label="evaluated, breaks a shape constraint")
-        for g, F in enumerate(gens):
-            if len(F):
-                ax.scatter(
-                    F[:, 0],
-                    F[:, 1],
-                    s=18,
-                    color=cmap(norm(g)),
-                    alpha=0.85,
-                    lw=0,
-                    zorder=2,
-                    label="evaluated curves (colour: generation)" if g == 0 else None,
-                )
-        order = np.argsort(front[:, 0])
-        ax.plot(front[order, 0], front[order, 1], "-", color="k", lw=0.8, zorder=3)
+
+def _draw_evaluated(ax, marks: _ParetoMarks, cmap, norm) -> None:
+    """The evaluated points: shape-infeasible ones faint grey, the feasible ones coloured by generation."""
+    if len(marks.bad):
+        ax.scatter(*marks.bad.T, s=10, marker=".", color="0.7", zorder=1, label="evaluated, breaks a shape constraint")
+    for g, F in enumerate(marks.gens):
+        if len(F):
+            ax.scatter(
+                F[:, 0],
+                F[:, 1],
+                s=18,
+                color=cmap(norm(g)),
+                alpha=0.85,
+                lw=0,
+                zorder=2,
+                label="evaluated curves (colour: generation)" if g == 0 else None,
+            )
+
+
+def _draw_front(ax, front: np.ndarray) -> None:
+    """The final Pareto front: open circles joined in order of H1."""
+    order = np.argsort(front[:, 0])
+    ax.plot(front[order, 0], front[order, 1], "-", color="k", lw=0.8, zorder=3)
+    ax.scatter(
+        front[:, 0],
+        front[:, 1],
+        s=46,
+        facecolor="none",
+        edgecolor="k",
+        lw=1.3,
+        zorder=4,
+        label=f"final Pareto front ({len(front)} curves)",
+    )
+
+
+def _draw_standards(ax, marks: _ParetoMarks) -> None:
+    """The standard curves: feasible ones as diamonds, infeasible ones one marker per reason."""
+    if len(marks.ok_pts):
         ax.scatter(
-            front[:, 0],
-            front[:, 1],
-            s=46,
-            facecolor="none",
-            edgecolor="k",
-            lw=1.3,
-            zorder=4,
-            label=f"final Pareto front ({len(front)} curves)",
+            *marks.ok_pts.T,
+            s=50,
+            marker="D",
+            facecolor="#fff3b0",
+            edgecolor="#8a6d00",
+            lw=1.1,
+            zorder=5,
+            label="standard curve (Table I no.)",
         )
-        if len(ok_pts):
-            ax.scatter(
-                *ok_pts.T,
-                s=50,
-                marker="D",
-                facecolor="#fff3b0",
-                edgecolor="#8a6d00",
-                lw=1.1,
-                zorder=5,
-                label="standard curve (Table I no.)",
-            )
-        for k, (why, pts) in enumerate(bad_by_reason.items()):
-            ax.scatter(
-                *pts.T,
-                s=64,
-                marker="XPs^v"[k % 5],
-                facecolor=["#d62728", "#ff7f0e", "#9467bd"][k % 3],
-                edgecolor="k",
-                lw=0.6,
-                zorder=5,
-                label=f"standard curve, infeasible: {why}",
-            )
-        if optimum is not None:
-            ax.scatter(
-                *opt_pt.T,
-                s=280,
-                marker="*",
-                color="#e41a1c",
-                edgecolor="k",
-                lw=0.8,
-                zorder=7,
-                label=f"chosen optimum {optimum[0]}" + (f" ({rule})" if rule else ""),
-            )
-        ax.set_xlabel(f"H1 = max over the cycle [0, t_c] ({units})")
-        ax.set_ylabel(f"H2 = max over residual vibration [t_r, t_c] ({units})")
-        ax.grid(True, alpha=0.3)
+    for k, (why, pts) in enumerate(marks.bad_by_reason.items()):
+        ax.scatter(
+            *pts.T,
+            s=64,
+            marker="XPs^v"[k % 5],
+            facecolor=["#d62728", "#ff7f0e", "#9467bd"][k % 3],
+            edgecolor="k",
+            lw=0.6,
+            zorder=5,
+            label=f"standard curve, infeasible: {why}",
+        )
 
-    draw(ax_all)
-    draw(ax_zoom)
-    everything = np.vstack(gens + [front, std_pts, bad, opt_pt])
+
+def _draw_panel(ax, data: ParetoData, marks: _ParetoMarks, cmap, norm) -> None:
+    """Every mark of the figure on one panel, with the axis labels and grid."""
+    _draw_evaluated(ax, marks, cmap, norm)
+    _draw_front(ax, marks.front)
+    _draw_standards(ax, marks)
+    if data.optimum is not None:
+        ax.scatter(
+            *marks.opt_pt.T,
+            s=280,
+            marker="*",
+            color="#e41a1c",
+            edgecolor="k",
+            lw=0.8,
+            zorder=7,
+            label=f"chosen optimum {data.optimum[0]}" + (f" ({data.rule})" if data.rule else ""),
+        )
+    ax.set_xlabel(f"H1 = max over the cycle [0, t_c] ({data.units})")
+    ax.set_ylabel(f"H2 = max over residual vibration [t_r, t_c] ({data.units})")
+    ax.grid(True, alpha=0.3)
+
+
+def _frame_panels(ax_all, ax_zoom, marks: _ParetoMarks, title: str):
+    """Limits, legend and titles of the two panels, the zoom's extent outlined on the left one.
+    Returns the zoom's limits (xlim, ylim)."""
+    everything = np.vstack(marks.gens + [marks.front, marks.std_pts, marks.bad, marks.opt_pt])
     everything = everything[np.all(np.isfinite(everything), axis=1)]
     xlim, ylim = _limits(everything, 0.05)
     ax_all.set_xlim(*xlim)
     ax_all.set_ylim(ylim[0], ylim[1] + 0.45 * (ylim[1] - ylim[0]))  # headroom for the legend
     ax_all.legend(loc="upper left", fontsize=8, framealpha=0.92)
     zx, zy = _limits(
-        np.vstack([front, opt_pt]), 0.3, min_pad=0.02 * (everything.max(axis=0) - everything.min(axis=0) + 1e-12)
+        np.vstack([marks.front, marks.opt_pt]),
+        0.3,
+        min_pad=0.02 * (everything.max(axis=0) - everything.min(axis=0) + 1e-12),
     )
     ax_zoom.set_xlim(*zx)
     ax_zoom.set_ylim(*zy)
@@ -367,19 +413,28 @@ def plot_pareto(
     ax_all.add_patch(
         Rectangle((zx[0], zy[0]), zx[1] - zx[0], zy[1] - zy[0], fill=False, ls="--", lw=0.9, edgecolor="0.3", zorder=8)
     )
+    return zx, zy
+
+
+def _generation_colourbar(fig, axes, cmap, norm, n_gen: int) -> None:
+    """The colour bar of the generations beside ``axes``."""
     sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
-    cbar = fig.colorbar(sm, ax=[ax_all, ax_zoom], pad=0.01, fraction=0.03)
+    cbar = fig.colorbar(sm, ax=axes, pad=0.01, fraction=0.03)
     cbar.set_label("generation")
     if n_gen <= 20:
         cbar.set_ticks(range(0, n_gen, max(1, int(np.ceil(n_gen / 10)))))
-    fig.canvas.draw()
-    placed = {}
-    avoid = np.vstack([std_pts, front, opt_pt])
+
+
+def _label_standards(ax_all, ax_zoom, marks: _ParetoMarks, zoom) -> dict:
+    """Name the standard curves inside each panel (those inside the zoom on the zoom only).
+    Returns ``{"all": placed, "zoom": placed}`` as ``_place_labels`` gives them."""
+    (zx, zy), placed = zoom, {}
+    avoid = np.vstack([marks.std_pts, marks.front, marks.opt_pt])
     for key, ax in (("all", ax_all), ("zoom", ax_zoom)):
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
         inside = [
             (lab, p)
-            for (lab, *_), p in zip(std, std_pts)
+            for (lab, *_), p in zip(marks.std, marks.std_pts)
             if x0 <= p[0] <= x1
             and y0 <= p[1] <= y1
             and not (key == "all" and zx[0] <= p[0] <= zx[1] and zy[0] <= p[1] <= zy[1])
@@ -395,14 +450,37 @@ def plot_pareto(
             if inside
             else []
         )
+    return placed
+
+
+def plot_pareto(data: ParetoData, path) -> dict:
+    """Every evaluated point coloured by generation, the final front, the standard curves, the optimum.
+
+    Two panels: the whole objective space (left) and a zoom on the final front (right).
+
+    Returns
+    -------
+    dict with the plotted arrays, the zoom limits and the labels placed on each panel.
+    """
+    marks = _ParetoMarks.of(data)
+    n_gen = max(len(marks.gens), 1)
+    cmap, norm = _generation_colours(n_gen)
+    fig = figure(14.0, 6.2)
+    ax_all, ax_zoom = fig.subplots(1, 2)
+    _draw_panel(ax_all, data, marks, cmap, norm)
+    _draw_panel(ax_zoom, data, marks, cmap, norm)
+    zoom = _frame_panels(ax_all, ax_zoom, marks, data.title)
+    _generation_colourbar(fig, [ax_all, ax_zoom], cmap, norm, n_gen)
+    fig.canvas.draw()
+    placed = _label_standards(ax_all, ax_zoom, marks, zoom)
     save(fig, path)
     return {
-        "generations": gens,
-        "front": front,
-        "standards": std,
-        "optimum": optimum,
-        "infeasible": bad,
-        "zoom": (zx, zy),
+        "generations": marks.gens,
+        "front": marks.front,
+        "standards": marks.std,
+        "optimum": data.optimum,
+        "infeasible": marks.bad,
+        "zoom": zoom,
         "labels": placed,
     }
 

@@ -36,7 +36,7 @@ from ..study.records import (
 from ..study.speedup import find_speedup, shifted_motion
 from ..study.steps import evaluate_batch, evaluator_from, make_evaluator
 from . import render
-from .plots import plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
+from .plots import ParetoData, plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
 from .screening import plot_confirmation, plot_model_accuracy
 from .speedup import plot_speedup, probe_rows
 
@@ -219,10 +219,9 @@ def pareto_step(settings, population_npzs, verdicts_csvs, pareto_csv, standards_
         if r["no"] != "opt"
     ]
     opt = json.loads(Path(optimum_json).read_text())
-    data = plot_pareto(
+    pareto = ParetoData(
         gens,
         front,
-        out_png,
         units=opt["units"],
         standards=std,
         optimum=(opt["id"], opt["H1"], opt["H2"]),
@@ -230,6 +229,7 @@ def pareto_step(settings, population_npzs, verdicts_csvs, pareto_csv, standards_
         rule=opt["rule"],
         title=f"study {settings.study}: {len(gens)} generations × {settings.population} ({settings.evaluator})",
     )
+    data = plot_pareto(pareto, out_png)
     write_log(
         log,
         f"Pareto figure: {sum(len(g) for g in gens)} feasible points, front of {len(front)}, {len(std)} seed curves",
