@@ -347,3 +347,80 @@ def test_curves_and_evaluate_mark_a_broken_drive_limit(tmp_path):
     assert not out["feasible"] and "peak |J| 201.4 > drive.max_abs_J 100" in out["broken_constraints"]
     # on the wheel: theta_f / t_f² = 0.35 / 0.45² rad/s² per unit of A
     assert out["drive_wheel"]["A_max_rad_s2"] == pytest.approx(out["drive"]["A_max"] * 0.35 / 0.45**2)
+
+
+@pytest.mark.parametrize("argv", [["-v", "evaluate", "no-such"], ["evaluate", "no-such", "--verbose"]])
+def test_verbose_bad_input_shows_the_traceback_then_the_line(capsys, argv):
+    from sloshopt.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("Traceback (most recent call last):")
+    assert "in resolve_spec" in err
+    assert err.strip().splitlines()[-1].startswith("sloshopt: error: unknown standard curve 'no-such'")
+
+
+def _broken_standard_curve(monkeypatch):
+    """``sloshopt curves`` made to fail as a bug would (a TypeError deep in the library)."""
+    import sloshopt.curves.standard
+
+    def broken(name, n_points):
+        raise TypeError("standard_curve() got an unexpected keyword")
+
+    monkeypatch.setattr(sloshopt.curves.standard, "standard_curve", broken)
+
+
+def test_an_unexpected_error_is_one_line_that_points_to_verbose(monkeypatch, capsys):
+    from sloshopt.cli import main
+
+    _broken_standard_curve(monkeypatch)
+    assert main(["curves"]) == 1
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.splitlines() == [
+        "sloshopt: unexpected error: TypeError: standard_curve() got an unexpected keyword "
+        "(rerun with -v for the traceback)"
+    ]
+
+
+@pytest.mark.parametrize("argv", [["-v", "curves"], ["curves", "-v"]])
+def test_verbose_shows_the_traceback_of_an_unexpected_error(monkeypatch, capsys, argv):
+    from sloshopt.cli import main
+
+    _broken_standard_curve(monkeypatch)
+    assert main(argv) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines[0] == "Traceback (most recent call last):"
+    assert any("in cmd_curves" in line for line in lines)
+    assert lines[-2] == "TypeError: standard_curve() got an unexpected keyword"
+    assert lines[-1] == "sloshopt: unexpected error: TypeError: standard_curve() got an unexpected keyword"
+
+
+@pytest.mark.parametrize(
+    "argv, shown",
+    [
+        (["curves"], []),
+        (["-v", "curves"], ["INFO"]),
+        (["curves", "-v"], ["INFO"]),
+        (["-vv", "curves"], ["INFO", "DEBUG"]),
+        (["-v", "curves", "--verbose"], ["INFO", "DEBUG"]),
+    ],
+)
+def test_verbose_shows_the_library_log_on_stderr(monkeypatch, capsys, argv, shown):
+    import logging
+
+    import sloshopt.cli
+
+    log = logging.getLogger("sloshopt.curves.standard")
+
+    def logging_curves(args):
+        log.debug("a detail")
+        log.info("a step")
+        return 0
+
+    monkeypatch.setattr(sloshopt.cli, "cmd_curves", logging_curves)
+    assert sloshopt.cli.main(argv) == 0
+    lines = capsys.readouterr().err.splitlines()
+    expected = {"INFO": "INFO sloshopt.curves.standard: a step", "DEBUG": "DEBUG sloshopt.curves.standard: a detail"}
+    assert sorted(lines) == sorted(expected[level] for level in shown)
+    assert not logging.getLogger("sloshopt").handlers  # the handler lives only as long as the command

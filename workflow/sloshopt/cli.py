@@ -1,21 +1,28 @@
 """The ``sloshopt`` command line.
 
-Bad input exits with status 2 and one line on stderr naming what is wrong.
+Bad input exits with status 2 and one line on stderr naming what is wrong; any other error
+(a bug) exits with status 1 and one line saying so.  ``-v`` (``--verbose``, before or after
+the command) adds the traceback of either and shows the library's log on stderr (INFO;
+``-vv``: DEBUG).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
 import re
 import signal
 import sys
+import traceback
+from contextlib import contextmanager
 from pathlib import Path
 
 from .curves.curve import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
 from .evaluators.base import MEASURED
+from .foam.mesh import PRESETS
 from .optimize.drive import DriveLimits, wheel_peaks
 from .study.export import MAX_RATE, MIN_RATE
 from .study.signals import Interrupted, raising_stop_signals, signal_name
@@ -67,6 +74,8 @@ def _bounded(kind: type, lo: float, hi: float, unit: str = ""):
 
 
 POINTS = _bounded(int, MIN_POINTS, MAX_POINTS)
+MESH_CHOICES = tuple(name for name in PRESETS if name != "reference")
+"""The mesh presets a user may pick (``reference`` is for convergence checks only)."""
 
 
 def _fmt(x: float, digits: int = 6) -> str:
@@ -129,7 +138,8 @@ def cmd_curves(args) -> int:
 
 def _machine(args):
     """The motion and ``cfd`` section of ``evaluate``: a study config's (``--config``, else the schema's
-    defaults), then the flags given; fills in ``args.evaluator``, ``args.t_r`` and ``args.mesh``."""
+    defaults), then the flags given; fills in ``args.evaluator``, ``args.t_r``, ``args.mesh`` and
+    ``args.out`` (a CFD run's cases need a folder: ./sloshopt-evaluations unless given)."""
     from .study.export import motion_from_config
 
     try:
@@ -153,6 +163,8 @@ def _machine(args):
         cfd["geometry"] = geometry
     if (args.bottle is not None or args.rest_level is not None) and args.evaluator != "cfd":
         raise UsageError("--bottle and --rest-level need --evaluator cfd")
+    if args.out is None and args.evaluator == "cfd":
+        args.out = "sloshopt-evaluations"
     return motion, cfd
 
 
@@ -225,40 +237,33 @@ def _broken_constraints(curve) -> list[str]:
     return broken
 
 
-def cmd_evaluate(args) -> int:
-    from .curves.specs import resolve_spec
-
-    curve = resolve_spec(args.spec, args.points)
-    check = curve.check()
-    if not check.ok:
-        raise CurveError("; ".join(check.errors))
-    for warning in check.warnings:
-        print(f"sloshopt: warning: {warning}", file=sys.stderr)
+def _evaluation_setup(args):
+    """The motion and ``cfd`` section of an ``evaluate`` run (``_machine``), ``--t-r`` checked against t_c
+    and the fields ``--render`` keeps added."""
     motion, cfd = _machine(args)
-    t_c, t_f = motion.t_c, motion.t_f
-    if not 0.0 <= args.t_r <= t_c:
-        raise UsageError(f"--t-r must be in [0, t_c = {t_c:g}] s, got {args.t_r:g}")
-    if args.out is None and args.evaluator == "cfd":
-        args.out = "sloshopt-evaluations"
+    if not 0.0 <= args.t_r <= motion.t_c:
+        raise UsageError(f"--t-r must be in [0, t_c = {motion.t_c:g}] s, got {args.t_r:g}")
     if args.render:
         cfd = {**cfd, **_render_settings(args)}
-    result = _evaluator(args, motion, cfd).evaluate([curve])[0]
+    return motion, cfd
+
+
+def _evaluation_summary(args, curve, motion, result) -> dict:
+    """What ``evaluate`` reports of ``result``: objectives, constraints, drive peaks (dimensionless and on
+    the wheel), and the files written to ``args.out`` (``result_json``, ``rendered``)."""
     broken = _broken_constraints(curve) + args.drive.broken(curve.samples)
     drive = _drive_values(curve)
-    wheel = wheel_peaks(
-        {
-            "A_plus": drive["A_max"],
-            "A_minus": drive["A_min"],
-            "max_abs_J": drive["J_abs_max"],
-            "max_AV": drive["AV_abs_max"],
-        },
-        motion.theta_f,
-        motion.t_f,
-    )
+    peaks = {
+        "A_plus": drive["A_max"],
+        "A_minus": drive["A_min"],
+        "max_abs_J": drive["J_abs_max"],
+        "max_AV": drive["AV_abs_max"],
+    }
+    wheel = wheel_peaks(peaks, motion.theta_f, motion.t_f)
     summary = {
         "curve": curve.name,
         **result.summary(),
-        "min_V": check.min_V,
+        "min_V": curve.check().min_V,
         "feasible": not broken,
         "broken_constraints": broken,
         "drive": drive,
@@ -270,45 +275,60 @@ def cmd_evaluate(args) -> int:
         },
     }
     if args.out is not None:
-        summary["result_json"] = str(_write_evaluation(curve, result, args.out, t_f, args.t_r))
+        summary["result_json"] = str(_write_evaluation(curve, result, args.out, motion.t_f, args.t_r))
     if args.render and result.status in MEASURED:
         from .figures.render import render_evaluation
 
         stem = Path(summary["result_json"]).stem
         summary["rendered"] = [str(p) for p in render_evaluation(curve.name, result, args.out, stem, args.t_r)]
+    return summary
+
+
+def _print_evaluation(args, motion, result, summary: dict) -> None:
+    """The ``evaluate`` summary as text lines."""
+    drive, wheel, broken = summary["drive"], summary["drive_wheel"], summary["broken_constraints"]
+    print(f"curve   {summary['curve']}")
+    print(f"status  {result.status}{'  (' + result.message + ')' if result.message else ''}")
+    print(f"H1      {_fmt(result.H1)} {result.units}   (max over [0, t_c])")
+    print(f"H2      {_fmt(result.H2)} {result.units}   (max over [t_r, t_c], t_r = {args.t_r:g} s)")
+    print(f"min V   {_fmt(summary['min_V'])}   (eq 24 wants >= 0)")
+    print(
+        f"drive   Vm {drive['Vm']:.4g}  +A {drive['A_max']:.4g}  -A {drive['A_min']:.4g}  "
+        f"|J| {drive['J_abs_max']:.4g}  "
+        f"|A·V| {drive['AV_abs_max']:.4g}   (dimensionless)"
+    )
+    print(
+        f"wheel   +A {wheel['A_max_rad_s2']:.4g}  -A {wheel['A_min_rad_s2']:.4g} rad/s²  "
+        f"|J| {wheel['J_abs_max_rad_s3']:.4g} rad/s³  "
+        f"|A·V| {wheel['AV_abs_max_rad2_s3']:.4g} rad²/s³   (theta_f {motion.theta_f:g} rad in t_f {motion.t_f:g} s)"
+    )
+    limits = (
+        ""
+        if not args.drive.active
+        else ", drive limits of " + ", ".join(f"{k} {v:g}" for k, v in args.drive.as_dict().items())
+    )
+    print(
+        "limits  "
+        + (f"feasible (eqs 4, 24{limits})" if not broken else f"INFEASIBLE in a study: breaks {'; '.join(broken)}")
+    )
+    for key, label in (("cells", "cells"), ("wall_time_s", "wall s")):
+        if key in result.info:
+            print(f"{label:<7} {result.info[key]}")
+    if "result_json" in summary:
+        print(f"written {summary['result_json']} (+ series CSV and plot)")
+    if "rendered" in summary:
+        print(f"rendered {', '.join(summary['rendered'])}")
+
+
+def cmd_evaluate(args) -> int:
+    curve = _checked(args.spec, args.points)
+    motion, cfd = _evaluation_setup(args)
+    result = _evaluator(args, motion, cfd).evaluate([curve])[0]
+    summary = _evaluation_summary(args, curve, motion, result)
     if args.json:
         print(json.dumps(summary))
     else:
-        print(f"curve   {curve.name}")
-        print(f"status  {result.status}{'  (' + result.message + ')' if result.message else ''}")
-        print(f"H1      {_fmt(result.H1)} {result.units}   (max over [0, t_c])")
-        print(f"H2      {_fmt(result.H2)} {result.units}   (max over [t_r, t_c], t_r = {args.t_r:g} s)")
-        print(f"min V   {_fmt(check.min_V)}   (eq 24 wants >= 0)")
-        print(
-            f"drive   Vm {drive['Vm']:.4g}  +A {drive['A_max']:.4g}  -A {drive['A_min']:.4g}  "
-            f"|J| {drive['J_abs_max']:.4g}  "
-            f"|A·V| {drive['AV_abs_max']:.4g}   (dimensionless)"
-        )
-        print(
-            f"wheel   +A {wheel['A_plus']:.4g}  -A {wheel['A_minus']:.4g} rad/s²  |J| {wheel['max_abs_J']:.4g} rad/s³  "
-            f"|A·V| {wheel['max_AV']:.4g} rad²/s³   (theta_f {motion.theta_f:g} rad in t_f {motion.t_f:g} s)"
-        )
-        limits = (
-            ""
-            if not args.drive.active
-            else ", drive limits of " + ", ".join(f"{k} {v:g}" for k, v in args.drive.as_dict().items())
-        )
-        print(
-            "limits  "
-            + (f"feasible (eqs 4, 24{limits})" if not broken else f"INFEASIBLE in a study: breaks {'; '.join(broken)}")
-        )
-        for key, label in (("cells", "cells"), ("wall_time_s", "wall s")):
-            if key in result.info:
-                print(f"{label:<7} {result.info[key]}")
-        if "result_json" in summary:
-            print(f"written {summary['result_json']} (+ series CSV and plot)")
-        if "rendered" in summary:
-            print(f"rendered {', '.join(summary['rendered'])}")
+        _print_evaluation(args, motion, result, summary)
     return 0 if result.status in MEASURED else 1
 
 
@@ -321,8 +341,6 @@ def cmd_speedup(args) -> int:
         if not c.check().ok:
             raise CurveError(f"{c.name}: " + "; ".join(c.check().errors))
     motion, cfd = _machine(args)
-    if args.out is None and args.evaluator == "cfd":
-        args.out = "sloshopt-evaluations"
 
     def evaluate(c, m, t_r):
         result = _evaluator(args, m, cfd, t_r).evaluate([c])[0]
@@ -468,6 +486,29 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _add_points(p) -> None:
+    """The ``--points`` option: the grid a curve is sampled on."""
+    p.add_argument(
+        "--points",
+        type=POINTS,
+        default=DEFAULT_POINTS,
+        help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them",
+    )
+
+
+def _add_verbose(p, dest: str) -> None:
+    """The ``-v`` option (counted) under ``dest``: on the program and on every command, so it may stand
+    before or after the command (``_verbosity`` adds the two)."""
+    p.add_argument(
+        "-v",
+        "--verbose",
+        action="count",
+        default=0,
+        dest=dest,
+        help="show the traceback of an error and the log on stderr (INFO; -vv: DEBUG)",
+    )
+
+
 def _add_operating_point(p) -> None:
     """The options that set where a curve is evaluated: evaluator, machine (--config), bottle, mesh, t_r."""
     p.add_argument(
@@ -484,7 +525,7 @@ def _add_operating_point(p) -> None:
     )
     p.add_argument(
         "--mesh",
-        choices=("smoke", "study", "fine"),
+        choices=MESH_CHOICES,
         default=None,
         help="CFD mesh preset (default study, or the --config file's cfd.mesh)",
     )
@@ -520,30 +561,14 @@ def _add_operating_point(p) -> None:
         default=None,
         help="start of the residual-vibration window, s (default 0.6, or the --config file's)",
     )
-    p.add_argument(
-        "--points",
-        type=POINTS,
-        default=DEFAULT_POINTS,
-        help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them",
-    )
+    _add_points(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from importlib.metadata import version
-
-    parser = _Parser(prog="sloshopt", description="Optimize cam curves of bottling machines against liquid sloshing.")
-    parser.add_argument("--version", action="version", version=f"sloshopt {version('sloshopt')}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _add_curves(sub) -> None:
     p = sub.add_parser("curves", help="list the standard cam curves of Table I")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument(
-        "--points",
-        type=POINTS,
-        default=DEFAULT_POINTS,
-        help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them",
-    )
+    _add_points(p)
     p.add_argument(
         "--config",
         metavar="FILE",
@@ -552,6 +577,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_curves)
 
+
+def _add_evaluate(sub) -> None:
     p = sub.add_parser("evaluate", help="evaluate one curve: H1, H2")
     p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     _add_operating_point(p)
@@ -563,6 +590,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_evaluate)
 
+
+def _add_speedup(sub) -> None:
     p = sub.add_parser("speedup", help="the shortest index time at which a curve sloshes no more than a reference")
     p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     p.add_argument(
@@ -580,6 +609,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_speedup)
 
+
+def _add_paper_section4(sub) -> None:
     p = sub.add_parser("paper-section4", help="rerun the paper's Section IV comparison (Table III)")
     p.add_argument("--runs", type=_bounded(int, 1, 100_000), default=1000, help="runs of each algorithm")
     p.add_argument("--seed", type=_bounded(int, 0, 2**32 - 1), default=1, help="seed of the random draws")
@@ -594,6 +625,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_paper_section4)
 
+
+def _add_export(sub) -> None:
     p = sub.add_parser("export", help="a curve as the machine's motion table or cam table (CSV or JSON)")
     p.add_argument("spec", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     p.add_argument("--format", choices=("csv", "json"), default="csv", help="csv: one table; json: both tables")
@@ -617,16 +650,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_export)
 
+
+def _add_plot(sub) -> None:
     p = sub.add_parser("plot", help="draw S, V, A, J of curves on shared axes, or a bottle (--bottle)")
     p.add_argument("specs", nargs="*", metavar="SPEC", help="standard name, universal:T1,...,T6, or a curve CSV path")
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
     p.add_argument("--title", default="", help="title above the legend (default: none)")
-    p.add_argument(
-        "--points",
-        type=POINTS,
-        default=DEFAULT_POINTS,
-        help=f"grid points on T in [0, 1], {MIN_POINTS} to {MAX_POINTS}; a curve CSV is resampled onto them",
-    )
+    _add_points(p)
     p.add_argument(
         "--bottle",
         metavar="PATH",
@@ -634,15 +664,73 @@ def build_parser() -> argparse.ArgumentParser:
         help="instead of curves: a bottle profile CSV or surface file, drawn with its mesh cut(s) and rest level",
     )
     p.add_argument("--rest-level", type=float, default=0.025, help="with --bottle: rest level, m above the cut")
-    p.add_argument("--mesh", choices=("smoke", "study", "fine"), default="study", help="with --bottle: mesh preset")
+    p.add_argument("--mesh", choices=MESH_CHOICES, default="study", help="with --bottle: mesh preset")
     p.set_defaults(func=cmd_plot)
+
+
+COMMANDS = (_add_curves, _add_evaluate, _add_speedup, _add_paper_section4, _add_export, _add_plot)
+"""The functions that add each command's parser, in the order of the help."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from importlib.metadata import version
+
+    parser = _Parser(prog="sloshopt", description="Optimize cam curves of bottling machines against liquid sloshing.")
+    parser.add_argument("--version", action="version", version=f"sloshopt {version('sloshopt')}")
+    _add_verbose(parser, "verbose")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for add_command in COMMANDS:
+        add_command(sub)
+    for command in sub.choices.values():
+        _add_verbose(command, "verbose_in_command")
     return parser
+
+
+def _verbosity(args) -> int:
+    """How often -v was given, before and after the command."""
+    return args.verbose + args.verbose_in_command
+
+
+@contextmanager
+def _log_to_stderr(verbosity: int):
+    """Within the block, the library's log records (the ``sloshopt`` loggers) of INFO and up (DEBUG from
+    ``verbosity`` 2) go to stderr, one plain line each; nothing changes at ``verbosity`` 0."""
+    if not verbosity:
+        yield
+        return
+    logger = logging.getLogger(__package__)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.DEBUG if verbosity > 1 else logging.INFO)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(level)
+
+
+def _one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line."""
+    return " ".join(str(exc).split())
+
+
+def _report_unexpected(exc: Exception, verbosity: int) -> None:
+    """An error that is no bad input (a bug): one line on stderr, after the traceback with -v."""
+    what = f"{type(exc).__name__}: {_one_line(exc)}"
+    if verbosity:
+        traceback.print_exception(exc, file=sys.stderr)
+        print(f"sloshopt: unexpected error: {what}", file=sys.stderr)
+    else:
+        print(f"sloshopt: unexpected error: {what} (rerun with -v for the traceback)", file=sys.stderr)
 
 
 def main(argv=None) -> int:
     """Run one command; a stop signal ends it with one line and 128 + the signal's number
     after the tools it started are stopped (``foam.run``), writing no result."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    verbosity = 0
     try:
         with raising_stop_signals():
             parser = build_parser()
@@ -650,8 +738,12 @@ def main(argv=None) -> int:
                 parser.print_help(sys.stderr)
                 return 2
             args = parser.parse_args(argv)
-            return args.func(args)
+            verbosity = _verbosity(args)
+            with _log_to_stderr(verbosity):
+                return args.func(args)
     except (UsageError, CurveError, ValueError) as exc:
+        if verbosity:
+            traceback.print_exception(exc, file=sys.stderr)
         print(f"sloshopt: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader went away (`sloshopt curves | head`): nothing more to say
@@ -661,6 +753,9 @@ def main(argv=None) -> int:
         signum = getattr(exc, "signum", signal.SIGINT)
         print(f"sloshopt: interrupted ({signal_name(signum)}); no result written", file=sys.stderr)
         return 128 + signum
+    except Exception as exc:
+        _report_unexpected(exc, verbosity)
+        return 1
 
 
 if __name__ == "__main__":
