@@ -133,6 +133,8 @@ def test_a_stopped_run_never_reaches_the_pareto_set(tmp_path, preset_samples):
     )
     summary = tmp_path / "summary.json"
     summary.write_text('{"generation": 0}')
-    finalize_step(settings, surv, [summary], tmp_path / "pareto.csv", tmp_path / "pareto", tmp_path / "history.csv")
+    finalize_step(
+        settings.evaluator, surv, [summary], tmp_path / "pareto.csv", tmp_path / "pareto", tmp_path / "history.csv"
+    )
     with open(tmp_path / "pareto.csv", newline="") as fh:
         assert [r["id"] for r in csv.DictReader(fh)] == ["g000-i000", "g000-i002"]

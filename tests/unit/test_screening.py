@@ -262,26 +262,15 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
         w.writerow(records.VERDICT_HEADER)
         w.writerows([i, "failed", "nan", "nan", "m", "node lost"] for i in records.individual_ids(0, 16))
     surv0 = tmp_path / "surv0.npz"
-    steps.survive_step(
-        0, b, s.evaluation(), s.loop_budget, pop0, ver0, [], [], surv0, tmp_path / "surv0.csv", tmp_path / "sum0.json"
-    )
+    files0 = steps.SurviveFiles(pop0, ver0, None, None, surv0, tmp_path / "surv0.csv", tmp_path / "sum0.json")
+    steps.survive_step(0, b, s.evaluation(), s.loop_budget, files0)
     steps.breed_step(b, 1, surv0, seeds, pool1, tmp_path / "pool1.csv")
     log = tmp_path / "screen.log"
-    steps.screen_step(
-        1,
-        s.screening,
-        s.feature_settings(),
-        b,
-        s.optimum,
-        pool1,
-        [pop0],
-        [ver0],
-        surv0,
-        tmp_path / "pop1.npz",
-        tmp_path / "pop1.csv",
-        tmp_path / "pred1.csv",
-        log,
+    screen = steps.ScreenSettings(s.screening, s.feature_settings(), b, s.optimum)
+    files = steps.ScreenFiles(
+        pool1, surv0, [pop0], [ver0], tmp_path / "pop1.npz", tmp_path / "pop1.csv", tmp_path / "pred1.csv"
     )
+    steps.screen_step(1, screen, files, log)
     assert "fallback rule" in log.read_text() and "0 usable results" in log.read_text()
     assert "features at the cylinder's first mode 4.172 Hz" in log.read_text()  # nothing to fit the mode to
     picks = records.read_predictions(tmp_path / "pred1.csv")

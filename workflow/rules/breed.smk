@@ -108,13 +108,24 @@ else:
         wildcard_constraints:
             gen=r"(?!000)\d{3}",
         params:
-            screening=SETTINGS.screening,
-            features=SETTINGS.feature_settings(),
-            point_features=SETTINGS.point_feature_settings(),
-            breeding=BREEDING,
-            optimum=SETTINGS.optimum,
+            screen=steps.ScreenSettings(
+                screening=SETTINGS.screening,
+                features=SETTINGS.feature_settings(),
+                breeding=BREEDING,
+                optimum=SETTINGS.optimum,
+                point_features=tuple(SETTINGS.point_feature_settings()),
+            ),
         log:
             f"{RESULTS}/gen{{gen}}/screen.log",
         localrule: True
         run:
-            steps.screen_step(int(wildcards.gen), **params, **input, **output, log=log[0])
+            files = steps.ScreenFiles(
+                pool=input.pool,
+                survivors=input.survivors,
+                populations=list(input.populations),
+                verdicts=list(input.verdicts),
+                population=output.population,
+                population_csv=output.population_csv,
+                predictions=output.predictions,
+            )
+            steps.screen_step(int(wildcards.gen), params.screen, files, log=log[0])

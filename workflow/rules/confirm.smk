@@ -20,12 +20,21 @@ if SETTINGS.confirming:
             curves=directory(f"{CONFIRM}/curves"),
         params:
             confirm=SETTINGS.confirm,
+            optimum=SETTINGS.optimum,
         log:
             f"{CONFIRM}/select.log",
         localrule: True
         run:
-            confirmation.select_step(SETTINGS, input.survivors, input.seeds, input.gen0_population, input.gen0_verdicts,
-                                     output.npz, output.csv, output.curves, log[0])
+            files = confirmation.SelectFiles(
+                survivors=input.survivors,
+                seeds=input.seeds,
+                gen0_population=input.gen0_population,
+                gen0_verdicts=input.gen0_verdicts,
+                npz=output.npz,
+                csv=output.csv,
+                curves=output.curves,
+            )
+            confirmation.select_step(params.confirm, params.optimum, files, log=log[0])
 
     # The confirmation runs: at the mesh's own time step ("eval") and, with confirm.step_ratio > 1,
     # again at that step divided by the ratio ("refined"), for the step's error (study.uncertainty).
@@ -46,6 +55,7 @@ if SETTINGS.confirming:
                 f"{CONFIRM}/{run_name}/{{ident}}.log",
             params:
                 evaluation=run_evaluation,
+                resources=RES,
             threads: RES.threads
             resources:
                 **CFD_RESOURCES,
@@ -75,8 +85,12 @@ if SETTINGS.confirming:
             refined=[rules.confirm_gather_refined.output.verdicts] if SETTINGS.refines_step else [],
         output:
             csv=f"{CONFIRM}/confirmed.csv",
+        params:
+            confirm=SETTINGS.confirm,
         log:
             f"{CONFIRM}/table.log",
         localrule: True
         run:
-            confirmation.table_step(SETTINGS, input.population, input.verdicts, output.csv, log[0], (input.refined or [None])[0])
+            confirmation.table_step(
+                params.confirm, input.population, input.verdicts, output.csv, log[0], (input.refined or [None])[0]
+            )

@@ -42,6 +42,7 @@ else:
             f"{RESULTS}/gen{{gen}}/eval/{{ident}}.log",
         params:
             evaluation=EVALUATION,
+            resources=RES,
         threads: RES.threads
         resources:
             **CFD_RESOURCES,

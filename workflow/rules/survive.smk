@@ -19,7 +19,16 @@ rule survive:
         budget=SETTINGS.loop_budget,
     localrule: True
     run:
-        steps.survive_step(int(wildcards.gen), **params, **input, **output, log=log[0])
+        files = steps.SurviveFiles(
+            population=input.population,
+            verdicts=input.verdicts,
+            previous=input.previous[0] if input.previous else None,
+            predictions=input.predictions[0] if input.predictions else None,
+            survivors=output.survivors,
+            survivors_csv=output.survivors_csv,
+            summary=output.summary,
+        )
+        steps.survive_step(int(wildcards.gen), params.breeding, params.evaluation, params.budget, files, log=log[0])
 
 
 rule pareto:
@@ -30,8 +39,12 @@ rule pareto:
         pareto=f"{RESULTS}/pareto.csv",
         curves=directory(f"{RESULTS}/pareto"),
         history=f"{RESULTS}/history.csv",
+    params:
+        evaluator=SETTINGS.evaluator,
     log:
         f"{RESULTS}/logs/pareto.log",
     localrule: True
     run:
-        steps.finalize_step(SETTINGS, input.survivors, input.summaries, output.pareto, output.curves, output.history, log[0])
+        steps.finalize_step(
+            params.evaluator, input.survivors, input.summaries, output.pareto, output.curves, output.history, log[0]
+        )

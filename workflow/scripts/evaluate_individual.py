@@ -45,7 +45,7 @@ from sloshopt.study.steps import evaluate_one_step
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 ATTEMPT = int(sm.resources.get("attempt", 1))
-CFD_ATTEMPTS = int(sm.config["resources"]["retries"]) + 1
+CFD_ATTEMPTS = sm.params.resources.retries + 1
 OUT = Path(sm.output.result)
 NOTES = OUT.with_suffix(".attempts")
 EXIT_RETRY = 128 + signal.SIGTERM
@@ -99,7 +99,7 @@ with open(sm.log[0], "w") as log:
         logging.info(msg)
         write_failed(msg)
         sys.exit(0)
-    if os.environ.get("SLURM_JOB_ID") and int(sm.config["resources"]["threads"]) > 1:
+    if os.environ.get("SLURM_JOB_ID") and sm.params.resources.threads > 1:
         os.environ.setdefault("OMPI_MCA_ras", "^slurm")
         os.environ.setdefault("OMPI_MCA_plm", "^slurm")
     note("started")

@@ -20,6 +20,7 @@ never the optimum).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,11 +28,12 @@ import numpy as np
 from ..curves.curve import Curve, write_curve_csv
 from ..evaluators.base import MEASURED
 from ..optimize.nsga import constraint_violation, non_dominated
-from ..optimize.optimum import check_optimum_config, choose_optimum
+from ..optimize.optimum import OptimumRule, choose_optimum
 from .records import float_repr, read_population, read_seeds, read_verdicts, seed_result, write_csv, write_population
+from .settings import ConfirmSettings
 from .uncertainty import extrapolate
 
-__all__ = ["REFERENCE", "slot_ids", "spread_along_front", "select_step", "table_step"]
+__all__ = ["REFERENCE", "slot_ids", "spread_along_front", "SelectFiles", "select_step", "table_step"]
 
 REFERENCE = "modified-sine"
 
@@ -75,12 +77,25 @@ def spread_along_front(
     return np.concatenate([front, np.array(rest[: count - len(front)], dtype=int)]).astype(int)
 
 
-def select_step(
-    settings, survivors_npz, seeds_npz, gen0_population_npz, gen0_verdicts_csv, out_npz, out_csv, out_curves, log=None
-):
-    """Write the confirmation slots: curves (npz, and one curve CSV each in ``out_curves``), the study ids
-    and their loop values."""
-    surv = read_population(survivors_npz)
+@dataclass(frozen=True)
+class SelectFiles:
+    """The confirmation's selection reads the last ``survivors`` (npz), the ``seeds`` (npz) and generation
+    0's population (npz) and verdicts (CSV), where the modified sine ran on the loop mesh; it writes the
+    slots' curves (``npz``, ``csv``) and one curve CSV each in the folder ``curves``."""
+
+    survivors: str | Path
+    seeds: str | Path
+    gen0_population: str | Path
+    gen0_verdicts: str | Path
+    npz: str | Path
+    csv: str | Path
+    curves: str | Path
+
+
+def select_step(confirm: ConfirmSettings, optimum: OptimumRule, files: SelectFiles, log=None):
+    """Write the confirmation slots: ``confirm.count`` curves spread along the front (the ``optimum``
+    rule's pick among them) and the modified sine, with the study ids and their loop values."""
+    surv = read_population(files.survivors)
     F, G, rank = surv["F"], surv["G"].copy(), surv["rank"]
     stopped = surv.get("stopped", np.zeros(len(F), bool))
     # A stopped run's F is a lower bound: never on the front, and behind every measured curve
@@ -89,8 +104,8 @@ def select_step(
     rank = rank + stopped * (int(rank.max(initial=0)) + 1)
     feasible = constraint_violation(G) <= 0
     front = non_dominated(F, feasible)
-    ms_id, ms_loop = seed_result(gen0_population_npz, gen0_verdicts_csv, REFERENCE)
-    rule = check_optimum_config(settings.optimum)
+    ms_id, ms_loop = seed_result(files.gen0_population, files.gen0_verdicts, REFERENCE)
+    rule = optimum
     ms_H1 = ms_loop.H1 if ms_loop is not None and ms_loop.ok else None
     try:
         must = (
@@ -100,24 +115,22 @@ def select_step(
         )
     except ValueError:
         must = None
-    rows = spread_along_front(
-        F, G, rank, settings.confirm.count, must, rule.bound(ms_H1) if rule.needs_reference else None
-    )
-    names, seeds = read_seeds(seeds_npz)
-    ids = slot_ids(settings.confirm.count)[: len(rows)] + [REFERENCE]
+    rows = spread_along_front(F, G, rank, confirm.count, must, rule.bound(ms_H1) if rule.needs_reference else None)
+    names, seeds = read_seeds(files.seeds)
+    ids = slot_ids(confirm.count)[: len(rows)] + [REFERENCE]
     samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
     sources = [str(surv["ids"][k]) for k in rows] + [ms_id or REFERENCE]
     loop_F = np.vstack(
         [F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]]
     )
-    write_population(out_npz, out_csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
-    Path(out_curves).mkdir(parents=True, exist_ok=True)
+    write_population(files.npz, files.csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
+    Path(files.curves).mkdir(parents=True, exist_ok=True)
     for ident, x in zip(ids, samples):
-        write_curve_csv(Curve(x, ident), Path(out_curves) / f"{ident}.csv")
+        write_curve_csv(Curve(x, ident), Path(files.curves) / f"{ident}.csv")
     if log is not None:
         Path(log).write_text(
             f"confirming {len(rows)} of {len(front)} Pareto curves and {REFERENCE} "
-            f"on mesh {settings.confirm.mesh}: {', '.join(sources)}\n"
+            f"on mesh {confirm.mesh}: {', '.join(sources)}\n"
         )
 
 
@@ -143,16 +156,18 @@ TABLE_HEADER = [
 step, extrapolated to zero step, and ``*_u``: the GCI of the refined value (``study.uncertainty``)."""
 
 
-def _step_columns(settings, shipped, refined) -> list[str]:
+def _step_columns(confirm: ConfirmSettings, shipped, refined) -> list[str]:
     """H1/H2 refined, extrapolated and their GCI for one slot (empty strings where not both measured)."""
     if refined is None or shipped.status not in MEASURED or refined.status not in MEASURED:
         return [""] * 6
-    r, p = settings.confirm.step_ratio, settings.confirm.step_order
+    r, p = confirm.step_ratio, confirm.step_order
     e1, e2 = extrapolate(shipped.H1, refined.H1, r, p), extrapolate(shipped.H2, refined.H2, r, p)
     return [float_repr(v) for v in (refined.H1, refined.H2, e1.extrapolated, e2.extrapolated, e1.u, e2.u)]
 
 
-def table_step(settings, population_npz, verdicts_csv, out_csv, log=None, refined_csv=None) -> list[dict]:
+def table_step(
+    confirm: ConfirmSettings, population_npz, verdicts_csv, out_csv, log=None, refined_csv=None
+) -> list[dict]:
     """confirmed.csv: per slot the loop's and the confirmation's H1, H2 and, given the runs at the refined
     step (``refined_csv``), the zero-step values and their band (the optimum rule reads those, else H1, H2)."""
     pop = read_population(population_npz)
@@ -174,7 +189,7 @@ def table_step(settings, population_npz, verdicts_csv, out_csv, log=None, refine
                 r.units,
                 curve_csv,
                 f"confirm/eval/{slot}.json",
-                *_step_columns(settings, r, refined.get(str(slot)) if refined else None),
+                *_step_columns(confirm, r, refined.get(str(slot)) if refined else None),
             ]
         )
     write_csv(out_csv, TABLE_HEADER, rows)

@@ -9,7 +9,7 @@ plain data, the screening section, the features' inputs), not the whole study.
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,13 +17,13 @@ import numpy as np
 from ..curves.curve import Curve, write_curve_csv
 from ..evaluators.base import BOUNDED, Result, Status, read_result, write_result
 from ..evaluators.early_stop import front_of
-from ..optimize.features import FEATURE_NAMES, curve_features
+from ..optimize.features import FEATURE_NAMES, FeatureSettings, curve_features
 from ..optimize.frequency_fit import fit_frequency
 from ..optimize.genetics import breed, initial_population, shape_violations
 from ..optimize.model import accuracy, fit_model
 from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
 from ..optimize.operators import objectives_and_constraints
-from ..optimize.optimum import check_optimum_config
+from ..optimize.optimum import OptimumRule
 from ..optimize.screening import select_by_features, select_by_model
 from ..physics.pendulum import NUMBA_LOCK
 from .config import Breeding, StudySettings
@@ -50,6 +50,7 @@ from .records import (
     write_log,
     write_population,
 )
+from .settings import ScreeningSettings
 
 __all__ = [
     "STEP_SEED",
@@ -61,6 +62,8 @@ __all__ = [
     "breed_step",
     "training_data",
     "fitted_mode",
+    "ScreenSettings",
+    "ScreenFiles",
     "screen_step",
     "make_evaluator",
     "over_the_drive",
@@ -68,6 +71,7 @@ __all__ = [
     "known_results",
     "evaluate_one_step",
     "gather_step",
+    "SurviveFiles",
     "survive_step",
     "solver_cost",
     "progress_line",
@@ -205,122 +209,166 @@ def fitted_mode(fs, samples: np.ndarray, F: np.ndarray, screening: dict):
     )
 
 
-def _focus_bound(optimum: dict, gen0_population_npz, gen0_verdicts_csv) -> tuple[float | None, str]:
+def _focus_bound(optimum: OptimumRule, gen0_population_npz, gen0_verdicts_csv) -> tuple[float | None, str]:
     """The H1 bound of the focus picks on the loop mesh (None without the margin rule or a measured
     modified sine in generation 0) and what the log says of it."""
-    rule = check_optimum_config(optimum)
-    if not rule.needs_reference:
+    if not optimum.needs_reference:
         return None, ""
     ms_id, ms = seed_result(gen0_population_npz, gen0_verdicts_csv, REFERENCE)
-    bound = rule.bound(ms.H1 if ms is not None and ms.ok else None)
+    bound = optimum.bound(ms.H1 if ms is not None and ms.ok else None)
     if bound is None:
         return None, f"no focus picks: generation 0 has no measured {REFERENCE}"
-    return bound, f"H1 <= {bound:.6g} = {1 - rule.H1_margin:.2f} x {REFERENCE} {ms_id}'s {ms.H1:.6g}"
+    return bound, f"H1 <= {bound:.6g} = {1 - optimum.H1_margin:.2f} x {REFERENCE} {ms_id}'s {ms.H1:.6g}"
 
 
-def screen_step(
-    generation: int,
-    screening: dict,
-    features,
-    breeding: Breeding,
-    optimum: dict,
-    pool,
-    populations,
-    verdicts,
-    survivors,
-    population,
-    population_csv,
-    predictions,
-    log=None,
-    point_features=(),
-) -> None:
-    """Pick ``screening.evaluations`` of the pool for evaluation (see ``sloshopt.screening``).
+@dataclass(frozen=True)
+class ScreenSettings:
+    """What the screen step reads of a study (its rule's ``params``): the ``screening`` section, the
+    model's features (``features.FeatureSettings``; under an envelope also at each point:
+    ``point_features``, one model per point), the optimum rule (the margin rule adds focus picks) and
+    the breeding (seed, drive limits, the end-acceleration bound)."""
 
-    The model is fitted to every earlier result of the study (``populations``,
-    ``verdicts``: generations 0 .. g-1); with fewer than
-    ``screening.min_results`` usable results the fallback rule picks, and the log says so.
-    ``screening``: the config's section; ``features``: ``features.FeatureSettings``; ``optimum``:
-    the config's section (the margin rule adds focus picks); ``point_features``: under an operating
-    envelope, the ``FeatureSettings`` of each point (one model per point, fitted to that point's
-    results, and the worst case of their predictions ranks the pool: ``envelope_prediction``); ``pool``,
-    ``survivors``: this generation's candidates and the previous survivors (npz); writes the
-    generation's ``population`` (npz), ``population_csv`` and ``predictions`` (CSV).
-    """
-    sc, fs, b = screening, features, breeding
-    cand = read_population(pool)
-    train_samples, train_F, _ = training_data(b.max_end_A, populations, verdicts)
+    screening: ScreeningSettings
+    features: FeatureSettings
+    breeding: Breeding
+    optimum: OptimumRule
+    point_features: tuple[FeatureSettings, ...] = ()
+
+
+@dataclass(frozen=True)
+class ScreenFiles:
+    """The screen step's files: this generation's ``pool`` and the previous ``survivors`` (npz), every
+    earlier generation's ``populations`` (npz) and ``verdicts`` (CSV), generations 0 .. g-1; it writes the
+    generation's ``population`` (npz), ``population_csv`` and ``predictions`` (CSV)."""
+
+    pool: str | Path
+    survivors: str | Path
+    populations: list
+    verdicts: list
+    population: str | Path
+    population_csv: str | Path
+    predictions: str | Path
+
+
+@dataclass(frozen=True)
+class _Views:
+    """The pool's and the training curves' features, worst case over the points (``X_pool`` (B, k),
+    ``X_train`` (N, k)), each point's pool and training features and objectives, the first point's fitted
+    features' settings and the line saying which mode they use."""
+
+    X_pool: np.ndarray
+    X_train: np.ndarray
+    X_pools: list
+    X_trains: list
+    F_views: list
+    features: FeatureSettings
+    mode_line: str
+
+
+def _feature_views(settings: ScreenSettings, pool_samples, train_samples, train_F, verdicts) -> _Views:
+    """Features of the pool and of every earlier result, at the design point or at each operating point
+    (each with its mode fitted to that point's results: ``fitted_mode``)."""
+    pf = settings.point_features
     views = (
-        [(fs, train_F)]
-        if not point_features
-        else list(zip(point_features, point_objectives(verdicts, len(point_features)).transpose(1, 0, 2)))
+        [(settings.features, train_F)]
+        if not pf
+        else list(zip(pf, point_objectives(verdicts, len(pf)).transpose(1, 0, 2)))
     )
     fitted, X_pools, X_trains, F_views, mode_lines = [], [], [], [], []
     with NUMBA_LOCK:
         for fs_v, F_v in views:
-            fs_v, line_v = fitted_mode(fs_v, train_samples, F_v, sc)
+            fs_v, line_v = fitted_mode(fs_v, train_samples, F_v, settings.screening)
             fitted.append(fs_v)
-            X_pools.append(curve_features(cand["samples"], fs_v))
+            X_pools.append(curve_features(pool_samples, fs_v))
             X_trains.append(curve_features(train_samples, fs_v))
             F_views.append(F_v)
             mode_lines.append(line_v)
-    fs = fitted[0]
     mode_line = mode_lines[0] if len(views) == 1 else f"{len(views)} operating points, first: {mode_lines[0]}"
-    X_pool = np.max(X_pools, axis=0)  # the worst case of each feature (NaN if any point is NaN)
-    X_train = np.max(X_trains, axis=0)
-    within_drive = b.drive.violations(cand["samples"]) <= 0  # never evaluated otherwise
-    eligible = (
-        np.isfinite(X_pool).all(axis=1)
-        & within_drive
-        & ~np.any(shape_violations(cand["samples"], b.max_end_A) > 0, axis=1)
-    )
+    # the worst case of each feature (NaN if any point is NaN)
+    X_pool, X_train = np.max(X_pools, axis=0), np.max(X_trains, axis=0)
+    return _Views(X_pool, X_train, X_pools, X_trains, F_views, fitted[0], mode_line)
+
+
+def _eligible(samples: np.ndarray, X_pool: np.ndarray, b: Breeding) -> np.ndarray:
+    """Which candidates may be picked: finite features, within the drive limits (never evaluated otherwise)
+    and keeping eqs 4 and 24; loosened in that order when no candidate is left."""
+    finite = np.isfinite(X_pool).all(axis=1)
+    within_drive = b.drive.violations(samples) <= 0
+    eligible = finite & within_drive & ~np.any(shape_violations(samples, b.max_end_A) > 0, axis=1)
     if not eligible.any():
-        eligible = np.isfinite(X_pool).all(axis=1) & within_drive
+        eligible = finite & within_drive
     if not eligible.any():
-        eligible = np.isfinite(X_pool).all(axis=1)
-    rng = b.rng(generation, STEP_SCREEN)
-    usable = int((np.isfinite(X_train).all(axis=1) & np.isfinite(train_F).all(axis=1)).sum())
-    n, n_explore = sc.evaluations, sc.explore_count
-    model, why = None, ""
+        eligible = finite
+    return eligible
+
+
+def _fit_models(views: _Views, train_F: np.ndarray, sc: ScreeningSettings, seed: int):
+    """One model per view fitted to the results so far, or None and why not."""
+    usable = int((np.isfinite(views.X_train).all(axis=1) & np.isfinite(train_F).all(axis=1)).sum())
     if usable < sc.min_results:
-        why = f"{usable} usable results < screening.min_results = {sc.min_results}"
-    else:
-        try:
-            model = [fit_model(X_v, F_v, b.seed + generation) for X_v, F_v in zip(X_trains, F_views)]
-        except (ValueError, np.linalg.LinAlgError) as exc:
-            model, why = None, f"model fit failed: {exc}"
+        return None, f"{usable} usable results < screening.min_results = {sc.min_results}"
+    try:
+        return [fit_model(X_v, F_v, seed) for X_v, F_v in zip(views.X_trains, views.F_views)], ""
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        return None, f"model fit failed: {exc}"
+
+
+def _model_picks(settings: ScreenSettings, files: ScreenFiles, model, views: _Views, train_F, eligible, rng):
+    """The model's picks, the predicted log objectives' mean and std (B, 2) and the log's words of them."""
+    sc = settings.screening
+    mean, std = envelope_prediction([m.predict(X_v) for m, X_v in zip(model, views.X_pools)])
+    eligible = eligible & np.isfinite(mean).all(axis=1)
+    surv = read_population(files.survivors)
+    bound, focus_line = _focus_bound(settings.optimum, files.populations[0], files.verdicts[0])
+    sel = select_by_model(
+        mean, std, train_F, surv["hv_ref"], sc.evaluations, sc.explore_count, sc.kappa, eligible, rng, bound, sc.focus
+    )
+    if bound is not None:
+        focus_line = f" + {sel.reason.count('focus')} focus ({focus_line})"
+    elif focus_line:
+        focus_line = f" ({focus_line})"
+    words = (
+        f"model of {model[0].n_train} results"
+        + (f" at each of {len(model)} operating points (worst case predicted)" if len(model) > 1 else "")
+        + f" picked {sel.reason.count('exploit')} exploit{focus_line} + {sel.reason.count('explore')} explore of "
+        f"{len(views.X_pool)} candidates; {views.mode_line}; kernels: {'; '.join(model[0].kernels())}"
+    )
+    return sel, mean, std, words
+
+
+def screen_step(generation: int, settings: ScreenSettings, files: ScreenFiles, log=None) -> None:
+    """Pick ``screening.evaluations`` of the pool for evaluation (see ``sloshopt.screening``).
+
+    The model is fitted to every earlier result of the study; with fewer than
+    ``screening.min_results`` usable results the fallback rule picks, and the log says so.
+    Under an operating envelope one model per point is fitted to that point's results, and the
+    worst case of their predictions ranks the pool (``envelope_prediction``).
+    """
+    b = settings.breeding
+    cand = read_population(files.pool)
+    train_samples, train_F, _ = training_data(b.max_end_A, files.populations, files.verdicts)
+    views = _feature_views(settings, cand["samples"], train_samples, train_F, files.verdicts)
+    eligible = _eligible(cand["samples"], views.X_pool, b)
+    rng = b.rng(generation, STEP_SCREEN)
+    model, why = _fit_models(views, train_F, settings.screening, b.seed + generation)
     if model is None:
         cols = (FEATURE_NAMES.index("pendulum_H1"), FEATURE_NAMES.index("pendulum_H2"))
-        sel = select_by_features(X_pool, cols, n, eligible, rng)
-        mean = std = np.full((len(X_pool), 2), np.nan)
-        line = (
-            f"generation {generation}: fallback rule (rank and crowding of the tuned pendulum's H1, H2): {why}; "
-            f"{mode_line}"
-        )
+        sel = select_by_features(views.X_pool, cols, settings.screening.evaluations, eligible, rng)
+        mean = std = np.full((len(views.X_pool), 2), np.nan)
+        words = f"fallback rule (rank and crowding of the tuned pendulum's H1, H2): {why}; {views.mode_line}"
     else:
-        mean, std = envelope_prediction([m.predict(X_v) for m, X_v in zip(model, X_pools)])
-        eligible &= np.isfinite(mean).all(axis=1)
-        surv = read_population(survivors)
-        bound, focus_line = _focus_bound(optimum, populations[0], verdicts[0])
-        sel = select_by_model(
-            mean, std, train_F, surv["hv_ref"], n, n_explore, sc.kappa, eligible, rng, bound, sc.focus
-        )
-        focus_line = (
-            f" + {sel.reason.count('focus')} focus ({focus_line})"
-            if bound is not None
-            else f" ({focus_line})"
-            if focus_line
-            else ""
-        )
-        line = (
-            f"generation {generation}: model of {model[0].n_train} results"
-            + (f" at each of {len(model)} operating points (worst case predicted)" if len(model) > 1 else "")
-            + f" picked {sel.reason.count('exploit')} exploit{focus_line} + {sel.reason.count('explore')} explore of "
-            f"{len(X_pool)} candidates; {mode_line}; kernels: {'; '.join(model[0].kernels())}"
-        )
+        sel, mean, std, words = _model_picks(settings, files, model, views, train_F, eligible, rng)
+    _write_picks(generation, cand, sel, model, (mean, std), views.features, files)
+    write_log(log, f"generation {generation}: {words}")
+
+
+def _write_picks(generation: int, cand: dict, sel, model, prediction, features: FeatureSettings, files) -> None:
+    """The picked candidates as the generation's population, and their predictions (``PREDICTION_HEADER``)."""
+    mean, std = prediction
     k = sel.index
     ids = individual_ids(generation, len(k))
     parents = [(str(p1), str(p2)) for p1, p2 in cand["parents"][k]]
-    write_population(population, population_csv, ids, cand["samples"][k], parents, cand["draws"][k])
+    write_population(files.population, files.population_csv, ids, cand["samples"][k], parents, cand["draws"][k])
     rows = (
         [
             i,
@@ -332,12 +380,11 @@ def screen_step(
             float_repr(np.exp(mean[j, 1])),
             float_repr(std[j, 0]),
             float_repr(std[j, 1]),
-            float_repr(fs.first_mode_hz),
+            float_repr(features.first_mode_hz),
         ]
         for i, j, r in zip(ids, k, sel.reason)
     )
-    write_csv(predictions, PREDICTION_HEADER, rows)
-    write_log(log, line)
+    write_csv(files.predictions, PREDICTION_HEADER, rows)
 
 
 # -- evaluation ----------------------------------------------------------------------
@@ -482,116 +529,143 @@ def gather_step(result_jsons, out_csv, log=None) -> None:
 # -- survival ------------------------------------------------------------------------
 
 
+SURVIVORS_HEADER = [
+    "id",
+    "H1",
+    "H2",
+    "min_V_violation",
+    "end_A_violation",
+    "failed",
+    "drive_violation",
+    "stopped",
+    "rank",
+    "crowding",
+]
+
+
+@dataclass(frozen=True)
+class SurviveFiles:
+    """The survive step's files: this generation's ``population`` (npz) and ``verdicts`` (CSV), the
+    previous generation's survivors (``previous``, npz; None for generation 0) and this generation's
+    ``predictions`` (CSV; screened studies from generation 1, else None: the model's held-out accuracy);
+    it writes ``survivors`` (npz), ``survivors_csv`` and ``summary`` (JSON)."""
+
+    population: str | Path
+    verdicts: str | Path
+    previous: str | Path | None
+    predictions: str | Path | None
+    survivors: str | Path
+    survivors_csv: str | Path
+    summary: str | Path
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """What survival chooses from: the previous survivors and this generation, their objectives F (n, 2),
+    constraints G (n, 4), stopped flags, samples and ids; the evaluations and CFD cost so far and the
+    hypervolume's reference point."""
+
+    F: np.ndarray
+    G: np.ndarray
+    stopped: np.ndarray
+    samples: np.ndarray
+    ids: np.ndarray
+    evaluations: int
+    cost: dict
+    ref: np.ndarray
+
+
+def _candidates(b: Breeding, t_c: float, pop: dict, results: list[Result], previous_npz) -> _Candidates:
+    """This generation's results joined to the previous survivors (the reference point is generation 0's:
+    1.1 x the largest feasible objectives)."""
+    F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A, b.drive)
+    stopped = np.array([r.status in BOUNDED for r in results], dtype=bool)
+    cost = solver_cost(results, t_c)
+    if previous_npz is None:
+        feasible = constraint_violation(G) <= 0
+        ref = 1.1 * F[feasible].max(axis=0) if feasible.any() else np.array([np.inf, np.inf])
+        return _Candidates(F, G, stopped, pop["samples"], pop["ids"], len(results), cost, ref)
+    prev = read_population(previous_npz)
+    return _Candidates(
+        np.concatenate([prev["F"], F]),
+        np.concatenate([prev["G"], G]),
+        np.concatenate([prev.get("stopped", np.zeros(len(prev["F"]), bool)), stopped]),
+        np.concatenate([prev["samples"], pop["samples"]]),
+        np.concatenate([prev["ids"], pop["ids"]]),
+        len(results) + int(prev["evaluations"]),
+        {k: v + float(prev[k]) if k in prev else v for k, v in cost.items()},
+        prev["hv_ref"],
+    )
+
+
+def _write_survivors(files: SurviveFiles, c: _Candidates, idx, rank, crowding) -> None:
+    """survivors.npz and survivors.csv of the survivors ``idx`` of ``c``."""
+    save_npz(
+        files.survivors,
+        ids=c.ids[idx],
+        samples=c.samples[idx],
+        F=c.F[idx],
+        G=c.G[idx],
+        stopped=c.stopped[idx],
+        rank=rank,
+        crowding=crowding,
+        hv_ref=c.ref,
+        evaluations=c.evaluations,
+        **c.cost,
+    )
+    rows = (
+        [
+            i,
+            float_repr(f[0]),
+            float_repr(f[1]),
+            float_repr(max(g[0], 0.0)),
+            float_repr(max(g[1], 0.0)),
+            int(g[2] > 0),
+            float_repr(max(g[3], 0.0)),
+            int(st),
+            r,
+            float_repr(cr),
+        ]
+        for i, f, g, st, r, cr in zip(c.ids[idx], c.F[idx], c.G[idx], c.stopped[idx], rank, crowding)
+    )
+    write_csv(files.survivors_csv, SURVIVORS_HEADER, rows)
+
+
 def survive_step(
-    generation: int,
-    breeding: Breeding,
-    evaluation: dict,
-    budget: int,
-    population,
-    verdicts,
-    previous,
-    predictions,
-    survivors,
-    survivors_csv,
-    summary,
-    log=None,
+    generation: int, breeding: Breeding, evaluation: Evaluation, budget: int, files: SurviveFiles, log=None
 ) -> dict:
     """NSGA-II survival over the previous survivors and this generation; reports the progress line.
 
-    ``evaluation`` (``StudySettings.evaluation()``) gives the pendulum surrogate's
-    accuracy on this generation; ``budget``: the study's loop evaluations.
-
-    ``previous``: the previous generation's survivors.npz (an empty list for
-    generation 0); ``predictions``: this generation's predictions.csv (screened
-    studies, g >= 1; else empty), which gives the model's held-out accuracy.
+    ``evaluation`` gives the pendulum surrogate's accuracy on this generation; ``budget``: the
+    study's loop evaluations.
     """
-    b, population_npz, verdicts_csv = breeding, population, verdicts
-    previous_npz = previous[0] if previous else None
-    predictions_csv = predictions[0] if predictions else None
-    pop = read_population(population_npz)
-    results = read_verdicts(verdicts_csv)
-    ids = [r.info["id"] for r in results]
-    if ids != list(pop["ids"]):
-        raise ValueError(f"{verdicts_csv}: ids do not match {population_npz}")
-    F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A, b.drive)
-    stopped = np.array([r.status in BOUNDED for r in results], dtype=bool)
-    samples, all_ids, evaluations = pop["samples"], pop["ids"], len(ids)
-    cost = solver_cost(results, evaluation.motion.t_c)
-    if previous_npz is not None:
-        prev = read_population(previous_npz)
-        F, G = np.concatenate([prev["F"], F]), np.concatenate([prev["G"], G])
-        stopped = np.concatenate([prev.get("stopped", np.zeros(len(prev["F"]), bool)), stopped])
-        samples = np.concatenate([prev["samples"], samples])
-        all_ids = np.concatenate([prev["ids"], all_ids])
-        evaluations += int(prev["evaluations"])
-        cost = {k: v + float(prev[k]) if k in prev else v for k, v in cost.items()}
-        ref = prev["hv_ref"]
-    else:
-        feasible = constraint_violation(G) <= 0
-        ref = 1.1 * F[feasible].max(axis=0) if feasible.any() else np.array([np.inf, np.inf])
-    idx, rank, crowding = survive(F, G, b.population, b.rng(generation, STEP_SURVIVE))
-    Fs, Gs, stopped_s = F[idx], G[idx], stopped[idx]
-    feasible = constraint_violation(Gs) <= 0
-    measured = feasible & ~stopped_s  # a stopped run's bounds are never a best value or on the front
-    save_npz(
-        survivors,
-        ids=all_ids[idx],
-        samples=samples[idx],
-        F=Fs,
-        G=Gs,
-        stopped=stopped_s,
-        rank=rank,
-        crowding=crowding,
-        hv_ref=ref,
-        evaluations=evaluations,
-        **cost,
-    )
-    write_csv(
-        survivors_csv,
-        [
-            "id",
-            "H1",
-            "H2",
-            "min_V_violation",
-            "end_A_violation",
-            "failed",
-            "drive_violation",
-            "stopped",
-            "rank",
-            "crowding",
-        ],
-        (
-            [
-                i,
-                float_repr(f[0]),
-                float_repr(f[1]),
-                float_repr(max(g[0], 0.0)),
-                float_repr(max(g[1], 0.0)),
-                int(g[2] > 0),
-                float_repr(max(g[3], 0.0)),
-                int(st),
-                r,
-                float_repr(c),
-            ]
-            for i, f, g, st, r, c in zip(all_ids[idx], Fs, Gs, stopped_s, rank, crowding)
-        ),
-    )
+    b = breeding
+    pop = read_population(files.population)
+    results = read_verdicts(files.verdicts)
+    if [r.info["id"] for r in results] != list(pop["ids"]):
+        raise ValueError(f"{files.verdicts}: ids do not match {files.population}")
+    c = _candidates(b, evaluation.motion.t_c, pop, results, files.previous)
+    idx, rank, crowding = survive(c.F, c.G, b.population, b.rng(generation, STEP_SURVIVE))
+    _write_survivors(files, c, idx, rank, crowding)
+    Fs = c.F[idx]
+    feasible = constraint_violation(c.G[idx]) <= 0
+    measured = feasible & ~c.stopped[idx]  # a stopped run's bounds are never a best value or on the front
     record = {
         "generation": generation,
-        "evaluations": evaluations,
-        **{k: int(v) if k in ("stopped_runs", "cfd_runs") else round(v, 3) for k, v in cost.items()},
+        "evaluations": c.evaluations,
+        **{k: int(v) if k in ("stopped_runs", "cfd_runs") else round(v, 3) for k, v in c.cost.items()},
         "best_H1": float(Fs[measured, 0].min()) if measured.any() else None,
         "best_H2": float(Fs[measured, 1].min()) if measured.any() else None,
-        "hypervolume": hypervolume(Fs, measured, ref),
-        "hv_ref": [float(v) for v in ref],
+        "hypervolume": hypervolume(Fs, measured, c.ref),
+        "hv_ref": [float(v) for v in c.ref],
         "feasible_survivors": int(feasible.sum()),
         "failed_this_generation": int(sum(not (r.ok or r.status in BOUNDED) for r in results)),
         "units": results[0].units if results else "",
         "budget": budget,
         "run_budget": budget * max(len(evaluation.envelope), 1),
-        **_generation_accuracy(evaluation, pop, results, predictions_csv),
+        **_generation_accuracy(evaluation, pop, results, files.predictions),
     }
-    Path(summary).write_text(json.dumps(record, indent=2) + "\n")
+    Path(files.summary).write_text(json.dumps(record, indent=2) + "\n")
     write_log(log, progress_line(record), echo=True)
     return record
 
@@ -620,7 +694,7 @@ def solver_cost(results: list[Result], t_c: float) -> dict:
     }
 
 
-def _generation_accuracy(evaluation: dict, pop: dict, results: list[Result], predictions_csv) -> dict:
+def _generation_accuracy(evaluation: Evaluation, pop: dict, results: list[Result], predictions_csv) -> dict:
     """Held-out accuracy of the model (its predictions made before this generation was evaluated)
     and, on the same curves, of the study's pendulum surrogate; None where not available."""
     actual = np.array([[r.H1, r.H2] if r.ok else [np.nan, np.nan] for r in results], dtype=float).reshape(-1, 2)
@@ -666,7 +740,7 @@ def progress_line(summary: dict) -> str:
 
 
 def finalize_step(
-    settings: StudySettings, survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_history_csv, log=None
+    evaluator: str, survivors_npz, summaries, out_pareto_csv, out_pareto_dir, out_history_csv, log=None
 ) -> None:
     """The final non-dominated set as pareto.csv (with each curve's CSV and, for CFD, its result) and one
     curve CSV each; the history table."""
@@ -686,7 +760,7 @@ def finalize_step(
                 float_repr(surv["F"][k, 0]),
                 float_repr(surv["F"][k, 1]),
                 f"pareto/{ident}.csv",
-                result_json(ident) if settings.evaluator == "cfd" else "",
+                result_json(ident) if evaluator == "cfd" else "",
             ]
         )
     write_csv(out_pareto_csv, ["id", "H1", "H2", "curve_csv", "result_json"], rows)
