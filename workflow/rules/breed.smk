@@ -119,13 +119,4 @@ else:
             f"{RESULTS}/gen{{gen}}/screen.log",
         localrule: True
         run:
-            files = steps.ScreenFiles(
-                pool=input.pool,
-                survivors=input.survivors,
-                populations=list(input.populations),
-                verdicts=list(input.verdicts),
-                population=output.population,
-                population_csv=output.population_csv,
-                predictions=output.predictions,
-            )
-            steps.screen_step(int(wildcards.gen), params.screen, files, log=log[0])
+            steps.screen_step(int(wildcards.gen), params.screen, screen_files(input, output), log=log[0])

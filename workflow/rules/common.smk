@@ -17,3 +17,32 @@ def gen_path(gen, name):
 
 BREEDING = SETTINGS.breeding()  # what seeding, breeding, screening and survival read
 EVALUATION = SETTINGS.evaluation()  # what the evaluation steps read: typed, built once, complete
+
+
+# The files of a rule whose step reads them as a record, mapped by name.
+
+
+def survive_files(input, output):
+    """The survive rule's files, by name, as the step reads them."""
+    return steps.SurviveFiles(
+        population=input.population,
+        verdicts=input.verdicts,
+        previous=(input.previous or [None])[0],
+        predictions=(input.predictions or [None])[0],
+        survivors=output.survivors,
+        survivors_csv=output.survivors_csv,
+        summary=output.summary,
+    )
+
+
+def screen_files(input, output):
+    """The screen rule's files, by name, as the step reads them."""
+    return steps.ScreenFiles(
+        pool=input.pool,
+        survivors=input.survivors,
+        populations=list(input.populations),
+        verdicts=list(input.verdicts),
+        population=output.population,
+        population_csv=output.population_csv,
+        predictions=output.predictions,
+    )

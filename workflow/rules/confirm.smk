@@ -26,13 +26,8 @@ if SETTINGS.confirming:
         localrule: True
         run:
             files = confirmation.SelectFiles(
-                survivors=input.survivors,
-                seeds=input.seeds,
-                gen0_population=input.gen0_population,
-                gen0_verdicts=input.gen0_verdicts,
-                npz=output.npz,
-                csv=output.csv,
-                curves=output.curves,
+                input.survivors, input.seeds, input.gen0_population, input.gen0_verdicts,
+                npz=output.npz, csv=output.csv, curves=output.curves,
             )
             confirmation.select_step(params.confirm, params.optimum, files, log=log[0])
 

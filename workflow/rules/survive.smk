@@ -19,16 +19,9 @@ rule survive:
         budget=SETTINGS.loop_budget,
     localrule: True
     run:
-        files = steps.SurviveFiles(
-            population=input.population,
-            verdicts=input.verdicts,
-            previous=input.previous[0] if input.previous else None,
-            predictions=input.predictions[0] if input.predictions else None,
-            survivors=output.survivors,
-            survivors_csv=output.survivors_csv,
-            summary=output.summary,
+        steps.survive_step(
+            int(wildcards.gen), params.breeding, params.evaluation, params.budget, survive_files(input, output), log[0]
         )
-        steps.survive_step(int(wildcards.gen), params.breeding, params.evaluation, params.budget, files, log=log[0])
 
 
 rule pareto:
