@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from sloshopt.curves.standard import standard_curve, standard_curves
 from sloshopt.optimize.drive import DriveLimits, drive_peaks, wheel_peaks
-from sloshopt.optimize.genetics import breed, shape_violations
+from sloshopt.optimize.genetics import Operators, breed, shape_violations
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.study.records import read_verdicts, save_npz
 from sloshopt.study.steps import evaluate_one_step, evaluate_step
@@ -64,9 +64,15 @@ def test_breeding_draws_children_over_a_limit_again():
     within = np.flatnonzero((limits.violations(seeds) <= 0) & np.all(shape_violations(seeds) <= 0, axis=1))
     assert 0 < len(within) < len(seeds)
     pairs = within[np.random.default_rng(4).integers(0, len(within), (300, 2))]
-    free, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, np.random.default_rng(1), redraws=0)
+    free, _ = breed(
+        seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, Operators(1.0, 0.1, redraws=0), np.random.default_rng(1)
+    )
     kept, draws = breed(
-        seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, np.random.default_rng(1), redraws=200, drive=limits
+        seeds[pairs[:, 0]],
+        seeds[pairs[:, 1]],
+        seeds,
+        Operators(1.0, 0.1, redraws=200, drive=limits),
+        np.random.default_rng(1),
     )
     assert np.mean(limits.violations(free) > 0) > 0.1  # without the limits, many children break them
     assert np.all(limits.violations(kept) <= 0)

@@ -7,7 +7,7 @@ from sloshopt.curves.standard import standard_curves
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.optimize.features import FeatureSettings
 from sloshopt.optimize.frequency_fit import SCALES, fit_frequency
-from sloshopt.optimize.genetics import breed
+from sloshopt.optimize.genetics import Operators, breed
 from sloshopt.physics.modal import CylinderModel, cylinder_modes, linear_levels
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams
@@ -22,7 +22,7 @@ def curves():
     seeds = np.stack([c.samples for c in standard_curves(1025)])
     rng = np.random.default_rng(5)
     pairs = rng.integers(0, len(seeds), (48, 2))
-    children, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, 1.0, 0.1, rng, redraws=50)
+    children, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, Operators(1.0, 0.1, redraws=50), rng)
     return np.concatenate([seeds, children])
 
 

@@ -1,6 +1,6 @@
 import numpy as np
 from sloshopt.curves.curve import grid
-from sloshopt.optimize.genetics import MIN_V_ROUNDING, breed, crossover, initial_population, mutate
+from sloshopt.optimize.genetics import MIN_V_ROUNDING, Operators, breed, crossover, initial_population, mutate
 
 
 def test_crossover_with_constant_weight_is_the_blend(preset_samples):
@@ -48,8 +48,8 @@ def test_exact_derivatives_agree_with_finite_differences(preset_samples, rng):
 def test_breed_redraws_until_monotone(preset_samples, rng):
     P = preset_samples
     i = np.array([rng.choice(len(P), 2, replace=False) for _ in range(400)])
-    free, _ = breed(P[i[:, 0]], P[i[:, 1]], P, 1.0, 0.1, np.random.default_rng(1), redraws=0)
-    kept, draws = breed(P[i[:, 0]], P[i[:, 1]], P, 1.0, 0.1, np.random.default_rng(1), redraws=100)
+    free, _ = breed(P[i[:, 0]], P[i[:, 1]], P, Operators(1.0, 0.1, redraws=0), np.random.default_rng(1))
+    kept, draws = breed(P[i[:, 0]], P[i[:, 1]], P, Operators(1.0, 0.1, redraws=100), np.random.default_rng(1))
     # With sigma_c = 1 a sizeable share of free children is non-monotone (docs/study.md: about a quarter).
     share = np.mean(free[:, 1].min(axis=1) < -1e-9)
     assert 0.1 < share < 0.5, share
@@ -58,9 +58,9 @@ def test_breed_redraws_until_monotone(preset_samples, rng):
 
 
 def test_seed_reproduces_everything(preset_samples):
-    a = initial_population(preset_samples, 12, 1.0, 0.1, np.random.default_rng(7))
-    b = initial_population(preset_samples, 12, 1.0, 0.1, np.random.default_rng(7))
-    c = initial_population(preset_samples, 12, 1.0, 0.1, np.random.default_rng(8))
+    a = initial_population(preset_samples, 12, Operators(1.0, 0.1, redraws=100), np.random.default_rng(7))
+    b = initial_population(preset_samples, 12, Operators(1.0, 0.1, redraws=100), np.random.default_rng(7))
+    c = initial_population(preset_samples, 12, Operators(1.0, 0.1, redraws=100), np.random.default_rng(8))
     assert np.array_equal(a, b)
     assert not np.array_equal(a, c)
     np.testing.assert_array_equal(a[:4], preset_samples)

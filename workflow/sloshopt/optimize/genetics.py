@@ -16,6 +16,8 @@ Randomness always comes in as a ``numpy.random.Generator``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..curves.curve import grid
@@ -27,6 +29,7 @@ __all__ = [
     "draw_crossover_weights",
     "draw_mutation",
     "shape_violations",
+    "Operators",
     "breed",
     "initial_population",
 ]
@@ -88,23 +91,31 @@ def draw_mutation(rng: np.random.Generator, size, n_seeds: int, sigma_m: float) 
     return rng.integers(0, n_seeds, size), rng.normal(0.0, sigma_m, size)
 
 
+@dataclass(frozen=True)
+class Operators:
+    """The settings of crossover and mutation and of the redraw of children a survival step would reject.
+
+    sigma_c: std of the crossover weights Rc1, Rc2 (eqs 11-12); sigma_m: std of the mutation weight Rm
+    (eq 13); redraws: how many times an infeasible child is drawn again (0: never); max_end_A: the largest
+    |A(0)|, |A(1)| of a feasible child (eq 4); drive: the drive limits a feasible child keeps.
+    """
+
+    sigma_c: float
+    sigma_m: float
+    redraws: int = 0
+    max_end_A: float = DEFAULT_MAX_END_A
+    drive: DriveLimits = DriveLimits()
+
+
 def breed(
-    p1: np.ndarray,
-    p2: np.ndarray,
-    seeds: np.ndarray,
-    sigma_c: float,
-    sigma_m: float,
-    rng: np.random.Generator,
-    redraws: int = 0,
-    max_end_A: float = DEFAULT_MAX_END_A,
-    drive: DriveLimits = DriveLimits(),
+    p1: np.ndarray, p2: np.ndarray, seeds: np.ndarray, operators: Operators, rng: np.random.Generator
 ) -> tuple[np.ndarray, np.ndarray]:
     """Crossover then mutation of parent pairs ``p1[i]``, ``p2[i]`` (each ``(m, 4, n)``).
 
     ``seeds`` ``(K, 4, n)`` are the initial individuals that mutation mixes in.
-    With ``redraws > 0`` a child that violates a ``shape_violations``
+    With ``operators.redraws > 0`` a child that violates a ``shape_violations``
     constraint (min V >= 0, eq 24; zero end acceleration, eq 4) or a limit of
-    ``drive`` is drawn again, up to ``redraws`` times, so no costly evaluation
+    ``operators.drive`` is drawn again, up to ``redraws`` times, so no costly evaluation
     is spent on a curve that the survival step would reject.
     Returns the children ``(m, 4, n)`` and how many draws each took ``(m,)``.
     """
@@ -112,34 +123,25 @@ def breed(
     children = np.empty_like(p1, dtype=float)
     draws = np.zeros(m, dtype=int)
     todo = np.arange(m)
-    for _ in range(redraws + 1):
-        rc1, rc2 = draw_crossover_weights(rng, todo.size, sigma_c)
-        idx, rm = draw_mutation(rng, todo.size, seeds.shape[0], sigma_m)
+    for _ in range(operators.redraws + 1):
+        rc1, rc2 = draw_crossover_weights(rng, todo.size, operators.sigma_c)
+        idx, rm = draw_mutation(rng, todo.size, seeds.shape[0], operators.sigma_m)
         children[todo] = mutate(crossover(p1[todo], p2[todo], rc1, rc2), seeds[idx], rm)
         draws[todo] += 1
-        bad = np.any(shape_violations(children[todo], max_end_A) > 0, axis=1) | (drive.violations(children[todo]) > 0)
-        todo = todo[bad]
-        if todo.size == 0 or redraws == 0:
+        shape_bad = np.any(shape_violations(children[todo], operators.max_end_A) > 0, axis=1)
+        todo = todo[shape_bad | (operators.drive.violations(children[todo]) > 0)]
+        if todo.size == 0 or operators.redraws == 0:
             break
     return children, draws
 
 
-def initial_population(
-    seeds: np.ndarray,
-    size: int,
-    sigma_c: float,
-    sigma_m: float,
-    rng: np.random.Generator,
-    redraws: int = 100,
-    max_end_A: float = DEFAULT_MAX_END_A,
-    drive: DriveLimits = DriveLimits(),
-) -> np.ndarray:
+def initial_population(seeds: np.ndarray, size: int, operators: Operators, rng: np.random.Generator) -> np.ndarray:
     """``size`` curves ``(size, 4, n)``: the seeds (the first ``size`` of them if
-    there are more), then children of uniformly drawn distinct seed pairs."""
+    there are more), then children of uniformly drawn distinct seed pairs, bred by ``operators``."""
     K = seeds.shape[0]
     if size <= K:
         return seeds[:size].copy()
     m = size - K
     pairs = np.array([rng.choice(K, 2, replace=False) for _ in range(m)])
-    children, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, sigma_c, sigma_m, rng, redraws, max_end_A, drive)
+    children, _ = breed(seeds[pairs[:, 0]], seeds[pairs[:, 1]], seeds, operators, rng)
     return np.concatenate([seeds, children])

@@ -17,6 +17,7 @@ from ..evaluators.base import BOUNDED
 from .drive import DriveLimits
 from .genetics import (
     DEFAULT_MAX_END_A,
+    Operators,
     crossover,
     draw_crossover_weights,
     draw_mutation,
@@ -86,9 +87,8 @@ class SeedSampling(Sampling):
         self.sigma_c, self.sigma_m, self.redraws = sigma_c, sigma_m, redraws
 
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
-        return initial_population(
-            self.seeds, n_samples, self.sigma_c, self.sigma_m, random_state, self.redraws
-        ).reshape(n_samples, -1)
+        operators = Operators(self.sigma_c, self.sigma_m, self.redraws)
+        return initial_population(self.seeds, n_samples, operators, random_state).reshape(n_samples, -1)
 
 
 class CurveCrossover(Crossover):

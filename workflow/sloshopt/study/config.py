@@ -16,6 +16,7 @@ from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry
 from ..foam.mesh import preset
 from ..optimize.drive import LIMITS, DriveLimits
 from ..optimize.features import FeatureSettings
+from ..optimize.genetics import Operators
 from ..optimize.optimum import OptimumError, OptimumRule, check_optimum_config
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
@@ -200,6 +201,11 @@ class Breeding:
     redraws: int
     max_end_A: float
     drive: DriveLimits = DriveLimits()
+
+    @property
+    def operators(self) -> Operators:
+        """The crossover, mutation and redraw settings of breeding."""
+        return Operators(self.sigma_c, self.sigma_m, self.redraws, self.max_end_A, self.drive)
 
     def rng(self, generation: int, step: int):
         return step_rng(self.seed, generation, step)

@@ -99,9 +99,7 @@ def seed_step(b: Breeding, seeds_npz, out_npz, out_csv, log=None) -> None:
     """Generation 0: the seed curves, filled up with children bred from them."""
     names, seeds = read_seeds(seeds_npz)
     size = b.population
-    samples = initial_population(
-        seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A, b.drive
-    )
+    samples = initial_population(seeds, size, b.operators, b.rng(0, STEP_SEED))
     parents = [(str(n), "") for n in names[: min(size, len(names))]] + [("bred", "seeds")] * max(size - len(names), 0)
     write_population(out_npz, out_csv, individual_ids(0, size), samples, parents, [0] * size)
     write_log(log, f"generation 0: {min(size, len(names))} seed curves + {max(size - len(names), 0)} bred from them")
@@ -118,17 +116,7 @@ def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, 
     rng = b.rng(generation, STEP_BREED)
     size, kind = (b.population, "i") if b.pool is None else (b.pool, "p")
     pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], size, rng)
-    children, draws = breed(
-        surv["samples"][pairs[:, 0]],
-        surv["samples"][pairs[:, 1]],
-        seeds,
-        b.sigma_c,
-        b.sigma_m,
-        rng,
-        b.redraws,
-        b.max_end_A,
-        b.drive,
-    )
+    children, draws = breed(surv["samples"][pairs[:, 0]], surv["samples"][pairs[:, 1]], seeds, b.operators, rng)
     parents = [(str(surv["ids"][a]), str(surv["ids"][b])) for a, b in pairs]
     write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
     infeasible = int(np.sum(np.any(shape_violations(children, b.max_end_A) > 0, axis=1)))
