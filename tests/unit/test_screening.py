@@ -6,7 +6,7 @@ from scipy.stats import spearmanr
 from sloshopt.curves.standard import standard_curves
 from sloshopt.optimize.features import FEATURE_NAMES, FeatureSettings, curve_features
 from sloshopt.optimize.model import fit_model
-from sloshopt.optimize.screening import select_by_features, select_by_model
+from sloshopt.optimize.screening import Picks, select_by_features, select_by_model
 from sloshopt.physics.modal import CylinderModel, cylinder_modes, linear_levels
 from sloshopt.physics.motion import MotionParams
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
@@ -103,7 +103,7 @@ def test_exploitation_takes_the_largest_gain_and_spreads_the_batch(rng):
     # candidate 0 and 1 are the same strong point; 2 improves elsewhere; 3 is dominated
     pts = np.array([[1.5, 1.5], [1.5, 1.5], [0.8, 3.5], [3.0, 3.0]])
     mean, std = np.log(pts), np.zeros_like(pts)
-    sel = select_by_model(mean, std, archive, ref, 2, 0, 0.0, np.ones(4, bool), rng)
+    sel = select_by_model(mean, std, archive, ref, np.ones(4, bool), Picks(2, 0, 0.0), rng)
     assert list(sel.index) == [0, 2] and sel.reason == ("exploit", "exploit")
 
 
@@ -111,7 +111,7 @@ def test_optimism_prefers_the_uncertain_candidate_of_equal_mean(rng):
     archive = np.array([[1.0, 1.0]])
     mean = np.log(np.array([[1.2, 1.2], [1.2, 1.2]]))
     std = np.array([[0.01, 0.01], [0.5, 0.5]])
-    sel = select_by_model(mean, std, archive, np.array([3.0, 3.0]), 1, 0, 1.0, np.ones(2, bool), rng)
+    sel = select_by_model(mean, std, archive, np.array([3.0, 3.0]), np.ones(2, bool), Picks(1, 0, 1.0), rng)
     assert list(sel.index) == [1]
 
 
@@ -120,7 +120,7 @@ def test_exploration_and_eligibility(rng):
     eligible = np.ones(20, bool)
     eligible[:5] = False
     sel = select_by_model(
-        mean, np.zeros_like(mean), np.array([[1.5, 1.5]]), np.array([3.0, 3.0]), 8, 2, 1.0, eligible, rng
+        mean, np.zeros_like(mean), np.array([[1.5, 1.5]]), np.array([3.0, 3.0]), eligible, Picks(8, 2, 1.0), rng
     )
     assert len(sel.index) == 8 and len(set(sel.index)) == 8
     assert sel.reason.count("explore") == 2 and sel.reason[-2:] == ("explore", "explore")
@@ -136,18 +136,18 @@ def test_focus_picks_take_the_least_H2_within_the_bound_interleaved(rng):
     archive = np.column_stack([h1, 10.0 - h1 + 1.0])
     ref = np.array([11.0, 11.0])
     eligible = np.ones(len(cand), bool)
-    plain = select_by_model(mean, std, archive, ref, 4, 0, 1.0, eligible, rng)
+    plain = select_by_model(mean, std, archive, ref, eligible, Picks(4, 0, 1.0), rng)
     assert "focus" not in plain.reason
-    sel = select_by_model(mean, std, archive, ref, 4, 0, 1.0, eligible, rng, H1_bound=5.0, focus=0.5)
+    sel = select_by_model(mean, std, archive, ref, eligible, Picks(4, 0, 1.0, H1_bound=5.0, focus=0.5), rng)
     assert sel.reason == ("exploit", "focus", "exploit", "focus")
     inside = np.flatnonzero(cand[:, 0] <= 5.0)
     for j, (k, r) in enumerate(zip(sel.index, sel.reason)):
         if r == "focus":  # the least H2 within the bound among those not picked before
             left = [i for i in inside if i not in sel.index[:j]]
             assert k == min(left, key=lambda i: cand[i, 1])
-    every = select_by_model(mean, std, archive, ref, 5, 0, 1.0, eligible, rng, H1_bound=5.0, focus=1.0)
+    every = select_by_model(mean, std, archive, ref, eligible, Picks(5, 0, 1.0, H1_bound=5.0, focus=1.0), rng)
     assert sorted(every.index) == list(inside) and set(every.reason) == {"focus"}
-    none_inside = select_by_model(mean, std, archive, ref, 4, 0, 1.0, eligible, rng, H1_bound=0.5, focus=1.0)
+    none_inside = select_by_model(mean, std, archive, ref, eligible, Picks(4, 0, 1.0, H1_bound=0.5, focus=1.0), rng)
     assert set(none_inside.reason) == {"exploit"}  # nothing within the bound: hypervolume picks instead
 
 

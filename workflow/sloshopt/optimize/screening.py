@@ -33,7 +33,7 @@ import numpy as np
 from .nsga import hypervolume, non_dominated, survive
 from .operators import N_CONSTRAINTS
 
-__all__ = ["Selection", "select_by_model", "select_by_features"]
+__all__ = ["Selection", "Picks", "select_by_model", "select_by_features"]
 
 
 @dataclass(frozen=True)
@@ -63,63 +63,73 @@ def _focus_at(n_exploit: int, n_focus: int) -> set[int]:
     return {k for k in range(n_exploit) if (k + 1) * n_focus // n_exploit > k * n_focus // n_exploit}
 
 
+@dataclass(frozen=True)
+class Picks:
+    """What ``select_by_model`` picks: ``n`` pool members, ``n_explore`` of them at random, the rest by the
+    optimistic prediction exp(mean - ``kappa`` std); with an ``H1_bound`` (objectives' units) a share
+    ``focus`` of the exploitation picks goes to the least optimistic H2 within the bound."""
+
+    n: int
+    n_explore: int
+    kappa: float
+    H1_bound: float | None = None
+    focus: float = 0.0
+
+
+def _hypervolume_pick(optimistic: np.ndarray, left: np.ndarray, front: np.ndarray) -> int:
+    """The candidate of ``left`` whose optimistic point (rows of ``optimistic``, scaled) adds the most
+    hypervolume to ``front`` (m, 2), or, if none adds any, the one nearest it (additive epsilon)."""
+    unit = np.ones(2)
+    base = hypervolume(front, np.ones(len(front), bool), unit) if len(front) else 0.0
+    gain = np.array(
+        [hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), unit) - base for k in left]
+    )
+    if gain.max() > 1e-15:
+        return int(left[int(np.argmax(gain))])
+    return int(left[int(np.argmin(_epsilon(optimistic[left], front)))])
+
+
 def select_by_model(
     mean: np.ndarray,
     std: np.ndarray,
     archive_F: np.ndarray,
     ref: np.ndarray,
-    n_select: int,
-    n_explore: int,
-    kappa: float,
     eligible: np.ndarray,
+    picks: Picks,
     rng: np.random.Generator,
-    H1_bound: float | None = None,
-    focus: float = 0.0,
 ) -> Selection:
-    """Pick ``n_select`` pool members from log predictions ``mean``, ``std`` (P, 2).
+    """Pick ``picks.n`` pool members from log predictions ``mean``, ``std`` (P, 2).
 
     archive_F: objectives of every result so far (m, 2), +inf for failed runs;
     ref: hypervolume reference point (2,), objectives' units; eligible: (P,) bool,
-    candidates that may be picked (feasible shape, finite prediction); H1_bound
-    (objectives' units) and focus (share of the exploitation picks): the focus picks.
+    candidates that may be picked (feasible shape, finite prediction).
     """
     ref = np.asarray(ref, float)
-    optimistic = np.exp(mean - kappa * std) / ref
+    optimistic = np.exp(mean - picks.kappa * std) / ref
     believed = np.exp(mean) / ref
     front = _front(np.asarray(archive_F, float), ref)
     left = np.flatnonzero(eligible)
-    n_select = min(n_select, len(left))
-    n_explore = min(n_explore, n_select)
-    picks, reasons = [], []
-    unit = np.ones(2)
+    n_select = min(picks.n, len(left))
+    n_explore = min(picks.n_explore, n_select)
+    chosen, reasons = [], []
     n_exploit = n_select - n_explore
-    focus_at = _focus_at(n_exploit, int(round(focus * n_exploit)) if H1_bound is not None else 0)
+    H1_bound = picks.H1_bound
+    focus_at = _focus_at(n_exploit, int(round(picks.focus * n_exploit)) if H1_bound is not None else 0)
     bound = H1_bound / ref[0] if H1_bound is not None else np.nan
     for i in range(n_exploit):
         within = left[optimistic[left, 0] <= bound] if i in focus_at else left[:0]
         if len(within):
-            best = int(within[np.argmin(optimistic[within, 1])])
-            picks.append(best)
-            reasons.append("focus")
-            left = left[left != best]
-            front = np.vstack([front, believed[best]])
-            continue
-        base = hypervolume(front, np.ones(len(front), bool), unit) if len(front) else 0.0
-        gain = np.array(
-            [hypervolume(np.vstack([front, optimistic[k]]), np.ones(len(front) + 1, bool), unit) - base for k in left]
-        )
-        if gain.max() > 1e-15:
-            best = left[int(np.argmax(gain))]
+            best, reason = int(within[np.argmin(optimistic[within, 1])]), "focus"
         else:
-            best = left[int(np.argmin(_epsilon(optimistic[left], front)))]
-        picks.append(int(best))
-        reasons.append("exploit")
+            best, reason = _hypervolume_pick(optimistic, left, front), "exploit"
+        chosen.append(best)
+        reasons.append(reason)
         left = left[left != best]
         front = np.vstack([front, believed[best]])
     explore = rng.choice(left, size=n_explore, replace=False) if n_explore else np.empty(0, int)
-    picks += [int(k) for k in explore]
+    chosen += [int(k) for k in explore]
     reasons += ["explore"] * len(explore)
-    return Selection(np.array(picks, dtype=int), tuple(reasons))
+    return Selection(np.array(chosen, dtype=int), tuple(reasons))
 
 
 def select_by_features(

@@ -24,7 +24,7 @@ from ..optimize.model import accuracy, fit_model
 from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
 from ..optimize.operators import objectives_and_constraints
 from ..optimize.optimum import check_optimum_config
-from ..optimize.screening import select_by_features, select_by_model
+from ..optimize.screening import Picks, select_by_features, select_by_model
 from ..physics.pendulum import NUMBA_LOCK
 from .config import Breeding, StudySettings
 from .confirm import REFERENCE
@@ -290,7 +290,7 @@ def screen_step(
         surv = read_population(survivors)
         bound, focus_line = _focus_bound(optimum, populations[0], verdicts[0])
         sel = select_by_model(
-            mean, std, train_F, surv["hv_ref"], n, n_explore, sc.kappa, eligible, rng, bound, sc.focus
+            mean, std, train_F, surv["hv_ref"], eligible, Picks(n, n_explore, sc.kappa, bound, sc.focus), rng
         )
         focus_line = (
             f" + {sel.reason.count('focus')} focus ({focus_line})"
