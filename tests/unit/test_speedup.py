@@ -9,7 +9,7 @@ from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.evaluators.base import Result, Status
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams
-from sloshopt.study.speedup import find_speedup, shifted_motion
+from sloshopt.study.speedup import SpeedupSearch, find_speedup, shifted_motion
 
 MOTION = MotionParams()  # t_f 0.45 s, t_c 1.5 s
 T_R = 0.6
@@ -30,7 +30,7 @@ def test_levels_falling_as_one_over_t_squared_give_the_closed_form_index_time():
         return Result(Status.OK, k / motion.t_f**2, 0.5 * k / motion.t_f**2, "m")
 
     found = find_speedup(
-        evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R, rel_tol=1e-3
+        evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), SpeedupSearch(MOTION, T_R, rel_tol=1e-3)
     )
     exact = 0.45 * math.sqrt(0.8)
     assert found.status == "found"
@@ -46,7 +46,7 @@ def test_a_curve_worse_at_the_design_point_is_searched_upwards():
         return Result(Status.OK, k / motion.t_f**2, k / motion.t_f**2, "m")
 
     found = find_speedup(
-        evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R, rel_tol=1e-3
+        evaluate, standard_curve("cycloidal"), standard_curve("modified-sine"), SpeedupSearch(MOTION, T_R, rel_tol=1e-3)
     )
     assert found.t_f_s == pytest.approx(0.45 * 1.1, abs=1e-3 * 0.45) and found.t_f_s >= 0.45 * 1.1
     assert found.throughput_gain < 0
@@ -57,14 +57,18 @@ def test_a_failed_reference_or_no_answer_is_said():
         return Result(Status.DIVERGED, math.nan, math.nan, "m", message="blew up")
 
     assert (
-        find_speedup(failing, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R).status
+        find_speedup(
+            failing, standard_curve("cycloidal"), standard_curve("modified-sine"), SpeedupSearch(MOTION, T_R)
+        ).status
         == "failed"
     )
 
     def never(curve, motion, t_r):
         return Result(Status.OK, 1.0 if curve.name == "modified-sine" else 9.0, 1.0, "m")
 
-    found = find_speedup(never, standard_curve("cycloidal"), standard_curve("modified-sine"), MOTION, T_R)
+    found = find_speedup(
+        never, standard_curve("cycloidal"), standard_curve("modified-sine"), SpeedupSearch(MOTION, T_R)
+    )
     assert found.status == "none" and found.t_f_s is None
 
 
@@ -84,8 +88,7 @@ def test_a_probe_that_says_nothing_of_the_sloshing_ends_the_search():
             lambda c, m, t, status=status: falling(c, m, t, status),
             standard_curve("cycloidal"),
             standard_curve("modified-sine"),
-            MOTION,
-            T_R,
+            SpeedupSearch(MOTION, T_R),
         )
         assert found.status == "failed" and f"{status}" in found.message and "t_f = 0.5 s" in found.message
         assert [p.status for p in found.probes] == ["ok", str(status)] and found.evaluations == 3
@@ -93,8 +96,7 @@ def test_a_probe_that_says_nothing_of_the_sloshing_ends_the_search():
         lambda c, m, t: falling(c, m, t, Status.DIVERGED),
         standard_curve("cycloidal"),
         standard_curve("modified-sine"),
-        MOTION,
-        T_R,
+        SpeedupSearch(MOTION, T_R),
     )
     assert found.status == "none" and all(not p.meets for p in found.probes) and len(found.probes) > 2
 
@@ -109,7 +111,7 @@ def test_the_search_on_the_surrogate_agrees_with_a_brute_force_scan():
 
     curve, ref = standard_curve("cycloidal"), standard_curve("modified-sine")
     target = evaluate(ref, MOTION, T_R)
-    found = find_speedup(evaluate, curve, ref, MOTION, T_R, rel_tol=0.002)
+    found = find_speedup(evaluate, curve, ref, SpeedupSearch(MOTION, T_R, rel_tol=0.002))
     assert found.status == "found"
     grid = np.arange(0.45, 0.2, -0.0005)
     meets = []

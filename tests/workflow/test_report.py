@@ -209,7 +209,7 @@ def test_report_speedup_is_the_search_on_the_optimum_and_the_modified_sine_at_it
     from sloshopt.evaluators import SurrogateEvaluator
     from sloshopt.physics.motion import MotionParams
     from sloshopt.physics.pendulum import PendulumParams
-    from sloshopt.study.speedup import find_speedup
+    from sloshopt.study.speedup import SpeedupSearch, find_speedup
 
     root = study / "results/rep"
     got = json.loads((root / "report/speedup.json").read_text())
@@ -219,7 +219,9 @@ def test_report_speedup_is_the_search_on_the_optimum_and_the_modified_sine_at_it
     def evaluate(c, m, t_r):
         return SurrogateEvaluator(m, pendulum, t_r).evaluate([c])[0]
 
-    want = find_speedup(evaluate, curve, standard_curve("modified-sine"), motion, 0.6, rel_tol=0.01).as_dict()
+    want = find_speedup(
+        evaluate, curve, standard_curve("modified-sine"), SpeedupSearch(motion, 0.6, rel_tol=0.01)
+    ).as_dict()
     assert (
         got["status"] == want["status"] == "found"
         and got["curve"] == json.loads((root / "report/optimum.json").read_text())["id"]

@@ -334,7 +334,7 @@ def cmd_evaluate(args) -> int:
 
 def cmd_speedup(args) -> int:
     from .curves.specs import resolve_spec
-    from .study.speedup import find_speedup
+    from .study.speedup import SpeedupSearch, find_speedup
 
     curve, reference = resolve_spec(args.spec, args.points), resolve_spec(args.reference, args.points)
     for c in (curve, reference):
@@ -352,7 +352,7 @@ def cmd_speedup(args) -> int:
         )
         return result
 
-    found = find_speedup(evaluate, curve, reference, motion, args.t_r, rel_tol=args.tol)
+    found = find_speedup(evaluate, curve, reference, SpeedupSearch(motion, args.t_r, rel_tol=args.tol))
     out = {"curve": curve.name, "reference": reference.name, "evaluator": args.evaluator, **found.as_dict()}
     if args.json:
         print(json.dumps(out))

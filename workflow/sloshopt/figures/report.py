@@ -34,7 +34,7 @@ from ..study.records import (
     write_csv,
     write_log,
 )
-from ..study.speedup import find_speedup, shifted_motion
+from ..study.speedup import SpeedupSearch, find_speedup, shifted_motion
 from ..study.steps import evaluate_batch, make_evaluator
 from . import render
 from .plots import ParetoData, plot_convergence, plot_curves, plot_pareto, plot_series, quantity_label
@@ -508,7 +508,7 @@ def speedup_step(
         )
         return result
 
-    found = find_speedup(lambda c, m, t_r: run(c, m), curve, ms, design, evaluation.t_r, rel_tol=tolerance)
+    found = find_speedup(lambda c, m, t_r: run(c, m), curve, ms, SpeedupSearch(design, evaluation.t_r, tolerance))
     others = sorted({p.t_f for p in found.probes} - {design.t_f})
     with ThreadPoolExecutor(max(1, threads)) as pool:
         ms_runs = list(pool.map(lambda t: run(ms, shifted_motion(design, evaluation.t_r, t)[0]), others))

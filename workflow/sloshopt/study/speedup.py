@@ -25,7 +25,7 @@ from ..curves.curve import Curve
 from ..evaluators.base import Result, Status
 from ..physics.motion import MotionParams
 
-__all__ = ["Probe", "Speedup", "shifted_motion", "find_speedup"]
+__all__ = ["Probe", "Speedup", "SpeedupSearch", "shifted_motion", "find_speedup"]
 
 NOT_AN_ANSWER = (Status.FAILED, Status.TIMEOUT)
 """Probe statuses that end the search as ``failed``: the run says nothing of the sloshing (a
@@ -98,21 +98,26 @@ def shifted_motion(motion: MotionParams, t_r: float, t_f: float) -> tuple[Motion
     return replace(motion, t_f=t_f, t_c=motion.t_c + shift), t_r + shift
 
 
-def find_speedup(
-    evaluate: Evaluate,
-    curve: Curve,
-    reference: Curve,
-    motion: MotionParams,
-    t_r: float,
-    rel_tol: float = 0.005,
-    step: float = 0.9,
-    min_t_f_scale: float = 0.3,
-    max_t_f_scale: float = 2.0,
-) -> Speedup:
+@dataclass(frozen=True)
+class SpeedupSearch:
+    """The design point (``motion``, residual window start ``t_r`` in s) and how the search walks from it: by
+    the factor ``step`` per probe, between ``min_t_f_scale`` and ``max_t_f_scale`` times the design t_f, until
+    the bracket is at most ``rel_tol`` of t_f wide.  ``rel_tol``, ``step`` in (0, 1)."""
+
+    motion: MotionParams
+    t_r: float
+    rel_tol: float = 0.005
+    step: float = 0.9
+    min_t_f_scale: float = 0.3
+    max_t_f_scale: float = 2.0
+
+
+def find_speedup(evaluate: Evaluate, curve: Curve, reference: Curve, search: SpeedupSearch) -> Speedup:
     """Bracketing search of the shortest t_f at which ``curve`` meets ``reference`` at the design point
-    (``motion``, ``t_r``); see the module docstring.  ``rel_tol``, ``step`` in (0, 1)."""
-    if not 0 < rel_tol < 1 or not 0 < step < 1:
-        raise ValueError(f"rel_tol and step must be in (0, 1), got {rel_tol!r}, {step!r}")
+    of ``search``; see the module docstring."""
+    if not 0 < search.rel_tol < 1 or not 0 < search.step < 1:
+        raise ValueError(f"rel_tol and step must be in (0, 1), got {search.rel_tol!r}, {search.step!r}")
+    motion, t_r = search.motion, search.t_r
     t_f, probes = motion.t_f, []
     ref = evaluate(reference, motion, t_r)
     base = dict(design_t_f_s=t_f, cycle_s=motion.t_c, reference_H1=ref.H1, reference_H2=ref.H2, units=ref.units)
@@ -134,7 +139,7 @@ def find_speedup(
         return meets
 
     try:
-        return _search(probe, curve, reference, motion, rel_tol, step, min_t_f_scale, max_t_f_scale, probes, base)
+        return _search(probe, curve, reference, search, probes, base)
     except _ProbeFailed as exc:
         return Speedup(
             "failed",
@@ -149,51 +154,41 @@ class _ProbeFailed(RuntimeError):
     """A probe's run ended without a verdict on the sloshing (``NOT_AN_ANSWER``)."""
 
 
-def _search(
-    probe,
-    curve: Curve,
-    reference: Curve,
-    motion: MotionParams,
-    rel_tol: float,
-    step: float,
-    min_t_f_scale: float,
-    max_t_f_scale: float,
-    probes: list,
-    base: dict,
-) -> Speedup:
+def _search(probe, curve: Curve, reference: Curve, search: SpeedupSearch, probes: list, base: dict) -> Speedup:
     """The bracketing walk and bisection of ``find_speedup`` over ``probe(t_f) -> meets``."""
-    t_f = motion.t_f
+    t_f, step = search.motion.t_f, search.step
     good, bad = (t_f, None) if probe(t_f) else (None, t_f)
     if good is not None:  # walk down until it fails (or the floor)
-        while bad is None and good * step >= min_t_f_scale * t_f:
+        while bad is None and good * step >= search.min_t_f_scale * t_f:
             t = good * step
             good, bad = (t, None) if probe(t) else (good, t)
     else:  # walk up until it meets (or the ceiling)
-        while good is None and bad / step <= max_t_f_scale * t_f:
+        while good is None and bad / step <= search.max_t_f_scale * t_f:
             t = bad / step
             good, bad = (t, bad) if probe(t) else (None, t)
     if good is None:
         return Speedup(
             "none",
-            f"{curve.name} does not meet {reference.name}'s H1 and H2 at any t_f up to {max_t_f_scale:g} x {t_f:g} s",
+            f"{curve.name} does not meet {reference.name}'s H1 and H2 at any t_f up to "
+            f"{search.max_t_f_scale:g} x {t_f:g} s",
             evaluations=1 + len(probes),
             probes=probes,
             **base,
         )
-    while bad is not None and good - bad > rel_tol * t_f:
+    while bad is not None and good - bad > search.rel_tol * t_f:
         t = 0.5 * (good + bad)
         good, bad = (t, bad) if probe(t) else (good, t)
     width = None if bad is None else good - bad
     at_floor = bad is None
     message = f"{curve.name} meets {reference.name} down to t_f = {good:.4g} s" + (
-        f" (the search's floor, {min_t_f_scale:g} x t_f)" if at_floor else f" (+{width:.2g} s)"
+        f" (the search's floor, {search.min_t_f_scale:g} x t_f)" if at_floor else f" (+{width:.2g} s)"
     )
     return Speedup(
         "found",
         message,
         t_f_s=good,
         index_time_reduction=1.0 - good / t_f,
-        throughput_gain=motion.t_c / (good + motion.t_c - t_f) - 1.0,
+        throughput_gain=search.motion.t_c / (good + search.motion.t_c - t_f) - 1.0,
         tolerance_s=width,
         evaluations=1 + len(probes),
         probes=probes,
