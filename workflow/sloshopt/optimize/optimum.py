@@ -233,43 +233,44 @@ DESCRIPTIONS = {
 }
 
 
-def optimum_step(
-    optimum: dict, pareto_csv, history_csv, out_json, log=None, reference_csv=None, reference_id: str = "modified-sine"
-) -> dict:
-    """Read pareto.csv (or a confirmation's confirmed.csv), apply the configured rule, write the optimum as JSON.
-
-    ``reference_csv``, ``reference_id``: the table and row (slot or id) holding the modified sine's H1, which
-    ``min_H2_with_H1_margin`` measures against.  That rule never stops the study at its end: without a
-    measured reference it takes the knee, and with no point inside the margin the least H1; ``met`` and
-    ``note`` in the JSON (and the log) say so.
-    """
+def _read_front(pareto_csv, history_csv) -> tuple[list[dict], str]:
+    """The rows of pareto.csv (or confirmed.csv) that have a curve, and the evaluator's units (history.csv)."""
     with open(pareto_csv, newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if r["curve_csv"]]  # a confirmation's reference row has none
     with open(history_csv, newline="") as fh:
         units = list(csv.DictReader(fh))[-1]["units"]
     if not rows:
         raise OptimumError(f"{pareto_csv}: the Pareto set is empty (no feasible curve); no optimum to report")
-    cols = value_columns(rows)
-    F = np.array([[float(r[cols[0]]), float(r[cols[1]])] for r in rows])
-    r = check_optimum_config(optimum)
-    ref = reference_H1(reference_csv, reference_id) if r.needs_reference and reference_csv else None
-    bound, met, note = r.bound(ref), None, ""
-    if r.needs_reference:
-        try:
-            k = choose_optimum(F, r.rule, H1_margin=r.H1_margin, reference_H1=ref)
-            met = True
-        except OptimumError:
-            met = False
-            k = knee_index(F) if bound is None else choose_optimum(F, "min_H1")
-            where = f"in {reference_csv}" if reference_csv else "(this study does not evaluate it)"
-            note = (
-                f"no measured H1 of the modified sine {where}: the knee is taken"
-                if bound is None
-                else f"no Pareto point has H1 <= {bound:.6g} {units} ({1 - r.H1_margin:.2f} x the modified sine's "
-                f"{ref:.6g}): the least H1 ({F[k, 0]:.6g}) is taken"
-            )
-    else:
-        k = choose_optimum(F, r.rule, r.H1_bound)
+    return rows, units
+
+
+def _choose(
+    F: np.ndarray, r: OptimumRule, ref: float | None, units: str, reference_csv
+) -> tuple[int, bool | None, str]:
+    """Row of F (n, 2) the rule picks, whether the margin rule met its margin (None for the other rules) and a
+    note of the fallback it took if not (the knee without a measured ``ref``, else the least H1)."""
+    if not r.needs_reference:
+        return choose_optimum(F, r.rule, r.H1_bound), None, ""
+    try:
+        return choose_optimum(F, r.rule, H1_margin=r.H1_margin, reference_H1=ref), True, ""
+    except OptimumError:
+        bound = r.bound(ref)
+        k = knee_index(F) if bound is None else choose_optimum(F, "min_H1")
+        where = f"in {reference_csv}" if reference_csv else "(this study does not evaluate it)"
+        note = (
+            f"no measured H1 of the modified sine {where}: the knee is taken"
+            if bound is None
+            else f"no Pareto point has H1 <= {bound:.6g} {units} ({1 - r.H1_margin:.2f} x the modified sine's "
+            f"{ref:.6g}): the least H1 ({F[k, 0]:.6g}) is taken"
+        )
+        return k, False, note
+
+
+def _optimum_record(
+    rows: list[dict], F: np.ndarray, k: int, cols: tuple[str, str], units: str, r: OptimumRule, ref: float | None
+) -> dict:
+    """The optimum's JSON record: row ``k`` of ``rows`` (values ``cols``, F (n, 2)), the rule and its bound."""
+    bound = r.bound(ref)
     description = DESCRIPTIONS[r.rule].format(bound=bound or 0.0, units=units, margin=r.H1_margin, reference=ref or 0.0)
     out = {
         "id": rows[k]["id"],
@@ -291,6 +292,26 @@ def optimum_step(
             {f"{h}_as_run": float(rows[k][h]) for h in ("H1", "H2")},
             **{f"{h}_u": float(rows[k][f"{h}_u"]) for h in ("H1", "H2")},
         )
+    return out
+
+
+def optimum_step(
+    optimum: dict, pareto_csv, history_csv, out_json, log=None, reference_csv=None, reference_id: str = "modified-sine"
+) -> dict:
+    """Read pareto.csv (or a confirmation's confirmed.csv), apply the configured rule, write the optimum as JSON.
+
+    ``reference_csv``, ``reference_id``: the table and row (slot or id) holding the modified sine's H1, which
+    ``min_H2_with_H1_margin`` measures against.  That rule never stops the study at its end: without a
+    measured reference it takes the knee, and with no point inside the margin the least H1; ``met`` and
+    ``note`` in the JSON (and the log) say so.
+    """
+    rows, units = _read_front(pareto_csv, history_csv)
+    cols = value_columns(rows)
+    F = np.array([[float(r[cols[0]]), float(r[cols[1]])] for r in rows])
+    r = check_optimum_config(optimum)
+    ref = reference_H1(reference_csv, reference_id) if r.needs_reference and reference_csv else None
+    k, met, note = _choose(F, r, ref, units, reference_csv)
+    out = _optimum_record(rows, F, k, cols, units, r, ref)
     if r.needs_reference:
         out.update(H1_margin=r.H1_margin, reference_H1=ref, met=met, note=note)
     Path(out_json).write_text(json.dumps(out, indent=2) + "\n")
