@@ -24,7 +24,7 @@ from ..optimize.model import accuracy, fit_model
 from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
 from ..optimize.operators import objectives_and_constraints
 from ..optimize.optimum import OptimumRule
-from ..optimize.screening import select_by_features, select_by_model
+from ..optimize.screening import Picks, select_by_features, select_by_model
 from ..physics.pendulum import NUMBA_LOCK
 from .config import Breeding, StudySettings
 from .confirm import REFERENCE
@@ -103,9 +103,7 @@ def seed_step(b: Breeding, seeds_npz, out_npz, out_csv, log=None) -> None:
     """Generation 0: the seed curves, filled up with children bred from them."""
     names, seeds = read_seeds(seeds_npz)
     size = b.population
-    samples = initial_population(
-        seeds, size, b.sigma_c, b.sigma_m, b.rng(0, STEP_SEED), b.redraws, b.max_end_A, b.drive
-    )
+    samples = initial_population(seeds, size, b.operators, b.rng(0, STEP_SEED))
     parents = [(str(n), "") for n in names[: min(size, len(names))]] + [("bred", "seeds")] * max(size - len(names), 0)
     write_population(out_npz, out_csv, individual_ids(0, size), samples, parents, [0] * size)
     write_log(log, f"generation 0: {min(size, len(names))} seed curves + {max(size - len(names), 0)} bred from them")
@@ -122,17 +120,7 @@ def breed_step(b: Breeding, generation: int, survivors_npz, seeds_npz, out_npz, 
     rng = b.rng(generation, STEP_BREED)
     size, kind = (b.population, "i") if b.pool is None else (b.pool, "p")
     pairs = select_parents(surv["F"], surv["G"], surv["rank"], surv["crowding"], size, rng)
-    children, draws = breed(
-        surv["samples"][pairs[:, 0]],
-        surv["samples"][pairs[:, 1]],
-        seeds,
-        b.sigma_c,
-        b.sigma_m,
-        rng,
-        b.redraws,
-        b.max_end_A,
-        b.drive,
-    )
+    children, draws = breed(surv["samples"][pairs[:, 0]], surv["samples"][pairs[:, 1]], seeds, b.operators, rng)
     parents = [(str(surv["ids"][a]), str(surv["ids"][b])) for a, b in pairs]
     write_population(out_npz, out_csv, individual_ids(generation, size, kind), children, parents, draws)
     infeasible = int(np.sum(np.any(shape_violations(children, b.max_end_A) > 0, axis=1)))
@@ -320,9 +308,8 @@ def _model_picks(settings: ScreenSettings, files: ScreenFiles, model, views: _Vi
     eligible = eligible & np.isfinite(mean).all(axis=1)
     surv = read_population(files.survivors)
     bound, focus_line = _focus_bound(settings.optimum, files.populations[0], files.verdicts[0])
-    sel = select_by_model(
-        mean, std, train_F, surv["hv_ref"], sc.evaluations, sc.explore_count, sc.kappa, eligible, rng, bound, sc.focus
-    )
+    picks = Picks(sc.evaluations, sc.explore_count, sc.kappa, bound, sc.focus)
+    sel = select_by_model(mean, std, train_F, surv["hv_ref"], eligible, picks, rng)
     if bound is not None:
         focus_line = f" + {sel.reason.count('focus')} focus ({focus_line})"
     elif focus_line:
