@@ -17,6 +17,22 @@ except optimum_rule.OptimumError as exc:
     raise WorkflowError(str(exc)) from None
 
 REPORT = f"{RESULTS}/report"
+# What the standards table and the Pareto figure say of the study (their params): its name, evaluator,
+# size, the end acceleration a feasible curve may keep and the confirmation's mesh.
+FACTS = report_steps.StudyFacts(
+    study=SETTINGS.study,
+    evaluator=SETTINGS.evaluator,
+    population=SETTINGS.population,
+    max_end_A=SETTINGS.max_end_A,
+    confirm_mesh=SETTINGS.confirm.mesh,
+)
+
+
+def optimum_files(input):
+    """Where a report rule finds the optimum and the modified sine: its inputs optimum, survivors and seeds."""
+    return report_steps.OptimumFiles(optimum_json=input.optimum, survivors_npz=input.survivors, seeds_npz=input.seeds)
+
+
 _MS_SEED = records.seed_index("modified-sine")
 # The table and row of the modified sine's H1, which the margin rule measures against.
 if SETTINGS.confirming:
@@ -58,8 +74,15 @@ rule report_optimum:
         f"{REPORT}/logs/optimum.log",
     localrule: True
     run:
-        optimum_rule.optimum_step(params.optimum, input.pareto, input.history, output.json, log[0],
-                                  (input.reference or [None])[0], params.reference_id)
+        optimum_rule.optimum_step(
+            optimum=params.optimum,
+            pareto_csv=input.pareto,
+            history_csv=input.history,
+            out_json=output.json,
+            log=log[0],
+            reference_csv=(input.reference or [None])[0],
+            reference_id=params.reference_id,
+        )
 
 
 rule report_standards:
@@ -72,12 +95,23 @@ rule report_standards:
         confirmed=[f"{RESULTS}/confirm/confirmed.csv"] if SETTINGS.confirming else [],
     output:
         csv=report(f"{REPORT}/standards.csv", caption="../report/standards.rst", category="Tables"),
+    params:
+        facts=FACTS,
+        evaluation=EVALUATION,
     log:
         f"{REPORT}/logs/standards.log",
     localrule: True
     run:
-        report_steps.standards_step(SETTINGS, input.seeds, input.population, input.verdicts, input.optimum, input.survivors,
-                                    input.confirmed[0] if input.confirmed else None, output.csv, log[0])
+        report_steps.standards_step(
+            facts=params.facts,
+            evaluation=params.evaluation,
+            optimum=optimum_files(input),
+            population_csv=input.population,
+            verdicts_csv=input.verdicts,
+            confirmed_csv=input.confirmed[0] if input.confirmed else None,
+            out_csv=output.csv,
+            log=log[0],
+        )
 
 
 rule report_pareto:
@@ -89,11 +123,22 @@ rule report_pareto:
         optimum=rules.report_optimum.output.json,
     output:
         png=report(f"{REPORT}/pareto_front.png", caption="../report/pareto_front.rst", category="Figures"),
+    params:
+        facts=FACTS,
     log:
         f"{REPORT}/logs/pareto_front.log",
     localrule: True
     run:
-        report_steps.pareto_step(SETTINGS, input.populations, input.verdicts, input.pareto, input.standards, input.optimum, output.png, log[0])
+        report_steps.pareto_step(
+            facts=params.facts,
+            population_npzs=input.populations,
+            verdicts_csvs=input.verdicts,
+            pareto_csv=input.pareto,
+            standards_csv=input.standards,
+            optimum_json=input.optimum,
+            out_png=output.png,
+            log=log[0],
+        )
 
 
 rule report_curves:
@@ -108,7 +153,12 @@ rule report_curves:
         f"{REPORT}/logs/curves.log",
     localrule: True
     run:
-        report_steps.curves_step(SETTINGS, input.optimum, input.survivors, input.seeds, output.png, output.csv, log[0])
+        report_steps.curves_step(
+            optimum=optimum_files(input),
+            out_png=output.png,
+            out_csv=output.csv,
+            log=log[0],
+        )
 
 
 rule report_series:
@@ -120,13 +170,20 @@ rule report_series:
     output:
         png=report(f"{REPORT}/response_vs_modified_sine.png", caption="../report/response.rst", category="Figures"),
     params:
+        evaluation=EVALUATION,
         results=lambda w, input: str(Path(input.optimum).parents[1]),  # results/<study>/report/optimum.json
     log:
         f"{REPORT}/logs/response.log",
     localrule: True
     run:
-        report_steps.series_step(SETTINGS, input.optimum, input.survivors, input.seeds,
-                                 input.reference[0] if input.reference else None, params.results, output.png, log[0])
+        report_steps.series_step(
+            evaluation=params.evaluation,
+            optimum=optimum_files(input),
+            reference_json=input.reference[0] if input.reference else None,
+            results_dir=params.results,
+            out_png=output.png,
+            log=log[0],
+        )
 
 
 rule report_convergence:
@@ -134,11 +191,13 @@ rule report_convergence:
         history=rules.pareto.output.history,
     output:
         png=report(f"{REPORT}/convergence.png", caption="../report/convergence.rst", category="Figures"),
+    params:
+        study=SETTINGS.study,
     log:
         f"{REPORT}/logs/convergence.log",
     localrule: True
     run:
-        report_steps.convergence_step(SETTINGS, input.history, output.png, log[0])
+        report_steps.convergence_step(study=params.study, history_csv=input.history, out_png=output.png, log=log[0])
 
 
 if SETTINGS.mode == "screened" and SETTINGS.generations > 1:
@@ -151,12 +210,21 @@ if SETTINGS.mode == "screened" and SETTINGS.generations > 1:
         output:
             csv=report(f"{REPORT}/model_accuracy.csv", caption="../report/model_accuracy.rst", category="Tables"),
             png=report(f"{REPORT}/model_accuracy.png", caption="../report/model_accuracy.rst", category="Figures"),
+        params:
+            study=SETTINGS.study,
         log:
             f"{REPORT}/logs/model_accuracy.log",
         localrule: True
         run:
-            report_steps.model_accuracy_step(SETTINGS, input.history, input.predictions, input.verdicts,
-                                                  output.csv, output.png, log[0])
+            report_steps.model_accuracy_step(
+                study=params.study,
+                history_csv=input.history,
+                predictions_csvs=input.predictions,
+                verdicts_csvs=input.verdicts,
+                out_csv=output.csv,
+                out_png=output.png,
+                log=log[0],
+            )
 
 
 if SETTINGS.confirming:
@@ -168,11 +236,21 @@ if SETTINGS.confirming:
         output:
             png=report(f"{REPORT}/confirmation.png", caption="../report/confirmation.rst", category="Figures"),
             csv=report(f"{REPORT}/confirmed.csv", caption="../report/confirmation.rst", category="Tables"),
+        params:
+            loop_mesh=str(SETTINGS.cfd.mesh or "study"),
+            confirm_mesh=SETTINGS.confirm.mesh,
         log:
             f"{REPORT}/logs/confirmation.log",
         localrule: True
         run:
-            report_steps.confirmation_step(SETTINGS, input.confirmed, input.optimum, output.png, log[0])
+            report_steps.confirmation_step(
+                loop_mesh=params.loop_mesh,
+                confirm_mesh=params.confirm_mesh,
+                confirmed_csv=input.confirmed,
+                optimum_json=input.optimum,
+                out_png=output.png,
+                log=log[0],
+            )
             shutil.copyfile(input.confirmed, output.csv)
 
 
@@ -194,8 +272,15 @@ if SETTINGS.evaluator == "cfd" and SETTINGS.render:
             f"{REPORT}/logs/liquid.log",
         localrule: True
         run:
-            report_steps.liquid_step(params.evaluation, input.optimum, input.survivors, input.seeds, SETTINGS.t_r,
-                                     output.pair, output.same, output.frames, output.runs, log[0])
+            report_steps.liquid_step(
+                evaluation=params.evaluation,
+                optimum=optimum_files(input),
+                out_pair=output.pair,
+                out_same=output.same,
+                out_frames=output.frames,
+                out_dir=output.runs,
+                log=log[0],
+            )
 
 
 if SETTINGS.reports_speedup:
@@ -219,8 +304,16 @@ if SETTINGS.reports_speedup:
             f"{REPORT}/logs/speedup.log",
         localrule: True
         run:
-            report_steps.speedup_step(params.evaluation, params.tolerance, input.optimum, input.survivors, input.seeds,
-                                      output.json, output.png, output.runs, log[0], threads=threads)
+            report_steps.speedup_step(
+                evaluation=params.evaluation,
+                tolerance=params.tolerance,
+                optimum=optimum_files(input),
+                out_json=output.json,
+                out_png=output.png,
+                out_dir=output.runs,
+                log=log[0],
+                threads=threads,
+            )
 
 
 REPORT_FILES = [
