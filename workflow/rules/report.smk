@@ -28,11 +28,6 @@ FACTS = report_steps.StudyFacts(
 )
 
 
-def optimum_files(input):
-    """Where a report rule finds the optimum and the modified sine: its inputs optimum, survivors and seeds."""
-    return report_steps.OptimumFiles(optimum_json=input.optimum, survivors_npz=input.survivors, seeds_npz=input.seeds)
-
-
 _MS_SEED = records.seed_index("modified-sine")
 # The table and row of the modified sine's H1, which the margin rule measures against.
 if SETTINGS.confirming:
@@ -98,6 +93,7 @@ rule report_standards:
     params:
         facts=FACTS,
         evaluation=EVALUATION,
+        confirmed=lambda w, input: input.confirmed[0] if input.confirmed else None,
     log:
         f"{REPORT}/logs/standards.log",
     localrule: True
@@ -105,10 +101,10 @@ rule report_standards:
         report_steps.standards_step(
             facts=params.facts,
             evaluation=params.evaluation,
-            optimum=optimum_files(input),
+            optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
             population_csv=input.population,
             verdicts_csv=input.verdicts,
-            confirmed_csv=input.confirmed[0] if input.confirmed else None,
+            confirmed_csv=params.confirmed,
             out_csv=output.csv,
             log=log[0],
         )
@@ -154,7 +150,7 @@ rule report_curves:
     localrule: True
     run:
         report_steps.curves_step(
-            optimum=optimum_files(input),
+            optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
             out_png=output.png,
             out_csv=output.csv,
             log=log[0],
@@ -171,6 +167,7 @@ rule report_series:
         png=report(f"{REPORT}/response_vs_modified_sine.png", caption="../report/response.rst", category="Figures"),
     params:
         evaluation=EVALUATION,
+        reference=lambda w, input: input.reference[0] if input.reference else None,
         results=lambda w, input: str(Path(input.optimum).parents[1]),  # results/<study>/report/optimum.json
     log:
         f"{REPORT}/logs/response.log",
@@ -178,8 +175,8 @@ rule report_series:
     run:
         report_steps.series_step(
             evaluation=params.evaluation,
-            optimum=optimum_files(input),
-            reference_json=input.reference[0] if input.reference else None,
+            optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
+            reference_json=params.reference,
             results_dir=params.results,
             out_png=output.png,
             log=log[0],
@@ -274,7 +271,7 @@ if SETTINGS.evaluator == "cfd" and SETTINGS.render:
         run:
             report_steps.liquid_step(
                 evaluation=params.evaluation,
-                optimum=optimum_files(input),
+                optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
                 out_pair=output.pair,
                 out_same=output.same,
                 out_frames=output.frames,
@@ -307,7 +304,7 @@ if SETTINGS.reports_speedup:
             report_steps.speedup_step(
                 evaluation=params.evaluation,
                 tolerance=params.tolerance,
-                optimum=optimum_files(input),
+                optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
                 out_json=output.json,
                 out_png=output.png,
                 out_dir=output.runs,
