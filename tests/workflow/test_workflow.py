@@ -1,6 +1,7 @@
 """The study through the real snakemake, in temporary directories."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -359,3 +360,23 @@ def test_a_damaged_intermediate_stops_the_run_naming_the_file_and_the_fix(tmp_pa
     assert "--forcerun results/dmg/gen001/survivors.npz" in proc.stderr
     run_snakemake(tmp_path, "--cores", "2", "--forcerun", "results/dmg/gen001/survivors.npz", "--config", *config)
     assert read_csv(root / "history.csv")[-1]["evaluations"] == "18"
+
+
+def test_a_changed_setting_reruns_the_steps_that_read_it(screened_study):
+    """Each rule passes the settings it reads as plain params, which Snakemake compares between runs: the
+    same config has nothing to do; a changed screening field reruns the screen steps for it; the machine's
+    index time reruns the evaluations too."""
+    work = screened_study[0].parents[1]
+
+    def dry_run(*overrides):
+        config = [c for c in SCREENED if not c.startswith(tuple(o.split("=")[0] + "=" for o in overrides))]
+        proc = run_snakemake(work, "-n", "--cores", "1", "--config", *config, *overrides)
+        return proc.stdout + proc.stderr
+
+    assert "Nothing to be done" in dry_run()
+    screening = next(c for c in SCREENED if c.startswith("screening="))
+    changed = dry_run(screening.replace("}", ", kappa: 2.5}"))
+    params_changed = re.findall(r"rule (\w+):\n(?:    .*\n)*?    reason: Params have changed", changed)
+    assert set(params_changed) == {"screen"}
+    machine = re.findall(r"rule (\w+):\n(?:    .*\n)*?    reason: Params have changed", dry_run("t_f=0.46"))
+    assert "evaluate_generation" in machine

@@ -40,12 +40,15 @@ import sys
 from pathlib import Path
 
 from sloshopt.evaluators.base import Result, Status, write_result
+from sloshopt.study.evaluation import Evaluation
+from sloshopt.study.settings import ResourceSettings
 from sloshopt.study.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
 from sloshopt.study.steps import evaluate_one_step
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 ATTEMPT = int(sm.resources.get("attempt", 1))
-CFD_ATTEMPTS = sm.params.resources.retries + 1
+RESOURCES = ResourceSettings.from_dict(sm.params.resources)
+CFD_ATTEMPTS = RESOURCES.retries + 1
 OUT = Path(sm.output.result)
 NOTES = OUT.with_suffix(".attempts")
 EXIT_RETRY = 128 + signal.SIGTERM
@@ -99,7 +102,7 @@ with open(sm.log[0], "w") as log:
         logging.info(msg)
         write_failed(msg)
         sys.exit(0)
-    if os.environ.get("SLURM_JOB_ID") and sm.params.resources.threads > 1:
+    if os.environ.get("SLURM_JOB_ID") and RESOURCES.threads > 1:
         os.environ.setdefault("OMPI_MCA_ras", "^slurm")
         os.environ.setdefault("OMPI_MCA_plm", "^slurm")
     note("started")
@@ -108,7 +111,7 @@ with open(sm.log[0], "w") as log:
         # (a stop, never a verdict).  Either way the solver is stopped before this exits.
         with raising_stop_signals():
             evaluate_one_step(
-                sm.params.evaluation,
+                Evaluation.from_dict(sm.params.evaluation),
                 sm.input.population,
                 sm.wildcards.ident,
                 sm.output.result,

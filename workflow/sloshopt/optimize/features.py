@@ -23,7 +23,7 @@ become differences):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -56,6 +56,14 @@ class FeatureSettings:
     zeta: float = 0.02  # damping ratio of the modes
     g: float = 9.81  # m/s^2
     frequency_scale: float = 1.0  # fitted first mode over the cylinder's (``frequency_fit``)
+
+    def as_dict(self) -> dict:
+        """Plain data; ``from_dict`` gives the settings back."""
+        return {**asdict(self), "motion": self.motion.as_dict()}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> FeatureSettings:
+        return cls(**{**data, "motion": MotionParams(**data["motion"])})
 
     @property
     def cylinder_mode_hz(self) -> float:

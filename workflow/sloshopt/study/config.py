@@ -202,6 +202,14 @@ class Breeding:
     max_end_A: float
     drive: DriveLimits = DriveLimits()
 
+    def as_dict(self) -> dict:
+        """Plain data (a rule's ``params``); ``from_dict`` gives the settings back."""
+        return {**asdict(self), "drive": self.drive.as_dict()}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Breeding:
+        return cls(**{**data, "drive": DriveLimits.from_dict(data["drive"])})
+
     @property
     def operators(self) -> Operators:
         """The crossover, mutation and redraw settings of breeding."""

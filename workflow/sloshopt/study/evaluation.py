@@ -1,8 +1,9 @@
 """What one evaluation of a study depends on, typed: the evaluator, the machine, the surrogate's pendulum,
 the CFD runs' settings, the drive limits a curve must keep and the operating envelope.
 
-``StudySettings.evaluation()`` builds it once; a rule passes it as ``params`` (it pickles, and its
-``repr`` tells Snakemake when it changed); ``Evaluation.evaluator()`` builds the evaluator it describes.
+``StudySettings.evaluation()`` builds it once; a rule passes its plain data (``as_dict``) as ``params``,
+which Snakemake compares between runs (it records builtin values only), and the step gets it back with
+``from_dict``; ``new_evaluator()`` builds the evaluator it describes.
 """
 
 from __future__ import annotations
@@ -41,6 +42,33 @@ class Evaluation:
     drive: DriveLimits = DriveLimits()
     envelope: tuple[OperatingPoint, ...] = ()
     bottles: dict[str, BottleGeometry] = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        """Plain data (a rule's ``params``, which Snakemake compares between runs); ``from_dict`` gives it back."""
+        return {
+            "evaluator": self.evaluator,
+            "t_r": self.t_r,
+            "motion": self.motion.as_dict(),
+            "pendulum": self.pendulum.as_dict(),
+            "cfd": None if self.cfd is None else self.cfd.as_dict(),
+            "drive": self.drive.as_dict(),
+            "envelope": [p.as_dict() for p in self.envelope],
+            "bottles": {name: b.as_dict() for name, b in self.bottles.items()},
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Evaluation:
+        """The evaluation of ``as_dict``'s plain data."""
+        return cls(
+            evaluator=data["evaluator"],
+            t_r=data["t_r"],
+            motion=MotionParams(**data["motion"]),
+            pendulum=PendulumParams(**data["pendulum"]),
+            cfd=None if data["cfd"] is None else CFDSettings.from_dict(data["cfd"]),
+            drive=DriveLimits.from_dict(data["drive"]),
+            envelope=tuple(OperatingPoint(**p) for p in data["envelope"]),
+            bottles={name: BottleGeometry.from_dict(b) for name, b in data["bottles"].items()},
+        )
 
     @property
     def units(self) -> str:

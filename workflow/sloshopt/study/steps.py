@@ -23,7 +23,7 @@ from ..optimize.genetics import breed, initial_population, shape_violations
 from ..optimize.model import accuracy, fit_model
 from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
 from ..optimize.operators import objectives_and_constraints
-from ..optimize.optimum import OptimumRule
+from ..optimize.optimum import OptimumRule, check_optimum_config
 from ..optimize.screening import Picks, select_by_features, select_by_model
 from ..physics.pendulum import NUMBA_LOCK
 from .config import Breeding, StudySettings
@@ -221,6 +221,26 @@ class ScreenSettings:
     breeding: Breeding
     optimum: OptimumRule
     point_features: tuple[FeatureSettings, ...] = ()
+
+    def as_dict(self) -> dict:
+        """Plain data (the rule's ``params``); ``from_dict`` gives the settings back."""
+        return {
+            "screening": self.screening.as_dict(),
+            "features": self.features.as_dict(),
+            "breeding": self.breeding.as_dict(),
+            "optimum": self.optimum.as_dict(),
+            "point_features": [f.as_dict() for f in self.point_features],
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> ScreenSettings:
+        return cls(
+            ScreeningSettings.from_dict(data["screening"]),
+            FeatureSettings.from_dict(data["features"]),
+            Breeding.from_dict(data["breeding"]),
+            check_optimum_config(data["optimum"]),
+            tuple(FeatureSettings.from_dict(f) for f in data["point_features"]),
+        )
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ from ..physics.modal import mode_omega
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
 from .confirm import spread_along_front
-from .envelope import WorstCaseEvaluator
+from .envelope import OperatingPoint, WorstCaseEvaluator
 from .records import load_seeds, save_npz, write_csv, write_log
 from .speedup import shifted_motion
 
@@ -65,6 +65,28 @@ class SurrogateSeeding:
     t_r: float
     drive: DriveLimits = DriveLimits()  # the CFD study's: its front is sought within them
     points: tuple = ()  # under an envelope: (OperatingPoint, its tuned PendulumParams) pairs; empty: the design point
+
+    def as_dict(self) -> dict:
+        """Plain data (a rule's ``params``); ``from_dict`` gives the settings back."""
+        return {
+            **{
+                k: getattr(self, k) for k in ("count", "generations", "population", "seed", "sigma_c", "sigma_m", "t_r")
+            },
+            "motion": self.motion.as_dict(),
+            "pendulum": self.pendulum.as_dict(),
+            "drive": self.drive.as_dict(),
+            "points": [[p.as_dict(), pendulum.as_dict()] for p, pendulum in self.points],
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> SurrogateSeeding:
+        return cls(
+            **{k: data[k] for k in ("count", "generations", "population", "seed", "sigma_c", "sigma_m", "t_r")},
+            motion=MotionParams(**data["motion"]),
+            pendulum=PendulumParams(**data["pendulum"]),
+            drive=DriveLimits.from_dict(data["drive"]),
+            points=tuple((OperatingPoint(**p), PendulumParams(**q)) for p, q in data["points"]),
+        )
 
     def evaluator(self):
         """The surrogate study's evaluator: at the design point, or the worst case over ``points``."""
