@@ -1,6 +1,6 @@
 """The typed settings of each config section agree with the schema: the same fields, the same defaults."""
 
-from dataclasses import fields
+from dataclasses import fields, is_dataclass
 
 import pytest
 import yaml
@@ -27,10 +27,14 @@ SECTIONS = {
 }
 
 
+def _field_names(cls) -> list[str]:
+    return [f.name for f in fields(cls)] if is_dataclass(cls) else list(cls._fields)
+
+
 @pytest.mark.parametrize("name", sorted(SECTIONS))
 def test_a_section_has_the_schema_fields_and_defaults(name):
     cls, spec = SECTIONS[name], SCHEMA[name]["properties"]
-    assert sorted(f.name for f in fields(cls)) == sorted(spec)
+    assert sorted(_field_names(cls)) == sorted(spec)
     defaults = {k: v["default"] for k, v in spec.items() if "default" in v}
     built = cls.from_dict(validate_config({})[name])
     for key, value in defaults.items():
@@ -46,7 +50,7 @@ def test_a_section_gives_back_its_plain_data(name):
 
 def test_the_optimum_rule_is_the_schema_section():
     spec = SCHEMA["optimum"]["properties"]
-    assert sorted(f.name for f in fields(OptimumRule)) == sorted(spec)
+    assert sorted(_field_names(OptimumRule)) == sorted(spec)
     rule = check_optimum_config({"rule": "min_H2_with_H1_bound", "H1_bound": 0.01})
     assert check_optimum_config(rule.as_dict()) == rule == check_optimum_config(rule)
 
@@ -66,3 +70,15 @@ def test_study_settings_hold_typed_sections():
     assert s.cfd_settings().wall_limit_s == pytest.approx(540.0) and s.confirm.count == 6 and s.confirming
     with pytest.raises(ConfigError, match=r"config field 'cfd': unknown CFD setting\(s\): motion"):
         StudySettings.from_config({"cfd": {"motion": {}}})
+
+
+def test_what_rules_pass_as_params_is_a_tuple_snakemake_compares():
+    """Snakemake compares a rule's params between runs only for builtin values (by repr): every record a rule
+    passes is a tuple whose repr spells out each field, down to the nested settings."""
+    s = StudySettings.from_config(
+        {"evaluator": "cfd", "drive": {"max_abs_A": 6.91}, "envelope": {"t_f_scale": [0.9, 1.1]}}
+    )
+    records = [s.evaluation(), s.breeding(), s.resources, s.confirm, s.screening, s.optimum, s.speedup]
+    assert all(isinstance(r, tuple) for r in records)
+    assert "max_abs_A=5.5971" in repr(s.breeding()) and "t_f=0.45" in repr(s.evaluation())
+    assert repr(StudySettings.from_config({"evaluator": "cfd", "t_f": 0.46}).evaluation()) != repr(s.evaluation())

@@ -13,15 +13,15 @@ if SURROGATE_SEEDING is not None:
             csv=f"{RESULTS}/surrogate_seeds/seeds.csv",
             curves=directory(f"{RESULTS}/surrogate_seeds/curves"),
         params:
-            seeding=SURROGATE_SEEDING.as_dict(),
+            seeding=SURROGATE_SEEDING,
             n_points=SETTINGS.n_points,
         log:
             f"{RESULTS}/logs/surrogate_seeds.log",
         localrule: True
         run:
-            from sloshopt.study.surrogate_seeds import SurrogateSeeding, seeds_step
+            from sloshopt.study.surrogate_seeds import seeds_step
 
-            seeds_step(SurrogateSeeding.from_dict(params.seeding), input.extra, params.n_points, output.npz, output.csv, output.curves, log[0])
+            seeds_step(params.seeding, input.extra, params.n_points, output.npz, output.csv, output.curves, log[0])
 
 
 rule seeds:
@@ -52,7 +52,7 @@ rule initial_population:
         f"{RESULTS}/gen000/breed.log",
     localrule: True
     run:
-        steps.seed_step(Breeding.from_dict(params.breeding), input.seeds, output.npz, output.csv, log[0])
+        steps.seed_step(params.breeding, input.seeds, output.npz, output.csv, log[0])
 
 
 if SETTINGS.mode == "plain":
@@ -72,7 +72,7 @@ if SETTINGS.mode == "plain":
             f"{RESULTS}/gen{{gen}}/breed.log",
         localrule: True
         run:
-            steps.breed_step(Breeding.from_dict(params.breeding), int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+            steps.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
 
 else:
     # Screened: breed a pool, then the model fitted to every earlier result picks
@@ -93,7 +93,7 @@ else:
             f"{RESULTS}/gen{{gen}}/breed.log",
         localrule: True
         run:
-            steps.breed_step(Breeding.from_dict(params.breeding), int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
+            steps.breed_step(params.breeding, int(wildcards.gen), input.survivors, input.seeds, output.npz, output.csv, log[0])
 
     rule screen:
         input:
@@ -111,13 +111,12 @@ else:
             screen=steps.ScreenSettings(
                 screening=SETTINGS.screening,
                 features=SETTINGS.feature_settings(),
-                breeding=SETTINGS.breeding(),
+                breeding=BREEDING,
                 optimum=SETTINGS.optimum,
                 point_features=tuple(SETTINGS.point_feature_settings()),
-            ).as_dict(),
+            ),
         log:
             f"{RESULTS}/gen{{gen}}/screen.log",
         localrule: True
         run:
-            screen = steps.ScreenSettings.from_dict(params.screen)
-            steps.screen_step(int(wildcards.gen), screen, screen_files(input, output), log=log[0])
+            steps.screen_step(int(wildcards.gen), params.screen, screen_files(input, output), log=log[0])

@@ -1,10 +1,6 @@
 # Paths and helpers shared by the study rules.
 
-from sloshopt.optimize.optimum import check_optimum_config
 from sloshopt.study import records, steps
-from sloshopt.study.config import Breeding
-from sloshopt.study.evaluation import Evaluation
-from sloshopt.study.settings import ConfirmSettings
 
 RESULTS = f"results/{SETTINGS.study}"
 LAST = SETTINGS.generations - 1
@@ -19,11 +15,10 @@ def gen_path(gen, name):
     return f"{RESULTS}/gen{int(gen):03d}/{name}"
 
 
-# Settings pass into a rule's params as plain data (``as_dict``): Snakemake compares only builtin
-# values between runs, so a changed setting reruns the step; the run block (or the script) rebuilds
-# the typed record with ``from_dict``.
-BREEDING = SETTINGS.breeding().as_dict()  # what seeding, breeding, screening and survival read
-EVALUATION = SETTINGS.evaluation().as_dict()  # what the evaluation steps read: complete
+# Settings records a rule passes as params are NamedTuples: Snakemake compares builtin params (a tuple
+# among them) between runs by their repr, so a changed setting reruns the steps that read it.
+BREEDING = SETTINGS.breeding()  # what seeding, breeding, screening and survival read
+EVALUATION = SETTINGS.evaluation()  # what the evaluation steps read: typed, built once, complete
 
 
 # The files of a rule whose step reads them as a record, mapped by name.

@@ -19,8 +19,8 @@ if SETTINGS.confirming:
             csv=f"{CONFIRM}/population.csv",
             curves=directory(f"{CONFIRM}/curves"),
         params:
-            confirm=SETTINGS.confirm.as_dict(),
-            optimum=SETTINGS.optimum.as_dict(),
+            confirm=SETTINGS.confirm,
+            optimum=SETTINGS.optimum,
         log:
             f"{CONFIRM}/select.log",
         localrule: True
@@ -29,14 +29,13 @@ if SETTINGS.confirming:
                 input.survivors, input.seeds, input.gen0_population, input.gen0_verdicts,
                 npz=output.npz, csv=output.csv, curves=output.curves,
             )
-            confirm, optimum = ConfirmSettings.from_dict(params.confirm), check_optimum_config(params.optimum)
-            confirmation.select_step(confirm, optimum, files, log=log[0])
+            confirmation.select_step(params.confirm, params.optimum, files, log=log[0])
 
     # The confirmation runs: at the mesh's own time step ("eval") and, with confirm.step_ratio > 1,
     # again at that step divided by the ratio ("refined"), for the step's error (study.uncertainty).
-    CONFIRM_RUNS = {"eval": SETTINGS.evaluation(SETTINGS.confirm.mesh, drive=False).as_dict()}  # the modified sine runs whatever the limits
+    CONFIRM_RUNS = {"eval": SETTINGS.evaluation(SETTINGS.confirm.mesh, drive=False)}  # the modified sine runs whatever the limits
     if SETTINGS.refines_step:
-        CONFIRM_RUNS["refined"] = SETTINGS.evaluation(SETTINGS.refined_mesh(), drive=False).as_dict()
+        CONFIRM_RUNS["refined"] = SETTINGS.evaluation(SETTINGS.refined_mesh(), drive=False)
 
     for run_name, run_evaluation in CONFIRM_RUNS.items():
 
@@ -51,7 +50,7 @@ if SETTINGS.confirming:
                 f"{CONFIRM}/{run_name}/{{ident}}.log",
             params:
                 evaluation=run_evaluation,
-                resources=RES.as_dict(),
+                resources=RES,
             threads: RES.threads
             resources:
                 **CFD_RESOURCES,
@@ -82,11 +81,11 @@ if SETTINGS.confirming:
         output:
             csv=f"{CONFIRM}/confirmed.csv",
         params:
-            confirm=SETTINGS.confirm.as_dict(),
+            confirm=SETTINGS.confirm,
         log:
             f"{CONFIRM}/table.log",
         localrule: True
         run:
             confirmation.table_step(
-                ConfirmSettings.from_dict(params.confirm), input.population, input.verdicts, output.csv, log[0], (input.refined or [None])[0]
+                params.confirm, input.population, input.verdicts, output.csv, log[0], (input.refined or [None])[0]
             )

@@ -13,7 +13,7 @@ if SETTINGS.evaluator == "surrogate":
         params:
             evaluation=EVALUATION,
         run:
-            steps.evaluate_step(Evaluation.from_dict(params.evaluation), input.population, output.verdicts, log[0])
+            steps.evaluate_step(params.evaluation, input.population, output.verdicts, log[0])
 
 else:
     RES = SETTINGS.resources
@@ -42,7 +42,7 @@ else:
             f"{RESULTS}/gen{{gen}}/eval/{{ident}}.log",
         params:
             evaluation=EVALUATION,
-            resources=RES.as_dict(),
+            resources=RES,
         threads: RES.threads
         resources:
             **CFD_RESOURCES,

@@ -63,7 +63,7 @@ rule report_optimum:
     output:
         json=f"{REPORT}/optimum.json",
     params:
-        optimum=SETTINGS.optimum.as_dict(),
+        optimum=SETTINGS.optimum,
         reference_id=OPTIMUM_REFERENCE[1] if OPTIMUM_RULE.needs_reference and OPTIMUM_REFERENCE else "",
     log:
         f"{REPORT}/logs/optimum.log",
@@ -100,7 +100,7 @@ rule report_standards:
     run:
         report_steps.standards_step(
             facts=params.facts,
-            evaluation=Evaluation.from_dict(params.evaluation),
+            evaluation=params.evaluation,
             optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
             population_csv=input.population,
             verdicts_csv=input.verdicts,
@@ -174,7 +174,7 @@ rule report_series:
     localrule: True
     run:
         report_steps.series_step(
-            evaluation=Evaluation.from_dict(params.evaluation),
+            evaluation=params.evaluation,
             optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
             reference_json=params.reference,
             results_dir=params.results,
@@ -264,13 +264,13 @@ if SETTINGS.evaluator == "cfd" and SETTINGS.render:
             frames=report(f"{REPORT}/liquid_frames_optimum.png", caption="../report/liquid.rst", category="Figures"),
             runs=directory(f"{REPORT}/liquid"),
         params:
-            evaluation=SETTINGS.evaluation(SETTINGS.confirm.mesh if SETTINGS.confirming else None).as_dict(),
+            evaluation=SETTINGS.evaluation(SETTINGS.confirm.mesh if SETTINGS.confirming else None),
         log:
             f"{REPORT}/logs/liquid.log",
         localrule: True
         run:
             report_steps.liquid_step(
-                evaluation=Evaluation.from_dict(params.evaluation),
+                evaluation=params.evaluation,
                 optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
                 out_pair=output.pair,
                 out_same=output.same,
@@ -294,7 +294,7 @@ if SETTINGS.reports_speedup:
             png=report(f"{REPORT}/speedup.png", caption="../report/speedup.rst", category="Figures"),
             runs=directory(f"{REPORT}/speedup"),
         params:
-            evaluation=SETTINGS.speedup_evaluation().as_dict(),
+            evaluation=SETTINGS.speedup_evaluation(),
             tolerance=SETTINGS.speedup.tolerance,
         threads: 2
         log:
@@ -302,7 +302,7 @@ if SETTINGS.reports_speedup:
         localrule: True
         run:
             report_steps.speedup_step(
-                evaluation=Evaluation.from_dict(params.evaluation),
+                evaluation=params.evaluation,
                 tolerance=params.tolerance,
                 optimum=report_steps.OptimumFiles(input.optimum, input.survivors, input.seeds),
                 out_json=output.json,

@@ -20,12 +20,7 @@ rule survive:
     localrule: True
     run:
         steps.survive_step(
-            int(wildcards.gen),
-            Breeding.from_dict(params.breeding),
-            Evaluation.from_dict(params.evaluation),
-            params.budget,
-            survive_files(input, output),
-            log[0],
+            int(wildcards.gen), params.breeding, params.evaluation, params.budget, survive_files(input, output), log[0]
         )
 
 

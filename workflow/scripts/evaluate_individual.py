@@ -40,14 +40,12 @@ import sys
 from pathlib import Path
 
 from sloshopt.evaluators.base import Result, Status, write_result
-from sloshopt.study.evaluation import Evaluation
-from sloshopt.study.settings import ResourceSettings
 from sloshopt.study.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
 from sloshopt.study.steps import evaluate_one_step
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 ATTEMPT = int(sm.resources.get("attempt", 1))
-RESOURCES = ResourceSettings.from_dict(sm.params.resources)
+RESOURCES = sm.params.resources
 CFD_ATTEMPTS = RESOURCES.retries + 1
 OUT = Path(sm.output.result)
 NOTES = OUT.with_suffix(".attempts")
@@ -111,7 +109,7 @@ with open(sm.log[0], "w") as log:
         # (a stop, never a verdict).  Either way the solver is stopped before this exits.
         with raising_stop_signals():
             evaluate_one_step(
-                Evaluation.from_dict(sm.params.evaluation),
+                sm.params.evaluation,
                 sm.input.population,
                 sm.wildcards.ident,
                 sm.output.result,

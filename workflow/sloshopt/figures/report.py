@@ -554,9 +554,7 @@ def speedup_step(
         point = OperatingPoint(motion.t_f / design.t_f)
         ev = evaluation.at_point(point)
         if ev.cfd is not None:
-            ev = dataclasses.replace(
-                ev, cfd=dataclasses.replace(ev.cfd, work_dir=str(out_dir / f"{c.name}.{point.label}"))
-            )
+            ev = ev._replace(cfd=dataclasses.replace(ev.cfd, work_dir=str(out_dir / f"{c.name}.{point.label}")))
         result = ev.new_evaluator().evaluate([c])[0]
         lines.append(
             f"{c.name} at t_f = {motion.t_f:.4g} s: {result.status}, H1 {result.H1:.5g} H2 {result.H2:.5g} "

@@ -32,8 +32,8 @@ from __future__ import annotations
 
 import csv
 import json
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -59,8 +59,7 @@ class OptimumError(ValueError):
     """The optimum cannot be chosen as configured; the message names the config field."""
 
 
-@dataclass(frozen=True)
-class OptimumRule:
+class OptimumRule(NamedTuple):
     """A checked ``optimum`` section: the rule and its bound (evaluator's units) or margin (fraction)."""
 
     rule: str = "knee"

@@ -6,6 +6,7 @@ import copy
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import jsonschema
 import numpy as np
@@ -189,9 +190,9 @@ def step_rng(seed: int, generation: int, step: int):
     return np.random.default_rng([seed, generation, step])
 
 
-@dataclass(frozen=True)
-class Breeding:
-    """What seeding, breeding, screening and survival read of a study: its seed, sizes and operators."""
+class Breeding(NamedTuple):
+    """What seeding, breeding, screening and survival read of a study: its seed, sizes and operators
+    (a ``NamedTuple``: a rule's ``params`` that Snakemake compares between runs by its repr)."""
 
     seed: int
     population: int  # survivors per generation (and the plain study's generation size)
@@ -204,7 +205,7 @@ class Breeding:
 
     def as_dict(self) -> dict:
         """Plain data (a rule's ``params``); ``from_dict`` gives the settings back."""
-        return {**asdict(self), "drive": self.drive.as_dict()}
+        return {**self._asdict(), "drive": self.drive.as_dict()}
 
     @classmethod
     def from_dict(cls, data: dict) -> Breeding:
@@ -338,7 +339,7 @@ class StudySettings:
             cfd=self.cfd_settings(mesh) if self.evaluator == "cfd" else None,
             drive=self.drive if drive else DriveLimits(),
             envelope=tuple(self.envelope),
-            bottles=self.bottles(),
+            bottles=self.bottles() or None,
         )
 
     def bottles(self) -> dict:

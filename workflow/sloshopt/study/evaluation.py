@@ -1,14 +1,14 @@
 """What one evaluation of a study depends on, typed: the evaluator, the machine, the surrogate's pendulum,
 the CFD runs' settings, the drive limits a curve must keep and the operating envelope.
 
-``StudySettings.evaluation()`` builds it once; a rule passes its plain data (``as_dict``) as ``params``,
-which Snakemake compares between runs (it records builtin values only), and the step gets it back with
-``from_dict``; ``new_evaluator()`` builds the evaluator it describes.
+``StudySettings.evaluation()`` builds it once and a rule passes it as ``params``; ``new_evaluator()``
+builds the evaluator it describes.  ``as_dict`` / ``from_dict``: the same as plain data.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
+from typing import NamedTuple
 
 from ..evaluators import CFDEvaluator, CFDSettings, SurrogateEvaluator
 from ..foam.geometry import BottleGeometry
@@ -21,8 +21,7 @@ from .speedup import shifted_motion
 __all__ = ["Evaluation"]
 
 
-@dataclass(frozen=True)
-class Evaluation:
+class Evaluation(NamedTuple):
     """One study's evaluations.
 
     evaluator: ``surrogate`` or ``cfd``.
@@ -31,7 +30,9 @@ class Evaluation:
     cfd: the CFD runs' settings (None for the surrogate).
     drive: the limits a curve must keep to be run (inactive: none).
     envelope: the operating points (empty: the design point alone); ``bottles``: the envelope's bottles
-    by name, for the points that name one.
+    by name, for the points that name one (None: none).
+
+    A ``NamedTuple``: a rule's ``params`` that Snakemake compares between runs by its repr.
     """
 
     evaluator: str
@@ -41,7 +42,7 @@ class Evaluation:
     cfd: CFDSettings | None = None
     drive: DriveLimits = DriveLimits()
     envelope: tuple[OperatingPoint, ...] = ()
-    bottles: dict[str, BottleGeometry] = field(default_factory=dict)
+    bottles: dict[str, BottleGeometry] | None = None
 
     def as_dict(self) -> dict:
         """Plain data (a rule's ``params``, which Snakemake compares between runs); ``from_dict`` gives it back."""
@@ -53,7 +54,7 @@ class Evaluation:
             "cfd": None if self.cfd is None else self.cfd.as_dict(),
             "drive": self.drive.as_dict(),
             "envelope": [p.as_dict() for p in self.envelope],
-            "bottles": {name: b.as_dict() for name, b in self.bottles.items()},
+            "bottles": {name: b.as_dict() for name, b in (self.bottles or {}).items()},
         }
 
     @classmethod
@@ -67,7 +68,7 @@ class Evaluation:
             cfd=None if data["cfd"] is None else CFDSettings.from_dict(data["cfd"]),
             drive=DriveLimits.from_dict(data["drive"]),
             envelope=tuple(OperatingPoint(**p) for p in data["envelope"]),
-            bottles={name: BottleGeometry.from_dict(b) for name, b in data["bottles"].items()},
+            bottles={name: BottleGeometry.from_dict(b) for name, b in data["bottles"].items()} or None,
         )
 
     @property
@@ -83,7 +84,7 @@ class Evaluation:
 
     def as_surrogate(self) -> Evaluation:
         """The same evaluation on the surrogate's pendulum."""
-        return replace(self, evaluator="surrogate")
+        return self._replace(evaluator="surrogate")
 
     def at_point(self, point: OperatingPoint) -> Evaluation:
         """This evaluation at one operating point: the motion and t_r shifted to its index time, the CFD
@@ -95,4 +96,4 @@ class Evaluation:
             if point.rest_level is not None:
                 geometry = BottleGeometry.from_dict({**geometry.as_dict(), "rest_level": point.rest_level})
             cfd = replace(cfd, motion=motion, t_r=t_r, geometry=geometry)
-        return replace(self, motion=motion, t_r=t_r, cfd=cfd, envelope=())
+        return self._replace(motion=motion, t_r=t_r, cfd=cfd, envelope=())

@@ -1,18 +1,22 @@
-"""Typed, frozen settings of the config's sections, each built once from the validated config.
+"""Typed, immutable settings of the config's sections, each built once from the validated config.
 
-Each section is a frozen dataclass whose fields are the section's fields in
-``workflow/schemas/config.schema.yaml`` (names, defaults and units there); ``from_dict``
-builds it from the section as the schema's validation leaves it (defaults filled in) and
-``as_dict`` gives the section back as plain data (``from_dict(s.as_dict()) == s``).
-A rule passes the section it reads as ``params``, so Snakemake reruns the step when it changes.
+Each section's fields are the section's fields in ``workflow/schemas/config.schema.yaml`` (names,
+defaults and units there); ``from_dict`` builds it from the section as the schema's validation
+leaves it (defaults filled in) and ``as_dict`` gives the section back as plain data
+(``from_dict(s.as_dict()) == s``).
+
+A rule passes the settings it reads as ``params``.  Snakemake compares a param between runs only
+when it is a builtin value (by its ``repr``), so a section a rule passes is a ``typing.NamedTuple``
+(a tuple, whose repr spells out every field): a changed setting reruns the steps that read it.  The
+two sections no rule passes whole (``cfd``, ``envelope``) are frozen dataclasses.
 """
 
 from __future__ import annotations
 
 import difflib
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, is_dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 __all__ = [
     "Section",
@@ -26,19 +30,26 @@ __all__ = [
 ]
 
 
+def _from_dict(cls, data: dict[str, Any]):
+    """A section from plain data (lists become tuples); ValueError naming an unknown field."""
+    names = [f.name for f in fields(cls)] if is_dataclass(cls) else list(cls._fields)
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        raise ValueError(f"unknown field(s) {', '.join(unknown)}; allowed: {', '.join(sorted(names))}")
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
+
+
+def _as_dict(section) -> dict[str, Any]:
+    """A section as plain data (tuples become lists)."""
+    data = asdict(section) if is_dataclass(section) else section._asdict()
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in data.items()}
+
+
 class Section:
-    """Plain data in and out: ``from_dict`` (lists become tuples) and ``as_dict`` (tuples become lists)."""
+    """Plain data in and out for a dataclass section: ``from_dict`` and ``as_dict``."""
 
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]):
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise ValueError(f"unknown field(s) {', '.join(unknown)}; allowed: {', '.join(sorted(names))}")
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
-
-    def as_dict(self) -> dict[str, Any]:
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+    from_dict = classmethod(_from_dict)
+    as_dict = _as_dict
 
 
 STUDY_CFD_FIELDS = ("motion", "t_r", "threads")
@@ -86,9 +97,11 @@ class CFDSection(Section):
         return {f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None}
 
 
-@dataclass(frozen=True)
-class ResourceSettings(Section):
+class ResourceSettings(NamedTuple):
     """What each CFD job asks for (``resources``): MPI ranks, memory (MB), wall time (minutes), retries."""
+
+    from_dict = classmethod(_from_dict)
+    as_dict = _as_dict
 
     threads: int = 1
     mem_mb: int = 2000
@@ -101,11 +114,13 @@ class ResourceSettings(Section):
         return 0.9 * 60 * self.runtime
 
 
-@dataclass(frozen=True)
-class ScreeningSettings(Section):
+class ScreeningSettings(NamedTuple):
     """The screened mode's pre-screening (``screening``): evaluations per generation, the pool they are
     picked from, the share explored at random, the optimism ``kappa`` (log units), the results the model
     needs, the features' damping ratio, the focus share and whether the features' mode is fitted."""
+
+    from_dict = classmethod(_from_dict)
+    as_dict = _as_dict
 
     evaluations: int = 16
     pool: int = 128
@@ -122,10 +137,12 @@ class ScreeningSettings(Section):
         return int(round(self.explore * self.evaluations))
 
 
-@dataclass(frozen=True)
-class ConfirmSettings(Section):
+class ConfirmSettings(NamedTuple):
     """The confirmation (``confirm``): its mesh (``none``: no confirmation), the Pareto curves confirmed,
     the time-step ratio of the second run and the scheme's order assumed for the extrapolation."""
+
+    from_dict = classmethod(_from_dict)
+    as_dict = _as_dict
 
     mesh: str = "none"
     count: int = 6
@@ -133,19 +150,23 @@ class ConfirmSettings(Section):
     step_order: float = 1
 
 
-@dataclass(frozen=True)
-class SurrogateSeedSettings(Section):
+class SurrogateSeedSettings(NamedTuple):
     """The surrogate seed study (``surrogate_seeds``): seeds taken from its front (0: none), its size."""
+
+    from_dict = classmethod(_from_dict)
+    as_dict = _as_dict
 
     count: int = 0
     generations: int = 50
     population: int = 36
 
 
-@dataclass(frozen=True)
-class SpeedupSettings(Section):
+class SpeedupSettings(NamedTuple):
     """The report's speed-up search (``speedup``): its mesh (``loop``, a preset, or ``none``: no search)
     and the bracket's width at which it stops, as a fraction of t_f."""
+
+    from_dict = classmethod(_from_dict)
+    as_dict = _as_dict
 
     mesh: str = "loop"
     tolerance: float = 0.01

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -209,12 +210,12 @@ def _focus_bound(optimum: OptimumRule, gen0_population_npz, gen0_verdicts_csv) -
     return bound, f"H1 <= {bound:.6g} = {1 - optimum.H1_margin:.2f} x {REFERENCE} {ms_id}'s {ms.H1:.6g}"
 
 
-@dataclass(frozen=True)
-class ScreenSettings:
+class ScreenSettings(NamedTuple):
     """What the screen step reads of a study (its rule's ``params``): the ``screening`` section, the
     model's features (``features.FeatureSettings``; under an envelope also at each point:
     ``point_features``, one model per point), the optimum rule (the margin rule adds focus picks) and
-    the breeding (seed, drive limits, the end-acceleration bound)."""
+    the breeding (seed, drive limits, the end-acceleration bound).  A ``NamedTuple``: Snakemake compares it
+    between runs by its repr."""
 
     screening: ScreeningSettings
     features: FeatureSettings

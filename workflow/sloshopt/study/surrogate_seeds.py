@@ -19,8 +19,8 @@ near the robust front, not the design point's.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from pymoo.algorithms.moo.nsga2 import NSGA2
@@ -50,9 +50,9 @@ def tuned_pendulum(wavenumber: float, depth: float, pendulum: PendulumParams) ->
     )
 
 
-@dataclass(frozen=True)
-class SurrogateSeeding:
-    """What the surrogate study reads: how many seeds it gives, its size, operators, machine and pendulum."""
+class SurrogateSeeding(NamedTuple):
+    """What the surrogate study reads: how many seeds it gives, its size, operators, machine and pendulum
+    (a ``NamedTuple``: a rule's ``params`` that Snakemake compares between runs by its repr)."""
 
     count: int
     generations: int
