@@ -15,7 +15,7 @@ def gen_path(gen, name):
     return f"{RESULTS}/gen{int(gen):03d}/{name}"
 
 
-# Settings records a rule passes as params are NamedTuples: Snakemake compares builtin params (a tuple
+# The settings records passed as params are NamedTuples. Snakemake compares builtin params (a tuple
 # among them) between runs by their repr, so a changed setting reruns the steps that read it.
 BREEDING = SETTINGS.breeding()  # what seeding, breeding, screening and survival read
 EVALUATION = SETTINGS.evaluation()  # what the evaluation steps read: typed, built once, complete
