@@ -531,7 +531,7 @@ def cmd_plot(args) -> None:
             for ax, key in zip(axes[:, c], ("achievement", "hv")):
                 v = np.array([[float(r[key]) for r in sel if int(r["runs"]) == n] for n in runs])
                 m, s = v.mean(axis=1), v.std(axis=1)
-                ax.plot(runs, m, "-", color=f"C{i % 10}", ls="-" if i < 10 else "--", label=lever, lw=1.2)
+                ax.plot(runs, m, color=f"C{i % 10}", ls="-" if i < 10 else "--", label=lever, lw=1.2)
                 ax.fill_between(runs, m - s, m + s, color=f"C{i % 10}", alpha=0.12)
         axes[0, c].axhline(1.0, color="k", lw=0.8, ls=":")
         axes[0, c].set_title(f"truth: pendulum frequency x {freq}, c/m x 2", fontsize=8)
