@@ -536,7 +536,7 @@ def cmd_plot(args) -> None:
         axes[0, c].axhline(1.0, color="k", lw=0.8, ls=":")
         axes[0, c].set_title(f"truth: pendulum frequency x {freq}, c/m x 2", fontsize=8)
         axes[0, c].set_ylabel("best max(r1 / 0.85, r2 / 0.60)  (≤ 1: target met)", fontsize=7)
-        axes[1, c].set_ylabel(f"hypervolume of worst-ratio front, ref {tuple(HV_REF)}", fontsize=7)
+        axes[1, c].set_ylabel(f"hypervolume of worst-ratio front, ref ({HV_REF[0]:g}, {HV_REF[1]:g})", fontsize=7)
         axes[1, c].set_xlabel("truth runs (curve × point)")
     axes[0, 0].legend(fontsize=6)
     fig.suptitle("Robust search levers on the surrogate test bed: mean ± std over seeds", fontsize=9)
