@@ -1,4 +1,4 @@
-"""Which search levers let a robust study reach its target in few expensive runs? (issue 33, on the surrogate)
+"""Which search levers let a robust study reach its target in few expensive runs? (on the surrogate)
 
     PYTHONPATH=workflow NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/studies/robust_search.py levers \
         [--truths 0.95 1.06] [--seeds 1 2 3 4 5] [--levers plain seeded band-seeded gp gp-mf seeded+gp ...]
@@ -52,10 +52,10 @@ from pathlib import Path
 import numpy as np
 from sloshopt.foam.geometry import DEFAULT_BOTTLE
 from sloshopt.optimize.drive import DriveLimits
-from sloshopt.optimize.genetics import DEFAULT_MAX_END_A, breed, initial_population, shape_violations
+from sloshopt.optimize.genetics import DEFAULT_MAX_END_A, Operators, breed, initial_population, shape_violations
 from sloshopt.optimize.model import ObjectiveModel, fit_model
 from sloshopt.optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
-from sloshopt.optimize.screening import select_by_model
+from sloshopt.optimize.screening import Picks, select_by_model
 from sloshopt.physics.motion import MotionParams
 from sloshopt.physics.pendulum import PendulumParams, simulate
 from sloshopt.study.confirm import spread_along_front
@@ -101,12 +101,19 @@ class Pendulums:
         items = []
         for p in operating_points(ENVELOPE):
             motion, t_r = shifted_motion(MOTION, T_R, p.t_f_scale * MOTION.t_f)
-            tuned = tuned_pendulum(DEFAULT_BOTTLE.mode_wavenumber(p.rest_level), p.rest_level,
-                                   PendulumParams(c_m=C_M))
+            tuned = tuned_pendulum(DEFAULT_BOTTLE.mode_wavenumber(p.rest_level), p.rest_level, PendulumParams(c_m=C_M))
             for b in band:
                 f = frequency * b
-                items.append((p.label + ("" if b == 1.0 else f"-x{b:g}"), p.t_f_scale, p.rest_level, motion, t_r,
-                              replace(tuned, l=tuned.l / f**2, c_m=tuned.c_m * damping)))
+                items.append(
+                    (
+                        p.label + ("" if b == 1.0 else f"-x{b:g}"),
+                        p.t_f_scale,
+                        p.rest_level,
+                        motion,
+                        t_r,
+                        replace(tuned, l=tuned.l / f**2, c_m=tuned.c_m * damping),
+                    )
+                )
         return cls(tuple(items))
 
     def __len__(self):
@@ -210,7 +217,7 @@ class Truth:
                 G[b, 2] = 1.0
                 continue
             if not self.early_stop:
-                H = self._run(X[b:b + 1], range(P))[0]
+                H = self._run(X[b : b + 1], range(P))[0]
                 self._keep(X[b], H, True)
                 F[b] = worst_ratio(H[None], self.H_ms)[0]
                 continue
@@ -219,7 +226,7 @@ class Truth:
             for k in order:
                 if self.left <= 0:
                     break
-                H[k] = self._run(X[b:b + 1], [k])[0, 0]
+                H[k] = self._run(X[b : b + 1], [k])[0, 0]
                 done += 1
                 lb = worst_ratio(H[None], self.H_ms)[0]
                 if done < P and len(front) and np.any(np.all(front <= lb, axis=1) & np.any(front < lb, axis=1)):
@@ -237,14 +244,22 @@ class Truth:
 # -- NSGA-II on plain arrays (the library's operators) ------------------------------------------------------------
 
 
-def nsga(evaluate, seeds: np.ndarray, population: int, generations: int, rng, drive: DriveLimits, init=None,
-         stop=lambda: False):
+def nsga(
+    evaluate,
+    seeds: np.ndarray,
+    population: int,
+    generations: int,
+    rng,
+    drive: DriveLimits,
+    init=None,
+    stop=lambda: False,
+):
     """NSGA-II as the plain study runs it: generation 0 ``init`` (default the seeds filled up with children),
     then ``population`` children a generation (``genetics.breed`` with redraws under the drive limits).
     ``evaluate(X, G)`` -> F (may flag G[:, 2]).  Returns the survivors' X, F, G, rank, crowding and the last
     children's X, F, G."""
-    X = initial_population(seeds, population, SIGMA_C, SIGMA_M, rng, REDRAWS, DEFAULT_MAX_END_A, drive) \
-        if init is None else init
+    operators = Operators(SIGMA_C, SIGMA_M, REDRAWS, DEFAULT_MAX_END_A, drive)
+    X = initial_population(seeds, population, operators, rng) if init is None else init
     G = constraints(X, drive)
     F = evaluate(X, G)
     kids = (X, F, G)
@@ -254,7 +269,7 @@ def nsga(evaluate, seeds: np.ndarray, population: int, generations: int, rng, dr
         if stop():
             break
         pairs = select_parents(F, G, rank, crowd, population, rng)
-        C, _ = breed(X[pairs[:, 0]], X[pairs[:, 1]], seeds, SIGMA_C, SIGMA_M, rng, REDRAWS, DEFAULT_MAX_END_A, drive)
+        C, _ = breed(X[pairs[:, 0]], X[pairs[:, 1]], seeds, operators, rng)
         GC = constraints(C, drive)
         FC = evaluate(C, GC)
         kids = (C, FC, GC)
@@ -283,15 +298,17 @@ class Features:
         self.bank = tuple(bank)
         self.pend = Pendulums.envelope(band=self.bank)
         self.nominal = self.bank.index(1.0)
-        self.coords = np.array([[p[1], 1e3 * p[2]] for p in self.pend.items[::len(self.bank)]])
+        self.coords = np.array([[p[1], 1e3 * p[2]] for p in self.pend.items[:: len(self.bank)]])
 
     def __call__(self, X: np.ndarray):
         """(B, 9, d) features and (B, 9, 2) cheap nominal H."""
         nb = len(self.bank)
         H = self.pend.H(X).reshape(len(X), -1, nb, 2)
         logH = np.log(np.maximum(H, 1e-9))
-        feats = np.concatenate([np.broadcast_to(self.coords, (len(X),) + self.coords.shape),
-                                logH.reshape(len(X), H.shape[1], 2 * nb)], axis=2)
+        feats = np.concatenate(
+            [np.broadcast_to(self.coords, (len(X),) + self.coords.shape), logH.reshape(len(X), H.shape[1], 2 * nb)],
+            axis=2,
+        )
         return feats, H[:, :, self.nominal]
 
 
@@ -316,8 +333,20 @@ def fit_subsampled(X: np.ndarray, H: np.ndarray, seed: int, rows: int) -> Object
     return ObjectiveModel(tuple(pipes), len(use))
 
 
-def propose(truth: Truth, features: Features, seeds: np.ndarray, drive: DriveLimits, rng, seed: int, residual: bool,
-            batch: int, kappa: float, insilico: tuple, explore: int, fit_rows: int = 90) -> np.ndarray:
+def propose(
+    truth: Truth,
+    features: Features,
+    seeds: np.ndarray,
+    drive: DriveLimits,
+    rng,
+    seed: int,
+    residual: bool,
+    batch: int,
+    kappa: float,
+    insilico: tuple,
+    explore: int,
+    fit_rows: int = 90,
+) -> np.ndarray:
     """``batch`` curves for the truth: a GP fitted to every truth run so far, NSGA-II in silico on its optimistic
     worst ratio, the last population and children screened by hypervolume (``select_by_model``)."""
     Xs = np.array(truth.X)
@@ -355,7 +384,7 @@ def propose(truth: Truth, features: Features, seeds: np.ndarray, drive: DriveLim
     _, uniq = np.unique(np.round(pool[:, 0], 6), axis=0, return_index=True)
     eligible = feasible & np.isfinite(mean).all(axis=1) & (dist > 1e-4) & np.isin(np.arange(len(pool)), uniq)
     archive = np.where(full[:, None], F_truth, np.inf)
-    sel = select_by_model(mean, sd, archive, HV_REF, batch, explore, kappa, eligible, rng)
+    sel = select_by_model(mean, sd, archive, HV_REF, eligible, Picks(batch, explore, kappa), rng)
     return pool[sel.index]
 
 
@@ -399,8 +428,19 @@ def run_lever(lever: str, frequency: float, seed: int, o: Options, drive: DriveL
     features = Features(o.bank)
     k = 0
     while truth.left > 0:
-        X = propose(truth, features, seeds, drive, rng, seed + 100 * k, base.endswith("gp-mf"), o.batch, o.kappa,
-                    o.insilico, o.explore)
+        X = propose(
+            truth,
+            features,
+            seeds,
+            drive,
+            rng,
+            seed + 100 * k,
+            base.endswith("gp-mf"),
+            o.batch,
+            o.kappa,
+            o.insilico,
+            o.explore,
+        )
         before = truth.runs
         truth(X, constraints(X, drive))
         if truth.runs == before:
@@ -416,15 +456,36 @@ def metrics(truth: Truth, runs: int) -> dict:
     F = truth.F()[k]
     ach = (F / TARGET).max(axis=1)
     b = int(np.argmin(ach))
-    return {"curves": len(k), "achievement": ach[b], "r1": F[b, 0], "r2": F[b, 1], "min_r1": F[:, 0].min(),
-            "min_r2": F[:, 1].min(), "hv": hypervolume(F, np.isfinite(F).all(axis=1), HV_REF),
-            "met": bool(ach[b] <= 1.0)}
+    return {
+        "curves": len(k),
+        "achievement": ach[b],
+        "r1": F[b, 0],
+        "r2": F[b, 1],
+        "min_r1": F[:, 0].min(),
+        "min_r2": F[:, 1].min(),
+        "hv": hypervolume(F, np.isfinite(F).all(axis=1), HV_REF),
+        "met": bool(ach[b] <= 1.0),
+    }
 
 
 # -- the commands --------------------------------------------------------------------------------------------------
 
-RUN_COLUMNS = ["truth_frequency", "lever", "seed", "runs", "curves", "achievement", "r1", "r2", "min_r1", "min_r2",
-               "hv", "met", "saved_runs", "wall_s"]
+RUN_COLUMNS = [
+    "truth_frequency",
+    "lever",
+    "seed",
+    "runs",
+    "curves",
+    "achievement",
+    "r1",
+    "r2",
+    "min_r1",
+    "min_r2",
+    "hv",
+    "met",
+    "saved_runs",
+    "wall_s",
+]
 
 
 def write_rows(path: Path, columns, rows, append: bool) -> None:
@@ -449,14 +510,26 @@ def cmd_levers(args, o: Options) -> None:
                 t0 = time.perf_counter()
                 truth = run_lever(lever, freq, seed, o, drive)
                 wall = time.perf_counter() - t0
-                rows = [{"truth_frequency": freq, "lever": lever, "seed": seed, "runs": r, **metrics(truth, r),
-                         "saved_runs": truth.saved, "wall_s": round(wall, 1)}
-                        for r in range(50, o.budget + 1, 25)]
+                rows = [
+                    {
+                        "truth_frequency": freq,
+                        "lever": lever,
+                        "seed": seed,
+                        "runs": r,
+                        **metrics(truth, r),
+                        "saved_runs": truth.saved,
+                        "wall_s": round(wall, 1),
+                    }
+                    for r in range(50, o.budget + 1, 25)
+                ]
                 write_rows(path, RUN_COLUMNS, [{k: fmt(v) for k, v in row.items()} for row in rows], True)
                 last = rows[-1]
-                print(f"truth x{freq} {lever:18s} seed {seed}: {last['curves']} curves, r1 {last['r1']:.3f} "
-                      f"r2 {last['r2']:.3f} ach {last['achievement']:.3f} hv {last['hv']:.4f} met {last['met']} "
-                      f"saved {truth.saved} ({wall:.1f} s)", flush=True)
+                print(
+                    f"truth x{freq} {lever:18s} seed {seed}: {last['curves']} curves, r1 {last['r1']:.3f} "
+                    f"r2 {last['r2']:.3f} ach {last['achievement']:.3f} hv {last['hv']:.4f} met {last['met']} "
+                    f"saved {truth.saved} ({wall:.1f} s)",
+                    flush=True,
+                )
     summarize(args.out)
 
 
@@ -467,25 +540,71 @@ def summarize(out: Path, budgets=(150, 300, 450)) -> None:
     for r in rows:
         if int(r["runs"]) in budgets:
             groups.setdefault((r["truth_frequency"], r["lever"], int(r["runs"])), []).append(r)
-    cols = ["truth_frequency", "lever", "runs", "seeds", "curves", "r1_mean", "r1_std", "r2_mean", "r2_std",
-            "achievement_mean", "achievement_std", "met_fraction", "hv_mean", "hv_std", "saved_runs_mean",
-            "wall_s_mean"]
+    cols = [
+        "truth_frequency",
+        "lever",
+        "runs",
+        "seeds",
+        "curves",
+        "r1_mean",
+        "r1_std",
+        "r2_mean",
+        "r2_std",
+        "achievement_mean",
+        "achievement_std",
+        "met_fraction",
+        "hv_mean",
+        "hv_std",
+        "saved_runs_mean",
+        "wall_s_mean",
+    ]
     table = []
     for (freq, lever, runs), g in groups.items():
+
         def col(name, g=g):
             return np.array([float(x[name]) for x in g])
-        table.append({"truth_frequency": freq, "lever": lever, "runs": runs, "seeds": len(g),
-                      "curves": f"{col('curves').mean():.1f}",
-                      **{f"{n}_{s}": f"{getattr(col(n), s)():.3f}" for n in ("r1", "r2", "achievement")
-                         for s in ("mean", "std")},
-                      "met_fraction": f"{np.mean([x['met'] == 'True' for x in g]):.2f}",
-                      "hv_mean": f"{col('hv').mean():.4f}", "hv_std": f"{col('hv').std():.4f}",
-                      "saved_runs_mean": f"{col('saved_runs').mean():.0f}", "wall_s_mean": f"{col('wall_s').mean():.1f}"})
+
+        table.append(
+            {
+                "truth_frequency": freq,
+                "lever": lever,
+                "runs": runs,
+                "seeds": len(g),
+                "curves": f"{col('curves').mean():.1f}",
+                **{
+                    f"{n}_{s}": f"{getattr(col(n), s)():.3f}"
+                    for n in ("r1", "r2", "achievement")
+                    for s in ("mean", "std")
+                },
+                "met_fraction": f"{np.mean([x['met'] == 'True' for x in g]):.2f}",
+                "hv_mean": f"{col('hv').mean():.4f}",
+                "hv_std": f"{col('hv').std():.4f}",
+                "saved_runs_mean": f"{col('saved_runs').mean():.0f}",
+                "wall_s_mean": f"{col('wall_s').mean():.1f}",
+            }
+        )
     write_rows(out / "summary.csv", cols, table, False)
 
 
-REACH_COLUMNS = ["model", "truth_frequency", "factor", "max_abs_A", "max_abs_J", "population", "generations",
-                 "seed", "curves", "achievement", "r1", "r2", "min_r1", "min_r2", "hv", "met", "wall_s"]
+REACH_COLUMNS = [
+    "model",
+    "truth_frequency",
+    "factor",
+    "max_abs_A",
+    "max_abs_J",
+    "population",
+    "generations",
+    "seed",
+    "curves",
+    "achievement",
+    "r1",
+    "r2",
+    "min_r1",
+    "min_r2",
+    "hv",
+    "met",
+    "wall_s",
+]
 
 
 def cmd_reach(args, o: Options) -> None:
@@ -498,17 +617,31 @@ def cmd_reach(args, o: Options) -> None:
             for seed in args.seeds:
                 t0 = time.perf_counter()
                 ev = Cheap(Pendulums.envelope(freq, 1.0 if model == "cheap" else o.damping), ms)
-                _, F, G, _, _, _ = nsga(lambda X, G, ev=ev: ev(X), standard, pop, gens,
-                                        np.random.default_rng([seed, 7]), drive)
+                _, F, G, _, _, _ = nsga(
+                    lambda X, G, ev=ev: ev(X), standard, pop, gens, np.random.default_rng([seed, 7]), drive
+                )
                 ok = constraint_violation(G) <= 0
                 ach = np.where(ok, (F / TARGET).max(axis=1), np.inf)
                 b = int(np.argmin(ach))
-                row = {"model": model, "truth_frequency": freq, "factor": factor,
-                       "max_abs_A": drive.max_abs_A or "", "max_abs_J": drive.max_abs_J or "", "population": pop,
-                       "generations": gens, "seed": seed, "curves": pop * gens, "achievement": ach[b],
-                       "r1": F[b, 0], "r2": F[b, 1], "min_r1": F[ok, 0].min(), "min_r2": F[ok, 1].min(),
-                       "hv": hypervolume(F, ok, HV_REF), "met": bool(ach[b] <= 1),
-                       "wall_s": round(time.perf_counter() - t0, 1)}
+                row = {
+                    "model": model,
+                    "truth_frequency": freq,
+                    "factor": factor,
+                    "max_abs_A": drive.max_abs_A or "",
+                    "max_abs_J": drive.max_abs_J or "",
+                    "population": pop,
+                    "generations": gens,
+                    "seed": seed,
+                    "curves": pop * gens,
+                    "achievement": ach[b],
+                    "r1": F[b, 0],
+                    "r2": F[b, 1],
+                    "min_r1": F[ok, 0].min(),
+                    "min_r2": F[ok, 1].min(),
+                    "hv": hypervolume(F, ok, HV_REF),
+                    "met": bool(ach[b] <= 1),
+                    "wall_s": round(time.perf_counter() - t0, 1),
+                }
                 write_rows(args.out / "reach.csv", REACH_COLUMNS, [{k: fmt(v) for k, v in row.items()}], True)
                 print({k: fmt(v) for k, v in row.items()}, flush=True)
 
@@ -566,9 +699,19 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    o = Options(args.budget, args.population, args.robust_seeds, tuple(int(n) for n in args.cheap_budget.split("x")),
-                tuple(args.band), tuple(args.bank), args.batch, args.kappa,
-                tuple(int(n) for n in args.insilico.split("x")), args.explore, args.damping)
+    o = Options(
+        args.budget,
+        args.population,
+        args.robust_seeds,
+        tuple(int(n) for n in args.cheap_budget.split("x")),
+        tuple(args.band),
+        tuple(args.bank),
+        args.batch,
+        args.kappa,
+        tuple(int(n) for n in args.insilico.split("x")),
+        args.explore,
+        args.damping,
+    )
     if args.command == "levers":
         cmd_levers(args, o)
     elif args.command == "reach":
