@@ -235,7 +235,7 @@ def subset_cells(result) -> int:
     import gzip
     import re
 
-    log = gzip.decompress((Path(result.info["case_dir"]) / "log.subsetMesh.gz").read_bytes()).decode()
+    log = gzip.decompress((Path(result.info.case_dir) / "log.subsetMesh.gz").read_bytes()).decode()
     return int(re.search(r"Subset (\d+) of \d+ cells", log).group(1))
 
 

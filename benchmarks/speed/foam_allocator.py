@@ -55,8 +55,8 @@ def evaluate(curve: str, mesh: str, allocator: str, work_dir: Path) -> dict:
         "status": r.status,
         "H1_mm": round(1e3 * r.H1, 4),
         "H2_mm": round(1e3 * r.H2, 4),
-        "wall_time_s": r.info.get("wall_time_s"),
-        "solver_s": (r.info.get("steps") or {}).get("log.interFoam"),
+        "wall_time_s": r.info.wall_time_s,
+        "solver_s": (r.info.steps or {}).get("log.interFoam"),
         "load": round(load, 2),
     }
 

@@ -91,7 +91,7 @@ def run_one(mesh: str, work: Path, write_interval: float | None) -> dict:
         "mesh": mesh,
         "mode": "plain" if write_interval is None else "rendered",
         "write_interval_s": write_interval or "",
-        "cells": result.info["cells"],
+        "cells": result.info.cells,
         "H1_mm": round(result.H1 * 1e3, 3),
         "H2_mm": round(result.H2 * 1e3, 3),
         "evaluation_wall_s": round(wall, 2),

@@ -59,10 +59,10 @@ def study_mesh_result(workdir: Path, name: str, curve_csv: Path) -> dict:
         result = CFDEvaluator(CFDSettings(mesh="study", wall_limit_s=3600, work_dir=out.parent)).evaluate_one(
             read_curve_csv(curve_csv), case_dir=out.with_suffix(".case")
         )
-        result.info["wall_s"] = time.monotonic() - t0
+        result.info.wall_s = time.monotonic() - t0
         write_result(result, out)
     r = read_result(out)
-    return {"status": r.status, "H1": r.H1, "H2": r.H2, "wall_s": r.info.get("wall_s")}
+    return {"status": r.status, "H1": r.H1, "H2": r.H2, "wall_s": r.info.wall_s}
 
 
 def loop_front(results: Path) -> np.ndarray:

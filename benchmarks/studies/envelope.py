@@ -116,16 +116,16 @@ def write_confirmed_points(study: Path, path: Path) -> None:
 
     rows = []
     for row in read_csv(study / "confirm" / "confirmed.csv"):
-        for p in read_result(study / "confirm" / "eval" / f"{row['slot']}.json").info["points"]:
+        for p in read_result(study / "confirm" / "eval" / f"{row['slot']}.json").info.points:
             rows.append(
                 {
                     "slot": row["slot"],
                     "id": row["id"],
-                    "t_f_scale": p["t_f_scale"],
-                    "rest_level_mm": "" if p["rest_level"] is None else f"{1e3 * p['rest_level']:g}",
-                    "status": p["status"],
-                    "H1_mm": f"{1e3 * p['H1']:.3f}",
-                    "H2_mm": f"{1e3 * p['H2']:.3f}",
+                    "t_f_scale": p.t_f_scale,
+                    "rest_level_mm": "" if p.rest_level is None else f"{1e3 * p.rest_level:g}",
+                    "status": p.status,
+                    "H1_mm": f"{1e3 * p.H1:.3f}",
+                    "H2_mm": f"{1e3 * p.H2:.3f}",
                 }
             )
     write_csv(path, ["slot", "id", "t_f_scale", "rest_level_mm", "status", "H1_mm", "H2_mm"], rows)

@@ -207,7 +207,7 @@ def run_cfd(curve: Curve, mesh: str, work: Path) -> dict:
         "status": str(r.status),
         "H1_mm": round(1e3 * r.H1, 3),
         "H2_mm": round(1e3 * r.H2, 3),
-        "wall_time_s": r.info.get("wall_time_s"),
+        "wall_time_s": r.info.wall_time_s,
         "load": round(load, 2),
     }
 

@@ -104,9 +104,7 @@ def main(argv=None) -> int:
     ] + [f"{label}_{k}_mm" for label in labels for k in ("H1", "H2")]
     rows = []
     for (kind, name, _, pend), r in zip(curves, results):
-        per_point = [
-            f"{1e3 * q[k]:.2f}" if q.get(k) is not None else "" for q in r.info["points"] for k in ("H1", "H2")
-        ]
+        per_point = [f"{1e3 * v:.2f}" if v is not None else "" for q in r.info.points for v in (q.H1, q.H2)]
         rows.append(
             [
                 kind,

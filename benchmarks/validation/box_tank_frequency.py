@@ -69,7 +69,7 @@ def run(a: float, b: float, mesh: str, work: Path) -> dict:
     settings = CFDSettings(mesh=mesh, geometry=geometry, work_dir=work / "run", motion=MotionParams(theta_f=0.01))
     r = CFDEvaluator(settings).evaluate([standard_curve("modified-sine")])[0]
     wall = time.time() - start
-    t, xy, rise = wall_face_levels(r.info["case_dir"])
+    t, xy, rise = wall_face_levels(r.info.case_dir)
     middle = np.isclose(xy[:, 1], xy[:, 1].max()) & (np.abs(xy[:, 0]) < geometry.body_radius / 10)
     f = fitted_frequency(t, rise[:, middle].mean(axis=1), 0.6)
     tank = tank_mode_frequency(2 * b, DEPTH, sigma=SIGMA)
@@ -77,8 +77,8 @@ def run(a: float, b: float, mesh: str, work: Path) -> dict:
         "a_m": a,
         "b_m": b,
         "mesh": mesh,
-        "cells": r.info["cells"],
-        "cells_along_motion": int(round(2 * b / r.info["dx_m"])),
+        "cells": r.info.cells,
+        "cells_along_motion": int(round(2 * b / r.info.dx_m)),
         "status": r.status,
         "f_measured_hz": round(f, 5),
         "f_tank_hz": round(tank, 5),

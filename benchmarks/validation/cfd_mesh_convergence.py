@@ -157,26 +157,27 @@ def main(argv=None) -> int:
             )
             load = os.getloadavg()[0]
             r = CFDEvaluator(settings).evaluate([standard_curve(name)])[0]
+            drift = r.info.volume_drift
             rows.append(
                 {
                     "curve": name,
                     "preset": mesh,
                     "drive": args.drive,
                     "geometry": args.geometry,
-                    "cells": r.info.get("cells"),
-                    "dx_mm": round(1e3 * r.info.get("dx_m", math.nan), 4),
+                    "cells": r.info.cells,
+                    "dx_mm": round(1e3 * (math.nan if r.info.dx_m is None else r.info.dx_m), 4),
                     "H1_mm": round(1e3 * r.H1, 3),
                     "H2_mm": round(1e3 * r.H2, 3),
                     "status": r.status,
-                    "wall_time_s": r.info.get("wall_time_s"),
+                    "wall_time_s": r.info.wall_time_s,
                     "load": round(load, 2),
-                    "volume_drift": "" if r.info.get("volume_drift") is None else f"{r.info['volume_drift']:.2e}",
+                    "volume_drift": "" if drift is None or not math.isfinite(drift) else f"{drift:.2e}",
                 }
             )
             _compare_and_write(rows, out)
             print(
                 f"{name} {mesh}: {r.status} H1 {1e3 * r.H1:.3f} H2 {1e3 * r.H2:.3f} mm, "
-                f"{r.info.get('wall_time_s')} s {r.message}",
+                f"{r.info.wall_time_s} s {r.message}",
                 flush=True,
             )
     print(" | ".join(FIELDS))

@@ -48,7 +48,7 @@ def main():
     f_mode = cylinder_mode_frequency(r, geometry.rest_level, g)
     H1_level, H2_level = r * np.tan(pend.H1), r * np.tan(pend.H2)
     print(
-        f"modified sine, CFD mesh {args.mesh} ({cfd.info.get('cells')} cells, {cfd.info.get('wall_time_s')} s): "
+        f"modified sine, CFD mesh {args.mesh} ({cfd.info.cells} cells, {cfd.info.wall_time_s} s): "
         f"status {cfd.status}, H1 {cfd.H1 * 1e3:.2f} mm, H2 {cfd.H2 * 1e3:.2f} mm"
     )
     print(f"surrogate as r tan phi (r = {r * 1e3:g} mm): H1 {H1_level * 1e3:.2f} mm, H2 {H2_level * 1e3:.2f} mm")
@@ -66,7 +66,7 @@ def main():
     (OUT / "cfd_vs_surrogate.csv").write_text(
         "mesh,cells,cfd_H1_m,cfd_H2_m,surrogate_H1_m,surrogate_H2_m,ratio_H1,ratio_H2,"
         "cfd_envelope_hz,pendulum_envelope_hz,cylinder_mode_hz,pendulum_hz\n"
-        f"{args.mesh},{cfd.info.get('cells')},{cfd.H1:.6g},{cfd.H2:.6g},{H1_level:.6g},{H2_level:.6g},"
+        f"{args.mesh},{cfd.info.cells},{cfd.H1:.6g},{cfd.H2:.6g},{H1_level:.6g},{H2_level:.6g},"
         f"{H1_level / cfd.H1:.4g},{H2_level / cfd.H2:.4g},{f_cfd:.4g},{f_pend:.4g},{f_mode:.4g},"
         f"{np.sqrt(g / l) / (2 * np.pi):.4g}\n"
     )

@@ -29,7 +29,7 @@ def test_default_profile_gives_the_built_in_h1_h2(built_in, tmp_path):
         f"profile H1 {1e3 * r.H1:.3f} mm H2 {1e3 * r.H2:.3f} mm"
     )
     assert built_in.status == r.status == "ok", (built_in.message, r.message)
-    assert r.info["cells"] == built_in.info["cells"] == subset_cells(r)
+    assert r.info.cells == built_in.info.cells == subset_cells(r)
     assert r.H1 == pytest.approx(built_in.H1, rel=0.02)
     assert r.H2 == pytest.approx(built_in.H2, rel=0.02)
 
@@ -42,8 +42,8 @@ def test_default_profile_gives_the_built_in_h1_h2(built_in, tmp_path):
 def test_example_bottle_runs(foam, path, rest, tmp_path):
     geometry = read_bottle(path, rest)
     r = smoke_run(geometry, tmp_path)
-    print(f"\n{path.name}: {r.status} H1 {1e3 * r.H1:.2f} mm H2 {1e3 * r.H2:.2f} mm, {r.info['cells']} cells")
+    print(f"\n{path.name}: {r.status} H1 {1e3 * r.H1:.2f} mm H2 {1e3 * r.H2:.2f} mm, {r.info.cells} cells")
     assert r.status == "ok", r.message
-    assert r.info["cells"] == castellate(geometry, PRESETS["smoke"]).cells == subset_cells(r)
-    assert abs(r.info["volume_drift"]) < 1e-4
+    assert r.info.cells == castellate(geometry, PRESETS["smoke"]).cells == subset_cells(r)
+    assert abs(r.info.volume_drift) < 1e-4
     assert 0.0 < r.H2 <= r.H1 < geometry.height - geometry.rest_level

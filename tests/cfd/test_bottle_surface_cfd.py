@@ -23,10 +23,10 @@ def test_box_bottle_sloshes_along_the_motion_at_the_tank_frequency(foam, tmp_pat
     geometry = read_surface(write_box_stl(tmp_path / "box.stl", a, b, 0.06), 0.025)
     r = smoke_run(geometry, tmp_path / "run", MotionParams(theta_f=0.01))
     assert r.status == "ok", r.message
-    assert r.info["cells"] == castellate(geometry, PRESETS["smoke"]).cells == subset_cells(r)
+    assert r.info.cells == castellate(geometry, PRESETS["smoke"]).cells == subset_cells(r)
     # The rise at the middle of the end wall ahead (y = +b, the two faces at x = +-dx/2): the lateral forcing
     # excites the modes cos(n pi (y + b) / 2b) there; the frame's turning excites modes odd in x, zero there.
-    t, xy, rise = wall_face_levels(r.info["case_dir"])
+    t, xy, rise = wall_face_levels(r.info.case_dir)
     middle = np.isclose(xy[:, 1], xy[:, 1].max()) & (np.abs(xy[:, 0]) < geometry.body_radius / 10)
     assert middle.sum() == 2
     f = fitted_frequency(t, rise[:, middle].mean(axis=1), 0.6)

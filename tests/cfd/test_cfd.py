@@ -160,20 +160,20 @@ def test_modified_sine_smoke_evaluation(modified_sine_result):
     r, wall = modified_sine_result
     print(
         f"\nmodified sine, smoke: {r.status} H1 = {1e3 * r.H1:.2f} mm, H2 = {1e3 * r.H2:.2f} mm, "
-        f"{r.info['cells']} cells, {wall:.1f} s"
+        f"{r.info.cells} cells, {wall:.1f} s"
     )
     assert r.status in ("ok", "reached_top"), r.message
     assert r.units == "m"
     assert 0.005 < r.H1 < 0.040
     assert 0.0 < r.H2 <= r.H1
     assert wall < 90.0
-    assert r.info["cells"] == castellate(DEFAULT_BOTTLE, PRESETS["smoke"]).cells
-    assert r.info["h1_lower_bound"] == (r.status == "reached_top")
+    assert r.info.cells == castellate(DEFAULT_BOTTLE, PRESETS["smoke"]).cells
+    assert r.info.h1_lower_bound == (r.status == "reached_top")
     # Fixed sampling <= 10 ms over [0, t_c], and H1 is the maximum of the series.
     assert r.t[0] == 0.0 and r.t[-1] == pytest.approx(1.5) and np.all(np.diff(r.t) <= 0.01 + 1e-12)
     assert r.series.max() == pytest.approx(r.H1, rel=1e-9)
     assert r.series[r.t >= 0.6].max() <= r.H2 + 1e-12
-    assert abs(r.info["volume_drift"]) < VOLUME_TOL
+    assert abs(r.info.volume_drift) < VOLUME_TOL
 
 
 def test_residual_sloshing_has_the_cylinder_mode_frequency(modified_sine_result):
@@ -191,20 +191,20 @@ def test_evaluator_trims_the_case(foam, tmp_path):
     settings = CFDSettings(mesh="smoke", motion=MotionParams(t_c=0.5), t_r=0.45, work_dir=tmp_path)
     r = CFDEvaluator(settings).evaluate([universal_curve(MODIFIED_SINE)])[0]
     assert r.status == "ok", r.message
-    case = Path(r.info["case_dir"])
+    case = Path(r.info.case_dir)
     assert not (case / "constant" / "polyMesh").exists()
     assert not [p for p in case.iterdir() if p.name.replace(".", "").isdigit()], "time directories left"
     assert (case / "0.orig").is_dir()
     assert (case / "log.interFoam.gz").is_file() and (case / "system" / "blockMeshDict").is_file()
     assert sum(p.stat().st_size for p in case.rglob("*") if p.is_file()) < 1_000_000
-    assert r.info["trimmed_bytes"] > 0
+    assert r.info.trimmed_bytes > 0
 
 
 def test_result_round_trips_through_json(modified_sine_result, tmp_path):
     r, _ = modified_sine_result
     back = read_result(write_result(r, tmp_path / "r.json"))
     assert back.status == r.status and back.H1 == pytest.approx(r.H1) and back.H2 == pytest.approx(r.H2)
-    assert back.info["cells"] == r.info["cells"] and back.info["case_dir"] == r.info["case_dir"]
+    assert back.info.cells == r.info.cells and back.info.case_dir == r.info.case_dir
     np.testing.assert_allclose(back.series, r.series, rtol=1e-9)
 
 
@@ -213,14 +213,14 @@ def test_small_freeboard_gives_reached_top_with_lower_bound(foam, tmp_path):
     settings = CFDSettings(mesh="smoke", geometry=cylinder(height=0.035), work_dir=tmp_path)
     r = CFDEvaluator(settings).evaluate([universal_curve(MODIFIED_SINE)])[0]
     assert r.status == "reached_top", r.message
-    assert r.info["h1_lower_bound"] is True
-    assert 0.0 < r.info["t_top_s"] < 0.45
+    assert r.info.h1_lower_bound is True
+    assert 0.0 < r.info.t_top_s < 0.45
     assert r.H1 == pytest.approx(0.010, abs=0.0026)  # capped by the mouth, within a cell
 
 
 def test_extraction_methods_agree(modified_sine_result):
     r, _ = modified_sine_result
-    case = r.info["case_dir"]
+    case = r.info.case_dir
     mon, fld = monitor_series(case), field_series(case)
     assert fld.t.size >= 150
     diffs, wall_diffs = [], []
@@ -234,7 +234,7 @@ def test_extraction_methods_agree(modified_sine_result):
         f"over {len(diffs)} times"
     )
     assert max(diffs) < AGREEMENT_TOL and max(wall_diffs) < AGREEMENT_TOL
-    assert r.info["extraction_max_diff_m"] == pytest.approx(max(diffs), abs=1e-12)
+    assert r.info.extraction_max_diff_m == pytest.approx(max(diffs), abs=1e-12)
     # Not trivially equal: the level moved by millimetres.
     assert np.ptp(fld.h) > 0.005
 
@@ -245,7 +245,7 @@ def test_wall_limit_gives_timeout_verdict_not_exception(foam, tmp_path):
     r = evaluator.evaluate_one(universal_curve(MODIFIED_SINE), case_dir=tmp_path / "case")
     assert r.status == "timeout", r.message
     assert math.isnan(r.H1) and math.isnan(r.H2)
-    assert r.info["wall_time_s"] < 30
+    assert r.info.wall_time_s < 30
     # Rerunning into the interrupted case starts afresh instead of failing on the old directory.
     again = evaluator.evaluate_one(universal_curve(MODIFIED_SINE), case_dir=tmp_path / "case")
     assert again.status == "timeout", again.message

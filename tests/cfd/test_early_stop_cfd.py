@@ -40,19 +40,19 @@ def test_a_dominated_run_stops_at_the_first_dominated_step(evaluator, reference)
     known = [[0.9 * reference.H1, 0.9 * reference.H2]]
     result = evaluator.evaluate_one(standard_curve("modified-sine"), index=1, stop_against=known)
     assert result.status == "stopped", result.message
-    mon = monitor_series(reference.info["case_dir"])
+    mon = monitor_series(reference.info.case_dir)
     expected = first_dominated(mon.t, mon.h, T_R, known)
-    assert result.info["stopped_at_s"] == expected.t_s
+    assert result.info.stopped_at_s == expected.t_s
     assert (result.H1, result.H2) == (expected.H1, expected.H2)
     assert result.H1 <= reference.H1 and result.H2 <= reference.H2
-    assert result.info["stopped_by"] == known[0]
-    assert T_R <= result.info["stopped_at_s"] <= result.info["last_time_s"] < 1.5 - 0.2
+    assert result.info.stopped_by == known[0]
+    assert T_R <= result.info.stopped_at_s <= result.info.last_time_s < 1.5 - 0.2
     assert result.t[-1] <= expected.t_s + 1e-9  # the series ends where it was dominated
-    assert result.info["steps"]["log.interFoam"] < reference.info["steps"]["log.interFoam"]
+    assert result.info.steps["log.interFoam"] < reference.info.steps["log.interFoam"]
     # the solver's CPU seconds: its own (one rank), at most its wall seconds, and fewer for the stopped run
     for r in (result, reference):
-        assert 0 < r.info["cpu_s"]["log.interFoam"] <= 1.05 * r.info["steps"]["log.interFoam"]
-    assert result.info["cpu_s"]["log.interFoam"] < reference.info["cpu_s"]["log.interFoam"]
+        assert 0 < r.info.cpu_s["log.interFoam"] <= 1.05 * r.info.steps["log.interFoam"]
+    assert result.info.cpu_s["log.interFoam"] < reference.info.cpu_s["log.interFoam"]
 
 
 def test_a_run_that_is_not_dominated_runs_to_the_end(evaluator, reference):
@@ -60,4 +60,4 @@ def test_a_run_that_is_not_dominated_runs_to_the_end(evaluator, reference):
     result = evaluator.evaluate_one(standard_curve("modified-sine"), index=2, stop_against=known)
     assert result.ok, result.message
     assert (result.H1, result.H2) == (reference.H1, reference.H2)
-    assert result.info["last_time_s"] == pytest.approx(1.5)
+    assert result.info.last_time_s == pytest.approx(1.5)

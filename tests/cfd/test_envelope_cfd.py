@@ -71,9 +71,7 @@ def test_the_curve_is_judged_by_its_worst_point(study, by_hand):
     r = read_result(out)
     assert r.status == "ok", r.message
     assert r.H1 == max(p.H1 for p in by_hand) and r.H2 == max(p.H2 for p in by_hand)
-    assert [(p["t_f_scale"], p["H1"], p["H2"]) for p in r.info["points"]] == [
-        (s, p.H1, p.H2) for s, p in zip(SCALES, by_hand)
-    ]
+    assert [(p.t_f_scale, p.H1, p.H2) for p in r.info.points] == [(s, p.H1, p.H2) for s, p in zip(SCALES, by_hand)]
     assert by_hand[0].H1 > by_hand[1].H1  # the faster move sloshes more (else the points would not differ)
     for s in SCALES:  # one case per point
         assert (out.with_suffix(".case") / f"tf{s:g}").is_dir()
@@ -91,7 +89,7 @@ def test_points_left_when_the_curve_is_dominated_are_not_run(study, by_hand, tmp
     evaluate_one_step(settings.evaluation(), pop, "g001-i000", out, [known])
     r = read_result(out)
     assert r.status == "stopped", r.message
-    statuses = {p["t_f_scale"]: p["status"] for p in r.info["points"]}
+    statuses = {p.t_f_scale: p.status for p in r.info.points}
     assert statuses[1.1] == "not run" and statuses[0.9] in ("ok", "stopped")
     assert r.H1 <= fast.H1 and r.H2 <= fast.H2  # lower bounds of the worst case
     assert not (out.with_suffix(".case") / "tf1.1").exists()
@@ -112,7 +110,7 @@ def test_each_bottle_point_runs_in_its_bottle(study, by_hand, tmp_path):
     evaluate_one_step(bottles.evaluation(), pop, "g001-i000", out)
     r = read_result(out)
     assert r.status == "ok", r.message
-    assert [(p["bottle"], p["H1"], p["H2"]) for p in r.info["points"]] == [
+    assert [(p.bottle, p.H1, p.H2) for p in r.info.points] == [
         ("default", by_hand[1].H1, by_hand[1].H2),
         ("tall", tall.H1, tall.H2),
     ]

@@ -26,7 +26,7 @@ def test_an_unexpected_error_is_a_failed_verdict_whose_traceback_is_in_the_case_
     monkeypatch.setattr(cfd, "run_case", broken_run)
     with caplog.at_level(logging.ERROR, logger=cfd.__name__):
         result = _evaluate(tmp_path)
-    log = Path(result.info["case_dir"]) / CASE_LOG
+    log = Path(result.info.case_dir) / CASE_LOG
     assert result.status == "failed"
     assert result.message == f"TypeError: unsupported operand type(s) for +: 'float' and 'str' (traceback in {log})"
     text = log.read_text()
@@ -35,7 +35,7 @@ def test_an_unexpected_error_is_a_failed_verdict_whose_traceback_is_in_the_case_
     assert text.rstrip().endswith("TypeError: unsupported operand type(s) for +: 'float' and 'str'")
     logged = [r for r in caplog.records if r.name == cfd.__name__]
     assert len(logged) == 1 and logged[0].levelno == logging.ERROR
-    assert logged[0].exc_info[0] is TypeError and str(result.info["case_dir"]) in logged[0].getMessage()
+    assert logged[0].exc_info[0] is TypeError and str(result.info.case_dir) in logged[0].getMessage()
 
 
 def test_an_expected_failure_keeps_its_message_and_writes_no_case_log(tmp_path, monkeypatch):
@@ -46,4 +46,4 @@ def test_an_expected_failure_keeps_its_message_and_writes_no_case_log(tmp_path, 
     result = _evaluate(tmp_path)
     assert result.status == "timeout"
     assert result.message == "wall-time limit hit at t = 0.3 s"
-    assert not (Path(result.info["case_dir"]) / CASE_LOG).exists()
+    assert not (Path(result.info.case_dir) / CASE_LOG).exists()

@@ -39,7 +39,7 @@ def test_objectives_are_the_maxima_over_the_index_times():
         assert r.status == Status.OK
         assert r.H1 == pytest.approx(max(p[k].H1 for p in by_hand), rel=1e-6)
         assert r.H2 == pytest.approx(max(p[k].H2 for p in by_hand), rel=1e-6)
-        assert [q["H1"] for q in r.info["points"]] == pytest.approx([p[k].H1 for p in by_hand], rel=1e-6)
+        assert [q.H1 for q in r.info.points] == pytest.approx([p[k].H1 for p in by_hand], rel=1e-6)
     # the points differ (else the test would show nothing): a faster move sloshes more
     assert by_hand[0][0].H1 > by_hand[2][0].H1
 
@@ -63,7 +63,7 @@ def test_worst_case_keeps_what_is_not_known():
     assert r.status == Status.DIVERGED and np.isnan(r.H1) and "tf1.1" in r.message
     r = worst_case(points, [ok, Result(Status.OK, 0.008, 0.005, "m")])
     assert r.status == Status.OK and (r.H1, r.H2) == (0.010, 0.005)
-    assert r.info["worst_point"] == {"H1": "tf0.9", "H2": "tf1.1"}
+    assert r.info.worst_point == {"H1": "tf0.9", "H2": "tf1.1"}
 
 
 def test_drive_limits_hold_on_the_wheel_at_the_fastest_point():

@@ -30,7 +30,7 @@ def test_surrogate_angles_keep_their_unit():
 
 def test_an_envelope_study_counts_its_cfd_runs_against_the_most_it_may_take():
     """3 operating points: at most 3 runs a curve; points not run (the curve already dominated) are not counted."""
-    from sloshopt.evaluators.base import Result, Status
+    from sloshopt.evaluators.base import PointResult, Result, RunInfo, Status
     from sloshopt.study.steps import solver_cost
 
     envelope = Result(
@@ -38,16 +38,16 @@ def test_an_envelope_study_counts_its_cfd_runs_against_the_most_it_may_take():
         0.02,
         0.01,
         "m",
-        info={
-            "solver_s": 30.0,
-            "points": [
-                {"status": "ok", "saved_s": 0.0},
-                {"status": "stopped", "saved_s": 4.0},
-                {"status": "not run", "saved_s": 12.0},
+        info=RunInfo(
+            solver_s=30.0,
+            points=[
+                PointResult(1.0, None, "ok", None, None, saved_s=0.0),
+                PointResult(1.0, None, "stopped", None, None, saved_s=4.0),
+                PointResult(1.0, None, "not run", None, None, saved_s=12.0),
             ],
-        },
+        ),
     )
-    design = Result(Status.OK, 0.02, 0.01, "m", info={"solver_s": 15.0})
+    design = Result(Status.OK, 0.02, 0.01, "m", info=RunInfo(solver_s=15.0))
     over_the_drive = Result(Status.INVALID, float("nan"), float("nan"), "m")  # never run
     cost = solver_cost([envelope, design, over_the_drive], t_c=1.5)
     assert cost["cfd_runs"] == 3 and cost["solver_s"] == 45.0 and cost["solver_saved_s"] == 16.0

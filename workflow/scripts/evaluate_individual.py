@@ -39,7 +39,7 @@ import socket
 import sys
 from pathlib import Path
 
-from sloshopt.evaluators.base import Result, Status, write_result
+from sloshopt.evaluators.base import Result, RunInfo, Status, write_result
 from sloshopt.study.signals import STOP_SIGNALS, Interrupted, raising_stop_signals, signal_name
 from sloshopt.study.steps import evaluate_one_step
 
@@ -70,7 +70,7 @@ def notes_text(last: int = 8) -> str:
 
 
 def write_failed(message: str) -> None:
-    info = {"evaluator": "cfd", "attempt": ATTEMPT, "attempts": CFD_ATTEMPTS}
+    info = RunInfo(evaluator="cfd", attempt=ATTEMPT, attempts=CFD_ATTEMPTS)
     write_result(Result(Status.FAILED, math.nan, math.nan, "m", message=message, info=info), OUT)
 
 

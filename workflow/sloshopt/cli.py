@@ -312,8 +312,8 @@ def _print_evaluation(args, motion, result, summary: dict) -> None:
         + (f"feasible (eqs 4, 24{limits})" if not broken else f"INFEASIBLE in a study: breaks {'; '.join(broken)}")
     )
     for key, label in (("cells", "cells"), ("wall_time_s", "wall s")):
-        if key in result.info:
-            print(f"{label:<7} {result.info[key]}")
+        if key in summary:
+            print(f"{label:<7} {summary[key]}")
     if "result_json" in summary:
         print(f"written {summary['result_json']} (+ series CSV and plot)")
     if "rendered" in summary:

@@ -1,6 +1,6 @@
 """Evaluators: the surrogate (dual pendulum) and the CFD (interFoam) behind one interface."""
 
-from .base import MEASURED, STATUSES, Result, Status, read_result, write_result
+from .base import MEASURED, STATUSES, PointResult, Result, RunInfo, Status, read_result, write_result
 from .cfd import CFDEvaluator, CFDSettings
 from .surrogate import SurrogateEvaluator
 
@@ -9,7 +9,9 @@ __all__ = [
     "STATUSES",
     "CFDEvaluator",
     "CFDSettings",
+    "PointResult",
     "Result",
+    "RunInfo",
     "Status",
     "SurrogateEvaluator",
     "read_result",

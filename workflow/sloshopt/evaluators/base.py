@@ -10,13 +10,23 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Status", "STATUSES", "MEASURED", "BOUNDED", "Result", "read_result", "write_result"]
+__all__ = [
+    "Status",
+    "STATUSES",
+    "MEASURED",
+    "BOUNDED",
+    "PointResult",
+    "RunInfo",
+    "Result",
+    "read_result",
+    "write_result",
+]
 
 
 class Status(StrEnum):
@@ -39,6 +49,158 @@ BOUNDED = (Status.STOPPED,)
 """The statuses whose H1, H2 are lower bounds of a run that was not finished (``early_stop``)."""
 
 
+def _number(x: float | None) -> float | None:
+    """``x`` as JSON writes it: None for None, NaN or an infinity."""
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """One operating point of an envelope's worst case (``envelope.worst_case``).
+
+    ``t_f_scale`` (x the design t_f), ``rest_level`` (m; None: the bottle's) and ``bottle`` (None: the
+    study's) name the point; ``status`` its verdict's value, or ``"not run"`` for a point left out once
+    the curve was dominated; ``H1``, ``H2`` its objectives (None when unknown); ``saved_s`` the solver
+    seconds its early stop saved (s; None when nothing was saved).
+    """
+
+    t_f_scale: float
+    rest_level: float | None
+    status: str
+    H1: float | None
+    H2: float | None
+    bottle: str | None = None
+    saved_s: float | None = None
+
+    def as_dict(self) -> dict:
+        """Plain data in the order written: the point (``bottle`` only when named), status, H1, H2, ``saved_s``
+        when given."""
+        return {
+            "t_f_scale": self.t_f_scale,
+            "rest_level": self.rest_level,
+            **({} if self.bottle is None else {"bottle": self.bottle}),
+            "status": self.status,
+            "H1": self.H1,
+            "H2": self.H2,
+            **({} if self.saved_s is None else {"saved_s": self.saved_s}),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> PointResult:
+        return cls(**d)
+
+
+@dataclass
+class RunInfo:
+    """What an evaluation records beside its objectives; None: not measured (or not this evaluator's).
+
+    Filled in as a run goes (so not frozen).  ``as_dict`` writes the fields in this order, those that are
+    None left out, except: a CFD result (``mesh`` set) always has ``cells``, a single CFD run (no
+    ``points``) always has ``case_dir``, and one that ran (``steps`` set) ``last_time_s``, null when
+    unknown; a NaN ``volume_drift`` is written null.
+
+    Attributes
+    ----------
+    evaluator : "surrogate" or "cfd"
+    reading : the surrogate's reading of the pendulum (``PendulumParams.reading``)
+    attempt, attempts : the workflow's CFD attempt that wrote a ``failed`` verdict, of how many
+    mesh : the CFD mesh preset's name
+    drive : the CFD case's drive, "acceleration" or "wheel_angle"
+    cells : cells of the CFD mesh (None until the case is written)
+    wall_time_s : wall seconds of the run's tools (0.0 before it ran)
+    case_dir : the case directory (None for a curve rejected before any case)
+    h1_lower_bound : whether H1 is only a lower bound (the liquid reached the top, or the run was stopped)
+    dx_m : the background mesh's cell size, m
+    steps : wall seconds per tool log, e.g. ``{"log.interFoam": 9.8}`` (an envelope: summed over its points)
+    cpu_s : CPU seconds per tool log (user + system, its MPI ranks included; an envelope: summed)
+    last_time_s : the last simulated time the solver wrote, s (None when not finite)
+    stopped_at_s : simulated time of the early stop, s
+    stopped_by : the known (H1, H2), m, that dominated the stopped run
+    volume_drift : relative change of the liquid volume over the run (NaN when not finite)
+    t_top_s : first time the liquid reached the top of the domain, s
+    extraction_max_diff_m : largest difference of the monitor and field extractions of h_max, m
+    extraction_times : the times both extractions have
+    extraction_error : why the field extraction could not be compared
+    trimmed_bytes : bytes the time directories took that were removed after the run
+    wall_s : wall seconds of the whole evaluation as its caller timed it (benchmarks)
+    saved_s : solver seconds an envelope point's early stop saved, s (``steps.evaluate_envelope``)
+    points : an envelope's worst case: each point's result (``PointResult``)
+    worst_point : an envelope's worst case: the labels of the points deciding H1 and H2, ``{"H1": .., "H2": ..}``
+    id : the individual's id (a verdicts.csv row read back)
+    solver_s : the CFD solver's wall seconds (a verdicts.csv row read back)
+    solved_to_s : the simulated time the solver reached, s (a verdicts.csv row read back)
+    extra : keys of an older result file this record does not know, kept as read (written last)
+    """
+
+    evaluator: str | None = None
+    reading: str | None = None
+    attempt: int | None = None
+    attempts: int | None = None
+    mesh: str | None = None
+    drive: str | None = None
+    cells: int | None = None
+    wall_time_s: float | None = None
+    case_dir: str | None = None
+    h1_lower_bound: bool | None = None
+    dx_m: float | None = None
+    steps: dict[str, float] | None = None
+    cpu_s: dict[str, float] | None = None
+    last_time_s: float | None = None
+    stopped_at_s: float | None = None
+    stopped_by: list[float] | None = None
+    volume_drift: float | None = None
+    t_top_s: float | None = None
+    extraction_max_diff_m: float | None = None
+    extraction_times: int | None = None
+    extraction_error: str | None = None
+    trimmed_bytes: int | None = None
+    wall_s: float | None = None
+    saved_s: float | None = None
+    points: list[PointResult] | None = None
+    worst_point: dict[str, str] | None = None
+    id: str | None = None
+    solver_s: float | None = None
+    solved_to_s: float | None = None
+    extra: dict = field(default_factory=dict)
+
+    def _always(self) -> set[str]:
+        """The fields written even when None (see the class docstring)."""
+        single_cfd = self.mesh is not None and self.points is None
+        return (
+            ({"cells"} if self.mesh is not None else set())
+            | ({"case_dir"} if single_cfd else set())
+            | ({"last_time_s"} if self.steps is not None and self.points is None else set())
+        )
+
+    def as_dict(self) -> dict:
+        """JSON-ready data in field order (``points`` as plain data, a NaN ``volume_drift`` as None), then
+        ``extra``."""
+        always = self._always()
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "extra" or (value is None and f.name not in always):
+                continue
+            if f.name == "points":
+                value = [p.as_dict() for p in value]
+            elif f.name == "volume_drift":
+                value = _number(value)
+            out[f.name] = value
+        return {**out, **self.extra}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> RunInfo:
+        """The record of ``as_dict`` data; keys it does not know go to ``extra`` (a null ``volume_drift``
+        reads as NaN)."""
+        known = {f.name for f in fields(cls)} - {"extra"}
+        values = {k: v for k, v in d.items() if k in known}
+        if values.get("points") is not None:
+            values["points"] = [PointResult.from_dict(p) for p in values["points"]]
+        if "volume_drift" in values and values["volume_drift"] is None:
+            values["volume_drift"] = math.nan
+        return cls(**values, extra={k: v for k, v in d.items() if k not in known})
+
+
 @dataclass
 class Result:
     """What one evaluation gives.
@@ -56,7 +218,7 @@ class Result:
     t: np.ndarray = field(default_factory=lambda: np.empty(0))
     series: np.ndarray = field(default_factory=lambda: np.empty(0))
     message: str = ""
-    info: dict = field(default_factory=dict)
+    info: RunInfo = field(default_factory=RunInfo)
 
     def __post_init__(self):
         if self.status not in STATUSES:
@@ -68,18 +230,14 @@ class Result:
         return self.status == Status.OK
 
     def summary(self) -> dict:
-        """JSON-ready summary without the series."""
-
-        def num(x):
-            return None if x is None or not math.isfinite(x) else float(x)
-
+        """JSON-ready summary without the series: status, H1, H2, units, message, then ``info``."""
         return {
             "status": self.status,
-            "H1": num(self.H1),
-            "H2": num(self.H2),
+            "H1": _number(self.H1),
+            "H2": _number(self.H2),
             "units": self.units,
             "message": self.message,
-            **self.info,
+            **self.info.as_dict(),
         }
 
 
@@ -105,7 +263,8 @@ def write_result(result: Result, path: str | Path) -> Path:
 
 
 def read_result(path: str | Path) -> Result:
-    """Read a result JSON written by ``write_result`` (with its series if present)."""
+    """Read a result JSON written by ``write_result`` (with its series if present); keys ``RunInfo`` does not
+    know (an older file's) are kept in ``info.extra``."""
     path = Path(path)
     data = json.loads(path.read_text())
     t = series = np.empty(0)
@@ -122,5 +281,5 @@ def read_result(path: str | Path) -> Result:
         t,
         series,
         data.get("message", ""),
-        {k: v for k, v in data.items() if k not in core},
+        RunInfo.from_dict({k: v for k, v in data.items() if k not in core}),
     )

@@ -35,7 +35,7 @@ from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError
 from ..foam.mesh import MeshPreset, castellate, preset
 from ..foam.run import run_case, trim_case
 from ..physics.motion import MotionParams
-from .base import MEASURED, Result, Status
+from .base import MEASURED, Result, RunInfo, Status
 from .early_stop import StopPoint, first_dominated
 
 __all__ = ["CFDSettings", "CFDEvaluator", "TOP_ALPHA", "CASE_LOG"]
@@ -178,7 +178,7 @@ class CFDEvaluator:
         -------
         list of Result, same order: units "m"; H1, H2 (NaN unless ok or
         reached_top); ``t``, ``series``: h_max(t) every ``sample_interval`` over
-        [0, t_c]; ``info``: cells, wall_time_s, case_dir, h1_lower_bound, mesh,
+        [0, t_c]; ``info`` (``RunInfo``): cells, wall_time_s, case_dir, h1_lower_bound, mesh,
         drive, dx_m, steps (wall seconds per tool), cpu_s (CPU seconds per tool), last_time_s, volume_drift,
         t_top_s (when reached_top), extraction_max_diff_m (with write_interval).
         """
@@ -199,26 +199,20 @@ class CFDEvaluator:
         at that step, the series ends there, ``info`` has ``stopped_at_s`` and ``stopped_by``.
         """
         s = self.settings
-        info = {
-            "evaluator": self.name,
-            "mesh": s.mesh_preset.name,
-            "drive": s.drive,
-            "cells": None,
-            "wall_time_s": 0.0,
-            "case_dir": None,
-            "h1_lower_bound": False,
-        }
+        info = RunInfo(
+            evaluator=self.name, mesh=s.mesh_preset.name, drive=s.drive, wall_time_s=0.0, h1_lower_bound=False
+        )
         check = curve.check()
         if not check.ok:
             return Result(Status.INVALID, math.nan, math.nan, "m", message="; ".join(check.errors), info=info)
         case_dir = self._case_dir(curve, case_dir, index)
-        info["case_dir"] = str(case_dir)
+        info.case_dir = str(case_dir)
         try:
             spec = self._write_case(curve, case_dir)
         except (OSError, ValueError) as exc:
             return Result(Status.FAILED, math.nan, math.nan, "m", message=f"could not write the case: {exc}", info=info)
-        info["cells"] = spec.cells
-        info["dx_m"] = spec.dx
+        info.cells = spec.cells
+        info.dx_m = spec.dx
         try:
             return self._run(case_dir, spec, stop_against, info)
         except Exception as exc:  # a study must go on past one broken evaluation; the traceback is kept
@@ -248,17 +242,17 @@ class CFDEvaluator:
         control = RunControl(end_time=t_c, write_interval=s.write_interval, threads=s.threads)
         return write_case(case_dir, s.geometry, s.mesh_preset, table, control)
 
-    def _run(self, case_dir: Path, spec: CaseSpec, stop_against: np.ndarray | None, info: dict) -> Result:
+    def _run(self, case_dir: Path, spec: CaseSpec, stop_against: np.ndarray | None, info: RunInfo) -> Result:
         """Run the written case (stopped early against ``stop_against`` when given) and read its result;
         ``info`` gets the run's times."""
         s = self.settings
         known = None if stop_against is None else np.asarray(stop_against, float).reshape(-1, 2)
         stop = None if known is None or not len(known) else self._stop_watch(case_dir, spec, known)
         outcome = run_case(case_dir, threads=s.threads, wall_limit_s=s.wall_limit_s, end_time=s.motion.t_c, stop=stop)
-        info["wall_time_s"] = round(outcome.wall_time_s, 2)
-        info["steps"] = outcome.steps
-        info["cpu_s"] = outcome.cpu
-        info["last_time_s"] = outcome.last_time if math.isfinite(outcome.last_time) else None
+        info.wall_time_s = round(outcome.wall_time_s, 2)
+        info.steps = outcome.steps
+        info.cpu_s = outcome.cpu
+        info.last_time_s = outcome.last_time if math.isfinite(outcome.last_time) else None
         if outcome.status == Status.STOPPED:
             return self._stopped(case_dir, spec, known, outcome, info)
         return self._extract(case_dir, spec, outcome, info)
@@ -277,7 +271,7 @@ class CFDEvaluator:
 
         return watch
 
-    def _stopped(self, case_dir: Path, spec, known: np.ndarray, outcome, info) -> Result:
+    def _stopped(self, case_dir: Path, spec, known: np.ndarray, outcome, info: RunInfo) -> Result:
         """The ``stopped`` result: the lower bounds at the first dominated step, from the monitors as
         the stop left them (the same step the running check found: the series is the solver's)."""
         s = self.settings
@@ -298,12 +292,12 @@ class CFDEvaluator:
             )
         keep = mon.t <= point.t_s
         t, series = levels.resample(levels.LevelSeries(mon.t[keep], mon.h[keep], {}), point.t_s, s.sample_interval)
-        info.update(stopped_at_s=point.t_s, stopped_by=list(point.by), h1_lower_bound=True)
+        info.stopped_at_s, info.stopped_by, info.h1_lower_bound = point.t_s, list(point.by), True
         if not s.keep_time_dirs:
-            info["trimmed_bytes"] = trim_case(case_dir)
+            info.trimmed_bytes = trim_case(case_dir)
         return Result(Status.STOPPED, point.H1, point.H2, "m", t, series, _stop_reason(point), info)
 
-    def _extract(self, case_dir: Path, spec, outcome, info) -> Result:
+    def _extract(self, case_dir: Path, spec, outcome, info: RunInfo) -> Result:
         s = self.settings
         t_c = s.motion.t_c
         status, message = outcome.status, outcome.message
@@ -324,14 +318,14 @@ class CFDEvaluator:
             vol = mon.extra.get("liquid_volume")
             if vol is not None and vol.size:
                 drift = float(vol[-1] / spec.liquid_volume - 1.0)
-                info["volume_drift"] = drift if math.isfinite(drift) else None
+                info.volume_drift = drift
             top = mon.extra.get("top_alpha")
             if top is not None and np.any(top > TOP_ALPHA):
-                info["t_top_s"] = float(mon.t[np.argmax(top > TOP_ALPHA)])
+                info.t_top_s = float(mon.t[np.argmax(top > TOP_ALPHA)])
                 if status == Status.OK:
                     status = Status.REACHED_TOP
-                    message = f"liquid reached the mouth at t = {info['t_top_s']:.4g} s: H1 is a lower bound"
-                info["h1_lower_bound"] = True
+                    message = f"liquid reached the mouth at t = {info.t_top_s:.4g} s: H1 is a lower bound"
+                info.h1_lower_bound = True
             if status in MEASURED:
                 H1, H2 = levels.objectives(mon, t_c, s.t_r)
         if status in MEASURED and s.write_interval is not None:
@@ -346,16 +340,16 @@ class CFDEvaluator:
                 ]
                 if common:
                     diff = max(abs(mon.h[i] - fld.h[j]) for i, j in common)
-                    info["extraction_max_diff_m"] = float(diff)
-                    info["extraction_times"] = len(common)
+                    info.extraction_max_diff_m = float(diff)
+                    info.extraction_times = len(common)
                     if diff > levels.AGREEMENT_TOL:
                         message = (message + "; " if message else "") + (
                             f"monitor and field extraction differ by {diff:.3g} m (> {levels.AGREEMENT_TOL:g})"
                         )
             except (levels.MonitorMissing, OSError, ValueError, KeyError) as exc:
-                info["extraction_error"] = str(exc)
+                info.extraction_error = str(exc)
         if not s.keep_time_dirs:
-            info["trimmed_bytes"] = trim_case(case_dir)
+            info.trimmed_bytes = trim_case(case_dir)
         return Result(status, H1, H2, "m", t, series, message, info)
 
 

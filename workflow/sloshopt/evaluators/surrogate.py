@@ -10,7 +10,7 @@ import numpy as np
 from ..curves.curve import Curve
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams, simulate
-from .base import Result, Status
+from .base import Result, RunInfo, Status
 
 __all__ = ["SurrogateEvaluator"]
 
@@ -30,7 +30,7 @@ class SurrogateEvaluator:
         sim = simulate(np.stack([c.samples for c in curves]), self.motion, self.pendulum, self.t_r)
         results = []
         for b in range(len(curves)):
-            info = {"evaluator": self.name, "reading": self.pendulum.reading}
+            info = RunInfo(evaluator=self.name, reading=self.pendulum.reading)
             if not sim.finite[b]:
                 results.append(
                     Result(Status.DIVERGED, np.nan, np.nan, "rad", message="pendulum state not finite", info=info)

@@ -403,7 +403,7 @@ def render_evaluation(label: str, result: Result, out_dir: str | Path, stem: str
     over the cycle), ``<stem>.surface.pvd`` with its folder (the series).
     """
     out_dir = Path(out_dir)
-    case_dir = result.info["case_dir"]
+    case_dir = result.info.case_dir
     return [
         render_instants([(label, case_dir, result)], out_dir / f"{stem}.render.png", t_r=t_r),
         frame_strip(case_dir, out_dir / f"{stem}.frames.png", result=result),

@@ -430,7 +430,7 @@ def model_accuracy_step(
     for pred_path, ver_path in zip(predictions_csvs, verdicts_csvs):
         pred = read_predictions(pred_path)
         for r in read_verdicts(ver_path):
-            p = pred[r.info["id"]]
+            p = pred[r.info.id]
             if p["model"] == "gp":
                 pred_all.append([p["pred_H1"], p["pred_H2"]])
                 true_all.append([r.H1, r.H2] if r.ok else [np.nan, np.nan])
@@ -518,9 +518,7 @@ def liquid_step(
     for name, (_, case, _) in zip(("optimum", "modified-sine"), runs):
         render.surface_series(case, out_dir / f"{name}.surface.pvd")
         trim_case(case)
-    line = "; ".join(
-        f"{lab}: H1 {r.H1 * 1e3:.2f} mm H2 {r.H2 * 1e3:.2f} mm ({r.info.get('mesh')})" for lab, _, r in runs
-    )
+    line = "; ".join(f"{lab}: H1 {r.H1 * 1e3:.2f} mm H2 {r.H2 * 1e3:.2f} mm ({r.info.mesh})" for lab, _, r in runs)
     write_log(log, line)
     return {"runs": [(lab, str(case), r.H1, r.H2) for lab, case, r in runs]}
 

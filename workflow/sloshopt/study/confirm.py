@@ -171,8 +171,8 @@ def table_step(
     """confirmed.csv: per slot the loop's and the confirmation's H1, H2 and, given the runs at the refined
     step (``refined_csv``), the zero-step values and their band (the optimum rule reads those, else H1, H2)."""
     pop = read_population(population_npz)
-    results = {r.info["id"]: r for r in read_verdicts(verdicts_csv)}
-    refined = {r.info["id"]: r for r in read_verdicts(refined_csv)} if refined_csv else {}
+    results = {r.info.id: r for r in read_verdicts(verdicts_csv)}
+    refined = {r.info.id: r for r in read_verdicts(refined_csv)} if refined_csv else {}
     rows = []
     for slot, source, (l1, l2) in zip(pop["ids"], pop["parents"][:, 0], pop["loop_F"]):
         r = results[str(slot)]

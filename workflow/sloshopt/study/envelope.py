@@ -21,7 +21,7 @@ import itertools
 import math
 from dataclasses import dataclass, replace
 
-from ..evaluators.base import BOUNDED, MEASURED, Result, Status
+from ..evaluators.base import BOUNDED, MEASURED, PointResult, Result, RunInfo, Status
 from ..optimize.drive import DriveLimits
 from .speedup import shifted_motion
 
@@ -89,27 +89,9 @@ def worst_case(points: list[OperatingPoint], results: list[Result]) -> Result:
     All ``ok``: H1, H2 the maxima over the points.  A point ``stopped`` (its values lower bounds)
     or ``reached_top`` (H1 a lower bound): that status, the maxima then lower bounds of the worst
     case.  Any other status at a point (diverged, failed, ...) is the curve's: its worst case is
-    unknown.  ``info["points"]``: each point with its status, H1 and H2; ``info["worst_point"]``:
+    unknown.  ``info.points``: each point with its status, H1 and H2; ``info.worst_point``:
     the points deciding H1 and H2."""
-    per_point = [
-        {
-            **p.as_dict(),
-            "status": str(r.status),
-            "H1": _num(r.H1),
-            "H2": _num(r.H2),
-            **({"saved_s": round(r.info["saved_s"], 3)} if r.info.get("saved_s") else {}),
-        }
-        for p, r in zip(points, results)
-    ]
-    info = {
-        k: v
-        for k, v in (results[0].info if results else {}).items()
-        if k not in ("last_time_s", "stopped_at_s", "stopped_by", "case_dir", "saved_s")
-    }
-    info["points"] = per_point
-    for key in ("steps", "cpu_s"):  # the tools' seconds, summed over the points
-        if all(isinstance(r.info.get(key), dict) for r in results) and results:
-            info[key] = {tool: sum(r.info[key].get(tool, 0.0) for r in results) for tool in results[0].info[key]}
+    info = _envelope_info(points, results)
     units = results[0].units if results else ""
     unknown = [(p, r) for p, r in zip(points, results) if r.status not in MEASURED + BOUNDED]
     if unknown:
@@ -117,13 +99,52 @@ def worst_case(points: list[OperatingPoint], results: list[Result]) -> Result:
         return Result(r.status, math.nan, math.nan, units, message=f"at {p.label}: {r.message}".strip(), info=info)
     H1 = max(r.H1 for r in results)
     H2 = max(r.H2 for r in results)
-    info["worst_point"] = {
+    info.worst_point = {
         "H1": points[[r.H1 for r in results].index(H1)].label,
         "H2": points[[r.H2 for r in results].index(H2)].label,
     }
     status = next((s for s in (Status.STOPPED, Status.REACHED_TOP) if any(r.status == s for r in results)), Status.OK)
     message = "; ".join(f"{p.label}: {r.message}" for p, r in zip(points, results) if r.message)
     return Result(status, H1, H2, units, message=message, info=info)
+
+
+def _envelope_info(points: list[OperatingPoint], results: list[Result]) -> RunInfo:
+    """The first point's record without what belongs to its run alone (case, time reached, stop, saved
+    seconds), with each point's result and the tools' seconds summed over the points."""
+    first = results[0].info if results else RunInfo()
+    return replace(
+        first,
+        case_dir=None,
+        last_time_s=None,
+        stopped_at_s=None,
+        stopped_by=None,
+        saved_s=None,
+        steps=_summed([r.info.steps for r in results]),
+        cpu_s=_summed([r.info.cpu_s for r in results]),
+        points=[_point_result(p, r) for p, r in zip(points, results)],
+        extra=dict(first.extra),
+    )
+
+
+def _summed(per_point: list[dict | None]) -> dict | None:
+    """Seconds per tool summed over the points (the first point's tools), when every point has them; else
+    the first point's as they are."""
+    if per_point and all(isinstance(tools, dict) for tools in per_point):
+        return {tool: sum(tools.get(tool, 0.0) for tools in per_point) for tool in per_point[0]}
+    return per_point[0] if per_point else None
+
+
+def _point_result(p: OperatingPoint, r: Result) -> PointResult:
+    """The record of point ``p``'s result ``r`` (its saved seconds to the ms, when a stop saved any)."""
+    return PointResult(
+        p.t_f_scale,
+        p.rest_level,
+        str(r.status),
+        _num(r.H1),
+        _num(r.H2),
+        bottle=p.bottle,
+        saved_s=round(r.info.saved_s, 3) if r.info.saved_s else None,
+    )
 
 
 class WorstCaseEvaluator:

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..curves.curve import Curve, read_curve_csv
 from ..curves.standard import STANDARD_CURVES, standard_curves
-from ..evaluators.base import Result
+from ..evaluators.base import PointResult, Result, RunInfo
 
 __all__ = [
     "StudyFileError",
@@ -205,9 +205,9 @@ under an operating envelope, each point's status, H1 and H2 as JSON (``envelope.
 
 
 def verdict_row(ident, r: Result):
-    solver = (r.info.get("steps") or {}).get("log.interFoam")
-    solved_to = r.info.get("last_time_s")
-    points = r.info.get("points")
+    solver = (r.info.steps or {}).get("log.interFoam")
+    solved_to = r.info.last_time_s
+    points = r.info.points
     return [
         ident,
         r.status,
@@ -217,19 +217,21 @@ def verdict_row(ident, r: Result):
         r.message,
         "" if solver is None else float_repr(solver),
         "" if solved_to is None else float_repr(solved_to),
-        "" if not points else json.dumps(points, separators=(",", ":")),
+        "" if not points else json.dumps([p.as_dict() for p in points], separators=(",", ":")),
     ]
 
 
 def read_verdicts(path) -> list[Result]:
-    """The rows of a verdicts.csv as Results (ids in ``info["id"]``; ``solver_s``, ``solved_to_s``
-    in ``info`` as floats when given)."""
+    """The rows of a verdicts.csv as Results (ids in ``info.id``; ``info.solver_s``, ``info.solved_to_s``
+    as floats and ``info.points`` when given)."""
 
-    def timing(r):
-        return {
-            **{k: float(r[k]) for k in ("solver_s", "solved_to_s") if r.get(k)},
-            **({"points": json.loads(r["points"])} if r.get("points") else {}),
-        }
+    def info(r) -> RunInfo:
+        return RunInfo(
+            id=r["id"],
+            solver_s=float(r["solver_s"]) if r.get("solver_s") else None,
+            solved_to_s=float(r["solved_to_s"]) if r.get("solved_to_s") else None,
+            points=[PointResult.from_dict(p) for p in json.loads(r["points"])] if r.get("points") else None,
+        )
 
     with _reading(path), open(path, newline="") as fh:
         return [
@@ -239,7 +241,7 @@ def read_verdicts(path) -> list[Result]:
                 float(r["H2"]),
                 r["units"],
                 message=r["message"],
-                info={"id": r["id"], **timing(r)},
+                info=info(r),
             )
             for r in csv.DictReader(fh)
         ]
@@ -251,4 +253,4 @@ def seed_result(gen0_population_npz, gen0_verdicts_csv, name: str) -> tuple[str 
     ids = [str(i) for i, (p1, _) in zip(pop["ids"], pop["parents"]) if str(p1) == name]
     if not ids:
         return None, None
-    return ids[0], next((r for r in read_verdicts(gen0_verdicts_csv) if r.info["id"] == ids[0]), None)
+    return ids[0], next((r for r in read_verdicts(gen0_verdicts_csv) if r.info.id == ids[0]), None)

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..curves.curve import Curve, write_curve_csv
-from ..evaluators.base import BOUNDED, Result, Status, read_result, write_result
+from ..evaluators.base import BOUNDED, PointResult, Result, RunInfo, Status, read_result, write_result
 from ..evaluators.early_stop import front_of
 from ..optimize.features import FEATURE_NAMES, FeatureSettings, curve_features
 from ..optimize.frequency_fit import fit_frequency
@@ -156,8 +156,8 @@ def point_objectives(verdicts_csvs, n_points: int) -> np.ndarray:
     rows = []
     for path in verdicts_csvs:
         for r in read_verdicts(path):
-            points = r.info.get("points") or [{"status": "not run"}] * n_points
-            rows.append([[p["H1"], p["H2"]] if p["status"] == Status.OK else [np.inf, np.inf] for p in points])
+            points = r.info.points or [None] * n_points
+            rows.append([[p.H1, p.H2] if p is not None and p.status == Status.OK else [np.inf, np.inf] for p in points])
     return np.array(rows, dtype=float).reshape(-1, n_points, 2)
 
 
@@ -394,7 +394,7 @@ def over_the_drive(evaluation: Evaluation, curve: Curve) -> Result | None:
         np.nan,
         evaluation.units,
         message="over the drive limits: " + "; ".join(broken),
-        info={"evaluator": evaluation.evaluator},
+        info=RunInfo(evaluator=evaluation.evaluator),
     )
 
 
@@ -465,7 +465,7 @@ def evaluate_envelope(evaluation: Evaluation, curve: Curve, case_dir: Path, know
     for p in points:
         ev = evaluation.at_point(p)
         r = ev.new_evaluator().evaluate_one(curve, case_dir=case_dir / p.label, stop_against=known)
-        r.info["saved_s"] = _saved_seconds(r, ev.motion.t_c)
+        r.info.saved_s = _saved_seconds(r, ev.motion.t_c)
         done.append(p)
         results.append(r)
         bounds = worst_case(done, results)
@@ -476,14 +476,13 @@ def evaluate_envelope(evaluation: Evaluation, curve: Curve, case_dir: Path, know
     if skipped and result.status == Status.OK:
         result.status = Status.STOPPED
     # a point not run saves about one whole run: the mean of the points run, each scaled to its cycle
-    full = float(np.mean([(r.info.get("steps") or {}).get("log.interFoam", 0.0) + r.info["saved_s"] for r in results]))
-    result.info["points"] += [
-        {**p.as_dict(), "status": "not run", "H1": None, "H2": None, "saved_s": round(full, 3)} for p in skipped
+    full = float(np.mean([(r.info.steps or {}).get("log.interFoam", 0.0) + r.info.saved_s for r in results]))
+    result.info.points += [
+        PointResult(p.t_f_scale, p.rest_level, "not run", None, None, bottle=p.bottle, saved_s=round(full, 3))
+        for p in skipped
     ]
     order = list(evaluation.envelope)  # the envelope's order, as the model reads it
-    result.info["points"].sort(
-        key=lambda q: order.index(OperatingPoint(q["t_f_scale"], q["rest_level"], q.get("bottle")))
-    )
+    result.info.points.sort(key=lambda q: order.index(OperatingPoint(q.t_f_scale, q.rest_level, q.bottle)))
     return result
 
 
@@ -495,7 +494,7 @@ def _dominated(r: Result, known: np.ndarray) -> bool:
 
 def _saved_seconds(r: Result, t_c: float) -> float:
     """The solver seconds a stop saved a run: its seconds scaled to the rest of its cycle (0 if it ran to t_c)."""
-    t, solver = r.info.get("last_time_s"), (r.info.get("steps") or {}).get("log.interFoam")
+    t, solver = r.info.last_time_s, (r.info.steps or {}).get("log.interFoam")
     if r.status not in BOUNDED or not t or solver is None:
         return 0.0
     return _scaled_to_cycle(solver, t, t_c)
@@ -629,7 +628,7 @@ def survive_step(
     b = breeding
     pop = read_population(files.population)
     results = read_verdicts(files.verdicts)
-    if [r.info["id"] for r in results] != list(pop["ids"]):
+    if [r.info.id for r in results] != list(pop["ids"]):
         raise ValueError(f"{files.verdicts}: ids do not match {files.population}")
     c = _candidates(b, evaluation.motion.t_c, pop, results, files.previous)
     idx, rank, crowding = survive(c.F, c.G, b.population, b.rng(generation, STEP_SURVIVE))
@@ -662,20 +661,20 @@ def solver_cost(results: list[Result], t_c: float) -> dict:
     (each stopped run's seconds scaled to the rest of its cycle: solver_s (t_c - t) / t at the
     simulated time t it was stopped) and interFoam runs (one per operating point run); empty for the
     surrogate."""
-    timed = [r for r in results if "solver_s" in r.info]
+    timed = [r for r in results if r.info.solver_s is not None]
     if not timed:
         return {}
     saved = sum(
-        sum(p.get("saved_s", 0.0) for p in r.info["points"])
-        if "points" in r.info
-        else _scaled_to_cycle(r.info["solver_s"], r.info["solved_to_s"], t_c)
+        sum(p.saved_s or 0.0 for p in r.info.points)
+        if r.info.points is not None
+        else _scaled_to_cycle(r.info.solver_s, r.info.solved_to_s, t_c)
         for r in timed
-        if r.status in BOUNDED and (r.info.get("solved_to_s", 0) > 0 or "points" in r.info)
+        if r.status in BOUNDED and ((r.info.solved_to_s or 0) > 0 or r.info.points is not None)
     )
-    runs = sum(sum(p["status"] != "not run" for p in r.info["points"]) if "points" in r.info else 1 for r in timed)
+    runs = sum(sum(p.status != "not run" for p in r.info.points) if r.info.points is not None else 1 for r in timed)
     return {
         "stopped_runs": sum(r.status in BOUNDED for r in results),
-        "solver_s": sum(r.info["solver_s"] for r in timed),
+        "solver_s": sum(r.info.solver_s for r in timed),
         "solver_saved_s": saved,
         "cfd_runs": runs,
     }
