@@ -13,6 +13,7 @@ later from the level monitors (``levels``), since the run itself goes on.
 from __future__ import annotations
 
 import gzip
+import logging
 import os
 import re
 import resource
@@ -27,6 +28,8 @@ from pathlib import Path
 
 from .case import read_end_time
 from .environment import FoamNotFound, foam_env
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["RunOutcome", "run_case", "solver_verdict", "remove_time_dirs", "MESH_STEPS"]
 
@@ -328,7 +331,11 @@ class _Tools:
         outcome.logs.append(log.name)
         before = _children_cpu()
         remaining = self.wall_limit_s - (time.monotonic() - self.t_start)
+        logger.debug("%s: %s %s (log %s, %.0f s left)", self.case_dir, tool, " ".join(args), log.name, remaining)
         rc, dt, reason = _run([tool, *args], self.case_dir, log, self.env, remaining, watch)
+        logger.debug(
+            "%s: %s ended, return code %s in %.2f s%s", self.case_dir, tool, rc, dt, f" ({reason})" if reason else ""
+        )
         outcome.steps[log.name] = round(dt, 3)
         outcome.cpu[log.name] = round(_children_cpu() - before, 3)
         return rc, log, reason
@@ -338,6 +345,9 @@ class _Tools:
         if status is not None:
             outcome.status, outcome.message = status, message
         outcome.wall_time_s = time.monotonic() - self.t_start
+        logger.info(
+            "%s: %s in %.1f s%s", self.case_dir, outcome.status, outcome.wall_time_s, f": {message}" if message else ""
+        )
         return outcome
 
 

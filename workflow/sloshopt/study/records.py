@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import json
+import logging
 import zipfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -29,6 +30,8 @@ import numpy as np
 from ..curves.curve import Curve, read_curve_csv
 from ..curves.standard import STANDARD_CURVES, standard_curves
 from ..evaluators.base import PointResult, Result, RunInfo
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "StudyFileError",
@@ -61,6 +64,7 @@ def write_log(log_path, line: str, echo: bool = False) -> None:
     printed as it is, whatever logging is configured."""
     if log_path is not None:
         Path(log_path).write_text(line + "\n")
+    logger.info("%s%s", f"{log_path}: " if log_path is not None else "", line)
     if echo:
         print(line, flush=True)
 

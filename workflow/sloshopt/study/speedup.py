@@ -18,6 +18,7 @@ whose run failed or timed out (``NOT_AN_ANSWER``) ends the search as ``failed``.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
@@ -26,6 +27,8 @@ from ..evaluators.base import Result, Status
 from ..physics.motion import MotionParams
 
 __all__ = ["Probe", "Speedup", "SpeedupSearch", "shifted_motion", "find_speedup"]
+
+logger = logging.getLogger(__name__)
 
 NOT_AN_ANSWER = (Status.FAILED, Status.TIMEOUT)
 """Probe statuses that end the search as ``failed``: the run says nothing of the sloshing (a
@@ -134,6 +137,15 @@ def find_speedup(evaluate: Evaluate, curve: Curve, reference: Curve, search: Spe
         r = evaluate(curve, m, tr)
         meets = bool(r.ok and r.H1 <= ref.H1 and r.H2 <= ref.H2)
         probes.append(Probe(t, r.H1, r.H2, str(r.status), meets))
+        logger.info(
+            "%s at t_f = %.4g s: %s, H1 %.5g H2 %.5g, %s",
+            curve.name,
+            t,
+            r.status,
+            r.H1,
+            r.H2,
+            "meets the reference" if meets else "does not meet the reference",
+        )
         if r.status in NOT_AN_ANSWER:
             raise _ProbeFailed(f"{curve.name} at t_f = {t:.4g} s: {r.status} {r.message}".strip())
         return meets
