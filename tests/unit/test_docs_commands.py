@@ -55,20 +55,22 @@ def command_config(command: str, page_text: str = "") -> dict | None:
     return config
 
 
-COMMANDS = [(page, c) for page in PAGES for c in study_commands(page.read_text())]
+SHOWN = [(page, c) for page in PAGES for c in study_commands(page.read_text())]
+COMMANDS = [(page, c) for page, c in SHOWN if command_config(c, page.read_text()) is not None]
 
 
 def test_the_pages_show_study_commands():
     assert len(COMMANDS) >= 8
     assert any("population=4" in c for _, c in COMMANDS)  # the one-node Slurm example
+    # what is left out names the user's own config file
+    assert {shlex.split(c)[shlex.split(c).index("--configfile") + 1] for p, c in SHOWN if (p, c) not in COMMANDS} <= {
+        "mine.yaml"
+    }
 
 
 @pytest.mark.parametrize("page, command", COMMANDS, ids=[f"{p.name}:{c[:60]}" for p, c in COMMANDS])
 def test_a_shown_study_command_has_a_valid_config(page, command):
-    config = command_config(command, page.read_text())
-    if config is None:
-        pytest.skip(f"{page.name}: '{command}' names the user's own config file")
-    settings = StudySettings.from_config(config)
+    settings = StudySettings.from_config(command_config(command, page.read_text()))
     check_optimum_config(settings.optimum)
     assert settings.loop_budget > 0
 
