@@ -23,7 +23,6 @@ import argparse
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
@@ -48,7 +47,7 @@ def seed_curves(settings, work: Path) -> list[tuple[str, str, object, tuple]]:
 
     robust = settings.surrogate_seeding()
     out = []
-    for kind, seeding in (("robust", robust), ("design", replace(robust, points=()))):
+    for kind, seeding in (("robust", robust), ("design", robust._replace(points=()))):
         d = work / f"seeds-{kind}"
         seeds_step(
             seeding, list(settings.extra_seeds), settings.n_points, d / "s.npz", d / "s.csv", d / "curves", d / "s.log"

@@ -13,7 +13,7 @@ from sloshopt.physics.pendulum import PendulumParams
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.study.records import read_population
 from sloshopt.study.steps import write_seeds
-from sloshopt.study.surrogate_seeds import SurrogateSeeding, seeds_step, tuned_pendulum
+from sloshopt.study.surrogate_seeds import seeds_step, tuned_pendulum
 
 J11 = 1.8411837813406593  # first zero of J1'
 
@@ -72,7 +72,7 @@ def seeded(tmp_path_factory):
     s = StudySettings.from_config(
         {"evaluator": "cfd", "n_points": 257, "surrogate_seeds": {"count": 4}, "population": 20}
     )
-    seeding = SurrogateSeeding(**{**vars(s.surrogate_seeding()), "generations": 12, "population": 20})
+    seeding = s.surrogate_seeding()._replace(generations=12, population=20)
     seeds_step(seeding, [], 257, out / "seeds.npz", out / "seeds.csv", out / "curves", out / "log")
     return seeding, out
 
@@ -95,7 +95,7 @@ def test_surrogate_seeds_are_reproducible_and_depend_on_the_seed(seeded, tmp_pat
     seeding, out = seeded
     for seed, same in ((seeding.seed, True), (seeding.seed + 1, False)):
         d = tmp_path / str(seed)
-        seeds_step(SurrogateSeeding(**{**vars(seeding), "seed": seed}), [], 257, d / "s.npz", d / "s.csv", d / "c")
+        seeds_step(seeding._replace(seed=seed), [], 257, d / "s.npz", d / "s.csv", d / "c")
         assert (
             np.array_equal(read_population(d / "s.npz")["samples"], read_population(out / "seeds.npz")["samples"])
             is same
@@ -152,7 +152,7 @@ def test_surrogate_seeds_keep_the_studys_drive_limits(tmp_path):
     kept = StudySettings.from_config({**config, "drive": limits}).surrogate_seeding()
     assert kept.drive == DriveLimits(**limits)
     for name, seeding in (("free", free), ("kept", kept)):
-        seeding = SurrogateSeeding(**{**vars(seeding), "generations": 12, "population": 20})
+        seeding = seeding._replace(generations=12, population=20)
         seeds_step(seeding, [], 257, tmp_path / f"{name}.npz", tmp_path / f"{name}.csv", tmp_path / name, None)
     assert np.any(DriveLimits(**limits).violations(read_population(tmp_path / "free.npz")["samples"]) > 0)
     assert np.all(DriveLimits(**limits).violations(read_population(tmp_path / "kept.npz")["samples"]) <= 0)
@@ -174,7 +174,7 @@ def test_under_an_envelope_the_seeds_come_from_a_robust_surrogate_study(tmp_path
             "envelope": {"t_f_scale": [0.9, 1.1], "rest_level": [0.02, 0.03]},
         }
     )
-    seeding = SurrogateSeeding(**{**vars(s.surrogate_seeding()), "generations": 6, "population": 16})
+    seeding = s.surrogate_seeding()._replace(generations=6, population=16)
     assert [p.label for p, _ in seeding.points] == ["tf0.9-h0.02", "tf0.9-h0.03", "tf1.1-h0.02", "tf1.1-h0.03"]
     k = J11 / 0.025  # the default bottle's body radius
     for p, pendulum in seeding.points:
