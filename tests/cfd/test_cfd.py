@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +52,7 @@ from sloshopt.foam import (
 )
 from sloshopt.foam.levels import column_levels, wall_face_levels
 from sloshopt.foam.run import run_case, solver_verdict
+from sloshopt.physics.liquid import WATER
 from sloshopt.physics.spectra import cylinder_mode_frequency, dominant_frequency
 
 pytestmark = pytest.mark.cfd
@@ -109,7 +111,7 @@ def test_constant_lateral_acceleration_tilts_surface_by_a_over_g(foam, tmp_path,
         PRESETS[mesh],
         lateral(a, 1.4, ramp=1.0),
         RunControl(end_time=1.4, write_interval=0.1),
-        sigma=sigma,
+        liquid=replace(WATER, surface_tension=sigma),
     )
     outcome = run_case(case, wall_limit_s=300)
     assert outcome.status == "ok", outcome.message

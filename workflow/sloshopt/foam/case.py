@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..physics.liquid import WATER, Liquid
 from .acceleration import AccelerationTable, WheelAngleTable, write_motion_table, write_table
 from .geometry import BottleGeometry
 from .mesh import Layout, MeshPreset, castellate
@@ -279,9 +280,9 @@ def wall_columns(layout: Layout) -> tuple[tuple, tuple]:
     )
 
 
-def case_parameters(layout: Layout, mesh: MeshPreset, control: RunControl) -> str:
+def case_parameters(layout: Layout, mesh: MeshPreset, control: RunControl, liquid: Liquid = WATER) -> str:
     """``system/caseParameters``: the ``$case...`` values of controlDict, fvSolution,
-    setFieldsDict and decomposeParDict (lengths in m, times in s)."""
+    setFieldsDict and decomposeParDict (lengths in m, times in s; the time-step cap of ``liquid``)."""
     g = layout.geometry
     R = g.body_radius
     write = control.end_time if control.write_interval is None else control.write_interval
@@ -293,7 +294,7 @@ caseWriteInterval   {write:.10g};
 // Mesh preset {mesh.name}: Courant limits; time-step cap (lowered to the capillary limit)
 caseMaxCo           {mesh.max_co:.6g};
 caseMaxAlphaCo      {mesh.max_alpha_co:.6g};
-caseMaxDeltaT       {mesh.time_step_cap(g):.6g};
+caseMaxDeltaT       {mesh.time_step_cap(g, liquid):.6g};
 // p_rgh reference: a cell centre in the top layer next to the axis (in the air)
 casePRefPoint       {_vec(layout.pref_point())};
 // Box of the liquid: below the rest level z = {g.rest_level:.6g} m (a cell face)
@@ -349,7 +350,7 @@ def write_case(
     table: AccelerationTable | WheelAngleTable,
     control: RunControl = RunControl(),
     template: str | Path = TEMPLATE_DIR,
-    sigma: float | None = None,
+    liquid: Liquid = WATER,
 ) -> CaseSpec:
     """Create ``case_dir`` (must not exist or be empty) ready for ``run.run_case``.
 
@@ -362,8 +363,9 @@ def write_case(
         mesh, no acceleration source).  Must cover [0, end_time].
     control : end time, field output, MPI ranks.
     template : the template case whose settings the run copies.
-    sigma : surface tension (N/m) to use instead of the template's water-air 0.0728
-        (the physics checks switch it off to isolate the body force).
+    liquid : the liquid (``physics.liquid``; the template's is water at 20 C): its density, viscosity and
+        surface tension go into ``constant/transportProperties`` and its capillary time-step cap into
+        ``caseParameters`` (the physics checks switch surface tension off to isolate the body force).
 
     Returns
     -------
@@ -380,9 +382,8 @@ def write_case(
     writing = case_dir.with_name(case_dir.name + ".writing")
     shutil.rmtree(writing, ignore_errors=True)  # what a killed attempt left
     _copy_template(template, writing)
-    _write_mesh_and_monitors(writing, layout, mesh, control)
-    if sigma is not None:
-        _set_sigma(writing, sigma)
+    _write_mesh_and_monitors(writing, layout, mesh, control, liquid)
+    _set_liquid(writing, liquid)
     _write_drive(writing, table)
     spec = CaseSpec(
         geometry.as_dict(),
@@ -426,7 +427,9 @@ def _copy_template(template: Path, case_dir: Path) -> None:
             shutil.copy2(src, dst)
 
 
-def _write_mesh_and_monitors(case_dir: Path, layout: Layout, mesh: MeshPreset, control: RunControl) -> None:
+def _write_mesh_and_monitors(
+    case_dir: Path, layout: Layout, mesh: MeshPreset, control: RunControl, liquid: Liquid
+) -> None:
     """The run's own dictionaries: blockMesh, the two topoSets, ``caseParameters`` and ``levelGroups``."""
     _write(case_dir / "system/blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(layout))
     _write(case_dir / "system/topoSetDict", "dictionary", "topoSetDict", topo_set_dict(layout))
@@ -434,21 +437,29 @@ def _write_mesh_and_monitors(case_dir: Path, layout: Layout, mesh: MeshPreset, c
     _write_included(
         case_dir / PARAMETERS,
         "The values of this run that system/ reads as $case... macros.",
-        case_parameters(layout, mesh, control),
+        case_parameters(layout, mesh, control, liquid),
     )
     _write_included(
         case_dir / "system/levelGroups", "The group<k> level monitors of controlDict's functions.", level_groups(layout)
     )
 
 
-def _set_sigma(case_dir: Path, sigma: float) -> None:
-    """Replace the surface tension (N/m, in [0, 1]) of ``constant/transportProperties``."""
-    if not (isinstance(sigma, (int, float)) and 0.0 <= sigma <= 1.0):
-        raise ValueError(f"sigma must be in [0, 1] N/m, got {sigma!r}")
+def _set_liquid(case_dir: Path, liquid: Liquid) -> None:
+    """Write ``liquid`` into ``constant/transportProperties``: the liquid phase's nu (m^2/s) and rho
+    (kg/m^3), the surface tension sigma (N/m) and the comment naming it (the phase keeps the name
+    ``water`` of the template's fields).  Water's values leave the template's text as it is."""
     tp = case_dir / "constant/transportProperties"
-    text, n = re.subn(r"^sigma\s+[^;]+;", f"sigma           {sigma:.6g};", tp.read_text(), flags=re.MULTILINE)
-    if n != 1:
-        raise ValueError(f"{tp}: no single 'sigma' entry to replace")
+    text = tp.read_text()
+    label = "Water" if liquid.name == "water" else f"{liquid.name} (mu {liquid.viscosity:.6g} Pa s)"
+    for pattern, value in (
+        (r"^// \S.* and air at 20 C, 1 atm\.", f"// {label} and air at 20 C, 1 atm."),
+        (r"^(water\s*\{[^}]*?\bnu\s+)[^;]+;", rf"\g<1>{liquid.nu:.6g};"),
+        (r"^(water\s*\{[^}]*?\brho\s+)[^;]+;", rf"\g<1>{liquid.density:.6g};"),
+        (r"^sigma(\s+)[^;]+;", rf"sigma\g<1>{liquid.surface_tension:.6g};"),
+    ):
+        text, n = re.subn(pattern, value, text, flags=re.MULTILINE)
+        if n != 1:
+            raise ValueError(f"{tp}: no single entry matching {pattern!r} to replace")
     tp.write_text(text)
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..physics.liquid import WATER, Liquid
 from ..physics.spectra import DampedCosine, cylinder_mode_frequency, fit_damped_cosine
 from .acceleration import pulse
 from .case import RunControl, write_case
@@ -54,10 +55,12 @@ def free_decay(
     accel: float = 0.5,
     periods: float = 9.0,
     keep: bool = False,
+    liquid: Liquid = WATER,
 ) -> FreeDecay:
     """Run the free decay in ``work_dir`` (made anew) on ``mesh`` (a preset or a ``MeshPreset``, e.g.
     ``preset("study").with_step_divided(2)``); ``accel`` (m/s^2): the pulse's peak, small
-    enough for linear sloshing; ``periods``: of the first mode, simulated after the pulse.
+    enough for linear sloshing; ``periods``: of the first mode, simulated after the pulse; ``liquid``:
+    the cylinder's (``physics.liquid``).
 
     Raises RuntimeError when interFoam does not finish.
     """
@@ -70,7 +73,8 @@ def free_decay(
     work_dir = Path(work_dir)
     if work_dir.exists():
         shutil.rmtree(work_dir)
-    spec = write_case(work_dir, geometry, mesh, pulse(accel, duration, t_end), RunControl(end_time=round(t_end, 4)))
+    control = RunControl(end_time=round(t_end, 4))
+    spec = write_case(work_dir, geometry, mesh, pulse(accel, duration, t_end), control, liquid=liquid)
     outcome = run_case(work_dir, wall_limit_s=7200, progress=None)
     if outcome.status != "ok":
         raise RuntimeError(f"free decay on {mesh.name}: {outcome.status}: {outcome.message}")

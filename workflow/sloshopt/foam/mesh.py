@@ -45,6 +45,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..physics.liquid import WATER, Liquid
 from .geometry import BottleGeometry, GeometryError
 
 __all__ = ["MeshPreset", "PRESETS", "preset", "Layout", "castellate", "cells_across", "MIN_CELLS_ACROSS"]
@@ -74,11 +75,16 @@ class MeshPreset:
     def cell_size(self, geometry: BottleGeometry) -> float:
         return geometry.body_radius / self.cells_per_radius
 
-    def time_step_cap(self, geometry: BottleGeometry, rho_mean: float = 500.0, sigma: float = 0.0728) -> float:
-        """max_delta_t, capped at 0.8 x the capillary-wave limit sqrt(rho dx^3 / (2 pi sigma)), divided by
-        ``step_divisor`` (s)."""
+    def time_step_cap(self, geometry: BottleGeometry, liquid: Liquid = WATER) -> float:
+        """max_delta_t, capped at 0.8 x the capillary-wave limit sqrt(rho dx^3 / (2 pi sigma)) of ``liquid``
+        against air (rho the mean of the two densities: 500 kg/m^3 for water, in proportion for another
+        liquid; no cap without surface tension), divided by ``step_divisor`` (s)."""
         dx = self.cell_size(geometry)
-        return float(min(self.max_delta_t, 0.8 * np.sqrt(rho_mean * dx**3 / (2 * np.pi * sigma)))) / self.step_divisor
+        if liquid.surface_tension == 0:
+            return float(self.max_delta_t) / self.step_divisor
+        rho_mean = 500.0 * (liquid.density / WATER.density)
+        capillary = 0.8 * np.sqrt(rho_mean * dx**3 / (2 * np.pi * liquid.surface_tension))
+        return float(min(self.max_delta_t, capillary)) / self.step_divisor
 
     def with_step_divided(self, ratio: float) -> MeshPreset:
         """This mesh with its time-step cap on every bottle divided by ``ratio`` (>= 1), named
