@@ -19,6 +19,16 @@ from sloshopt.foam import DEFAULT_BOTTLE, PRESETS, TEMPLATE_DIR, RunControl, at_
 MODIFIED_SINE = UNIVERSAL_PRESETS["modified-sine"]
 
 
+@pytest.fixture(scope="session", autouse=True)
+def no_result_store():
+    """No test takes a CFD result from the checkout's store (a test that asserts a run must see one), nor
+    any job or command it starts; the store's own tests name their store.  Session-wide, so module and
+    session fixtures that run CFD are covered too."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SLOSHOPT_STORE", "off")
+        yield
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)

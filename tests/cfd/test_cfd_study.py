@@ -54,12 +54,12 @@ def test_loop_spends_the_stated_budget_with_model_picks(study):
 
 def test_early_stopping_stops_only_runs_an_earlier_result_dominates(study):
     """Generation 1's runs were checked against generation 0's results: a stopped run's lower
-    bounds are dominated by one of them, it stopped before t_c, and it took less solver time."""
+    bounds are dominated by one of them and it stopped before t_c (what it saves: the solver's
+    time is the machine's, so the simulated time solved is what is compared)."""
     root, output = study
     known = np.array(
         [[float(v["H1"]), float(v["H2"])] for v in read_csv(root / "gen000/verdicts.csv") if v["status"] == "ok"]
     )
-    full = max(float(v["solver_s"]) for v in read_csv(root / "gen000/verdicts.csv"))
     gen1 = read_csv(root / "gen001/verdicts.csv")
     assert {v["status"] for v in gen1} <= {"ok", "stopped"}
     for v in gen1:
@@ -68,7 +68,7 @@ def test_early_stopping_stops_only_runs_an_earlier_result_dominates(study):
         if v["status"] == "stopped":
             result = json.loads((root / f"gen001/eval/{v['id']}.json").read_text())
             assert dominated and result["stopped_by"] in known.tolist()
-            assert float(v["solved_to_s"]) < 0.7 and float(v["solver_s"]) < full
+            assert float(v["solved_to_s"]) < 0.7
         else:
             assert not dominated and float(v["solved_to_s"]) == pytest.approx(0.7)
     stopped = sum(v["status"] == "stopped" for v in gen1)

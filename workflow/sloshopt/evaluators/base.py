@@ -61,7 +61,9 @@ class PointResult:
     ``t_f_scale`` (x the design t_f), ``rest_level`` (m; None: the bottle's) and ``bottle`` (None: the
     study's) name the point; ``status`` its verdict's value, or ``"not run"`` for a point left out once
     the curve was dominated; ``H1``, ``H2`` its objectives (None when unknown); ``saved_s`` the solver
-    seconds its early stop saved (s; None when nothing was saved).
+    seconds its early stop saved (s; None when nothing was saved); ``H1_ratio``, ``H2_ratio`` its H1, H2
+    divided by the reference curve's at the same point (``aggregate: worst_ratio``; None otherwise or when
+    unknown).
     """
 
     t_f_scale: float
@@ -71,10 +73,12 @@ class PointResult:
     H2: float | None
     bottle: str | None = None
     saved_s: float | None = None
+    H1_ratio: float | None = None
+    H2_ratio: float | None = None
 
     def as_dict(self) -> dict:
-        """Plain data in the order written: the point (``bottle`` only when named), status, H1, H2, ``saved_s``
-        when given."""
+        """Plain data in the order written: the point (``bottle`` only when named), status, H1, H2, the ratios
+        and ``saved_s`` when given."""
         return {
             "t_f_scale": self.t_f_scale,
             "rest_level": self.rest_level,
@@ -82,6 +86,7 @@ class PointResult:
             "status": self.status,
             "H1": self.H1,
             "H2": self.H2,
+            **{k: getattr(self, k) for k in ("H1_ratio", "H2_ratio") if getattr(self, k) is not None},
             **({} if self.saved_s is None else {"saved_s": self.saved_s}),
         }
 
@@ -126,9 +131,12 @@ class RunInfo:
     saved_s : solver seconds an envelope point's early stop saved, s (``steps.evaluate_envelope``)
     points : an envelope's worst case: each point's result (``PointResult``)
     worst_point : an envelope's worst case: the labels of the points deciding H1 and H2, ``{"H1": .., "H2": ..}``
+    aggregates : an envelope's worst case against a reference curve: both aggregates,
+        ``{"worst": {"H1", "H2", "units", "worst_point"}, "worst_ratio": {"H1", "H2", "worst_point"}}``
     id : the individual's id (a verdicts.csv row read back)
     solver_s : the CFD solver's wall seconds (a verdicts.csv row read back)
     solved_to_s : the simulated time the solver reached, s (a verdicts.csv row read back)
+    stored : the key of the store entry the result was taken from instead of a run (``evaluators.store``)
     extra : keys of an older result file this record does not know, kept as read (written last)
     """
 
@@ -158,9 +166,11 @@ class RunInfo:
     saved_s: float | None = None
     points: list[PointResult] | None = None
     worst_point: dict[str, str] | None = None
+    aggregates: dict[str, dict] | None = None
     id: str | None = None
     solver_s: float | None = None
     solved_to_s: float | None = None
+    stored: str | None = None
     extra: dict = field(default_factory=dict)
 
     def _always(self) -> set[str]:

@@ -11,6 +11,8 @@ bound).  An unexpected error (a bug) is a ``failed`` verdict too: its traceback 
 the case's ``log.sloshopt`` (which the message names) and to this module's logger.
 Given known results (``stop_against``), a run is stopped as soon as they dominate its
 running lower bounds (``early_stop``): its verdict is ``stopped``, H1 and H2 are those bounds.
+With a store (``settings.store``, ``evaluators.store``) a run whose key is stored is not run: its
+result is taken from the store, and a stop is found on its stored monitors as the run would have.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import re
 import shutil
 import traceback
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -34,9 +36,11 @@ from ..foam.field_strings import typed_fields
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry, GeometryError
 from ..foam.mesh import MeshPreset, castellate, preset
 from ..foam.run import run_case, trim_case
+from ..physics.liquid import WATER, Liquid, liquid_from_config
 from ..physics.motion import MotionParams
 from .base import MEASURED, Result, RunInfo, Status
 from .early_stop import StopPoint, first_dominated
+from .store import STORED_NOTE, ResultStore, StoredRun, case_key, code_version, solver_version, storable
 
 __all__ = ["CFDSettings", "CFDEvaluator", "TOP_ALPHA", "CASE_LOG"]
 
@@ -71,6 +75,10 @@ class CFDSettings:
     drive: ``acceleration`` (body acceleration through tabulatedAccelerationSource on a fixed
         mesh: the evaluator's input) or ``moving-mesh`` (the mesh turns with the wheel; only to
         cross-check the first, about 1.5 x the cost).
+    liquid: the bottle's liquid (``physics.liquid.Liquid``; a preset name or a dict of its fields in
+        ``from_dict``): water at 20 C by default.
+    store: the directory of the store of results (``evaluators.store``; None: every case is run).
+        A case whose fields are kept (``keep_time_dirs``) is always run.
     """
 
     mesh: str | MeshPreset = "smoke"
@@ -85,6 +93,8 @@ class CFDSettings:
     sample_interval: float = levels.SAMPLE_INTERVAL
     table_dt: float = 1e-3
     drive: str = "acceleration"
+    liquid: Liquid = WATER
+    store: str | Path | None = None
 
     def __post_init__(self):
         try:
@@ -113,6 +123,10 @@ class CFDSettings:
         _range("table_dt", self.table_dt, 1e-4, 5e-3)
         if self.drive not in DRIVES:
             raise ValueError(f"drive must be one of {', '.join(DRIVES)}, got {self.drive!r}")
+        if not isinstance(self.liquid, Liquid):
+            raise ValueError(f"liquid must be a Liquid, got {type(self.liquid).__name__}")
+        if self.store is not None and (not isinstance(self.store, (str, Path)) or not str(self.store)):
+            raise ValueError(f"store must be a non-empty path or None, got {self.store!r}")
 
     @classmethod
     def from_dict(cls, data: dict) -> CFDSettings:
@@ -134,6 +148,8 @@ class CFDSettings:
                 data["motion"] = MotionParams(**typed_fields(MotionParams, data["motion"]))
             except TypeError as exc:
                 raise ValueError(f"motion: {exc}") from None
+        if "liquid" in data:
+            data["liquid"] = liquid_from_config(data["liquid"])
         if isinstance(data.get("mesh"), dict):
             try:
                 data["mesh"] = MeshPreset(**typed_fields(MeshPreset, data["mesh"]))
@@ -149,6 +165,8 @@ class CFDSettings:
         d = asdict(self)
         d["mesh"] = asdict(self.mesh_preset)
         d["work_dir"] = str(self.work_dir)
+        if self.store is not None:
+            d["store"] = str(self.store)
         return d
 
 
@@ -208,13 +226,13 @@ class CFDEvaluator:
         case_dir = self._case_dir(curve, case_dir, index)
         info.case_dir = str(case_dir)
         try:
-            spec = self._write_case(curve, case_dir)
+            spec = self.write_case(curve, case_dir)
         except (OSError, ValueError) as exc:
             return Result(Status.FAILED, math.nan, math.nan, "m", message=f"could not write the case: {exc}", info=info)
         info.cells = spec.cells
         info.dx_m = spec.dx
         try:
-            return self._run(case_dir, spec, stop_against, info)
+            return self._stored_or_run(case_dir, spec, stop_against, info)
         except Exception as exc:  # a study must go on past one broken evaluation; the traceback is kept
             return Result(Status.FAILED, math.nan, math.nan, "m", message=_unexpected(exc, case_dir), info=info)
 
@@ -233,14 +251,69 @@ class CFDEvaluator:
             shutil.rmtree(case_dir)
         return case_dir
 
-    def _write_case(self, curve: Curve, case_dir: Path) -> CaseSpec:
-        """The case of ``curve``'s drive over [0, t_c] (``foam.case.write_case``)."""
+    def write_case(self, curve: Curve, case_dir: str | Path) -> CaseSpec:
+        """Write the case of ``curve``'s drive over [0, t_c] in ``case_dir`` (new or empty; ``foam.case.write_case``),
+        the case a run or ``store_key`` reads."""
         s = self.settings
         t_c = s.motion.t_c
         drive = acceleration.from_curve if s.drive == "acceleration" else acceleration.wheel_angle
         table = drive(curve.samples, s.motion, t_end=t_c, dt=s.table_dt)
         control = RunControl(end_time=t_c, write_interval=s.write_interval, threads=s.threads)
-        return write_case(case_dir, s.geometry, s.mesh_preset, table, control)
+        return write_case(case_dir, s.geometry, s.mesh_preset, table, control, liquid=s.liquid)
+
+    @property
+    def store(self) -> ResultStore | None:
+        """The store of results runs are taken from and kept in (None: none, or the fields are kept)."""
+        s = self.settings
+        return None if s.store is None or s.keep_time_dirs else ResultStore(Path(s.store))
+
+    def store_key(self, case_dir: str | Path) -> str:
+        """The store's key of the run of the case just written in ``case_dir`` (``store.case_key``): its
+        files, the residual window and series spacing, the code and the OpenFOAM release."""
+        s = self.settings
+        outside = {"evaluator": self.name, "t_r": s.t_r, "sample_interval": s.sample_interval, "foam": solver_version()}
+        return case_key(case_dir, outside=outside, code=code_version())
+
+    def _stored_or_run(self, case_dir: Path, spec: CaseSpec, stop_against: np.ndarray | None, info: RunInfo) -> Result:
+        """The stored result of the written case (``_from_store``), or its run's (kept when ``storable``)."""
+        store = self.store
+        if store is None:
+            return self._run(case_dir, spec, stop_against, info)
+        key = self.store_key(case_dir)
+        stored = store.get(key)
+        if stored is not None:
+            return self._from_store(stored, case_dir, stop_against, info)
+        result = self._run(case_dir, spec, stop_against, info)
+        if storable(result) and store.put(key, result, self._monitors(case_dir, spec)):
+            logger.info("kept as stored result %s in %s", key[:8], store.root)
+        return result
+
+    def _from_store(self, stored: StoredRun, case_dir: Path, stop_against: np.ndarray | None, info: RunInfo) -> Result:
+        """The result a run of the case would give, from ``stored`` (a note in the case names the entry);
+        with ``stop_against`` the stop is found on the stored monitors as ``_stop_watch`` would find it.
+        No solver ran: ``wall_time_s`` 0, no ``steps``, ``cpu_s``; ``info.stored`` is the key."""
+        logger.info("stored result %s for %s (no run)", stored.key[:8], case_dir)
+        (case_dir / STORED_NOTE).write_text(f"{stored.key}\n{stored.entry}\n")
+        info.stored = stored.key
+        known = np.empty((0, 2)) if stop_against is None else np.asarray(stop_against, float).reshape(-1, 2)
+        mon = stored.monitors
+        if mon is not None and len(known) and first_dominated(mon.t, mon.h, self.settings.t_r, known) is not None:
+            result = self._stopped_on(mon, known, info)
+            info.last_time_s = info.stopped_at_s
+            return result
+        result = stored.result
+        result.info = replace(
+            result.info, case_dir=str(case_dir), wall_time_s=0.0, steps=None, cpu_s=None, stored=stored.key
+        )
+        return result
+
+    @staticmethod
+    def _monitors(case_dir: Path, spec) -> levels.LevelSeries | None:
+        """h_max at every time step the monitors of ``case_dir`` have so far (None: none written yet)."""
+        try:
+            return levels.monitor_series(case_dir, spec, running=True)
+        except (levels.MonitorMissing, OSError, ValueError):
+            return None
 
     def _run(self, case_dir: Path, spec: CaseSpec, stop_against: np.ndarray | None, info: RunInfo) -> Result:
         """Run the written case (stopped early against ``stop_against`` when given) and read its result;
@@ -254,47 +327,41 @@ class CFDEvaluator:
         info.cpu_s = outcome.cpu
         info.last_time_s = outcome.last_time if math.isfinite(outcome.last_time) else None
         if outcome.status == Status.STOPPED:
-            return self._stopped(case_dir, spec, known, outcome, info)
+            return self._stopped(case_dir, spec, known, info)
         return self._extract(case_dir, spec, outcome, info)
 
     def _stop_watch(self, case_dir: Path, spec, known: np.ndarray):
         """run_case's ``stop``: the reason to stop once the monitors so far are dominated by ``known``."""
-        t_r = self.settings.t_r
 
         def watch(_log: Path) -> str | None:
-            try:
-                mon = levels.monitor_series(case_dir, spec, running=True)
-            except (levels.MonitorMissing, OSError, ValueError):
-                return None  # nothing written yet
-            point = first_dominated(mon.t, mon.h, t_r, known)
+            mon = self._monitors(case_dir, spec)
+            point = None if mon is None else first_dominated(mon.t, mon.h, self.settings.t_r, known)
             return None if point is None else _stop_reason(point)
 
         return watch
 
-    def _stopped(self, case_dir: Path, spec, known: np.ndarray, outcome, info: RunInfo) -> Result:
-        """The ``stopped`` result: the lower bounds at the first dominated step, from the monitors as
-        the stop left them (the same step the running check found: the series is the solver's)."""
-        s = self.settings
+    def _stopped(self, case_dir: Path, spec, known: np.ndarray, info: RunInfo) -> Result:
+        """The ``stopped`` result of the run in ``case_dir`` (``_stopped_on``), from the monitors as the stop
+        left them (the same step the running check found: the series is the solver's)."""
         try:
             mon = levels.monitor_series(case_dir, spec, running=True)
-            point = first_dominated(mon.t, mon.h, s.t_r, known)
         except (levels.MonitorMissing, OSError, ValueError) as exc:
-            point, mon = None, exc
+            return _unshown_stop(str(exc), info)
+        result = self._stopped_on(mon, known, info)
+        if result.status == Status.STOPPED and not self.settings.keep_time_dirs:
+            info.trimmed_bytes = trim_case(case_dir)
+        return result
+
+    def _stopped_on(self, mon: levels.LevelSeries, known: np.ndarray, info: RunInfo) -> Result:
+        """The ``stopped`` result of a run's monitors ``mon``: the lower bounds at the first step ``known``
+        dominates, the series up to there."""
+        s = self.settings
+        point = first_dominated(mon.t, mon.h, s.t_r, known)
         if point is None:
-            return Result(
-                Status.FAILED,
-                math.nan,
-                math.nan,
-                "m",
-                message=f"stopped early, but its monitors do not show "
-                f"it dominated: {mon if isinstance(mon, Exception) else 'no dominated step'}",
-                info=info,
-            )
+            return _unshown_stop("no dominated step", info)
         keep = mon.t <= point.t_s
         t, series = levels.resample(levels.LevelSeries(mon.t[keep], mon.h[keep], {}), point.t_s, s.sample_interval)
         info.stopped_at_s, info.stopped_by, info.h1_lower_bound = point.t_s, list(point.by), True
-        if not s.keep_time_dirs:
-            info.trimmed_bytes = trim_case(case_dir)
         return Result(Status.STOPPED, point.H1, point.H2, "m", t, series, _stop_reason(point), info)
 
     def _extract(self, case_dir: Path, spec, outcome, info: RunInfo) -> Result:
@@ -365,6 +432,12 @@ def _unexpected(exc: Exception, case_dir: Path) -> str:
     else:
         where = str(log)
     return f"{type(exc).__name__}: {exc} (traceback in {where})"
+
+
+def _unshown_stop(why: str, info: RunInfo) -> Result:
+    """The ``failed`` verdict of a run stopped early whose monitors do not show it dominated, and ``why``."""
+    message = f"stopped early, but its monitors do not show it dominated: {why}"
+    return Result(Status.FAILED, math.nan, math.nan, "m", message=message, info=info)
 
 
 def _stop_reason(point: StopPoint) -> str:
