@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 from sloshopt.curves.standard import standard_curve, standard_curves
-from sloshopt.optimize.drive import DriveLimits, drive_peaks, wheel_peaks
+from sloshopt.optimize.drive import WHEEL_LIMITS, DriveLimits, drive_peaks, wheel_peaks
 from sloshopt.optimize.genetics import Operators, breed, shape_violations
 from sloshopt.study.config import ConfigError, StudySettings, validate_config
 from sloshopt.study.records import read_verdicts, save_npz
@@ -47,6 +47,9 @@ def test_violation_is_the_largest_relative_excess():
         ({"max_abs_J": -5}, ["drive.max_abs_J", "> 0"]),
         ({"max_AV": "fast"}, ["drive.max_AV", "number"]),
         ({"max_A": 8}, ["max_A", "known fields: max_AV, max_abs_A, max_abs_J"]),
+        ({"max_wheel_acceleration": 0}, ["drive.max_wheel_acceleration", "> 0"]),
+        ({"max_wheel_jerk": -5}, ["drive.max_wheel_jerk", "> 0"]),
+        ({"max_wheel_power": "fast"}, ["drive.max_wheel_power", "number"]),
     ],
 )
 def test_bad_limits_name_the_field(drive, words):
@@ -118,3 +121,63 @@ def test_the_confirmation_runs_whatever_the_limits():
     s = StudySettings.from_config({"evaluator": "cfd", "drive": {"max_abs_A": 5.0}})
     assert s.evaluation().drive.as_dict() == {"max_abs_A": 5.0}
     assert s.evaluation("study", drive=False).drive.as_dict() == {}
+
+
+# the machine of the wheel-unit tests: not the default one, so that theta_f and t_f both count
+THETA_F, T_F = 0.5, 0.6
+# (dimensionless, the same in the wheel's units: theta_f / t_f² A, theta_f / t_f³ J, theta_f² / t_f³ A·V)
+HAND_LIMITS = [
+    ({"max_abs_A": 6.5}, {"max_wheel_acceleration": 6.5 * 0.5 / 0.36}),
+    ({"max_abs_J": 100.0}, {"max_wheel_jerk": 100.0 * 0.5 / 0.216}),
+    ({"max_AV": 9.0}, {"max_wheel_power": 9.0 * 0.25 / 0.216}),
+    (
+        {"max_abs_A": 6.5, "max_abs_J": 100.0, "max_AV": 9.0},
+        {"max_wheel_acceleration": 6.5 * 0.5 / 0.36, "max_wheel_jerk": 100.0 * 0.5 / 0.216, "max_AV": 9.0},
+    ),
+]
+
+
+def _study_drive(drive: dict, **extra) -> DriveLimits:
+    return StudySettings.from_config({"theta_f": THETA_F, "t_f": T_F, "drive": drive, **extra}).drive
+
+
+@pytest.mark.parametrize("dimensionless, wheel", HAND_LIMITS)
+def test_wheel_limits_mark_the_same_standard_curves_as_the_dimensionless_ones(dimensionless, wheel):
+    curves = standard_curves()
+    assert len(curves) == 16
+    plain, on_wheel = _study_drive(dimensionless), _study_drive(wheel)
+    marks = {c.name: plain.broken(c.samples) for c in curves}
+    assert 0 < sum(map(bool, marks.values())) < 16  # the limits part the curves
+    assert {c.name: on_wheel.broken(c.samples) for c in curves} == marks
+    assert on_wheel.as_dict() == pytest.approx(plain.as_dict(), rel=1e-12, abs=0)
+
+
+@pytest.mark.parametrize("dimensionless, wheel", list(WHEEL_LIMITS.items()))
+def test_a_limit_given_both_ways_is_an_error_naming_both_fields(dimensionless, wheel):
+    with pytest.raises(ConfigError) as err:
+        validate_config({"drive": {dimensionless: 5.0, wheel: 10.0}})
+    assert f"drive.{dimensionless}" in str(err.value) and f"drive.{wheel}" in str(err.value)
+
+
+def test_a_bad_wheel_limit_names_its_field_outside_a_config_too():
+    with pytest.raises(ValueError, match=r"drive\.max_wheel_jerk: got 0, allowed: a number > 0"):
+        DriveLimits.from_config({"max_wheel_jerk": 0}, THETA_F, T_F)
+
+
+def test_a_wheel_limit_holds_at_the_fastest_point_of_an_envelope():
+    """At t_f_scale 0.8 the fastest index time is 0.48 s: the wheel's 20 rad/s² and 500 rad/s³ are there
+    peak |A| 20 x 0.48² / 0.5 = 9.216 and |J| 500 x 0.48³ / 0.5 = 110.592."""
+    s = StudySettings.from_config(
+        {
+            "theta_f": THETA_F,
+            "t_f": T_F,
+            "drive": {"max_wheel_acceleration": 20.0, "max_wheel_jerk": 500.0},
+            "envelope": {"t_f_scale": [0.8, 1.0, 1.2]},
+        }
+    )
+    assert s.drive.max_abs_A == pytest.approx(9.216, rel=1e-12)
+    assert s.drive.max_abs_J == pytest.approx(110.592, rel=1e-12)
+    assert s.drive_config.max_abs_A == pytest.approx(20.0 * 0.36 / 0.5, rel=1e-12)  # at the design t_f 0.6 s
+    assert s.drive.on_wheel(THETA_F, 0.8 * T_F) == pytest.approx(
+        {"max_wheel_acceleration": 20.0, "max_wheel_jerk": 500.0}
+    )

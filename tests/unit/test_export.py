@@ -8,14 +8,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from sloshopt.curves.curve import Curve, CurveError
+from sloshopt.curves.curve import Curve, CurveError, write_curve_csv
 from sloshopt.curves.standard import standard_curve
 from sloshopt.evaluators import SurrogateEvaluator
 from sloshopt.optimize.genetics import crossover, mutate
 from sloshopt.physics.motion import MotionParams
 from sloshopt.study.export import cam_table, cycle_samples, format_csv, motion_table, read_export, write_export
+from sloshopt.study.machine import MACHINE_FILE, export_machine, write_machine
 
 SLOSHOPT = Path(sys.executable).with_name("sloshopt")
+DEFAULTS = Path(__file__).resolve().parents[2] / "config" / "config.yaml"
 MOTION = MotionParams()
 DEG = 180.0 / math.pi
 ROUND_TRIP_TOL = 1e-7
@@ -135,7 +137,7 @@ def test_cli_export_with_a_study_config(tmp_path):
     assert data.shape == (250 * 2 + 1, 4)
     assert data[125, 0] == pytest.approx(0.5) and data[125, 1] == pytest.approx(0.5, abs=1e-10)
     assert data[0, 2] == 0 and abs(data[125, 2]) < 1e-9
-    doc = json.loads(run("export", "cycloidal", "--format", "json", "--rate", "10").stdout)
+    doc = json.loads(run("export", "cycloidal", "--format", "json", "--rate", "10", "--config", str(DEFAULTS)).stdout)
     assert doc["samples"] == 16 and doc["units"] == "deg" and len(doc["cam"]["master_deg"]) == 16
     assert doc["cam"]["master_deg"][-1] == 360.0
 
@@ -143,10 +145,11 @@ def test_cli_export_with_a_study_config(tmp_path):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["export", "modified-sine", "--rate", "333"], "whole number"),
+        (["export", "modified-sine", "--rate", "333", "--config", str(DEFAULTS)], "whole number"),
         (["export", "no-such-curve"], "unknown standard curve"),
         (["export", "modified-sine", "--units", "grad"], "invalid choice"),
         (["export", "modified-sine", "--config", "/no/such.yaml"], "cannot read config"),
+        (["export", "modified-sine"], "no machine to export it for (not a study's curve); give it with --config"),
         (["export", "modified-sine", "--config", "__BAD__"], "config field 't_f'"),
     ],
 )
@@ -159,3 +162,83 @@ def test_cli_export_errors_are_one_line(tmp_path, args, words):
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("sloshopt: error:") and words in lines[0], proc.stderr
+
+
+# -- the machine of a study folder ---------------------------------------------------
+
+MACHINE = {"R_w": 0.6, "theta_f": 0.5, "t_f": 0.5, "t_c": 2.0, "tau": 0.01}
+MACHINE_YAML = "R_w: 0.6\ntheta_f: 0.5\nt_f: 0.5\nt_c: 2.0\ntau: 0.01\nn_points: 513\n"
+
+
+@pytest.fixture
+def study(tmp_path, bred):
+    """A hand-built study folder: its machine.json (not the default machine) and the curve files a study
+    leaves in report/, pareto/ and confirm/curves/."""
+    root = tmp_path / "results" / "mine"
+    curve = Curve(bred.samples[:, ::2], "bred")  # 513 points, the folder's grid
+    for name in ("report/optimum_curve.csv", "pareto/g004-i002.csv", "confirm/curves/c01.csv"):
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        write_curve_csv(curve, root / name)
+    write_machine(root / MACHINE_FILE, study="mine", motion=MACHINE, n_points=513)
+    return root
+
+
+def _table(proc):
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout
+
+
+def test_export_takes_the_machine_of_the_study_folder(tmp_path, study):
+    config = tmp_path / "mine.yaml"
+    config.write_text(MACHINE_YAML)
+    outside = tmp_path / "elsewhere" / "optimum_curve.csv"
+    outside.parent.mkdir()
+    outside.write_bytes((study / "report/optimum_curve.csv").read_bytes())
+    args = ["--rate", "100", "--units", "rad"]
+    from_folder = _table(run("export", str(study / "report/optimum_curve.csv"), *args))
+    assert from_folder == _table(run("export", str(outside), *args, "--config", str(config)))
+    rows = np.array([[float(v) for v in ln.split(",")] for ln in from_folder.splitlines()[6:]])
+    assert rows.shape == (100 * 2.0 + 1, 4)  # t_c = 2 s, not the default 1.5 s
+    assert rows[50, 0] == pytest.approx(0.5) and rows[50, 1] == pytest.approx(0.5, abs=1e-10)  # theta_f at t_f
+    assert np.all(rows[50:, 1] == pytest.approx(0.5, abs=1e-10))
+    # the same config agrees with the folder: the same table
+    assert from_folder == _table(run("export", str(study / "report/optimum_curve.csv"), *args, "--config", str(config)))
+
+
+@pytest.mark.parametrize("name", ["report/optimum_curve.csv", "pareto/g004-i002.csv", "confirm/curves/c01.csv"])
+def test_every_curve_file_of_a_study_finds_its_machine(study, name):
+    machine = export_machine(str(study / name))
+    assert machine.motion == MotionParams(**MACHINE) and machine.n_points == 513
+    assert machine.source == str((study / MACHINE_FILE).resolve())
+
+
+def test_no_folder_machine_and_no_config_is_an_error_never_the_default_machine(tmp_path, bred):
+    lone = tmp_path / "a" / "b" / "c" / "d" / "curve.csv"  # no machine.json up to three folders above
+    lone.parent.mkdir(parents=True)
+    write_curve_csv(bred, lone)
+    write_machine(tmp_path / MACHINE_FILE, study="far", motion=MACHINE, n_points=513)  # four above: not its study
+    proc = run("export", str(lone), "--rate", "100")
+    assert proc.returncode == 2 and proc.stdout == ""
+    line = proc.stderr.strip()
+    assert "no machine to export it for" in line and MACHINE_FILE in line and "--config" in line, line
+    with pytest.raises(CurveError, match="not a study's curve"):
+        export_machine("universal:0.125,0.125,0.5,0.5,0.875,0.875")
+
+
+def test_a_config_whose_machine_differs_from_the_study_names_the_fields(tmp_path, study):
+    config = tmp_path / "other.yaml"
+    config.write_text("R_w: 0.6\ntheta_f: 0.35\nt_f: 0.5\nt_c: 2.0\ntau: 0.02\n")
+    proc = run("export", str(study / "report/optimum_curve.csv"), "--config", str(config))
+    assert proc.returncode == 2 and proc.stdout == ""
+    line = proc.stderr.strip()
+    assert "theta_f = 0.5 rad, tau = 0.01 s" in line and "theta_f = 0.35 rad, tau = 0.02 s" in line, line
+    assert "t_f" not in line and "R_w" not in line and "t_c" not in line
+
+
+def test_a_damaged_machine_file_is_named(study):
+    (study / MACHINE_FILE).write_text('{"format": "sloshopt-machine/1", "theta_f": 0.5}\n')
+    with pytest.raises(CurveError, match=f"{MACHINE_FILE}: bad machine file"):
+        export_machine(str(study / "report/optimum_curve.csv"))
+    (study / MACHINE_FILE).write_text("theta_f: 0.5\n")
+    with pytest.raises(CurveError, match="unreadable machine file"):
+        export_machine(str(study / "report/optimum_curve.csv"))
