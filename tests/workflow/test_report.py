@@ -150,17 +150,30 @@ def test_study_makes_every_report_output(study):
     ]
 
 
-def test_default_optimum_is_the_least_H2_a_quarter_below_the_modified_sine(study):
+def test_default_optimum_is_the_least_H2_within_the_best_standard_curve(study):
     root = study / "results/rep"
     opt = json.loads((root / "report/optimum.json").read_text())
-    ms = {r["id"]: r for r in read_csv(root / "gen000/verdicts.csv")}["g000-i006"]  # standard curve No. 7
+    verdicts = {r["id"]: r for r in read_csv(root / "gen000/verdicts.csv")}
+    ms = verdicts["g000-i006"]  # standard curve No. 7
+    # the best standard curve: least H2 among generation 0's standard curves (the first 12 of Table I) with H1
+    # no higher than the modified sine's
+    standards = [(p["parent1"], verdicts[p["id"]]) for p in read_csv(root / "gen000/population.csv")]
+    inside = [(n, v) for n, v in standards if v["status"] == "ok" and float(v["H1"]) <= float(ms["H1"])]
+    name, best = min(inside, key=lambda nv: (float(nv[1]["H2"]), float(nv[1]["H1"])))
     pareto = read_csv(root / "pareto.csv")
-    assert opt["rule"] == "min_H2_with_H1_margin" and opt["units"] == "rad"
+    assert opt["rule"] == "min_H2_vs_best_standard" and opt["units"] == "rad"
     assert opt["reference_H1"] == pytest.approx(float(ms["H1"]), rel=1e-12)
-    # 4 small generations of the surrogate do not reach 25 % below the modified sine in H1:
-    assert all(float(r["H1"]) > 0.75 * float(ms["H1"]) for r in pareto)
-    assert opt["met"] is False and opt["id"] == min(pareto, key=lambda r: float(r["H1"]))["id"]
-    assert "the least H1" in opt["note"] and opt["note"] in (root / "report/logs/optimum.log").read_text()
+    assert opt["best_standard"]["name"] == name and opt["best_standard"]["id"] == best["id"]
+    assert opt["best_standard"]["H1"] == pytest.approx(float(best["H1"]), rel=1e-12)
+    margin = min(0.75 * float(ms["H1"]), float(best["H1"]))
+    for bound in (margin, float(best["H1"])):  # the margin where a curve has it, else the best standard's H1
+        within = [r for r in pareto if float(r["H1"]) <= bound]
+        if within:
+            break
+    want = min(within, key=lambda r: float(r["H2"])) if within else min(pareto, key=lambda r: float(r["H1"]))
+    assert opt["id"] == want["id"] and opt["met"] is (bound == margin and bool(within))
+    assert (opt["note"] == "") is opt["met"]
+    assert opt["note"] in (root / "report/logs/optimum.log").read_text()
     # the optimum's curve CSV is the Pareto curve itself
     assert np.allclose(
         np.loadtxt(root / "report/optimum_curve.csv", delimiter=",", skiprows=1),

@@ -1,5 +1,6 @@
-# Confirmation (config `confirm`, evaluator cfd only): the final Pareto set and the
-# modified sine again on the finer `confirm.mesh`; the optimum comes from these values.
+# Confirmation (config `confirm`, evaluator cfd only): the final Pareto set, the
+# modified sine and (optimum.rule = min_H2_vs_best_standard) the best standard curve
+# again on the finer `confirm.mesh`; the optimum comes from these values.
 # The CFD job settings (resources, attempts) are those of evaluate_individual.
 
 from sloshopt.study import confirm as confirmation
@@ -33,6 +34,7 @@ if SETTINGS.confirming:
 
     # The confirmation runs: at the mesh's own time step ("eval") and, with confirm.step_ratio > 1,
     # again at that step divided by the ratio ("refined"), for the step's error (study.uncertainty).
+    CONFIRM_SLOTS = confirmation.slot_ids(SETTINGS.confirm.count, SETTINGS.confirms_best_standard)
     CONFIRM_RUNS = {"eval": SETTINGS.evaluation(SETTINGS.confirm.mesh, drive=False)}  # the modified sine runs whatever the limits
     if SETTINGS.refines_step:
         CONFIRM_RUNS["refined"] = SETTINGS.evaluation(SETTINGS.refined_mesh(), drive=False)
@@ -64,14 +66,17 @@ if SETTINGS.confirming:
             name:
                 "confirm_gather" if run_name == "eval" else f"confirm_gather_{run_name}"
             input:
-                [f"{CONFIRM}/{run_name}/{i}.json" for i in confirmation.slot_ids(SETTINGS.confirm.count)],
+                [f"{CONFIRM}/{run_name}/{i}.json" for i in CONFIRM_SLOTS],
             output:
                 verdicts=f"{CONFIRM}/verdicts.csv" if run_name == "eval" else f"{CONFIRM}/{run_name}_verdicts.csv",
             log:
                 f"{CONFIRM}/gather_{run_name}.log",
+            params:
+                # worst_ratio: each confirmed curve against the reference's own run on this mesh (its slot)
+                reference=f"{CONFIRM}/{run_name}/{confirmation.REFERENCE}.json" if SETTINGS.reference_curve else None,
             localrule: True
             run:
-                steps.gather_step(input, output.verdicts, log[0])
+                steps.gather_step(input, output.verdicts, log[0], params.reference)
 
     rule confirm_table:
         input:

@@ -37,7 +37,7 @@ elif _MS_SEED < SETTINGS.population:
 else:
     OPTIMUM_REFERENCE = None
 if OPTIMUM_RULE.needs_reference and OPTIMUM_REFERENCE is None and workflow.is_main_process:
-    print(f"sloshopt: optimum.rule = {optimum_rule.MARGIN_RULE} measures H1 against the modified sine, which this "
+    print(f"sloshopt: optimum.rule = {OPTIMUM_RULE.rule} measures H1 against the modified sine, which this "
           f"study never evaluates (it needs population >= {_MS_SEED + 1}, the modified sine being standard curve "
           f"No. {_MS_SEED + 1}, or a confirmation, confirm.mesh): the optimum will be the knee", file=sys.stderr)
 # The modified sine's CFD run, beside the optimum's in the response figure: the
@@ -60,6 +60,11 @@ rule report_optimum:
         pareto=rules.confirm_table.output.csv if SETTINGS.confirming else rules.pareto.output.pareto,
         history=rules.pareto.output.history,
         reference=[OPTIMUM_REFERENCE[0]] if OPTIMUM_RULE.needs_reference and OPTIMUM_REFERENCE else [],
+        # where min_H2_vs_best_standard finds the best standard curve (generation 0) and its confirmed values
+        standard=[gen_path(0, "population.npz"), gen_path(0, "verdicts.csv")]
+        + ([rules.confirm_table.output.csv] if SETTINGS.confirms_best_standard else [])
+        if OPTIMUM_RULE.needs_best_standard
+        else [],
     output:
         json=f"{REPORT}/optimum.json",
     params:
@@ -69,14 +74,15 @@ rule report_optimum:
         f"{REPORT}/logs/optimum.log",
     localrule: True
     run:
-        optimum_rule.optimum_step(
-            optimum=params.optimum,
-            pareto_csv=input.pareto,
-            history_csv=input.history,
-            out_json=output.json,
+        confirmation.report_optimum_step(
+            params.optimum,
+            input.pareto,
+            input.history,
+            output.json,
             log=log[0],
-            reference_csv=(input.reference or [None])[0],
+            reference=input.reference,
             reference_id=params.reference_id,
+            standard=input.standard,
         )
 
 
@@ -313,7 +319,25 @@ if SETTINGS.reports_speedup:
             )
 
 
+# The machine the study optimises for, beside its results: `sloshopt export` of one of its curves reads it.
+rule machine:
+    output:
+        json=f"{RESULTS}/machine.json",
+    params:
+        study=SETTINGS.study,
+        motion=SETTINGS.motion.as_dict(),
+        n_points=SETTINGS.n_points,
+    log:
+        f"{RESULTS}/logs/machine.log",
+    localrule: True
+    run:
+        from sloshopt.study.machine import write_machine
+
+        write_machine(output.json, study=params.study, motion=params.motion, n_points=params.n_points, log=log[0])
+
+
 REPORT_FILES = [
+    *rules.machine.output,
     *rules.report_pareto.output,
     *rules.report_curves.output,
     *rules.report_series.output,

@@ -208,7 +208,7 @@ def _optimum_row(opt: dict, curve: Curve, ref, confirmed_csv, confirm_mesh: str)
     name, h, source = f"optimum {opt['id']}", (opt["H1"], opt["H2"]), f"Pareto set, rule {opt['rule']}"
     if confirmed_csv is None:
         return _standards_row("opt", name, h, ref=ref, units=opt["units"], why="", curve=curve, source=source)
-    ms = next(r for r in _read_csv(confirmed_csv) if not r["curve_csv"])
+    ms = next(r for r in _read_csv(confirmed_csv) if r["slot"] == "modified-sine")
     zero = opt.get("values") == "extrapolated"  # chosen on the zero-step values: the ratios are of those
     h1, h2 = ("H1_extrapolated", "H2_extrapolated") if zero else ("H1", "H2")
     source = (

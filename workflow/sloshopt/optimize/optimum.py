@@ -18,6 +18,15 @@ Rules (``optimum.rule``), all on the objectives F = (H1, H2) of the Pareto set:
     0's).  So the rule carries over to any bottle and machine.  When no point
     has that margin, the least H1 is taken and the optimum says so; without a
     measured modified sine (a failed run) the knee is taken instead.
+``min_H2_vs_best_standard``
+    Against the best standard curve: the standard curve of least H2 on the
+    loop mesh among those with H1 no higher than the modified sine's there
+    (the modified sine itself when no other is lower in H2).  The least H2 among points
+    whose H1 is at most that curve's, measured the same way as the points;
+    among them, the ones that also keep the ``optimum.H1_margin`` below the
+    modified sine's H1 when any does.  When no point is within the best
+    standard curve's H1, the least H1 is taken and the optimum says so;
+    without a measured best standard curve the margin rule is applied.
 ``min_H2_with_H1_bound``
     The least H2 among points with H1 <= ``optimum.H1_bound`` (in the
     evaluator's units: rad for the surrogate, m for the CFD); needs the bound.
@@ -41,17 +50,22 @@ __all__ = [
     "value_columns",
     "RULES",
     "MARGIN_RULE",
+    "STANDARD_RULE",
+    "BestStandard",
     "OptimumError",
     "OptimumRule",
     "check_optimum_config",
     "choose_optimum",
     "knee_index",
     "reference_H1",
+    "reference_values",
+    "standard_stages",
     "optimum_step",
 ]
 
-RULES = ("knee", "min_H2_with_H1_margin", "min_H2_with_H1_bound", "min_H1", "min_H2")
+RULES = ("knee", "min_H2_with_H1_margin", "min_H2_vs_best_standard", "min_H2_with_H1_bound", "min_H1", "min_H2")
 MARGIN_RULE = "min_H2_with_H1_margin"
+STANDARD_RULE = "min_H2_vs_best_standard"
 DEFAULT_H1_MARGIN = 0.25
 
 
@@ -77,7 +91,18 @@ class OptimumRule(NamedTuple):
     @property
     def needs_reference(self) -> bool:
         """Whether the rule measures H1 against the modified sine's."""
-        return self.rule == MARGIN_RULE
+        return self.rule in (MARGIN_RULE, STANDARD_RULE)
+
+    @property
+    def needs_best_standard(self) -> bool:
+        """Whether the rule measures H1 against the best standard curve's (which a confirmation then runs)."""
+        return self.rule == STANDARD_RULE
+
+    @property
+    def screening_rule(self) -> OptimumRule:
+        """The rule as the loop's screening sees it: the best-standard rule screens as the margin rule (focus
+        picks within the margin), so the loop does not depend on which of the two chooses the optimum."""
+        return OptimumRule(MARGIN_RULE, None, self.H1_margin) if self.needs_best_standard else self
 
     def bound(self, reference_H1: float | None = None) -> float | None:
         """The largest H1 the rule admits: ``H1_bound``, or (1 - margin) x ``reference_H1``; None if none."""
@@ -151,6 +176,26 @@ def knee_index(F: np.ndarray) -> int:
     return _least(F, idx[best], 0)
 
 
+def standard_stages(margin_bound: float | None, standard_H1: float | None) -> list[tuple[str, float]]:
+    """The bounds ``min_H2_vs_best_standard`` tries in turn, as (name, largest H1 admitted): the best
+    standard curve's H1 with the modified sine's margin (``H1_margin``: the lesser of the two bounds), then
+    the best standard curve's H1 alone; none without ``standard_H1``."""
+    if standard_H1 is None:
+        return []
+    both = [] if margin_bound is None else [("H1_margin", min(margin_bound, standard_H1))]
+    return [*both, ("best_standard", standard_H1)]
+
+
+def _least_H2_within(F: np.ndarray, idx: np.ndarray, stages: list[tuple[str, float]]) -> tuple[int, str] | None:
+    """Row of F of the least H2 among ``idx`` with H1 within the first of ``stages`` any row meets, and the
+    stage's name; None if no row meets any."""
+    for name, bound in stages:
+        within = idx[F[idx, 0] <= bound]
+        if within.size:
+            return _least(F, within, 1), name
+    return None
+
+
 def choose_optimum(
     F,
     rule: str = "knee",
@@ -158,6 +203,7 @@ def choose_optimum(
     *,
     H1_margin: float = DEFAULT_H1_MARGIN,
     reference_H1: float | None = None,
+    standard_H1: float | None = None,
 ) -> int:
     """Index into F (n, 2) = (H1, H2) of the point the rule picks.
 
@@ -170,8 +216,10 @@ def choose_optimum(
     H1_bound : float, optional
         Largest admissible H1 for ``min_H2_with_H1_bound``.
     H1_margin, reference_H1 : float
-        For ``min_H2_with_H1_margin``: the fraction by which H1 must be below
+        For ``min_H2_with_H1_margin`` and ``min_H2_vs_best_standard``: the fraction by which H1 must be below
         ``reference_H1``, the modified sine's H1 in the units of F.
+    standard_H1 : float, optional
+        For ``min_H2_vs_best_standard``: the best standard curve's H1 in the units of F.
 
     Returns
     -------
@@ -190,6 +238,8 @@ def choose_optimum(
         return _least(F, idx, 0)
     if r.rule == "min_H2":
         return _least(F, idx, 1)
+    if r.rule == STANDARD_RULE:
+        return _pick_vs_standard(F, idx, r.bound(reference_H1), standard_H1)
     bound = r.bound(reference_H1)
     if bound is None:
         raise OptimumError(f"optimum.rule = {MARGIN_RULE} needs the modified sine's H1, got {reference_H1!r}")
@@ -203,6 +253,19 @@ def choose_optimum(
     return _least(F, within, 1)
 
 
+def _pick_vs_standard(F: np.ndarray, idx: np.ndarray, margin_bound: float | None, standard_H1) -> int:
+    """``min_H2_vs_best_standard`` on the finite, non-dominated rows ``idx`` of F, or OptimumError."""
+    if standard_H1 is None or not np.isfinite(standard_H1):
+        raise OptimumError(f"optimum.rule = {STANDARD_RULE} needs the best standard curve's H1, got {standard_H1!r}")
+    picked = _least_H2_within(F, idx, standard_stages(margin_bound, float(standard_H1)))
+    if picked is None:
+        raise OptimumError(
+            f"optimum.rule = {STANDARD_RULE}: the best standard curve's H1 {standard_H1:.6g} is below every H1 "
+            f"of the Pareto set (least H1 = {F[idx, 0].min():.6g})"
+        )
+    return picked[0]
+
+
 def value_columns(rows: list[dict]) -> tuple[str, str]:
     """The columns the rule reads: a confirmation's zero-step values when every row has them
     (``confirm.step_ratio`` > 1), else H1, H2."""
@@ -210,16 +273,40 @@ def value_columns(rows: list[dict]) -> tuple[str, str]:
     return extrapolated if rows and all(r.get(extrapolated[0]) for r in rows) else ("H1", "H2")
 
 
-def reference_H1(table_csv, ident: str) -> float | None:
-    """H1 of the row ``ident`` (its ``slot`` or ``id``) of a verdicts or confirmed table (its zero-step
-    value when it has one); None if absent or not ok."""
+def _number(text) -> float:
+    """A table cell as a float (NaN when empty)."""
+    return float(text) if text not in (None, "") else float("nan")
+
+
+def reference_values(table_csv, ident: str) -> tuple[float, float] | None:
+    """H1, H2 of the row ``ident`` (its ``slot`` or ``id``) of a verdicts or confirmed table (its zero-step
+    values when it has them); None if absent, not ok or without a finite H1."""
     with open(table_csv, newline="") as fh:
         for row in csv.DictReader(fh):
             if ident in (row.get("slot"), row.get("id")):
-                col = "H1_extrapolated" if row.get("H1_extrapolated") else "H1"
-                value = float(row[col]) if row.get(col) not in (None, "") else float("nan")
-                return value if row.get("status", "ok") in ("ok", "reached_top") and np.isfinite(value) else None
+                suffix = "_extrapolated" if row.get("H1_extrapolated") else ""
+                h1, h2 = _number(row.get(f"H1{suffix}")), _number(row.get(f"H2{suffix}"))
+                return (h1, h2) if row.get("status", "ok") in ("ok", "reached_top") and np.isfinite(h1) else None
     return None
+
+
+def reference_H1(table_csv, ident: str) -> float | None:
+    """H1 of the row ``ident`` of a verdicts or confirmed table (``reference_values``); None if absent or not ok."""
+    values = reference_values(table_csv, ident)
+    return None if values is None else values[0]
+
+
+class BestStandard(NamedTuple):
+    """The best standard curve of ``min_H2_vs_best_standard``: its ``name``, generation 0's ``id`` of it and
+    its H1, H2 there (loop mesh, evaluator's units), and the table and row (slot or id) that hold the
+    values the rule reads (a confirmation's confirmed.csv, else generation 0's verdicts.csv)."""
+
+    name: str
+    id: str
+    loop_H1: float
+    loop_H2: float
+    table_csv: str
+    row: str
 
 
 DESCRIPTIONS = {
@@ -230,12 +317,19 @@ DESCRIPTIONS = {
     "min_H1": "least H1 on the Pareto set",
     "min_H2": "least H2 on the Pareto set",
 }
+STANDARD_DESCRIPTION = (
+    "least H2 among the Pareto points with H1 at most the best standard curve's ({name}: {standard:.6g} {units})"
+)
+STANDARD_MARGIN = (
+    ", and among those, where any has it, H1 at least {margin:.0%} below the modified sine's "
+    "({reference:.6g} {units}): H1 <= {bound:.6g} {units}"
+)
 
 
 def _read_front(pareto_csv, history_csv) -> tuple[list[dict], str]:
     """The rows of pareto.csv (or confirmed.csv) that have a curve, and the evaluator's units (history.csv)."""
     with open(pareto_csv, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if r["curve_csv"]]  # a confirmation's reference row has none
+        rows = [r for r in csv.DictReader(fh) if r["curve_csv"]]  # a confirmation's reference rows have none
     with open(history_csv, newline="") as fh:
         units = list(csv.DictReader(fh))[-1]["units"]
     if not rows:
@@ -243,17 +337,25 @@ def _read_front(pareto_csv, history_csv) -> tuple[list[dict], str]:
     return rows, units
 
 
-def _choose(
-    F: np.ndarray, r: OptimumRule, ref: float | None, units: str, reference_csv
-) -> tuple[int, bool | None, str]:
-    """Row of F (n, 2) the rule picks, whether the margin rule met its margin (None for the other rules) and a
-    note of the fallback it took if not (the knee without a measured ``ref``, else the least H1)."""
+class Choice(NamedTuple):
+    """A rule's pick: the row, whether the rule's margin held (None for rules without one), the note of the
+    fallback it took (empty if none) and the H1 bound it was made under (None for rules without one)."""
+
+    row: int
+    met: bool | None = None
+    note: str = ""
+    bound: float | None = None
+
+
+def _choose(F: np.ndarray, r: OptimumRule, ref: float | None, units: str, reference_csv) -> Choice:
+    """The pick of F (n, 2) under rule ``r``; the margin rule falls back to the knee without a measured
+    ``ref``, else to the least H1."""
     if not r.needs_reference:
-        return choose_optimum(F, r.rule, r.H1_bound), None, ""
+        return Choice(choose_optimum(F, r.rule, r.H1_bound), bound=r.bound())
+    bound = r.bound(ref)
     try:
-        return choose_optimum(F, r.rule, H1_margin=r.H1_margin, reference_H1=ref), True, ""
+        return Choice(choose_optimum(F, MARGIN_RULE, H1_margin=r.H1_margin, reference_H1=ref), True, "", bound)
     except OptimumError:
-        bound = r.bound(ref)
         k = knee_index(F) if bound is None else choose_optimum(F, "min_H1")
         where = f"in {reference_csv}" if reference_csv else "(this study does not evaluate it)"
         note = (
@@ -262,23 +364,73 @@ def _choose(
             else f"no Pareto point has H1 <= {bound:.6g} {units} ({1 - r.H1_margin:.2f} x the modified sine's "
             f"{ref:.6g}): the least H1 ({F[k, 0]:.6g}) is taken"
         )
-        return k, False, note
+        return Choice(k, False, note, bound)
+
+
+def _choose_vs_standard(
+    F: np.ndarray, r: OptimumRule, ref: float | None, units: str, standard: tuple[str, float] | None, reference_csv
+) -> Choice:
+    """The pick of F (n, 2) under ``min_H2_vs_best_standard``; ``standard``: the best standard curve's name and
+    H1 (None if not measured: the margin rule is taken, with the modified sine of ``reference_csv``).  Falls
+    back to the least H1 when no point is within the best standard curve's H1; the note says which bound held."""
+    if standard is None:
+        choice = _choose(F, OptimumRule(MARGIN_RULE, None, r.H1_margin), ref, units, reference_csv)
+        return choice._replace(
+            note="no measured best standard curve: the modified sine's margin alone"
+            + (f"; {choice.note}" if choice.note else "")
+        )
+    name, standard_H1 = standard
+    margin_bound = r.bound(ref)
+    picked = _least_H2_within(F, _candidates(F), standard_stages(margin_bound, standard_H1))
+    if picked is None:
+        k = choose_optimum(F, "min_H1")
+        note = (
+            f"no Pareto point has H1 <= {standard_H1:.6g} {units} (the best standard curve {name}'s): "
+            f"the least H1 ({F[k, 0]:.6g}) is taken"
+        )
+        return Choice(k, False, note, standard_H1)
+    k, stage = picked
+    if stage == "H1_margin":
+        return Choice(k, True, "", min(margin_bound, standard_H1))
+    why = (
+        f"none of them keeps the modified sine's margin (H1 <= {margin_bound:.6g} {units}, "
+        f"{1 - r.H1_margin:.2f} x its {ref:.6g})"
+        if margin_bound is not None
+        else "no measured H1 of the modified sine, so no margin"
+    )
+    return Choice(
+        k, False, f"the least H2 with H1 <= {standard_H1:.6g} {units} ({name}'s) is taken: {why}", standard_H1
+    )
+
+
+def _description(r: OptimumRule, bound: float | None, units: str, ref: float | None, standard=None) -> str:
+    """The rule in plain words, with its values; ``standard``: the best standard curve's name and H1 (None if
+    not measured: the best-standard rule is then the margin rule)."""
+    if r.needs_best_standard and standard is not None:
+        name, standard_H1 = standard
+        against = STANDARD_DESCRIPTION.format(name=name, standard=standard_H1, units=units)
+        margin_bound = r.bound(ref)
+        if margin_bound is None:
+            return f"{against} (no measured H1 of the modified sine, so no margin)"
+        return against + STANDARD_MARGIN.format(margin=r.H1_margin, reference=ref, bound=margin_bound, units=units)
+    rule = MARGIN_RULE if r.needs_best_standard else r.rule
+    return DESCRIPTIONS[rule].format(bound=bound or 0.0, units=units, margin=r.H1_margin, reference=ref or 0.0)
 
 
 def _optimum_record(
-    rows: list[dict], F: np.ndarray, k: int, cols: tuple[str, str], units: str, r: OptimumRule, ref: float | None
+    rows: list[dict], F: np.ndarray, cols: tuple[str, str], units: str, rule: str, choice: Choice, description: str
 ) -> dict:
-    """The optimum's JSON record: row ``k`` of ``rows`` (values ``cols``, F (n, 2)), the rule and its bound."""
-    bound = r.bound(ref)
-    description = DESCRIPTIONS[r.rule].format(bound=bound or 0.0, units=units, margin=r.H1_margin, reference=ref or 0.0)
+    """The optimum's JSON record: row ``choice.row`` of ``rows`` (values ``cols``, F (n, 2)), the rule and
+    its bound."""
+    k = choice.row
     out = {
         "id": rows[k]["id"],
         "H1": float(F[k, 0]),
         "H2": float(F[k, 1]),
         "values": cols[0].replace("H1", "").strip("_") or "as run",
         "units": units,
-        "rule": r.rule,
-        "H1_bound": bound,
+        "rule": rule,
+        "H1_bound": choice.bound,
         "description": description,
         "pareto_size": len(rows),
         "pareto_row": k,
@@ -294,30 +446,58 @@ def _optimum_record(
     return out
 
 
+def _standard_record(best: BestStandard | None, values: tuple[float, float] | None, r: OptimumRule, ref) -> dict:
+    """What ``optimum.json`` says of the best standard curve (``best``, the ``values`` the rule read) and the
+    two bounds of ``min_H2_vs_best_standard``."""
+    entry = None
+    if best is not None:
+        H1, H2 = (float(v) if np.isfinite(v) else None for v in values) if values is not None else (None, None)
+        entry = {"name": best.name, "id": best.id, "row": best.row, "H1": H1, "H2": H2}
+        entry.update(loop_H1=best.loop_H1, loop_H2=best.loop_H2)
+    bounds = {"H1_margin": r.bound(ref), "best_standard": None if values is None else values[0]}
+    return {"best_standard": entry, "bounds": bounds}
+
+
 def optimum_step(
-    optimum: dict, pareto_csv, history_csv, out_json, log=None, reference_csv=None, reference_id: str = "modified-sine"
+    optimum: dict,
+    pareto_csv,
+    history_csv,
+    out_json,
+    log=None,
+    reference_csv=None,
+    reference_id: str = "modified-sine",
+    best_standard: BestStandard | None = None,
 ) -> dict:
     """Read pareto.csv (or a confirmation's confirmed.csv), apply the configured rule, write the optimum as JSON.
 
     ``reference_csv``, ``reference_id``: the table and row (slot or id) holding the modified sine's H1, which
-    ``min_H2_with_H1_margin`` measures against.  That rule never stops the study at its end: without a
-    measured reference it takes the knee, and with no point inside the margin the least H1; ``met`` and
-    ``note`` in the JSON (and the log) say so.
+    ``min_H2_with_H1_margin`` and ``min_H2_vs_best_standard`` measure against; ``best_standard``: the best
+    standard curve and where its values are (``min_H2_vs_best_standard``).  These rules never stop the study
+    at its end: without a measured reference they take a fallback (the knee, the least H1, the margin rule
+    alone); ``met`` and ``note`` in the JSON (and the log) say so.
     """
     rows, units = _read_front(pareto_csv, history_csv)
     cols = value_columns(rows)
     F = np.array([[float(r[cols[0]]), float(r[cols[1]])] for r in rows])
     r = check_optimum_config(optimum)
     ref = reference_H1(reference_csv, reference_id) if r.needs_reference and reference_csv else None
-    k, met, note = _choose(F, r, ref, units, reference_csv)
-    out = _optimum_record(rows, F, k, cols, units, r, ref)
+    values = reference_values(best_standard.table_csv, best_standard.row) if best_standard else None
+    standard = (best_standard.name, values[0]) if r.needs_best_standard and values is not None else None
+    if r.needs_best_standard:
+        choice = _choose_vs_standard(F, r, ref, units, standard, reference_csv)
+    else:
+        choice = _choose(F, r, ref, units, reference_csv)
+    out = _optimum_record(rows, F, cols, units, r.rule, choice, _description(r, choice.bound, units, ref, standard))
     if r.needs_reference:
-        out.update(H1_margin=r.H1_margin, reference_H1=ref, met=met, note=note)
+        out.update(H1_margin=r.H1_margin, reference_H1=ref, met=choice.met, note=choice.note)
+    if r.needs_best_standard:
+        out.update(_standard_record(best_standard, values, r, ref))
+        out["within_best_standard"] = standard is not None and out["H1"] <= standard[1]
     Path(out_json).write_text(json.dumps(out, indent=2) + "\n")
     if log is not None:
         Path(log).write_text(
             f"optimum ({r.rule}): {out['id']}  H1 {out['H1']:.6g} {units}  H2 {out['H2']:.6g} {units}"
-            + (f"\n{note}" if note else "")
+            + (f"\n{choice.note}" if choice.note else "")
             + "\n"
         )
     return out

@@ -1,52 +1,166 @@
 """Confirmation: the final Pareto set re-evaluated on a finer CFD mesh (config ``confirm``).
 
 A study's loop may run on a cheap mesh; ``confirm.count`` curves of the final
-survivors (spread along the front, the loop's own optimum among them, filled up
-by rank when the front is smaller) and the modified sine as the reference are
-evaluated again on ``confirm.mesh``.  With ``optimum.rule = min_H2_with_H1_margin``
-the slots go where that rule can choose: the front's points of least H2 among
-those within the H1 margin on the loop mesh (plus ``H1_SLACK``, since the finer
-mesh moves H1 a little), so the pick is made among several confirmed
-candidates instead of one or two.  The optimum is then chosen from the
-confirmed values.  Slots have fixed ids (``c00`` .. and ``modified-sine``) so
-the workflow's DAG stays static.
+survivors and the modified sine as the reference are evaluated again on
+``confirm.mesh``, and the optimum is then chosen from the confirmed values.
+Which survivors depends on ``optimum.rule``:
+
+- ``min_H2_vs_best_standard``: the curves that can win under it (``winning_picks``):
+  the front's point of least H2, the rule's own pick on the loop values and every
+  survivor that beats the best standard curve in both H1 and H2 on the loop mesh
+  (those within the modified sine's H1 margin first), the rest spread along the
+  front.  The slot ``standard`` confirms the best standard curve beside the
+  modified sine (the best other standard curve when the modified sine is the best:
+  it is not run twice).
+- ``min_H2_with_H1_margin``: the front's points of least H2 among those within the
+  H1 margin on the loop mesh (plus ``H1_SLACK``, since the finer mesh moves H1 a
+  little), so the pick is made among several confirmed candidates.
+- any other rule: spread along the front, the loop's own optimum among them,
+  filled up by rank when the front is smaller.
+
+Slots have fixed ids (``c00`` .., ``modified-sine`` and ``standard``) so the
+workflow's DAG stays static.
 
 Files (under ``results/<study>/confirm/``): ``population.npz``/``.csv`` (the
 slots' curves, ``parent1`` = the study id), ``eval/<slot>.json`` (results),
 ``curves/<slot>.csv``, ``verdicts.csv`` and ``confirmed.csv`` (loop and
-confirmed H1, H2 side by side; the reference row has no ``curve_csv`` and is
-never the optimum).
+confirmed H1, H2 side by side; the standard curves' rows have no ``curve_csv``
+and are never the optimum).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from ..curves.curve import Curve, write_curve_csv
+from ..curves.standard import STANDARD_CURVES
 from ..evaluators.base import MEASURED
 from ..optimize.nsga import constraint_violation, non_dominated
-from ..optimize.optimum import OptimumRule, choose_optimum
+from ..optimize.optimum import BestStandard, OptimumRule, choose_optimum, optimum_step
 from .records import float_repr, read_population, read_seeds, read_verdicts, seed_result, write_csv, write_population
 from .settings import ConfirmSettings
 from .uncertainty import extrapolate
 
-__all__ = ["REFERENCE", "slot_ids", "spread_along_front", "SelectFiles", "select_step", "table_step"]
+__all__ = [
+    "REFERENCE",
+    "STANDARD",
+    "slot_ids",
+    "LoopValues",
+    "loop_standards",
+    "best_standard_name",
+    "standard_slot_curve",
+    "best_standard",
+    "report_optimum_step",
+    "spread_along_front",
+    "winning_picks",
+    "SelectFiles",
+    "select_step",
+    "table_step",
+]
 
 REFERENCE = "modified-sine"
+STANDARD = "standard"
+TABLE_I = list(STANDARD_CURVES)
 
 
-def slot_ids(count: int) -> list[str]:
-    """Ids of the confirmation runs: ``count`` Pareto slots and the reference curve."""
-    return [f"c{k:02d}" for k in range(count)] + [REFERENCE]
+def slot_ids(count: int, standard: bool = False) -> list[str]:
+    """Ids of the confirmation runs: ``count`` Pareto slots, the reference curve and, with ``standard``
+    (``optimum.rule = min_H2_vs_best_standard``), the slot of the best standard curve other than it."""
+    return [f"c{k:02d}" for k in range(count)] + [REFERENCE] + ([STANDARD] if standard else [])
 
 
 H1_SLACK = 0.05
 """Fraction beyond the loop's H1 bound still confirmed under the margin rule: from the smoke to the
 study mesh H1 moved by -9 % to +2 % on the fronts of the default study's last two runs and by -4.4 %
 for the modified sine (two curves 1 % beyond the bound on smoke came 4 % inside it on study)."""
+
+
+class LoopValues(NamedTuple):
+    """A curve's study id and H1, H2 on the loop mesh (evaluator's units)."""
+
+    id: str
+    H1: float
+    H2: float
+
+
+def loop_standards(gen0_population_npz, gen0_verdicts_csv) -> dict[str, LoopValues]:
+    """Generation 0's standard curves with an ``ok`` run and finite H1, H2: name -> their values, in Table I
+    order."""
+    pop = read_population(gen0_population_npz)
+    results = {r.info.id: r for r in read_verdicts(gen0_verdicts_csv)}
+    values = {}
+    for ident, name in zip(pop["ids"], pop["parents"][:, 0]):
+        r = results.get(str(ident))
+        if str(name) in STANDARD_CURVES and r is not None and r.ok and np.isfinite([r.H1, r.H2]).all():
+            values[str(name)] = LoopValues(str(ident), float(r.H1), float(r.H2))
+    return dict(sorted(values.items(), key=lambda item: TABLE_I.index(item[0])))
+
+
+def _by_H2_within(values: dict[str, LoopValues], H1_bound: float) -> list[str]:
+    """Names of ``values`` with H1 <= ``H1_bound``, by H2, then H1, then Table I order."""
+    inside = [n for n, v in values.items() if v.H1 <= H1_bound]
+    return sorted(inside, key=lambda n: (values[n].H2, values[n].H1, TABLE_I.index(n)))
+
+
+def best_standard_name(values: dict[str, LoopValues]) -> str | None:
+    """The best standard curve on the loop mesh: the one of least H2 among ``values`` (``loop_standards``)
+    with H1 no higher than the modified sine's (ties: H1, then Table I order), the modified sine itself
+    when no other is lower in H2; None without a measured modified sine."""
+    return _by_H2_within(values, values[REFERENCE].H1)[0] if REFERENCE in values else None
+
+
+def standard_slot_curve(values: dict[str, LoopValues]) -> str:
+    """The curve of the slot ``standard``: the best standard curve other than the modified sine (as
+    ``best_standard_name`` without it), so the best standard curve itself unless that is the modified sine,
+    which has its own slot.  With no other curve that low in H1, the other of least H2; with no other
+    measured, Table I's first but the modified sine."""
+    others = {n: v for n, v in values.items() if n != REFERENCE}
+    ms_H1 = values[REFERENCE].H1 if REFERENCE in values else np.inf
+    order = _by_H2_within(others, ms_H1) or _by_H2_within(others, np.inf)
+    return order[0] if order else next(n for n in TABLE_I if n != REFERENCE)
+
+
+def best_standard(gen0_population_npz, gen0_verdicts_csv, confirmed_csv=None) -> BestStandard | None:
+    """The best standard curve (``best_standard_name``) and where the optimum rule reads its values: its slot
+    in a confirmation's ``confirmed_csv``, else its row of generation 0's verdicts; None if there is none."""
+    values = loop_standards(gen0_population_npz, gen0_verdicts_csv)
+    name = best_standard_name(values)
+    if name is None:
+        return None
+    v = values[name]
+    table, row = (gen0_verdicts_csv, v.id) if confirmed_csv is None else (confirmed_csv, _slot_of(name))
+    return BestStandard(name, v.id, v.H1, v.H2, str(table), row)
+
+
+def report_optimum_step(
+    optimum: dict,
+    front_csv,
+    history_csv,
+    out_json,
+    *,
+    log=None,
+    reference: Sequence[str] = (),
+    reference_id: str = REFERENCE,
+    standard: Sequence[str] = (),
+) -> dict:
+    """The report's optimum: ``optimize.optimum.optimum_step`` on the front ``front_csv`` (pareto.csv or a
+    confirmation's confirmed.csv), with the modified sine's H1 from the table ``reference`` (none or one
+    path), row ``reference_id``, and the best standard curve (``best_standard``) from ``standard``: none,
+    or generation 0's population.npz and verdicts.csv and, in a confirmed study, the confirmed.csv that
+    holds its confirmed values."""
+    best = best_standard(*standard) if standard else None
+    ref_csv = next(iter(reference), None)
+    return optimum_step(optimum, front_csv, history_csv, out_json, log, ref_csv, reference_id, best)
+
+
+def _slot_of(name: str) -> str:
+    """The confirmation slot of the best standard curve ``name``."""
+    return REFERENCE if name == REFERENCE else STANDARD
 
 
 def spread_along_front(
@@ -77,11 +191,44 @@ def spread_along_front(
     return np.concatenate([front, np.array(rest[: count - len(front)], dtype=int)]).astype(int)
 
 
+def winning_picks(
+    F: np.ndarray,
+    G: np.ndarray,
+    rank: np.ndarray,
+    count: int,
+    *,
+    standard: tuple[float, float] | None,
+    margin_bound: float | None = None,
+    must: int | None = None,
+) -> np.ndarray:
+    """Rows of survivors F (m, 2) to confirm under ``min_H2_vs_best_standard``, shape (min(count, m),), by H1.
+
+    The curves that can win under that rule, in this order until ``count`` are taken: the feasible front's
+    point of least H2; ``must`` (the rule's own pick on the loop values); every feasible survivor that beats
+    the best standard curve's loop ``standard`` (H1, H2) in both, those with H1 <= (1 + H1_SLACK)
+    ``margin_bound`` (the modified sine's margin) first, then those on the front, each group by H2.  Any
+    slot left is filled as ``spread_along_front`` does.
+    """
+    feasible = constraint_violation(G) <= 0
+    front = non_dominated(F, feasible)
+    order = [int(front[np.lexsort((front, F[front, 0], F[front, 1]))[0]])] if len(front) else []
+    order += [] if must is None else [int(must)]
+    if standard is not None:
+        beats = np.flatnonzero(feasible & (F[:, 0] < standard[0]) & (F[:, 1] < standard[1]))
+        outside = F[beats, 0] > (1.0 + H1_SLACK) * (np.inf if margin_bound is None else margin_bound)
+        order += [int(k) for k in beats[np.lexsort((beats, F[beats, 0], F[beats, 1], ~np.isin(beats, front), outside))]]
+    order += [int(k) for k in spread_along_front(F, G, rank, count, must)]
+    order += [int(k) for k in spread_along_front(F, G, rank, len(F))]
+    picks = list(dict.fromkeys(order))[:count]
+    return np.array(sorted(picks, key=lambda k: (F[k, 0], k)), dtype=int)
+
+
 @dataclass(frozen=True)
 class SelectFiles:
     """The confirmation's selection reads the last ``survivors`` (npz), the ``seeds`` (npz) and generation
-    0's population (npz) and verdicts (CSV), where the modified sine ran on the loop mesh; it writes the
-    slots' curves (``npz``, ``csv``) and one curve CSV each in the folder ``curves``."""
+    0's population (npz) and verdicts (CSV), where the modified sine and the other standard curves ran on
+    the loop mesh; it writes the slots' curves (``npz``, ``csv``) and one curve CSV each in the folder
+    ``curves``."""
 
     survivors: str | Path
     seeds: str | Path
@@ -92,9 +239,38 @@ class SelectFiles:
     curves: str | Path
 
 
+def _loop_pick(F: np.ndarray, front: np.ndarray, rule: OptimumRule, ms_H1, standard_H1) -> int | None:
+    """Row of F the optimum ``rule`` picks on the loop's front (None if it cannot pick)."""
+    if not len(front):
+        return None
+    try:
+        k = choose_optimum(
+            F[front], rule.rule, rule.H1_bound, H1_margin=rule.H1_margin, reference_H1=ms_H1, standard_H1=standard_H1
+        )
+    except ValueError:
+        return None
+    return int(front[k])
+
+
+def _pareto_rows(F, G, rank, count: int, rule: OptimumRule, ms_H1, standards: dict) -> np.ndarray:
+    """Rows of the survivors F (m, 2) (constraints G, ranks) for the ``count`` Pareto slots under ``rule``:
+    ``winning_picks`` against the best standard curve of ``standards`` (``loop_standards``) for
+    ``min_H2_vs_best_standard``, else ``spread_along_front`` (near the margin for the margin rule)."""
+    front = non_dominated(F, constraint_violation(G) <= 0)
+    best = best_standard_name(standards) if rule.needs_best_standard else None
+    standard = (standards[best].H1, standards[best].H2) if best is not None else None
+    must = _loop_pick(F, front, rule, ms_H1, None if standard is None else standard[0])
+    if rule.needs_best_standard:
+        return winning_picks(F, G, rank, count, standard=standard, margin_bound=rule.bound(ms_H1), must=must)
+    return spread_along_front(F, G, rank, count, must, rule.bound(ms_H1) if rule.needs_reference else None)
+
+
 def select_step(confirm: ConfirmSettings, optimum: OptimumRule, files: SelectFiles, log=None):
-    """Write the confirmation slots: ``confirm.count`` curves spread along the front (the ``optimum``
-    rule's pick among them) and the modified sine, with the study ids and their loop values."""
+    """Write the confirmation slots: ``confirm.count`` curves of the front where the ``optimum`` rule can
+    choose (``_pareto_rows``), the modified sine and, for ``min_H2_vs_best_standard`` when generation 0
+    holds the modified sine (a population beyond its Table I place, as ``StudySettings.confirms_best_standard``
+    says), the standard curve of the slot ``standard`` (``standard_slot_curve``), with the study ids and
+    their loop values."""
     surv = read_population(files.survivors)
     F, G, rank = surv["F"], surv["G"].copy(), surv["rank"]
     stopped = surv.get("stopped", np.zeros(len(F), bool))
@@ -102,36 +278,43 @@ def select_step(confirm: ConfirmSettings, optimum: OptimumRule, files: SelectFil
     # when the front is filled up by rank.
     G[stopped, 2] = np.maximum(G[stopped, 2], 1.0)
     rank = rank + stopped * (int(rank.max(initial=0)) + 1)
-    feasible = constraint_violation(G) <= 0
-    front = non_dominated(F, feasible)
     ms_id, ms_loop = seed_result(files.gen0_population, files.gen0_verdicts, REFERENCE)
-    rule = optimum
     ms_H1 = ms_loop.H1 if ms_loop is not None and ms_loop.ok else None
-    try:
-        must = (
-            int(front[choose_optimum(F[front], rule.rule, rule.H1_bound, H1_margin=rule.H1_margin, reference_H1=ms_H1)])
-            if len(front)
-            else None
-        )
-    except ValueError:
-        must = None
-    rows = spread_along_front(F, G, rank, confirm.count, must, rule.bound(ms_H1) if rule.needs_reference else None)
+    standards = loop_standards(files.gen0_population, files.gen0_verdicts)
+    rows = _pareto_rows(F, G, rank, confirm.count, optimum, ms_H1, standards)
+    standard = optimum.needs_best_standard and ms_id is not None
+    references = [REFERENCE] + ([standard_slot_curve(standards)] if standard else [])
     names, seeds = read_seeds(files.seeds)
-    ids = slot_ids(confirm.count)[: len(rows)] + [REFERENCE]
-    samples = np.concatenate([surv["samples"][rows], seeds[list(names).index(REFERENCE)][None]])
+    ids = slot_ids(confirm.count)[: len(rows)] + [REFERENCE, STANDARD][: len(references)]
+    samples = np.concatenate([surv["samples"][rows], seeds[[list(names).index(n) for n in references]]])
     sources = [str(surv["ids"][k]) for k in rows] + [ms_id or REFERENCE]
-    loop_F = np.vstack(
-        [F[rows], [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]]
-    )
+    sources += [standards[n].id if n in standards else n for n in references[1:]]
+    ms_F = [[ms_loop.H1, ms_loop.H2]] if ms_loop is not None and ms_loop.ok else [[np.nan, np.nan]]
+    other_F = [[standards[n].H1, standards[n].H2] if n in standards else [np.nan, np.nan] for n in references[1:]]
+    loop_F = np.vstack([F[rows], ms_F, *([other_F] if other_F else [])])
     write_population(files.npz, files.csv, ids, samples, [(s, "") for s in sources], [0] * len(ids), loop_F=loop_F)
     Path(files.curves).mkdir(parents=True, exist_ok=True)
     for ident, x in zip(ids, samples):
         write_curve_csv(Curve(x, ident), Path(files.curves) / f"{ident}.csv")
     if log is not None:
+        front = non_dominated(F, constraint_violation(G) <= 0)
         Path(log).write_text(
-            f"confirming {len(rows)} of {len(front)} Pareto curves and {REFERENCE} "
-            f"on mesh {confirm.mesh}: {', '.join(sources)}\n"
+            f"confirming {len(rows)} of {len(front)} Pareto curves and {' and '.join(references)} "
+            f"on mesh {confirm.mesh}: {', '.join(sources)}\n" + _standard_line(optimum, standards)
         )
+
+
+def _standard_line(optimum: OptimumRule, standards: dict) -> str:
+    """What the selection's log says of the best standard curve (``min_H2_vs_best_standard`` only)."""
+    if not optimum.needs_best_standard:
+        return ""
+    best = best_standard_name(standards)
+    if best is None:
+        return f"no best standard curve: generation 0 has no measured {REFERENCE}\n"
+    v = standards[best]
+    return (
+        f"best standard curve on the loop mesh: {best} {v.id} (H1 {v.H1:.6g}, H2 {v.H2:.6g}), slot {_slot_of(best)}\n"
+    )
 
 
 TABLE_HEADER = [
@@ -176,7 +359,7 @@ def table_step(
     rows = []
     for slot, source, (l1, l2) in zip(pop["ids"], pop["parents"][:, 0], pop["loop_F"]):
         r = results[str(slot)]
-        curve_csv = "" if slot == REFERENCE else f"confirm/curves/{slot}.csv"
+        curve_csv = "" if slot in (REFERENCE, STANDARD) else f"confirm/curves/{slot}.csv"
         rows.append(
             [
                 str(slot),
