@@ -43,6 +43,7 @@ if SETTINGS.evaluator == "cfd":  # fail at once, not as 1800 failed verdicts
 include: "workflow/rules/common.smk"
 include: "workflow/rules/breed.smk"
 include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/reference.smk"
 include: "workflow/rules/survive.smk"
 include: "workflow/rules/confirm.smk"
 include: "workflow/rules/report.smk"
@@ -53,5 +54,6 @@ rule all:
     input:
         rules.pareto.output,
         REPORT_FILES,
+        REFERENCE_INPUT,
         # every generation's record, so a deleted one is rebuilt (Snakemake skips missing intermediates otherwise)
         [gen_path(g, name) for g in range(SETTINGS.generations) for name in ("verdicts.csv", "survivors.npz", "summary.json")],

@@ -163,11 +163,18 @@ def test_the_robust_config_states_its_budget():
     config = yaml.safe_load((root / "config" / "config.yaml").read_text())
     update_config(config, yaml.safe_load((root / "config" / "robust.yaml").read_text()))
     s = StudySettings.from_config(config)
-    assert len(s.envelope) == 3 and s.loop_budget == 104
+    assert len(s.envelope) == 9 and s.loop_budget == 24 + 6 * 6
     line = s.summary_line()
-    assert "104 evaluations in the loop" in line and "312 CFD runs in the loop at most" in line
-    assert "+ 9 confirmation runs on mesh study" in line
-    assert "the report's speed-up: a search to 0.01 x t_f, about 14 runs on mesh smoke" in line
+    assert "60 evaluations in the loop" in line and f"{9 * 60} CFD runs in the loop at most" in line
+    assert "ratios to modified-sine" in line and "9 runs on the loop mesh" in line
+    assert "confirmation" not in line and "speed-up" not in line
+    # generation 0's standard curves over the limits at t_f x 0.9 get no run: what the comment counts
+    from sloshopt.curves.standard import standard_curves
+
+    within = int(np.sum(s.drive.violations(np.stack([c.samples for c in standard_curves()])) <= 0))
+    text = (root / "config" / "robust.yaml").read_text()
+    assert f"{within} of the 16 standard curves" in text
+    assert f"at most {9 * (within + 8 + 6 * 6)} loop runs" in text
 
 
 def test_no_lists_no_envelope():

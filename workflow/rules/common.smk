@@ -19,6 +19,10 @@ def gen_path(gen, name):
 # among them) between runs by their repr, so a changed setting reruns the steps that read it.
 BREEDING = SETTINGS.breeding()  # what seeding, breeding, screening and survival read
 EVALUATION = SETTINGS.evaluation()  # what the evaluation steps read: typed, built once, complete
+# envelope.aggregate = worst_ratio: the reference's values at every point (rules/reference.smk), an input of
+# every evaluation of the loop, which divides by them; empty otherwise.
+REFERENCE_CSV = f"{RESULTS}/reference.csv"
+REFERENCE_INPUT = [REFERENCE_CSV] if SETTINGS.reference_curve else []
 
 
 # The files of a rule whose step reads them as a record, mapped by name.
@@ -41,10 +45,12 @@ def screen_files(input, output):
     """The screen rule's files, by name, as the step reads them."""
     return steps.ScreenFiles(
         pool=input.pool,
+        seeds=input.seeds,
         survivors=input.survivors,
         populations=list(input.populations),
         verdicts=list(input.verdicts),
         population=output.population,
         population_csv=output.population_csv,
         predictions=output.predictions,
+        reference=(input.reference or [None])[0],
     )

@@ -6,6 +6,7 @@ if SETTINGS.evaluator == "surrogate":
     rule evaluate_generation:
         input:
             population=f"{RESULTS}/gen{{gen}}/population.npz",
+            reference=REFERENCE_INPUT,
         output:
             verdicts=f"{RESULTS}/gen{{gen}}/verdicts.csv",
         log:
@@ -13,7 +14,9 @@ if SETTINGS.evaluator == "surrogate":
         params:
             evaluation=EVALUATION,
         run:
-            steps.evaluate_step(params.evaluation, input.population, output.verdicts, log[0])
+            steps.evaluate_step(
+                params.evaluation, input.population, output.verdicts, log[0], (input.reference or [None])[0]
+            )
 
 else:
     RES = SETTINGS.resources
@@ -36,6 +39,7 @@ else:
             # early stopping: the results of the earlier generations (never this one's, so the
             # stops do not depend on the order the jobs run in)
             known=lambda w: [gen_path(g, "verdicts.csv") for g in range(int(w.gen))] if SETTINGS.stops_early else [],
+            reference=REFERENCE_INPUT,
         output:
             result=f"{RESULTS}/gen{{gen}}/eval/{{ident}}.json",
         log:

@@ -114,7 +114,8 @@ with open(sm.log[0], "w") as log:
                 sm.wildcards.ident,
                 sm.output.result,
                 list(getattr(sm.input, "known", [])),
-            )  # the confirmation's runs have none
+                (list(getattr(sm.input, "reference", [])) or [None])[0],
+            )  # the confirmation's and the reference's runs have neither
     except Interrupted as exc:
         code = stopped(exc.signum)
         sys.stdout.flush()
