@@ -536,13 +536,19 @@ def cmd_levers(args, o: Options) -> None:
 def summarize(out: Path, budgets=(150, 300, 450)) -> None:
     with (out / "runs.csv").open() as fh:
         rows = list(csv.DictReader(fh))
+    write_rows(out / "summary.csv", *summary_table(rows, budgets), False)
+
+
+def summary_table(rows: list[dict], budgets, key: str = "lever") -> tuple[list[str], list[dict]]:
+    """Columns and rows of the mean and std (over seeds) of ``runs.csv``-style ``rows`` at each run count of
+    ``budgets``, one row per truth, lever (named ``key``) and budget."""
     groups = {}
     for r in rows:
         if int(r["runs"]) in budgets:
             groups.setdefault((r["truth_frequency"], r["lever"], int(r["runs"])), []).append(r)
     cols = [
         "truth_frequency",
-        "lever",
+        key,
         "runs",
         "seeds",
         "curves",
@@ -567,7 +573,7 @@ def summarize(out: Path, budgets=(150, 300, 450)) -> None:
         table.append(
             {
                 "truth_frequency": freq,
-                "lever": lever,
+                key: lever,
                 "runs": runs,
                 "seeds": len(g),
                 "curves": f"{col('curves').mean():.1f}",
@@ -583,7 +589,7 @@ def summarize(out: Path, budgets=(150, 300, 450)) -> None:
                 "wall_s_mean": f"{col('wall_s').mean():.1f}",
             }
         )
-    write_rows(out / "summary.csv", cols, table, False)
+    return cols, table
 
 
 REACH_COLUMNS = [

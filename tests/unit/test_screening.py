@@ -268,7 +268,7 @@ def test_all_failed_runs_fall_back_to_the_stated_rule(tmp_path):
     log = tmp_path / "screen.log"
     screen = steps.ScreenSettings(s.screening, s.feature_settings(), b, s.optimum)
     files = steps.ScreenFiles(
-        pool1, surv0, [pop0], [ver0], tmp_path / "pop1.npz", tmp_path / "pop1.csv", tmp_path / "pred1.csv"
+        pool1, seeds, surv0, [pop0], [ver0], tmp_path / "pop1.npz", tmp_path / "pop1.csv", tmp_path / "pred1.csv"
     )
     steps.screen_step(1, screen, files, log)
     assert "fallback rule" in log.read_text() and "0 usable results" in log.read_text()

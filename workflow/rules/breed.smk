@@ -98,9 +98,11 @@ else:
     rule screen:
         input:
             pool=f"{RESULTS}/gen{{gen}}/pool.npz",
+            seeds=rules.seeds.output.npz,
             survivors=lambda w: gen_path(int(w.gen) - 1, "survivors.npz"),
             populations=lambda w: [gen_path(g, "population.npz") for g in range(int(w.gen))],
             verdicts=lambda w: [gen_path(g, "verdicts.csv") for g in range(int(w.gen))],
+            reference=REFERENCE_INPUT,
         output:
             population=f"{RESULTS}/gen{{gen}}/population.npz",
             population_csv=f"{RESULTS}/gen{{gen}}/population.csv",
@@ -112,7 +114,7 @@ else:
                 screening=SETTINGS.screening,
                 features=SETTINGS.feature_settings(),
                 breeding=BREEDING,
-                optimum=SETTINGS.optimum,
+                optimum=SETTINGS.optimum.screening_rule,
                 point_features=tuple(SETTINGS.point_feature_settings()),
             ),
         log:

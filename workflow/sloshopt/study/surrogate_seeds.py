@@ -27,6 +27,7 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.optimize import minimize
 
 from ..curves.curve import Curve, write_curve_csv
+from ..curves.standard import standard_curve
 from ..evaluators.surrogate import SurrogateEvaluator
 from ..optimize.drive import DriveLimits
 from ..optimize.operators import CurveCrossover, CurveMutation, CurveProblem, SeedSampling, to_samples
@@ -65,6 +66,7 @@ class SurrogateSeeding(NamedTuple):
     t_r: float
     drive: DriveLimits = DriveLimits()  # the CFD study's: its front is sought within them
     points: tuple = ()  # under an envelope: (OperatingPoint, its tuned PendulumParams) pairs; empty: the design point
+    reference: str | None = None  # under ``aggregate: worst_ratio``: the standard curve the objectives are ratios to
 
     def as_dict(self) -> dict:
         """Plain data (a rule's ``params``); ``from_dict`` gives the settings back."""
@@ -76,6 +78,7 @@ class SurrogateSeeding(NamedTuple):
             "pendulum": self.pendulum.as_dict(),
             "drive": self.drive.as_dict(),
             "points": [[p.as_dict(), pendulum.as_dict()] for p, pendulum in self.points],
+            "reference": self.reference,
         }
 
     @classmethod
@@ -86,27 +89,34 @@ class SurrogateSeeding(NamedTuple):
             pendulum=PendulumParams(**data["pendulum"]),
             drive=DriveLimits.from_dict(data["drive"]),
             points=tuple((OperatingPoint(**p), PendulumParams(**q)) for p, q in data["points"]),
+            reference=data.get("reference"),
         )
 
-    def evaluator(self):
-        """The surrogate study's evaluator: at the design point, or the worst case over ``points``."""
+    def evaluator(self, n_points: int):
+        """The surrogate study's evaluator of curves of ``n_points`` samples: at the design point, or the worst
+        case over ``points`` (the worst ratio to the ``reference`` curve run on the same pendulums, when given)."""
         if not self.points:
             return SurrogateEvaluator(self.motion, self.pendulum, self.t_r)
         evaluators = []
         for point, pendulum in self.points:
             motion, t_r = shifted_motion(self.motion, self.t_r, point.t_f_scale * self.motion.t_f)
             evaluators.append(SurrogateEvaluator(motion, pendulum, t_r))
-        return WorstCaseEvaluator([p for p, _ in self.points], evaluators)
+        points = [p for p, _ in self.points]
+        reference = None
+        if self.reference is not None:
+            curve = standard_curve(self.reference, n_points)
+            reference = {p.label: (r.H1, r.H2) for p, r in zip(points, (e.evaluate([curve])[0] for e in evaluators))}
+        return WorstCaseEvaluator(points, evaluators, reference)
 
 
 def surrogate_front(s: SurrogateSeeding, seeds: np.ndarray):
     """Run the surrogate study from ``seeds`` (K, 4, n).
 
     Returns (samples (m, 4, n), F (m, 2) in rad, G (m, 4), rank (m,)) of its final population (F the worst
-    case over ``s.points`` under an envelope); the drive limits ``s.drive`` are constraints of the surrogate
-    study too, so its feasible front keeps them.
+    case over ``s.points`` under an envelope, in ratios to ``s.reference`` when given); the drive limits
+    ``s.drive`` are constraints of the surrogate study too, so its feasible front keeps them.
     """
-    problem = CurveProblem(s.evaluator(), seeds.shape[-1], s.drive)
+    problem = CurveProblem(s.evaluator(seeds.shape[-1]), seeds.shape[-1], s.drive)
     algorithm = NSGA2(
         pop_size=s.population,
         sampling=SeedSampling(seeds, s.sigma_c, s.sigma_m),
@@ -122,9 +132,11 @@ def surrogate_front(s: SurrogateSeeding, seeds: np.ndarray):
 def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv, out_curves, log=None) -> None:
     """surrogate_seeds.npz (names, samples, F): ``count`` curves spread along the front of a surrogate
     study seeded like the CFD study (standard curves and ``extra_seeds`` on ``n_points`` samples);
-    out_csv lists them with their pendulum H1, H2 (rad); one curve CSV each in ``out_curves``."""
+    out_csv lists them with their pendulum H1, H2 (rad; ratios to ``s.reference`` when given); one curve CSV each
+    in ``out_curves``."""
     _, seeds = load_seeds(extra_seeds, n_points)
     samples, F, G, rank = surrogate_front(s, seeds)
+    unit = "ratio" if s.reference else "rad"
     rows = spread_along_front(F, G, rank, s.count)
     names = [f"surrogate-{k + 1}" for k in range(len(rows))]
     for out in (out_npz, out_csv):
@@ -132,14 +144,14 @@ def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv
     save_npz(out_npz, names=np.array(names), samples=samples[rows], F=F[rows])
     write_csv(
         out_csv,
-        ["name", "pendulum_H1_rad", "pendulum_H2_rad"],
+        ["name", f"pendulum_H1_{unit}", f"pendulum_H2_{unit}"],
         ([n, repr(float(f[0])), repr(float(f[1]))] for n, f in zip(names, F[rows])),
     )
     Path(out_curves).mkdir(parents=True, exist_ok=True)
     for name, x in zip(names, samples[rows]):
         write_curve_csv(Curve(x, name), Path(out_curves) / f"{name}.csv")
     where = (
-        f", worst case over {len(s.points)} points (pendulum l = "
+        f", worst {'ratio to the ' + s.reference if s.reference else 'case'} over {len(s.points)} points (pendulum l = "
         + ", ".join(f"{1e3 * pend.l:.2f}" for _, pend in s.points)
         + " mm)"
         if s.points
@@ -151,5 +163,5 @@ def seeds_step(s: SurrogateSeeding, extra_seeds, n_points: int, out_npz, out_csv
         f"surrogate study: {s.generations} x {s.population}, pendulum l = {1e3 * s.pendulum.l:.2f} mm "
         f"(the bottle's first mode along the motion, {hz:.2f} Hz), "
         f"c/m = {s.pendulum.c_m:g} 1/s{where}; {len(rows)} seeds from its front: "
-        + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} rad)" for n, f in zip(names, F[rows])),
+        + ", ".join(f"{n} (H1 {f[0]:.4f}, H2 {f[1]:.4f} {unit})" for n, f in zip(names, F[rows])),
     )
