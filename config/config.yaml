@@ -3,16 +3,19 @@
 # spread along its front join the 16 standard curves in generation 0.  Each later
 # generation breeds a pool of 128 children with the paper's operators; a model fitted
 # to the study's own CFD results picks 16 of them for interFoam (the `smoke` mesh);
-# the final Pareto set and the modified sine are confirmed on the `study` mesh and the
-# optimum is chosen from the confirmed values.  CFD budget, known before it starts:
+# the final Pareto set, the modified sine and the best standard curve are confirmed on the
+# `study` mesh and the optimum is chosen from the confirmed values.  CFD budget, known
+# before it starts:
 #   20 seeds + 8 generations x 16 = 148 runs in the loop (smoke, ~15 s of CPU each; with
 #   early stopping, a run that can no longer reach the front stops: 56 of them did)
-#   + 6 Pareto curves + the modified sine = 7 confirmation curves (study mesh), each at
-#   the mesh's step and at half of it (14 runs, for the zero-step values and their band),
+#   + 6 Pareto curves + the modified sine + the best standard curve = 8 confirmation curves
+#   (study mesh), each at the mesh's step and at half of it (16 runs, for the zero-step
+#   values and their band),
 # then the report's speed-up (speedup: the shortest index time at which the optimum
 # sloshes no more than the modified sine; about 14 smoke runs) and 2 more study-mesh runs
 # of the optimum and the modified sine for its pictures of the liquid (render: true).
-# interFoam takes about 68 CPU minutes in all: 40-50 min on 2 cores alone.
+# interFoam takes about 68 CPU minutes in all (measured with 7 confirmation curves; the
+# eighth adds 2 study-mesh runs): 40-50 min on 2 cores alone.
 # The paper's plain study (50 x 36 = 1800 runs of the study mesh, about a day):
 #   snakemake --cores 2 --config mode=plain generations=50 population=36 'cfd={mesh: study}' 'confirm={mesh: none}' 'surrogate_seeds={count: 0}'
 # The one-minute first try on the surrogate:
@@ -43,10 +46,12 @@ confirm:
 drive:
   max_abs_A: 6.91
   max_abs_J: 694.7
-# the optimum: the least (confirmed) H2 among the curves whose H1 is at least 25 % below
-# the modified sine's, measured the same way (the paper's H1 margin, for any bottle)
+# the optimum: the least (confirmed) H2 among the curves whose H1 is at most the best
+# standard curve's (the one of least H2 on smoke among the standard curves with H1 no
+# higher than the modified sine's, confirmed beside it), and among those, where any is,
+# H1 at least 25 % below the modified sine's (the paper's H1 margin), measured the same way
 optimum:
-  rule: min_H2_with_H1_margin
+  rule: min_H2_vs_best_standard
   H1_margin: 0.25
 seed: 1
 sigma_c: 1.0

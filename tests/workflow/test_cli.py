@@ -76,6 +76,7 @@ BAD_FILES = {
     "bin.yaml": bytes(range(128, 256)) * 4,
     "broken.yaml": "generations: [1, 2\n",
     "theta.yaml": "theta_f: -1\n",
+    "machine.yaml": "theta_f: 0.35\n",  # a valid config: the machine an export of a standard curve needs
     "afile": "not a directory\n",
 }
 MS = "modified-sine"
@@ -140,7 +141,7 @@ BAD_INPUTS = [
     (["export", MS, "--rate", "-5"], ["--rate", "[2, 100000] Hz"]),
     (["export", MS, "--rate", "nan"], ["--rate", "'nan'"]),
     (["export", MS, "--rate", "fast"], ["--rate", "'fast'"]),
-    (["export", MS, "--rate", "7.77"], ["rate 7.77 Hz", "whole number"]),
+    (["export", MS, "--rate", "7.77", "--config", "{d}/machine.yaml"], ["rate 7.77 Hz", "whole number"]),
     (["export", MS, "--format", "xml"], ["--format", "xml"]),
     (["export", MS, "--table", "wheel"], ["--table", "wheel"]),
     (["export", MS, "--units", "grad"], ["--units", "grad"]),
@@ -150,7 +151,8 @@ BAD_INPUTS = [
     (["export", MS, "--config", "{d}/theta.yaml"], ["theta_f"]),
     (["export", "{d}/bin.csv"], ["bin.csv", "UTF-8"]),
     (["export", "no-such-curve"], ["no-such-curve"]),
-    (["export", MS, "-o", "{d}/afile/table.csv"], ["cannot write", "afile"]),
+    (["export", MS, "-o", "{d}/afile/table.csv", "--config", "{d}/machine.yaml"], ["cannot write", "afile"]),
+    (["export", MS], ["no machine to export it for", "--config"]),
     # plot
     (["plot", MS, "-o", "{d}/fig.pdf"], ["-o", ".png"]),
     (["plot", MS], ["-o/--output"]),
@@ -347,6 +349,31 @@ def test_curves_and_evaluate_mark_a_broken_drive_limit(tmp_path):
     assert not out["feasible"] and "peak |J| 201.4 > drive.max_abs_J 100" in out["broken_constraints"]
     # on the wheel: theta_f / t_f² = 0.35 / 0.45² rad/s² per unit of A
     assert out["drive_wheel"]["A_max_rad_s2"] == pytest.approx(out["drive"]["A_max"] * 0.35 / 0.45**2)
+
+
+def test_curves_and_evaluate_show_the_wheels_units_and_mark_a_wheel_limit_alike(tmp_path):
+    """The limits of the test above in the wheel's units at the default theta_f 0.35 rad, t_f 0.45 s:
+    6 x 0.35 / 0.45² rad/s² and 100 x 0.35 / 0.45³ rad/s³."""
+    plain, wheel = tmp_path / "plain.yaml", tmp_path / "wheel.yaml"
+    plain.write_text("drive: {max_abs_A: 6.0, max_abs_J: 100}\n")
+    wheel.write_text(
+        f"drive: {{max_wheel_acceleration: {6 * 0.35 / 0.45**2!r}, max_wheel_jerk: {100 * 0.35 / 0.45**3!r}}}\n"
+    )
+    rows = [json.loads(run_sloshopt("curves", "--json", "--config", str(c)).stdout) for c in (plain, wheel)]
+    assert [r["over_drive_limits"] for r in rows[1]] == [r["over_drive_limits"] for r in rows[0]]
+    cycloidal = next(r for r in rows[1] if r["name"] == "cycloidal")  # peak |A| 2 pi, |J| 4 pi²
+    assert cycloidal["drive_wheel"]["A_max_rad_s2"] == pytest.approx(2 * np.pi * 0.35 / 0.45**2, rel=1e-6)
+    assert cycloidal["drive_wheel"]["J_abs_max_rad_s3"] == pytest.approx(4 * np.pi**2 * 0.35 / 0.45**3, rel=1e-4)
+    table = run_sloshopt("curves", "--config", str(wheel)).stdout
+    assert "+A rad/s²" in table.splitlines()[0] and "|J| rad/s³" in table.splitlines()[0]
+    row = next(line for line in table.splitlines() if "cycloidal" in line and "unsymmetrical" not in line)
+    assert "6.2832" in row and "10.86" in row and "151.6" in row  # dimensionless and on the wheel
+    assert "OVER peak |A| 8.013 > drive.max_abs_A 6" in table and "drive limits of" in table
+    assert "drive limits on the wheel: max_wheel_acceleration 10.3704 rad/s², max_wheel_jerk 384.088 rad/s³" in table
+    assert "rad/s²" not in run_sloshopt("curves").stdout  # without a config: the dimensionless table alone
+    text = run_sloshopt("evaluate", "modified-constant-velocity", "--config", str(wheel)).stdout
+    assert "breaks peak |A| 8.013 > drive.max_abs_A 6; peak |J| 201.4 > drive.max_abs_J 100" in text
+    assert "drive limits on the wheel: max_wheel_acceleration 10.3704 rad/s²" in text
 
 
 @pytest.mark.parametrize("argv", [["-v", "evaluate", "no-such"], ["evaluate", "no-such", "--verbose"]])

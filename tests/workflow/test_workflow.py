@@ -297,6 +297,27 @@ def test_screened_kill_and_resume_gives_the_same_study(screened_study, tmp_path)
     assert screened_files(tmp_path / "results" / "scr") == screened_files(root)
 
 
+def test_the_model_proposes_curves_it_searched_for_in_silico(screened_study, tmp_path):
+    """With screening.propose_generations the pool grows by the in-silico search's last population (ids
+    gNNN-mKKK): picks come from it, every other pick from the bred pool, at the same budget."""
+    root, _ = screened_study
+    config = [c for c in SCREENED if not c.startswith("screening")]
+    proposing = "screening={evaluations: 6, pool: 48, explore: 0.34, propose_generations: 8, propose_population: 16}"
+    run_snakemake(tmp_path, "--cores", "2", "--config", *config, proposing)
+    new = tmp_path / "results" / "scr"
+    history = read_csv(new / "history.csv")
+    assert [int(h["evaluations"]) for h in history] == [12 + 6 * g for g in range(8)]
+    proposed = 0
+    for g in range(1, 8):
+        picks = read_csv(new / f"gen{g:03d}/predictions.csv")
+        pool = {p["id"] for p in read_csv(new / f"gen{g:03d}/pool.csv")}
+        from_model = [p for p in picks if p["candidate"].startswith(f"g{g:03d}-m")]
+        assert {p["candidate"] for p in picks} - pool == {p["candidate"] for p in from_model}
+        proposed += len(from_model)
+    assert proposed > 0
+    assert read_csv(root / "gen000/verdicts.csv") == read_csv(new / "gen000/verdicts.csv")
+
+
 def test_too_few_results_fall_back_to_the_stated_rule_and_the_study_goes_on(tmp_path):
     config = [c for c in SCREENED if not c.startswith(("generations", "screening"))]
     run_snakemake(

@@ -167,8 +167,10 @@ properties:
       kappa: {type: number, minimum: 0, maximum: 10, default: 1.0, description: "optimism of the exploitation picks: prediction minus kappa standard deviations (log units)"}
       min_results: {type: integer, minimum: 3, maximum: 10000, default: 8, description: "usable results below which the fallback rule picks instead of the model"}
       zeta: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02, description: "damping ratio of the modes and tuned pendulum in the model's features"}
-      focus: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "with optimum.rule = min_H2_with_H1_margin: share of the exploitation picks that go to the least predicted H2 within the H1 margin (the rest: hypervolume along the whole front)"}
+      focus: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "with optimum.rule = min_H2_with_H1_margin or min_H2_vs_best_standard: share of the exploitation picks that go to the least predicted H2 within the H1 margin (the rest: hypervolume along the whole front)"}
       fit_frequency: {type: boolean, default: true, description: "fit the first mode of the fitted-pendulum features to the study's results (sloshopt.frequency_fit); false: the cylinder's own"}
+      propose_generations: {type: integer, minimum: 0, maximum: 1000, default: 0, description: "generations of NSGA-II on the model's optimistic prediction (mean - kappa std) run in silico from the pool each generation; its last population joins the pool (docs/study.md, 'The model proposes'); 0: the model only picks from the bred pool"}
+      propose_population: {type: integer, minimum: 4, maximum: 10000, default: 32, description: "population of the in-silico search of propose_generations"}
   confirm:
     type: object
     additionalProperties: false
@@ -176,7 +178,7 @@ properties:
     description: re-evaluation of the final Pareto set on a finer CFD mesh (evaluator cfd; ignored by the surrogate); the optimum is chosen from the confirmed values
     properties:
       mesh: {enum: [none, smoke, study, fine], default: none, description: "mesh preset of the confirmation runs; none: no confirmation"}
-      count: {type: integer, minimum: 1, maximum: 100, default: 6, description: "Pareto curves confirmed (spread along the front; filled up by rank), plus the modified sine"}
+      count: {type: integer, minimum: 1, maximum: 100, default: 6, description: "Pareto curves confirmed (where the optimum rule can choose, else spread along the front; filled up by rank), plus the modified sine and, under optimum.rule = min_H2_vs_best_standard, the best standard curve"}
       step_ratio: {type: number, minimum: 1, maximum: 8, default: 2, description: "each confirmed curve runs again with the mesh's time-step cap divided by this; H1, H2 are extrapolated to zero step and given with Roache's GCI (docs/cfd.md, 'The step error of a confirmed value'); 1: no second run"}
       step_order: {type: number, exclusiveMinimum: 0, maximum: 4, default: 1, description: "order of the time scheme assumed for the extrapolation (implicit Euler: 1)"}
   early_stop:
@@ -197,6 +199,16 @@ properties:
     type: object
     default: {}
     description: settings of the CFD evaluator (docs/cfd.md)
+  store:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      the store of CFD results: a run whose case, settings and code are stored is not run again, its
+      result is taken from the store (docs/cfd.md, "The store of results")
+    properties:
+      enabled: {type: boolean, default: true, description: "take results from the store and keep new ones in it"}
+      path: {type: string, minLength: 1, description: "the store's directory (relative: to the folder the study runs in); default $SLOSHOPT_STORE, else .sloshopt-store in the checkout"}
   resources:
     type: object
     additionalProperties: false
@@ -249,27 +261,33 @@ properties:
         description: "rest levels of the liquid, m above the bottle's cut (CFD studies; each below the bottle's height), e.g. [0.020, 0.025, 0.030]"
       aggregate:
         type: string
-        enum: [worst]
+        enum: [worst, worst_ratio]
         default: worst
-        description: "how the points make one objective: worst, the largest over the points"
+        description: "how the points make one objective: worst, the largest over the points; worst_ratio, the largest over the points of H1 and H2 divided by the reference curve's at the same point (the reference runs once at each point on the loop mesh before the loop)"
+      reference:
+        type: string
+        description: "worst_ratio: the standard curve the ratios are to, by name (default modified-sine; with a confirmation only modified-sine, the confirmation's reference)"
   drive:
     type: object
     additionalProperties: false
     default: {}
     description: >
-      limits of the drive, in the curve's dimensionless units (T = t / t_f, S = theta / theta_f);
-      a curve over a limit is bred again and never evaluated (verdict invalid); a limit not given
-      is not checked. The modified sine: peak |A| 5.528, |J| 69.47, |A·V| 5.458 (docs/study.md, "Drive limits")
+      limits of the drive, in the curve's dimensionless units (T = t / t_f, S = theta / theta_f)
+      or in the wheel's (max_wheel_*, one form a limit); a curve over a limit is bred again and
+      never evaluated (verdict invalid); a limit not given is not checked. The modified sine: peak |A| 5.528, |J| 69.47, |A·V| 5.458 (docs/study.md, "Drive limits")
     properties:
       max_abs_A: {type: number, exclusiveMinimum: 0, description: "largest peak |A| = |d²S/dT²| (torque); on the wheel theta_f / t_f² times it, rad/s²"}
       max_abs_J: {type: number, exclusiveMinimum: 0, description: "largest peak |J| = |d³S/dT³| (jerk); on the wheel theta_f / t_f³ times it, rad/s³"}
       max_AV: {type: number, exclusiveMinimum: 0, description: "largest peak |A·V| (power per unit of inertia); on the wheel theta_f² / t_f³ times it, rad²/s³"}
+      max_wheel_acceleration: {type: number, exclusiveMinimum: 0, description: "instead of max_abs_A: the wheel's largest |acceleration|, rad/s², at theta_f and t_f (docs/study.md, \"Drive limits\")"}
+      max_wheel_jerk: {type: number, exclusiveMinimum: 0, description: "instead of max_abs_J: the wheel's largest |jerk|, rad/s³, at theta_f and t_f"}
+      max_wheel_power: {type: number, exclusiveMinimum: 0, description: "instead of max_AV: the wheel's largest |acceleration x speed| (power per unit of inertia), rad²/s³, at theta_f and t_f"}
   optimum:
     type: object
     additionalProperties: false
     default: {}
     description: how the report picks one optimum from the Pareto set
     properties:
-      rule: {enum: [knee, min_H2_with_H1_margin, min_H2_with_H1_bound, min_H1, min_H2], default: knee}
-      H1_margin: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.25, description: "min_H2_with_H1_margin: the fraction by which H1 must be below the modified sine's (0.25: the paper's margin)"}
+      rule: {enum: [knee, min_H2_with_H1_margin, min_H2_vs_best_standard, min_H2_with_H1_bound, min_H1, min_H2], default: knee, description: "min_H2_vs_best_standard (config/config.yaml): the least H2 among the curves with H1 at most the best standard curve's (least H2 on the loop mesh among the standard curves with H1 no higher than the modified sine's; confirmed beside it), keeping the H1 margin against the modified sine where any does (docs/study.md, 'The optimum rule')"}
+      H1_margin: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.25, description: "min_H2_with_H1_margin, min_H2_vs_best_standard: the fraction by which H1 must be below the modified sine's (0.25: the paper's margin)"}
       H1_bound: {type: number, exclusiveMinimum: 0, description: "bound on H1 for min_H2_with_H1_bound (units of the evaluator)"}

@@ -23,7 +23,7 @@ from pathlib import Path
 from .curves.curve import DEFAULT_POINTS, MAX_POINTS, MIN_POINTS, CurveError
 from .evaluators.base import MEASURED
 from .foam.mesh import PRESETS
-from .optimize.drive import DriveLimits, wheel_peaks
+from .optimize.drive import WHEEL_UNITS, DriveLimits, wheel_peaks
 from .study.export import MAX_RATE, MIN_RATE
 from .study.signals import Interrupted, raising_stop_signals, signal_name
 
@@ -88,31 +88,56 @@ def _drive_values(curve) -> dict:
     return {"Vm": m["Vm"], "A_max": m["Am"], "A_min": -m["Am-"], "J_abs_max": m["Jm"], "AV_abs_max": m["AVm"]}
 
 
-def _drive_limits(config_path) -> DriveLimits:
-    """The drive limits of a study config (none without one)."""
+def _wheel_values(drive: dict, motion) -> dict:
+    """``_drive_values`` (but Vm) on the wheel of ``motion``: +A, -A in rad/s², |J| in rad/s³, |A·V| in rad²/s³."""
+    peaks = {
+        "A_plus": drive["A_max"],
+        "A_minus": drive["A_min"],
+        "max_abs_J": drive["J_abs_max"],
+        "max_AV": drive["AV_abs_max"],
+    }
+    wheel = wheel_peaks(peaks, motion.theta_f, motion.t_f)
+    return {
+        "A_max_rad_s2": wheel["A_plus"],
+        "A_min_rad_s2": wheel["A_minus"],
+        "J_abs_max_rad_s3": wheel["max_abs_J"],
+        "AV_abs_max_rad2_s3": wheel["max_AV"],
+    }
+
+
+def _wheel_limits(limits: DriveLimits, motion) -> str:
+    """The limits set, in the wheel's units at ``motion``'s theta_f and t_f ("max_wheel_jerk 384.1 rad/s³, ...")."""
+    return ", ".join(f"{k} {v:g} {WHEEL_UNITS[k]}" for k, v in limits.on_wheel(motion.theta_f, motion.t_f).items())
+
+
+def _drive_limits(config_path) -> tuple[DriveLimits, object]:
+    """The drive limits of a study config and its motion (``physics.motion.MotionParams``); no limits and
+    None without a config."""
     from .study.export import motion_from_config
 
     if config_path is None:
-        return DriveLimits()
+        return DriveLimits(), None
     try:
-        _, config = motion_from_config(config_path)
+        motion, config = motion_from_config(config_path)
     except ValueError as exc:
         raise UsageError(f"{config_path}: {exc}") from None
-    return DriveLimits.from_dict(config["drive"])
+    return DriveLimits.from_config(config["drive"], motion.theta_f, motion.t_f), motion
 
 
 def cmd_curves(args) -> int:
     from .curves.standard import STANDARD_CURVES, standard_curve
 
-    limits = _drive_limits(args.config)
+    limits, motion = _drive_limits(args.config)
     rows = []
     for name, entry in STANDARD_CURVES.items():
         curve = standard_curve(name, args.points)
+        drive = _drive_values(curve)
         rows.append(
             {
                 "number": entry.number,
                 "name": name,
-                **_drive_values(curve),
+                **drive,
+                **({"drive_wheel": _wheel_values(drive, motion)} if motion else {}),
                 "over_drive_limits": limits.broken(curve.samples),
                 "confidence": entry.confidence,
                 "source": entry.source,
@@ -120,20 +145,39 @@ def cmd_curves(args) -> int:
         )
     if args.json:
         print(json.dumps(rows, indent=2))
-        return 0
-    print(f"{'No':>2}  {'name':<28} {'Vm':>7} {'+A':>8} {'-A':>8} {'|J|':>8} {'|A·V|':>7}  {'confidence':<10} source")
+    else:
+        _print_curves(args, rows, limits, motion)
+    return 0
+
+
+def _print_curves(args, rows: list[dict], limits: DriveLimits, motion) -> None:
+    """The ``curves`` table; with a config (``motion``) the peaks on the wheel too, and the drive limits."""
+    wheel_head = f" {'+A rad/s²':>10} {'-A rad/s²':>10} {'|J| rad/s³':>10} {'|A·V| rad²/s³':>13}" if motion else ""
+    print(
+        f"{'No':>2}  {'name':<28} {'Vm':>7} {'+A':>8} {'-A':>8} {'|J|':>8} {'|A·V|':>7}{wheel_head}  "
+        f"{'confidence':<10} source"
+    )
     for r in rows:
         mark = "  OVER " + "; ".join(r["over_drive_limits"]) if r["over_drive_limits"] else ""
+        w = r.get("drive_wheel")
+        wheel = (
+            f" {w['A_max_rad_s2']:10.2f} {w['A_min_rad_s2']:10.2f} {w['J_abs_max_rad_s3']:10.1f} "
+            f"{w['AV_abs_max_rad2_s3']:13.3f}"
+            if w
+            else ""
+        )
         print(
             f"{r['number']:>2}  {r['name']:<28} {r['Vm']:7.4f} {r['A_max']:8.4f} {r['A_min']:8.4f} "
             f"{r['J_abs_max']:8.2f} "
-            f"{r['AV_abs_max']:7.4f}  {r['confidence']:<10} {r['source']}{mark}"
+            f"{r['AV_abs_max']:7.4f}{wheel}  {r['confidence']:<10} {r['source']}{mark}"
         )
+    if motion:
+        print(f"on the wheel: theta_f {motion.theta_f:g} rad in t_f {motion.t_f:g} s of {args.config}")
     if limits.active:
         print(
             "drive limits of " + str(args.config) + ": " + ", ".join(f"{k} {v:g}" for k, v in limits.as_dict().items())
         )
-    return 0
+        print("drive limits on the wheel: " + _wheel_limits(limits, motion))
 
 
 def _machine(args):
@@ -147,8 +191,9 @@ def _machine(args):
     except ValueError as exc:
         raise UsageError(f"{args.config}: {exc}" if args.config else str(exc)) from None
     cfd = dict(config["cfd"]) if args.config else {}
-    args.drive = DriveLimits.from_dict(config["drive"] if args.config else {})
+    args.drive = DriveLimits.from_config(config["drive"] if args.config else {}, motion.theta_f, motion.t_f)
     args.evaluator = args.evaluator or config["evaluator"]
+    args.c_m = config["c_m"]
     args.t_r = config["t_r"] if args.t_r is None else args.t_r
     args.mesh = args.mesh or cfd.get("mesh", "study")
     geometry = dict(cfd.get("geometry", {}))
@@ -165,7 +210,18 @@ def _machine(args):
         raise UsageError("--bottle and --rest-level need --evaluator cfd")
     if args.out is None and args.evaluator == "cfd":
         args.out = "sloshopt-evaluations"
+    args.store_dir = _store_dir(args.store, config["store"])
     return motion, cfd
+
+
+def _store_dir(option: str | None, section: dict) -> str | None:
+    """The CFD runs' store: ``--store`` (a directory, or ``off``), else the config's ``store`` section."""
+    from .study.settings import StoreSettings
+
+    if option is not None:
+        return None if option.lower() == "off" else option
+    directory = StoreSettings.from_dict(section).directory
+    return None if directory is None else str(directory)
 
 
 def _evaluator(args, motion, cfd: dict, t_r: float | None = None):
@@ -175,13 +231,18 @@ def _evaluator(args, motion, cfd: dict, t_r: float | None = None):
     t_r = args.t_r if t_r is None else t_r
     if args.evaluator == "surrogate":
         from .evaluators import SurrogateEvaluator
+        from .study.config import liquid_damping_scale
+        from .study.settings import CFDSection
 
-        return SurrogateEvaluator(motion, PendulumParams(reading=args.reading), t_r)
+        c_m = args.c_m * liquid_damping_scale(CFDSection.from_dict(cfd))  # the liquid's damping (docs/cfd.md)
+        return SurrogateEvaluator(motion, PendulumParams(c_m=c_m, reading=args.reading), t_r)
     from .evaluators.cfd import CFDEvaluator, CFDSettings
     from .foam import FoamNotFound, find_openfoam
 
     # The settings first: a bad bottle is reported before anything else and before any case is written.
-    settings = CFDSettings.from_dict({**cfd, "mesh": args.mesh, "motion": motion, "t_r": t_r, "work_dir": args.out})
+    settings = CFDSettings.from_dict(
+        {**cfd, "mesh": args.mesh, "motion": motion, "t_r": t_r, "work_dir": args.out, "store": args.store_dir}
+    )
     try:
         find_openfoam()
     except FoamNotFound as exc:
@@ -253,13 +314,6 @@ def _evaluation_summary(args, curve, motion, result) -> dict:
     the wheel), and the files written to ``args.out`` (``result_json``, ``rendered``)."""
     broken = _broken_constraints(curve) + args.drive.broken(curve.samples)
     drive = _drive_values(curve)
-    peaks = {
-        "A_plus": drive["A_max"],
-        "A_minus": drive["A_min"],
-        "max_abs_J": drive["J_abs_max"],
-        "max_AV": drive["AV_abs_max"],
-    }
-    wheel = wheel_peaks(peaks, motion.theta_f, motion.t_f)
     summary = {
         "curve": curve.name,
         **result.summary(),
@@ -267,12 +321,7 @@ def _evaluation_summary(args, curve, motion, result) -> dict:
         "feasible": not broken,
         "broken_constraints": broken,
         "drive": drive,
-        "drive_wheel": {
-            "A_max_rad_s2": wheel["A_plus"],
-            "A_min_rad_s2": wheel["A_minus"],
-            "J_abs_max_rad_s3": wheel["max_abs_J"],
-            "AV_abs_max_rad2_s3": wheel["max_AV"],
-        },
+        "drive_wheel": _wheel_values(drive, motion),
     }
     if args.out is not None:
         summary["result_json"] = str(_write_evaluation(curve, result, args.out, motion.t_f, args.t_r))
@@ -311,9 +360,13 @@ def _print_evaluation(args, motion, result, summary: dict) -> None:
         "limits  "
         + (f"feasible (eqs 4, 24{limits})" if not broken else f"INFEASIBLE in a study: breaks {'; '.join(broken)}")
     )
+    if args.drive.active:
+        print("        drive limits on the wheel: " + _wheel_limits(args.drive, motion))
     for key, label in (("cells", "cells"), ("wall_time_s", "wall s")):
         if key in summary:
             print(f"{label:<7} {summary[key]}")
+    if result.info.stored:
+        print(f"stored  result {result.info.stored[:8]} taken from the store {args.store_dir}: no run")
     if "result_json" in summary:
         print(f"written {summary['result_json']} (+ series CSV and plot)")
     if "rendered" in summary:
@@ -346,7 +399,8 @@ def cmd_speedup(args) -> int:
         result = _evaluator(args, m, cfd, t_r).evaluate([c])[0]
         print(
             f"sloshopt: {c.name} at t_f = {m.t_f:.4g} s: {result.status}, H1 {_fmt(result.H1, 4)} "
-            f"H2 {_fmt(result.H2, 4)} {result.units}",
+            f"H2 {_fmt(result.H2, 4)} {result.units}"
+            + (f" (stored result {result.info.stored[:8]})" if result.info.stored else ""),
             file=sys.stderr,
             flush=True,
         )
@@ -443,10 +497,12 @@ def _checked(spec: str, points: int):
 
 
 def cmd_export(args) -> int:
-    from .study.export import format_csv, format_json, motion_from_config
+    from .study.export import format_csv, format_json
+    from .study.machine import export_machine
 
-    motion, config = motion_from_config(args.config)
-    curve = _checked(args.spec, config["n_points"])
+    machine = export_machine(args.spec, args.config)
+    motion = machine.motion
+    curve = _checked(args.spec, machine.n_points)
     if args.format == "json":
         text = format_json(curve, motion, args.rate, args.units)
     else:
@@ -555,6 +611,7 @@ def _add_operating_point(p) -> None:
         help="folder for the result JSON, its series CSV and plot, and CFD cases "
         "(CFD default ./sloshopt-evaluations; surrogate: none written unless given)",
     )
+    _add_store(p)
     p.add_argument(
         "--t-r",
         type=_bounded(float, 0.0, math.inf, " s, and at most t_c"),
@@ -563,6 +620,17 @@ def _add_operating_point(p) -> None:
     )
     _add_points(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _add_store(p) -> None:
+    """The ``--store`` option: where CFD results are taken from and kept (``evaluators.store``)."""
+    p.add_argument(
+        "--store",
+        metavar="DIR",
+        default=None,
+        help="CFD: the store of results a run is taken from and kept in, or off "
+        "(default the --config file's store section: $SLOSHOPT_STORE, else .sloshopt-store in the checkout)",
+    )
 
 
 def _add_curves(sub) -> None:
@@ -646,7 +714,10 @@ def _add_export(sub) -> None:
     p.add_argument("--plain", action="store_true", help="CSV without the '#' comment lines (header row only)")
     p.add_argument("-o", "--output", help="output file (default stdout)")
     p.add_argument(
-        "--config", metavar="CONFIGFILE", help="study config giving theta_f, t_f, t_c (default: the schema defaults)"
+        "--config",
+        metavar="CONFIGFILE",
+        help="study config giving the machine (theta_f, t_f, t_c); needed unless SPEC is a curve file in a "
+        "study's results folder, whose machine.json gives it (a --config must agree with it)",
     )
     p.set_defaults(func=cmd_export)
 

@@ -12,6 +12,7 @@ import jsonschema
 import numpy as np
 import yaml
 
+from ..curves.standard import STANDARD_CURVES
 from ..evaluators.cfd import CFDSettings
 from ..foam.geometry import DEFAULT_BOTTLE, BottleGeometry
 from ..foam.mesh import preset
@@ -19,11 +20,13 @@ from ..optimize.drive import LIMITS, DriveLimits
 from ..optimize.features import FeatureSettings
 from ..optimize.genetics import Operators
 from ..optimize.optimum import OptimumError, OptimumRule, check_optimum_config
+from ..physics.liquid import WATER, LiquidError, damping_ratio, liquid_from_config
 from ..physics.motion import MotionParams
 from ..physics.pendulum import PendulumParams
+from .confirm import REFERENCE as CONFIRM_REFERENCE
 from .envelope import drive_at_fastest, operating_points, point_feature_settings
 from .evaluation import Evaluation
-from .records import load_seeds
+from .records import load_seeds, seed_index
 from .settings import (
     CFDSection,
     ConfirmSettings,
@@ -31,6 +34,7 @@ from .settings import (
     ResourceSettings,
     ScreeningSettings,
     SpeedupSettings,
+    StoreSettings,
     SurrogateSeedSettings,
 )
 from .surrogate_seeds import SurrogateSeeding, tuned_pendulum
@@ -123,6 +127,20 @@ def _check_finite(value, path: str = "") -> None:
         raise ConfigError(f"config field '{path}': got {value!r}, allowed: a finite number")
 
 
+def _check_drive(config: dict) -> None:
+    """A drive limit given both dimensionless and in the wheel's units: ConfigError naming both fields."""
+    try:
+        DriveLimits.from_config(config["drive"], config["theta_f"], config["t_f"])
+    except ValueError as exc:
+        raise ConfigError(f"config: {exc}") from None
+
+
+def _check_finite_and_drive(config: dict) -> None:
+    """What the schema cannot check: every number finite (``_check_finite``), each drive limit given one way."""
+    _check_finite(config)
+    _check_drive(config)
+
+
 def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     """Return ``config`` with defaults filled in and ``mode: auto`` resolved (screened for the CFD
     evaluator, plain for the surrogate), or raise ConfigError on the first bad field."""
@@ -143,7 +161,7 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
             extra = spec.get("additionalProperties")
             spec = spec.get("properties", {}).get(part, spec.get("items", extra if isinstance(extra, dict) else {}))
         raise ConfigError(f"config field '{path}': got {err.instance!r}, allowed: {_allowed(spec)}")
-    _check_finite(full)
+    _check_finite_and_drive(full)
     if full["mode"] == "auto":
         full["mode"] = "screened" if full["evaluator"] == "cfd" else "plain"
     if full["screening"]["pool"] < full["screening"]["evaluations"]:
@@ -168,6 +186,16 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
             f"(16 standard curves + {len(full['extra_seeds'])} extra_seeds + surrogate_seeds.count "
             f"{surrogate_count}: generation 0 holds every seed)"
         )
+    _check_envelope(full)
+    if full["t_c"] < full["t_f"]:
+        raise ConfigError(f"config field 't_c': got {full['t_c']!r}, allowed: number >= t_f = {full['t_f']}")
+    if full["t_r"] > full["t_c"]:
+        raise ConfigError(f"config field 't_r': got {full['t_r']!r}, allowed: number in [0, t_c = {full['t_c']}]")
+    return full
+
+
+def _check_envelope(full: dict) -> None:
+    """Fills and bottles only in CFD studies; the aggregate's reference (``_check_reference``)."""
     if full["envelope"].get("rest_level") and full["evaluator"] != "cfd":
         raise ConfigError(
             f"config field 'envelope.rest_level': got {full['envelope']['rest_level']!r}, allowed: "
@@ -178,11 +206,30 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
             f"config field 'envelope.bottles': got {sorted(full['envelope']['bottles'])!r}, allowed: "
             "only with evaluator cfd (the surrogate pendulum has no bottle)"
         )
-    if full["t_c"] < full["t_f"]:
-        raise ConfigError(f"config field 't_c': got {full['t_c']!r}, allowed: number >= t_f = {full['t_f']}")
-    if full["t_r"] > full["t_c"]:
-        raise ConfigError(f"config field 't_r': got {full['t_r']!r}, allowed: number in [0, t_c = {full['t_c']}]")
-    return full
+    _check_reference(full)
+
+
+def _check_reference(full: dict) -> None:
+    """``envelope.reference`` a standard curve; ``worst_ratio`` only over operating points and, with a
+    confirmation, to the confirmation's own reference curve (the ratios there are to its run on that mesh)."""
+    env = full["envelope"]
+    reference = env.get("reference", CONFIRM_REFERENCE)
+    if reference not in STANDARD_CURVES:
+        raise ConfigError(
+            f"config field 'envelope.reference': got {reference!r}, allowed: one of {', '.join(STANDARD_CURVES)}"
+        )
+    if env["aggregate"] != "worst_ratio":
+        return
+    if not (env.get("t_f_scale") or env.get("rest_level") or env.get("bottles")):
+        raise ConfigError(
+            "config field 'envelope.aggregate': got 'worst_ratio', allowed: worst_ratio only over operating "
+            "points (envelope.t_f_scale, rest_level or bottles)"
+        )
+    if full["evaluator"] == "cfd" and full["confirm"]["mesh"] != "none" and reference != CONFIRM_REFERENCE:
+        raise ConfigError(
+            f"config field 'envelope.reference': got {reference!r}, allowed: {CONFIRM_REFERENCE} with a "
+            "confirmation (confirm.mesh), whose ratios are to its own run of the reference on that mesh"
+        )
 
 
 def step_rng(seed: int, generation: int, step: int):
@@ -220,6 +267,24 @@ class Breeding(NamedTuple):
         return step_rng(self.seed, generation, step)
 
 
+def liquid_damping_scale(cfd: CFDSection) -> float:
+    """The damping of ``cfd.liquid`` over water's in the study's bottle at its rest level
+    (``physics.liquid.damping_ratio``: the boundary-layer estimate), 1.0 for water.  The surrogate's
+    c/m and the features' zeta are water's values; another liquid multiplies both by it.
+    Raises ConfigError naming the liquid's bad field."""
+    try:
+        liquid = liquid_from_config(cfd.liquid)
+    except LiquidError as exc:
+        raise ConfigError(f"config field 'cfd.{exc.field}': {exc.detail}") from None
+    if liquid == WATER:
+        return 1.0
+    try:
+        bottle = BottleGeometry.from_dict(cfd.geometry) if isinstance(cfd.geometry, dict) else DEFAULT_BOTTLE
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"config field 'cfd.geometry': {exc}") from None
+    return damping_ratio(float(bottle.radius(bottle.rest_level)), bottle.rest_level, liquid)
+
+
 @dataclass(frozen=True)
 class StudySettings:
     """Everything a study step needs, built from a validated config."""
@@ -252,11 +317,18 @@ class StudySettings:
     envelope_settings: EnvelopeSettings = EnvelopeSettings()  # the config's ``envelope`` section
     drive_config: DriveLimits = DriveLimits()  # the config's limits, at the design t_f
     speedup: SpeedupSettings = SpeedupSettings(mesh="none")
+    damping_scale: float = 1.0  # the liquid's damping over water's (``liquid_damping_scale``): c/m and zeta carry it
+    store: StoreSettings = StoreSettings()
 
     @property
     def stops_early(self) -> bool:
         """Whether the loop's CFD runs stop once earlier generations' results dominate them."""
         return self.evaluator == "cfd" and self.early_stop
+
+    @property
+    def reference_curve(self) -> str | None:
+        """The standard curve the objectives are ratios to (``envelope.aggregate: worst_ratio``), else None."""
+        return self.envelope_settings.reference if self.envelope_settings.ratio and self.envelope else None
 
     @property
     def envelope_bottles(self) -> dict:
@@ -267,7 +339,7 @@ class StudySettings:
     def from_config(cls, config: dict) -> StudySettings:
         """The settings of a config (validated here: ConfigError naming the first bad field)."""
         c = validate_config(config)
-        drive, points = DriveLimits.from_dict(c["drive"]), operating_points(c["envelope"])
+        drive, points = DriveLimits.from_config(c["drive"], c["theta_f"], c["t_f"]), operating_points(c["envelope"])
         envelope = EnvelopeSettings.from_dict(c["envelope"])
         try:
             cfd, optimum = CFDSection.from_dict(c["cfd"]), check_optimum_config(c["optimum"])
@@ -275,6 +347,7 @@ class StudySettings:
             raise ConfigError(str(exc)) from None
         except ValueError as exc:
             raise ConfigError(f"config field 'cfd': {exc}") from None
+        damping = liquid_damping_scale(cfd)
         return cls(
             study=c["study"],
             evaluator=c["evaluator"],
@@ -289,7 +362,7 @@ class StudySettings:
             t_r=c["t_r"],
             motion=MotionParams(R_w=c["R_w"], theta_f=c["theta_f"], t_f=c["t_f"], t_c=c["t_c"], tau=c["tau"]),
             pendulum=PendulumParams(
-                l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"], reading=c["reading"], step=c["step"]
+                l=c["pendulum_l"], g=c["gravity"], c_m=c["c_m"] * damping, reading=c["reading"], step=c["step"]
             ),
             extra_seeds=tuple(c["extra_seeds"]),
             cfd=cfd,
@@ -306,6 +379,8 @@ class StudySettings:
             envelope=tuple(points) if envelope.active else (),
             envelope_settings=envelope,
             drive_config=drive,
+            damping_scale=damping,
+            store=StoreSettings.from_dict(c["store"]),
         )
 
     def cfd_settings(self, mesh: str | None = None):
@@ -313,7 +388,8 @@ class StudySettings:
 
         From the ``cfd`` section (default mesh ``study``); the motion, t_r, the
         ranks per run (``resources.threads``) and, unless ``cfd.wall_limit_s`` is
-        set, a wall limit of 90 % of ``resources.runtime`` come from the study.
+        set, a wall limit of 90 % of ``resources.runtime`` come from the study, and the store from its
+        ``store`` section.
         """
         data = {
             "mesh": "study",
@@ -323,6 +399,7 @@ class StudySettings:
             "motion": self.motion,
             "t_r": self.t_r,
             "threads": self.resources.threads,
+            "store": self.store.directory,
         }
         return CFDSettings.from_dict(data)
 
@@ -417,6 +494,11 @@ class StudySettings:
         if self.envelope:
             labels = ", ".join(p.label for p in self.envelope)
             line += f"; worst case over {len(self.envelope)} operating points ({labels})"
+            if self.reference_curve:
+                line += (
+                    f" of the ratios to {self.reference_curve} at each point (it runs once at each point before "
+                    f"the loop: {len(self.envelope)} runs on the loop mesh; results/{self.study}/reference.csv)"
+                )
             if self.evaluator == "cfd":
                 line += f": {self.loop_budget * len(self.envelope)} CFD runs in the loop at most"
         if self.drive.active:
@@ -460,9 +542,17 @@ class StudySettings:
 
     @property
     def confirm_budget(self) -> int:
-        """Confirmation runs: ``confirm.count`` Pareto curves plus the modified sine, twice when the step is
-        refined (0 without confirmation)."""
-        return (self.confirm.count + 1) * (2 if self.refines_step else 1) if self.confirming else 0
+        """Confirmation runs: ``confirm.count`` Pareto curves plus the modified sine (and a standard curve under
+        ``optimum.rule = min_H2_vs_best_standard``), twice when the step is refined (0 without confirmation)."""
+        curves = self.confirm.count + 1 + self.confirms_best_standard
+        return curves * (2 if self.refines_step else 1) if self.confirming else 0
+
+    @property
+    def confirms_best_standard(self) -> bool:
+        """Whether the confirmation also runs the best standard curve (slot ``standard``): under
+        ``optimum.rule = min_H2_vs_best_standard`` when generation 0 holds the modified sine, which that
+        curve is measured against."""
+        return self.confirming and self.optimum.needs_best_standard and self.population > seed_index("modified-sine")
 
     @property
     def refines_step(self) -> bool:
@@ -487,7 +577,7 @@ class StudySettings:
             float(bottle.radius(bottle.rest_level)),
             bottle.rest_level,
             self.t_r,
-            self.screening.zeta,
+            self.screening.zeta * self.damping_scale,
             self.pendulum.g,
         )
 
@@ -521,6 +611,7 @@ class StudySettings:
             self.t_r,
             self.drive,
             tuple(points),
+            self.reference_curve,
         )
 
     def breeding(self) -> Breeding:

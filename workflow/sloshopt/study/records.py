@@ -51,6 +51,7 @@ __all__ = [
     "PREDICTION_HEADER",
     "read_predictions",
     "VERDICT_HEADER",
+    "verdict_header",
     "verdict_row",
     "read_verdicts",
     "seed_result",
@@ -205,13 +206,24 @@ def read_predictions(path) -> dict[str, dict]:
 VERDICT_HEADER = ["id", "status", "H1", "H2", "units", "message", "solver_s", "solved_to_s", "points"]
 """``solver_s``: wall seconds of the CFD solver, ``solved_to_s``: the simulated time it reached
 (t_c for a finished run; earlier for a stopped one); both empty for the surrogate.  ``points``:
-under an operating envelope, each point's status, H1 and H2 as JSON (``envelope.worst_case``)."""
+under an operating envelope, each point's status, H1 and H2 as JSON (``envelope.worst_case``).  Against a
+reference (``aggregate: worst_ratio``) one more column, ``aggregates``: both aggregates as JSON (the
+absolute worst case beside the worst ratio, ``RunInfo.aggregates``)."""
 
 
-def verdict_row(ident, r: Result):
+def verdict_header(results: list[Result]) -> list[str]:
+    """The columns of a verdicts.csv of ``results``: ``VERDICT_HEADER``, and ``aggregates`` when any result
+    has both aggregates."""
+    return VERDICT_HEADER + (["aggregates"] if any(r.info.aggregates for r in results) else [])
+
+
+def verdict_row(ident, r: Result, with_aggregates: bool = False):
+    """The verdicts.csv row of ``r`` (``with_aggregates``: with the ``aggregates`` column, empty when ``r``
+    has none)."""
     solver = (r.info.steps or {}).get("log.interFoam")
     solved_to = r.info.last_time_s
     points = r.info.points
+    aggregates = [json.dumps(r.info.aggregates, separators=(",", ":")) if r.info.aggregates else ""]
     return [
         ident,
         r.status,
@@ -222,12 +234,13 @@ def verdict_row(ident, r: Result):
         "" if solver is None else float_repr(solver),
         "" if solved_to is None else float_repr(solved_to),
         "" if not points else json.dumps([p.as_dict() for p in points], separators=(",", ":")),
+        *(aggregates if with_aggregates else []),
     ]
 
 
 def read_verdicts(path) -> list[Result]:
     """The rows of a verdicts.csv as Results (ids in ``info.id``; ``info.solver_s``, ``info.solved_to_s``
-    as floats and ``info.points`` when given)."""
+    as floats and ``info.points``, ``info.aggregates`` when given)."""
 
     def info(r) -> RunInfo:
         return RunInfo(
@@ -235,6 +248,7 @@ def read_verdicts(path) -> list[Result]:
             solver_s=float(r["solver_s"]) if r.get("solver_s") else None,
             solved_to_s=float(r["solved_to_s"]) if r.get("solved_to_s") else None,
             points=[PointResult.from_dict(p) for p in json.loads(r["points"])] if r.get("points") else None,
+            aggregates=json.loads(r["aggregates"]) if r.get("aggregates") else None,
         )
 
     with _reading(path), open(path, newline="") as fh:

@@ -18,6 +18,8 @@ from dataclasses import asdict, dataclass, fields, is_dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
+from ..evaluators.store import store_dir
+
 __all__ = [
     "Section",
     "CFDSection",
@@ -27,6 +29,7 @@ __all__ = [
     "SurrogateSeedSettings",
     "SpeedupSettings",
     "EnvelopeSettings",
+    "StoreSettings",
 ]
 
 
@@ -80,6 +83,7 @@ class CFDSection(Section):
     sample_interval: float | None = None
     table_dt: float | None = None
     drive: str | None = None
+    liquid: str | dict | None = None
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> CFDSection:
@@ -117,7 +121,8 @@ class ResourceSettings(NamedTuple):
 class ScreeningSettings(NamedTuple):
     """The screened mode's pre-screening (``screening``): evaluations per generation, the pool they are
     picked from, the share explored at random, the optimism ``kappa`` (log units), the results the model
-    needs, the features' damping ratio, the focus share and whether the features' mode is fitted."""
+    needs, the features' damping ratio, the focus share, whether the features' mode is fitted, and the
+    size of the model's in-silico search that adds to the pool (``optimize.proposal``; 0 generations: none)."""
 
     from_dict = classmethod(_from_dict)
     as_dict = _as_dict
@@ -130,6 +135,8 @@ class ScreeningSettings(NamedTuple):
     zeta: float = 0.02
     focus: float = 0.5
     fit_frequency: bool = True
+    propose_generations: int = 0
+    propose_population: int = 32
 
     @property
     def explore_count(self) -> int:
@@ -179,15 +186,24 @@ class SpeedupSettings(NamedTuple):
 @dataclass(frozen=True)
 class EnvelopeSettings(Section):
     """The operating envelope (``envelope``): index-time factors, rest levels (m), bottles by name (each a
-    ``cfd.geometry`` section) and how the points make one objective."""
+    ``cfd.geometry`` section), how the points make one objective (``worst`` or ``worst_ratio``) and the
+    standard curve the ratios are to (``reference``, read under ``worst_ratio`` only)."""
 
     t_f_scale: tuple[float, ...] = ()
     rest_level: tuple[float, ...] = ()
     bottles: dict[str, dict] | None = None
     aggregate: str = "worst"
+    reference: str = "modified-sine"
 
     def __hash__(self) -> int:  # bottles is a dict: hash what identifies the section
-        return hash((self.t_f_scale, self.rest_level, tuple(sorted(self.bottles or {})), self.aggregate))
+        return hash(
+            (self.t_f_scale, self.rest_level, tuple(sorted(self.bottles or {})), self.aggregate, self.reference)
+        )
+
+    @property
+    def ratio(self) -> bool:
+        """Whether the objectives are ratios to the reference curve at each point (``worst_ratio``)."""
+        return self.aggregate == "worst_ratio"
 
     @property
     def active(self) -> bool:
@@ -195,6 +211,26 @@ class EnvelopeSettings(Section):
         return bool(self.t_f_scale or self.rest_level or self.bottles)
 
     def as_dict(self) -> dict[str, Any]:
-        """The section as the config gives it (an empty field left out)."""
+        """The section as the config gives it (an empty field left out; ``reference`` under ``worst_ratio``)."""
         out = {"t_f_scale": list(self.t_f_scale), "rest_level": list(self.rest_level), "bottles": self.bottles}
-        return {**{k: v for k, v in out.items() if v}, "aggregate": self.aggregate}
+        return {
+            **{k: v for k, v in out.items() if v},
+            "aggregate": self.aggregate,
+            **({"reference": self.reference} if self.ratio else {}),
+        }
+
+
+class StoreSettings(NamedTuple):
+    """The store of CFD results (``store``, ``evaluators.store``): whether runs are taken from and kept in
+    it, and its directory (None: ``$SLOSHOPT_STORE``, else the checkout's ``.sloshopt-store``)."""
+
+    from_dict = classmethod(_from_dict)
+    as_dict = _as_dict
+
+    enabled: bool = True
+    path: str | None = None
+
+    @property
+    def directory(self) -> Path | None:
+        """The store's directory (None: no store)."""
+        return store_dir(self.enabled, self.path)

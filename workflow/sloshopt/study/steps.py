@@ -25,11 +25,12 @@ from ..optimize.model import accuracy, fit_model
 from ..optimize.nsga import constraint_violation, hypervolume, non_dominated, select_parents, survive
 from ..optimize.operators import objectives_and_constraints
 from ..optimize.optimum import OptimumRule, check_optimum_config
+from ..optimize.proposal import Proposal, propose_by_model
 from ..optimize.screening import Picks, select_by_features, select_by_model
 from ..physics.pendulum import NUMBA_LOCK
 from .config import Breeding, StudySettings
 from .confirm import REFERENCE
-from .envelope import OperatingPoint, WorstCaseEvaluator, worst_case
+from .envelope import OperatingPoint, Reference, WorstCaseEvaluator, as_ratio, worst_case
 from .evaluation import Evaluation
 from .records import (
     CURVE_COLUMNS,
@@ -46,11 +47,13 @@ from .records import (
     result_json,
     save_npz,
     seed_result,
+    verdict_header,
     verdict_row,
     write_csv,
     write_log,
     write_population,
 )
+from .reference import read_reference, reference_of
 from .settings import ScreeningSettings
 
 __all__ = [
@@ -58,6 +61,7 @@ __all__ = [
     "STEP_BREED",
     "STEP_SURVIVE",
     "STEP_SCREEN",
+    "STEP_PROPOSE",
     "write_seeds",
     "seed_step",
     "breed_step",
@@ -79,7 +83,7 @@ __all__ = [
     "finalize_step",
 ]
 
-STEP_SEED, STEP_BREED, STEP_SURVIVE, STEP_SCREEN = 0, 1, 2, 3
+STEP_SEED, STEP_BREED, STEP_SURVIVE, STEP_SCREEN, STEP_PROPOSE = 0, 1, 2, 3, 4
 
 
 # -- seeds ---------------------------------------------------------------------------
@@ -162,10 +166,15 @@ def point_objectives(verdicts_csvs, n_points: int) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, n_points, 2)
 
 
-def envelope_prediction(predictions: list) -> tuple[np.ndarray, np.ndarray]:
+def envelope_prediction(predictions: list, reference: Reference | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The worst case of per-point predictions (``model.Prediction``, log objectives (B, 2) each): per
-    curve and objective the largest mean over the points, with that point's std; shapes (B, 2)."""
+    curve and objective the largest mean over the points, with that point's std; shapes (B, 2).
+
+    With the ``reference``'s values at the same points (same order): the worst ratio, the largest
+    predicted log H - log H_ref over the points."""
     mean = np.stack([p.mean for p in predictions])  # (P, B, 2)
+    if reference is not None:
+        mean = mean - np.log(np.array(list(reference.values()), dtype=float))[:, None, :]
     std = np.stack([p.std for p in predictions])
     worst = np.argmax(np.where(np.isfinite(mean), mean, -np.inf), axis=0)[None]  # (1, B, 2)
     out_mean = np.take_along_axis(mean, worst, axis=0)[0]
@@ -213,9 +222,9 @@ def _focus_bound(optimum: OptimumRule, gen0_population_npz, gen0_verdicts_csv) -
 class ScreenSettings(NamedTuple):
     """What the screen step reads of a study (its rule's ``params``): the ``screening`` section, the
     model's features (``features.FeatureSettings``; under an envelope also at each point:
-    ``point_features``, one model per point), the optimum rule (the margin rule adds focus picks) and
-    the breeding (seed, drive limits, the end-acceleration bound).  A ``NamedTuple``: Snakemake compares it
-    between runs by its repr."""
+    ``point_features``, one model per point, in the envelope's order), the optimum rule (the margin rule
+    adds focus picks) and the breeding (seed, drive limits, the end-acceleration bound).  A ``NamedTuple``:
+    Snakemake compares it between runs by its repr."""
 
     screening: ScreeningSettings
     features: FeatureSettings
@@ -246,24 +255,27 @@ class ScreenSettings(NamedTuple):
 
 @dataclass(frozen=True)
 class ScreenFiles:
-    """The screen step's files: this generation's ``pool`` and the previous ``survivors`` (npz), every
-    earlier generation's ``populations`` (npz) and ``verdicts`` (CSV), generations 0 .. g-1; it writes the
-    generation's ``population`` (npz), ``population_csv`` and ``predictions`` (CSV)."""
+    """The screen step's files: this generation's ``pool``, the ``seeds`` mutation mixes in and the previous
+    ``survivors`` (npz), every earlier generation's ``populations`` (npz) and ``verdicts`` (CSV), generations
+    0 .. g-1; it writes the generation's ``population`` (npz), ``population_csv`` and ``predictions`` (CSV).
+    ``reference``: the reference.csv of ``aggregate: worst_ratio`` (None: the absolute worst case)."""
 
     pool: str | Path
+    seeds: str | Path
     survivors: str | Path
     populations: list
     verdicts: list
     population: str | Path
     population_csv: str | Path
     predictions: str | Path
+    reference: str | Path | None = None
 
 
 @dataclass(frozen=True)
 class _Views:
     """The pool's and the training curves' features, worst case over the points (``X_pool`` (B, k),
     ``X_train`` (N, k)), each point's pool and training features and objectives, the first point's fitted
-    features' settings and the line saying which mode they use."""
+    features' settings, the line saying which mode they use and every point's fitted settings."""
 
     X_pool: np.ndarray
     X_train: np.ndarray
@@ -272,6 +284,7 @@ class _Views:
     F_views: list
     features: FeatureSettings
     mode_line: str
+    fitted: tuple = ()
 
 
 def _feature_views(settings: ScreenSettings, pool_samples, train_samples, train_F, verdicts) -> _Views:
@@ -295,7 +308,39 @@ def _feature_views(settings: ScreenSettings, pool_samples, train_samples, train_
     mode_line = mode_lines[0] if len(views) == 1 else f"{len(views)} operating points, first: {mode_lines[0]}"
     # the worst case of each feature (NaN if any point is NaN)
     X_pool, X_train = np.max(X_pools, axis=0), np.max(X_trains, axis=0)
-    return _Views(X_pool, X_train, X_pools, X_trains, F_views, fitted[0], mode_line)
+    return _Views(X_pool, X_train, X_pools, X_trains, F_views, fitted[0], mode_line, tuple(fitted))
+
+
+def _predicted(model, fitted, samples: np.ndarray, reference: Reference | None):
+    """The models' worst-case prediction (``envelope_prediction``, against ``reference`` if given) of new curves
+    ``samples`` (B, 4, n), their features taken with each point's fitted settings ``fitted``: log objectives'
+    mean and std, (B, 2) each."""
+    with NUMBA_LOCK:
+        X = [curve_features(samples, fs_v) for fs_v in fitted]
+    return envelope_prediction([m.predict(X_v) for m, X_v in zip(model, X)], reference)
+
+
+def _with_proposals(settings: ScreenSettings, files: ScreenFiles, generation: int, cand: dict, model, views: _Views):
+    """The pool and its views with the model's in-silico proposals (``optimize.proposal``) appended: ids
+    ``gNNN-mKKK``, parents ``("model", "proposed")``."""
+    b, sc = settings.breeding, settings.screening
+    _, seeds = read_seeds(files.seeds)
+    reference = None if files.reference is None else read_reference(files.reference)
+    proposal = Proposal(sc.propose_generations, sc.propose_population, sc.kappa)
+    rng = b.rng(generation, STEP_PROPOSE)
+    samples, draws = propose_by_model(
+        lambda x: _predicted(model, views.fitted, x, reference), cand["samples"], seeds, b.operators, proposal, rng
+    )
+    with NUMBA_LOCK:
+        X_new = [curve_features(samples, fs_v) for fs_v in views.fitted]
+    extended = {
+        "ids": np.concatenate([cand["ids"], individual_ids(generation, len(samples), "m")]),
+        "samples": np.concatenate([cand["samples"], samples]),
+        "parents": np.concatenate([cand["parents"], np.array([("model", "proposed")] * len(samples))]),
+        "draws": np.concatenate([cand["draws"], draws]),
+    }
+    X_pools = [np.concatenate([X_v, X_n]) for X_v, X_n in zip(views.X_pools, X_new)]
+    return extended, replace(views, X_pool=np.max(X_pools, axis=0), X_pools=X_pools)
 
 
 def _eligible(samples: np.ndarray, X_pool: np.ndarray, b: Breeding) -> np.ndarray:
@@ -325,7 +370,8 @@ def _fit_models(views: _Views, train_F: np.ndarray, sc: ScreeningSettings, seed:
 def _model_picks(settings: ScreenSettings, files: ScreenFiles, model, views: _Views, train_F, eligible, rng):
     """The model's picks, the predicted log objectives' mean and std (B, 2) and the log's words of them."""
     sc = settings.screening
-    mean, std = envelope_prediction([m.predict(X_v) for m, X_v in zip(model, views.X_pools)])
+    reference = None if files.reference is None else read_reference(files.reference)
+    mean, std = envelope_prediction([m.predict(X_v) for m, X_v in zip(model, views.X_pools)], reference)
     eligible = eligible & np.isfinite(mean).all(axis=1)
     surv = read_population(files.survivors)
     bound, focus_line = _focus_bound(settings.optimum, files.populations[0], files.verdicts[0])
@@ -359,6 +405,9 @@ def screen_step(generation: int, settings: ScreenSettings, files: ScreenFiles, l
     eligible = _eligible(cand["samples"], views.X_pool, b)
     rng = b.rng(generation, STEP_SCREEN)
     model, why = _fit_models(views, train_F, settings.screening, b.seed + generation)
+    if model is not None and settings.screening.propose_generations:
+        cand, views = _with_proposals(settings, files, generation, cand, model, views)
+        eligible = _eligible(cand["samples"], views.X_pool, b)
     if model is None:
         cols = (FEATURE_NAMES.index("pendulum_H1"), FEATURE_NAMES.index("pendulum_H2"))
         sel = select_by_features(views.X_pool, cols, settings.screening.evaluations, eligible, rng)
@@ -419,27 +468,38 @@ def over_the_drive(evaluation: Evaluation, curve: Curve) -> Result | None:
     )
 
 
-def evaluate_batch(evaluation: Evaluation, curves: list[Curve]) -> list[Result]:
+def _rejected(evaluation: Evaluation, curve: Curve, reference: Reference | None) -> Result | None:
+    """``over_the_drive``'s verdict, in the objectives' units (``ratio`` against a reference)."""
+    result = over_the_drive(evaluation, curve)
+    if result is not None and reference is not None:
+        result.units = "ratio"
+    return result
+
+
+def evaluate_batch(evaluation: Evaluation, curves: list[Curve], reference: Reference | None = None) -> list[Result]:
     """Results of ``curves`` in one batch (the surrogate's path): at the design point, or the worst case over
-    the evaluation's ``envelope`` (``envelope.worst_case``), every curve at every point."""
+    the evaluation's ``envelope`` (``envelope.worst_case``; against ``reference``: the worst ratio), every
+    curve at every point."""
     points = evaluation.envelope
     if not points:
         return evaluation.new_evaluator().evaluate(curves)
-    return WorstCaseEvaluator(points, [evaluation.at_point(p).new_evaluator() for p in points]).evaluate(curves)
+    evaluators = [evaluation.at_point(p).new_evaluator() for p in points]
+    return WorstCaseEvaluator(points, evaluators, reference).evaluate(curves)
 
 
-def evaluate_step(evaluation: Evaluation, population_npz, out_csv, log=None) -> None:
+def evaluate_step(evaluation: Evaluation, population_npz, out_csv, log=None, reference_csv=None) -> None:
     """Evaluate a whole generation in one job (the surrogate's batch path); ``evaluation``:
-    ``StudySettings.evaluation()``.
+    ``StudySettings.evaluation()``; ``reference_csv``: the reference.csv of ``aggregate: worst_ratio``.
     Curves over the drive limits are not evaluated (``over_the_drive``)."""
     pop = read_population(population_npz)
     curves = [Curve(s, str(i)) for i, s in zip(pop["ids"], pop["samples"])]
-    results = [over_the_drive(evaluation, c) for c in curves]
+    reference = None if reference_csv is None else read_reference(reference_csv)
+    results = [_rejected(evaluation, c, reference) for c in curves]
     todo = [k for k, r in enumerate(results) if r is None]
     with NUMBA_LOCK:
-        for k, r in zip(todo, evaluate_batch(evaluation, [curves[k] for k in todo]) if todo else []):
+        for k, r in zip(todo, evaluate_batch(evaluation, [curves[k] for k in todo], reference) if todo else []):
             results[k] = r
-    write_csv(out_csv, VERDICT_HEADER, (verdict_row(i, r) for i, r in zip(pop["ids"], results)))
+    _write_verdicts(out_csv, list(pop["ids"]), results)
     counts = {s: sum(r.status == s for r in results) for s in sorted({r.status for r in results})}
     write_log(
         log,
@@ -453,46 +513,55 @@ def known_results(verdicts_csvs) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, 2)
 
 
-def evaluate_one_step(evaluation: Evaluation, population_npz, ident: str, out_json, known_verdicts=()) -> None:
+def evaluate_one_step(
+    evaluation: Evaluation, population_npz, ident: str, out_json, known_verdicts=(), reference_csv=None
+) -> None:
     """Evaluate one individual (the CFD path: one job per individual); ``evaluation``: ``StudySettings.evaluation()``.
 
     ``known_verdicts``: the earlier generations' verdicts.csv (early stopping; empty: the run
-    goes to the end).  Only earlier generations count, never this one's finished runs: what
+    goes to the end); ``reference_csv``: the reference.csv of ``aggregate: worst_ratio`` (None: the
+    absolute worst case).  Only earlier generations count, never this one's finished runs: what
     stops a run is then the same whatever order the jobs run in, so a study reruns to the same
     result on any number of cores or nodes."""
     pop = read_population(population_npz)
     k = list(pop["ids"]).index(ident)
     curve = Curve(pop["samples"][k], ident)
     known = known_results(known_verdicts) if known_verdicts else None
+    reference = None if reference_csv is None else read_reference(reference_csv)
     case_dir = Path(out_json).with_suffix(".case")
-    result = over_the_drive(evaluation, curve)
+    result = _rejected(evaluation, curve, reference)
     if result is None and evaluation.envelope:
-        result = evaluate_envelope(evaluation, curve, case_dir, known)
+        result = evaluate_envelope(evaluation, curve, case_dir, known, reference)
     elif result is None:
         result = evaluation.new_evaluator().evaluate_one(curve, case_dir=case_dir, stop_against=known)
     write_result(result, out_json)
 
 
-def evaluate_envelope(evaluation: Evaluation, curve: Curve, case_dir: Path, known: np.ndarray | None) -> Result:
+def evaluate_envelope(
+    evaluation: Evaluation, curve: Curve, case_dir: Path, known: np.ndarray | None, reference: Reference | None = None
+) -> Result:
     """One curve's worst case over the evaluation's ``envelope`` (the CFD path), one case per point
-    (``case_dir``/``<point label>``), the fastest point first (it most often decides the worst case).
+    (``case_dir``/``<point label>``), the fastest point first (it most often decides the worst case);
+    against ``reference`` (the reference's values at every point): the worst ratio.
 
-    With ``known`` results (early stopping) a point's run stops once one of them dominates its running
-    bounds, and once a point's values (finished or stopped: lower bounds of the worst case) are
-    dominated by a known result the points still to run are not run: the curve is ``stopped``."""
+    With ``known`` results (early stopping; in the objectives' units, ratios against a reference) a point's
+    run stops once one of them dominates its running bounds (a known ratio scaled by the reference at that
+    point: ``_known_at``), and once a point's values (finished or stopped: lower bounds of the worst case)
+    are dominated by a known result the points still to run are not run: the curve is ``stopped``."""
     points = sorted(evaluation.envelope, key=lambda p: p.t_f_scale)
     done, results = [], []
     case_dir.mkdir(parents=True, exist_ok=True)
     for p in points:
         ev = evaluation.at_point(p)
-        r = ev.new_evaluator().evaluate_one(curve, case_dir=case_dir / p.label, stop_against=known)
+        stop_against = _known_at(known, reference, p)
+        r = ev.new_evaluator().evaluate_one(curve, case_dir=case_dir / p.label, stop_against=stop_against)
         r.info.saved_s = _saved_seconds(r, ev.motion.t_c)
         done.append(p)
         results.append(r)
-        bounds = worst_case(done, results)
+        bounds = worst_case(done, results, reference)
         if known is not None and bounds.status in (Status.OK, Status.STOPPED) and _dominated(bounds, known):
             break
-    result = worst_case(done, results)
+    result = worst_case(done, results, reference)
     skipped = [p for p in points if p not in done]
     if skipped and result.status == Status.OK:
         result.status = Status.STOPPED
@@ -505,6 +574,15 @@ def evaluate_envelope(evaluation: Evaluation, curve: Curve, case_dir: Path, know
     order = list(evaluation.envelope)  # the envelope's order, as the model reads it
     result.info.points.sort(key=lambda q: order.index(OperatingPoint(q.t_f_scale, q.rest_level, q.bottle)))
     return result
+
+
+def _known_at(known: np.ndarray | None, reference: Reference | None, p: OperatingPoint) -> np.ndarray | None:
+    """The known results (k, 2) a run at point ``p`` stops against, in its own units: as they are, or, known
+    ratios, times the reference's (H1, H2) at ``p`` (a run's bounds over the reference's there are lower
+    bounds of its ratios)."""
+    if known is None or reference is None:
+        return known
+    return known * np.asarray(reference[p.label], dtype=float)
 
 
 def _dominated(r: Result, known: np.ndarray) -> bool:
@@ -526,11 +604,23 @@ def _scaled_to_cycle(solver_s: float, t: float, t_c: float) -> float:
     return solver_s * (t_c - t) / t
 
 
-def gather_step(result_jsons, out_csv, log=None) -> None:
-    """Collect per-individual results into the generation's verdicts.csv."""
-    rows = [verdict_row(Path(p).stem, read_result(p)) for p in result_jsons]
-    write_csv(out_csv, VERDICT_HEADER, rows)
-    write_log(log, f"gathered {len(rows)} results: {sum(r[1] == 'ok' for r in rows)} ok")
+def gather_step(result_jsons, out_csv, log=None, reference_json=None) -> None:
+    """Collect per-individual results into the generation's verdicts.csv; with ``reference_json`` (the
+    confirmation's run of the reference curve, at every point) each result as its worst ratio to it
+    (``envelope.as_ratio``)."""
+    results = [read_result(p) for p in result_jsons]
+    if reference_json is not None:
+        reference = reference_of(reference_json)
+        results = [as_ratio(r, reference) for r in results]
+    _write_verdicts(out_csv, [Path(p).stem for p in result_jsons], results)
+    words = f" as worst ratios to {Path(reference_json).stem}" if reference_json is not None else ""
+    write_log(log, f"gathered {len(results)} results{words}: {sum(r.ok for r in results)} ok")
+
+
+def _write_verdicts(out_csv, ids: list, results: list[Result]) -> None:
+    """A verdicts.csv of ``results`` by id (the aggregates column when any result has both aggregates)."""
+    header = verdict_header(results)
+    write_csv(out_csv, header, (verdict_row(i, r, len(header) > len(VERDICT_HEADER)) for i, r in zip(ids, results)))
 
 
 # -- survival ------------------------------------------------------------------------
@@ -570,7 +660,8 @@ class SurviveFiles:
 class _Candidates:
     """What survival chooses from: the previous survivors and this generation, their objectives F (n, 2),
     constraints G (n, 4), stopped flags, samples and ids; the evaluations and CFD cost so far and the
-    hypervolume's reference point."""
+    hypervolume's reference point; against a reference curve ``F_abs`` (n, 2), the absolute worst case
+    beside the ratios F (NaN where unknown; None: F is the absolute worst case)."""
 
     F: np.ndarray
     G: np.ndarray
@@ -580,6 +671,16 @@ class _Candidates:
     evaluations: int
     cost: dict
     ref: np.ndarray
+    F_abs: np.ndarray | None = None
+
+
+def _absolute(results: list[Result]) -> np.ndarray | None:
+    """The absolute worst case (n, 2) of results against a reference curve (``RunInfo.aggregates``; NaN where
+    a result has none); None when no result has one."""
+    if not any(r.info.aggregates for r in results):
+        return None
+    worst = [(r.info.aggregates or {}).get("worst", {}) for r in results]
+    return np.array([[np.nan if w.get(k) is None else w[k] for k in ("H1", "H2")] for w in worst], dtype=float)
 
 
 def _candidates(b: Breeding, t_c: float, pop: dict, results: list[Result], previous_npz) -> _Candidates:
@@ -587,11 +688,11 @@ def _candidates(b: Breeding, t_c: float, pop: dict, results: list[Result], previ
     1.1 x the largest feasible objectives)."""
     F, G = objectives_and_constraints(results, pop["samples"], b.max_end_A, b.drive)
     stopped = np.array([r.status in BOUNDED for r in results], dtype=bool)
-    cost = solver_cost(results, t_c)
+    cost, F_abs = solver_cost(results, t_c), _absolute(results)
     if previous_npz is None:
         feasible = constraint_violation(G) <= 0
         ref = 1.1 * F[feasible].max(axis=0) if feasible.any() else np.array([np.inf, np.inf])
-        return _Candidates(F, G, stopped, pop["samples"], pop["ids"], len(results), cost, ref)
+        return _Candidates(F, G, stopped, pop["samples"], pop["ids"], len(results), cost, ref, F_abs)
     prev = read_population(previous_npz)
     return _Candidates(
         np.concatenate([prev["F"], F]),
@@ -602,6 +703,7 @@ def _candidates(b: Breeding, t_c: float, pop: dict, results: list[Result], previ
         len(results) + int(prev["evaluations"]),
         {k: v + float(prev[k]) if k in prev else v for k, v in cost.items()},
         prev["hv_ref"],
+        None if F_abs is None else np.concatenate([prev.get("F_abs", np.full((len(prev["F"]), 2), np.nan)), F_abs]),
     )
 
 
@@ -619,6 +721,7 @@ def _write_survivors(files: SurviveFiles, c: _Candidates, idx, rank, crowding) -
         hv_ref=c.ref,
         evaluations=c.evaluations,
         **c.cost,
+        **({} if c.F_abs is None else {"F_abs": c.F_abs[idx]}),
     )
     rows = (
         [
@@ -668,6 +771,7 @@ def survive_step(
         "feasible_survivors": int(feasible.sum()),
         "failed_this_generation": int(sum(not (r.ok or r.status in BOUNDED) for r in results)),
         "units": results[0].units if results else "",
+        **_best_absolute(c.F_abs, idx, measured),
         "budget": budget,
         "run_budget": budget * max(len(evaluation.envelope), 1),
         **_generation_accuracy(evaluation, pop, results, files.predictions),
@@ -675,6 +779,15 @@ def survive_step(
     Path(files.summary).write_text(json.dumps(record, indent=2) + "\n")
     write_log(log, progress_line(record), echo=True)
     return record
+
+
+def _best_absolute(F_abs: np.ndarray | None, idx, measured: np.ndarray) -> dict:
+    """Against a reference curve: the least absolute worst-case H1 and H2 of the measured feasible
+    survivors (``best_abs_H1``, ``best_abs_H2``; None where none is known); nothing otherwise."""
+    if F_abs is None:
+        return {}
+    F = F_abs[idx][measured]
+    return {f"best_abs_H{k + 1}": float(np.nanmin(F[:, k])) if np.isfinite(F[:, k]).any() else None for k in (0, 1)}
 
 
 def solver_cost(results: list[Result], t_c: float) -> dict:
@@ -794,5 +907,6 @@ def finalize_step(
         "surrogate_rho_H2",
         "model_f1_Hz",
     ]
+    keys += [k for k in ("best_abs_H1", "best_abs_H2") if any(k in h for h in history)]  # against a reference
     write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
     write_log(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)
