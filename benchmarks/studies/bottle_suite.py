@@ -8,7 +8,8 @@ For each bottle of the suite (``BOTTLES``: the built-in default, the narrow cyli
 pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
 
 1. the default study (``config/config.yaml``: drive limits, 148 loop runs on ``smoke``,
-   confirmation on ``study`` at two steps), ``render: false``, on that bottle;
+   confirmation on ``study`` at two steps, the optimum rule ``min_H2_vs_best_standard`` with no
+   hand-set margin), ``render: false``, on that bottle;
 2. plain NSGA-II at the same budget, mesh and seed (9 generations of 16 = 144 runs, the 16
    standard curves as the only seeds, no confirmation);
 3. on the ``study`` mesh at its step and at half of it (as the confirmation does): the plain
@@ -16,12 +17,13 @@ pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
    those with H1 at most the modified sine's there; the best standard curve is the one of
    least zero-step H2 among those and the modified sine itself with zero-step H1 at most the
    modified sine's (on a bottle where no other curve qualifies, the modified sine);
-4. where the study's optimum (its rule: H1 at least 25 % below the modified sine's first) misses
-   the suite's bar (H2 at least 30 % below the best standard curve's with H1 no higher), the
+4. where the study's optimum (its rule: H1 at most the best standard curve's on ``smoke``,
+   confirmed, and 25 % below the modified sine's where a confirmed curve is) misses the suite's
+   bar (H2 at least 30 % below the best standard curve's with H1 no higher), the
    H2-first pick on ``study`` too: the loop front's point of least H2 among those with H1 at
    most the best standard curve's (both on ``smoke``), what the same study offers on that bottle;
-5. with ``--h1-margin M``, the default study again on each bottle given, with ``optimum.H1_margin``
-   lowered to M (what a user who ranks residual sloshing first sets), its optimum a row of the table.
+5. only with ``--h1-margin M`` (not part of the suite's run): the study again on each bottle given
+   under the margin rule with ``optimum.H1_margin`` lowered to M, its optimum a row of the table.
 
 A bottle's finished studies (``--workdir``/results/suite-<bottle>-screened, -plain and -h1margin<M>) are
 resumed, not rerun; ``--default-screened`` / ``--default-plain`` (either or both) take the default

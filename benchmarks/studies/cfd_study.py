@@ -132,7 +132,7 @@ def main(argv=None) -> int:
     copy_outputs(
         s_res,
         out / "cfd_study" / "screened",
-        ["history.csv", "pareto.csv", "pareto", "confirm/confirmed.csv", "report"],
+        ["history.csv", "pareto.csv", "pareto", "confirm/confirmed.csv", "report", "machine.json"],
     )
     opt = json.loads((s_res / "report" / "optimum.json").read_text())
     shutil.copy2(s_res / opt["curve_csv"], out / "cfd_study_optimum.csv")

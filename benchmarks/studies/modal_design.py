@@ -1,7 +1,8 @@
 """Curves designed on the bottle's linear modal model, checked in CFD: does a richer family beat ~3 mm?
 
-The screened study's optimum (``cfd_study_optimum.csv``) reaches H2 = 3.07 mm on the
-``study`` mesh, 58 % below the modified sine; linear theory gives it 3.11 mm.  Its
+The optimum of the default study without drive limits (``curves/nolimits-g005-i011.csv``,
+its rows named ``nolimits-g005-i011``) reaches H2 = 3.07 mm on the ``study`` mesh, 58 % below the
+modified sine; linear theory gives it 3.11 mm.  Its
 children are weighted sums of the standard curves, so a richer family might go lower.
 This benchmark designs curves outside that span on the linear model alone and runs them
 in interFoam:
@@ -57,7 +58,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/commo
 from common import RESULTS, read_csv, write_csv  # noqa: E402
 
 OUT = RESULTS / "modal_design"
-OPTIMUM = RESULTS / "cfd_study_optimum.csv"
+OPTIMUM = RESULTS / "curves" / "nolimits-g005-i011.csv"
 FIELDS = (
     "curve",
     "harmonics",

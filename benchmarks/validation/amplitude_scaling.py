@@ -10,8 +10,11 @@ model features take it (``sloshopt.physics.modal``).  Rows
 are appended to ``OUT.csv`` as each run ends (a (curve, scale, mesh) already there is
 not run again); ``OUT.png`` draws H/theta_f against theta_f (``--plot`` redraws it).
 
-    benchmarks/validation/amplitude_scaling.py benchmarks/results/cfd_study_optimum.csv modified-sine \\
+    benchmarks/validation/amplitude_scaling.py benchmarks/results/curves/nolimits-g005-i011.csv modified-sine \\
         --mesh study --scales 1 0.5 0.25 --out benchmarks/results/amplitude_scaling
+
+Rows name a curve CSV by its stem: the default curves are ``curves/nolimits-g005-i011.csv`` (the
+optimum of the default study without drive limits, peak |A| 9.77) and the modified sine.
 """
 
 from __future__ import annotations
@@ -85,7 +88,7 @@ def main(argv=None) -> int:
     ap.add_argument(
         "curves",
         nargs="*",
-        default=[str(RESULTS / "cfd_study_optimum.csv"), "modified-sine"],
+        default=[str(RESULTS / "curves" / "nolimits-g005-i011.csv"), "modified-sine"],
         help="standard names or curve CSVs",
     )
     ap.add_argument(

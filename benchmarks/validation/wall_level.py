@@ -15,6 +15,8 @@ written times from t_r = 0.6 s on, ``levels.field_series`` gives the highest col
 level and the highest wall level, added to ``benchmarks/results/wall_level.csv``.
 A case that has run (``done`` in its directory) is not run again.  Rows before
 the wall level was shipped were taken with the case of then (``euler``: cAlpha 1).
+A curve CSV's rows carry its stem: ``g006-i009`` is ``benchmarks/results/curves/g006-i009.csv``
+and ``g003-i000`` that study's least-H2 curve, both of the default study committed at a2dae81.
 """
 
 from __future__ import annotations
