@@ -6,14 +6,16 @@
 Stages (each resumable: the study is a Snakemake workflow, every other run is cached as JSON under
 ``--workdir``/results/envelope-bench/ and skipped when there):
 
-1. ``study``: the robust study, ``config/robust.yaml`` over the default study (t_f x 0.9-1.1,
-   worst case); its outputs and its optimum (``optimum.csv``) are copied to ``--out``.
+1. ``study``: the robust study, ``config/robust.yaml`` over the default study (t_f x 0.9-1.1 x rest level
+   20-30 mm, worst ratio to the modified sine); its outputs are copied to ``--out``, its wall time and
+   interFoam runs to ``study_wall.json``; the robust optimum (``optimum.csv``, ``line_optimum.json``) is the
+   front's least worst H2 ratio with a worst H1 ratio of at most 1 (``line_optimum``).
 2. ``points``: the modified sine, the point-design optimum (``benchmarks/results/cfd_study_optimum.csv``)
    and the robust optimum at every point of t_f x {0.9, 1.0, 1.1} x rest level {20, 25, 30} mm on
-   ``smoke`` (``points.csv``, ``envelope.png``): each curve's worst case against the modified sine's
-   (``worst.csv``).
-3. ``worst``: the three curves on ``study`` at the modified sine's worst point and at each optimum's
-   (``worst_study.csv``).
+   ``smoke`` (``points.csv``, ``envelope.png``, with each curve's ratio to the modified sine at every point):
+   each curve's worst case against the modified sine's and its worst ratio (``worst.csv``).
+3. ``worst``: the modified sine and the robust optimum on ``study`` at the design point and at the robust
+   optimum's worst-ratio points on smoke (``worst_study.csv``).
 4. ``speedup``: ``sloshopt speedup`` of both optima against the modified sine on ``study``, to 1 % of
    t_f (``speedup.json``: index-time reduction, throughput gain, CFD runs, every probe).
 
@@ -23,6 +25,7 @@ Two runs at a time; each stage writes its files as it ends.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import shutil
 import subprocess
@@ -30,12 +33,14 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
 from common import RESULTS, ROOT, read_csv, run_logged, snakemake_command, write_csv, write_json  # noqa: E402
 
 SCALES = (0.9, 1.0, 1.1)
 LEVELS = (0.020, 0.025, 0.030)
-POINT_COLUMNS = ["curve", "t_f_scale", "rest_level_mm", "mesh", "status", "H1_mm", "H2_mm"]
+POINT_COLUMNS = ["curve", "t_f_scale", "rest_level_mm", "mesh", "status", "H1_mm", "H2_mm", "H1_ratio", "H2_ratio"]
 WORST_COLUMNS = [
     "curve",
     "worst_H1_mm",
@@ -49,6 +54,10 @@ WORST_COLUMNS = [
     "worst_H2_vs_ms",
     "design_H1_vs_ms",
     "design_H2_vs_ms",
+    "worst_H1_ratio",
+    "worst_H1_ratio_at",
+    "worst_H2_ratio",
+    "worst_H2_ratio_at",
 ]
 
 
@@ -74,7 +83,8 @@ def curves(work: Path, out: Path) -> dict:
 
 
 def evaluate_at(jobs: list[tuple], cache: Path) -> dict:
-    """(curve name, Curve, OperatingPoint, mesh) jobs -> Result, each cached as JSON; two at a time."""
+    """(curve name, Curve, OperatingPoint, mesh) jobs -> Result, each cached as JSON (named by the curve's
+    samples too); two at a time."""
     from sloshopt.evaluators.base import read_result, write_result
 
     settings = default_settings()
@@ -82,7 +92,8 @@ def evaluate_at(jobs: list[tuple], cache: Path) -> dict:
 
     def one(job):
         name, curve, point, mesh = job
-        stem = f"{name.replace(' ', '_')}.{point.label}.{mesh}"
+        digest = hashlib.sha1(np.ascontiguousarray(curve.samples).tobytes()).hexdigest()[:8]  # the curve, not its name
+        stem = f"{name.replace(' ', '_')}.{digest}.{point.label}.{mesh}"
         path = cache / f"{stem}.json"
         if not path.exists():
             ev = settings.evaluation(mesh, drive=False).at_point(point)
@@ -95,18 +106,46 @@ def evaluate_at(jobs: list[tuple], cache: Path) -> dict:
 
 
 def stage_study(work: Path, out: Path, log: Path) -> None:
+    """The robust study (``config/robust.yaml``): its history, front and optimum copied to ``out``, its wall
+    time and the interFoam runs of its loop (``study_wall.json``) when this call ran it."""
     study = work / "results" / "cfd-robust"
     done = (study / "report" / "optimum.json").exists()
     cmd = snakemake_command(options=["--rerun-incomplete", "--configfile", str(ROOT / "config" / "robust.yaml")])
     wall = run_logged(cmd, cwd=work, log=log)
-    opt = json.loads((study / "report" / "optimum.json").read_text())
     out.mkdir(parents=True, exist_ok=True)
-    for name in ("history.csv", "pareto.csv", "confirm/confirmed.csv", "report/optimum.json"):
-        shutil.copy2(study / name, out / Path(name).name)
-    shutil.copy2(study / opt["curve_csv"], out / "optimum.csv")
-    write_confirmed_points(study, out / "confirmed_points.csv")
+    for name in ("history.csv", "pareto.csv", "reference.csv", "confirm/confirmed.csv", "report/optimum.json"):
+        if (study / name).exists():
+            shutil.copy2(study / name, out / Path(name).name)
+    line = line_optimum(study)
+    shutil.copy2(study / line["curve_csv"], out / "optimum.csv")
+    write_json(out / "line_optimum.json", line)
+    if (study / "confirm" / "confirmed.csv").exists():
+        write_confirmed_points(study, out / "confirmed_points.csv")
     if not done:
-        write_json(out / "study_wall.json", {"wall_s": round(wall)}, indent=None)
+        write_json(out / "study_wall.json", {"wall_s": round(wall), **cfd_runs(study)}, indent=None)
+
+
+def line_optimum(study: Path) -> dict:
+    """The curve to install on the line: of the study's front, the least worst H2 ratio among the curves whose
+    worst H1 ratio is at most 1 (never above the modified sine's H1 at any point), its pareto.csv row."""
+    rows = [r for r in read_csv(study / "pareto.csv") if float(r["H1"]) <= 1.0]
+    best = min(rows, key=lambda r: float(r["H2"]))
+    return {**best, "rule": "least worst H2 ratio among the front's curves with worst H1 ratio <= 1"}
+
+
+def cfd_runs(study: Path) -> dict:
+    """The interFoam runs a study made, counted from its cases (a point's case with an interFoam log; one taken
+    from the store of results has none): ``loop_cfd_runs`` (generations, early-stopped ones included),
+    ``reference_cfd_runs`` (the reference at each point) and ``stored_runs`` (cases taken from the store)."""
+
+    def count(*patterns: str) -> tuple[int, int]:
+        cases = [c for pattern in patterns for c in study.glob(pattern) if (c / "system").is_dir()]
+        ran = sum(any(c.glob("log.interFoam*")) for c in cases)
+        return ran, sum((c / "sloshopt-stored.txt").exists() for c in cases)
+
+    loop, loop_stored = count("gen*/eval/*.case", "gen*/eval/*.case/*")  # a design-point case, an envelope's points
+    reference, reference_stored = count("reference/*/*.case")
+    return {"loop_cfd_runs": loop, "reference_cfd_runs": reference, "stored_runs": loop_stored + reference_stored}
 
 
 def write_confirmed_points(study: Path, path: Path) -> None:
@@ -132,19 +171,25 @@ def write_confirmed_points(study: Path, path: Path) -> None:
 
 
 def point_rows(results: dict) -> list[dict]:
-    """The ``POINT_COLUMNS`` rows (mm) of ``evaluate_at``'s results."""
-    return [
-        {
-            "curve": n,
-            "t_f_scale": p.t_f_scale,
-            "rest_level_mm": f"{1e3 * p.rest_level:g}",
-            "mesh": m,
-            "status": str(r.status),
-            "H1_mm": f"{1e3 * r.H1:.3f}",
-            "H2_mm": f"{1e3 * r.H2:.3f}",
-        }
-        for (n, p, m), r in results.items()
-    ]
+    """The ``POINT_COLUMNS`` rows (mm) of ``evaluate_at``'s results, with each curve's ratio to the modified
+    sine's at the same point and mesh."""
+    rows = []
+    for (n, p, m), r in results.items():
+        ms = results[("modified-sine", p, m)]
+        rows.append(
+            {
+                "curve": n,
+                "t_f_scale": p.t_f_scale,
+                "rest_level_mm": f"{1e3 * p.rest_level:g}",
+                "mesh": m,
+                "status": str(r.status),
+                "H1_mm": f"{1e3 * r.H1:.3f}",
+                "H2_mm": f"{1e3 * r.H2:.3f}",
+                "H1_ratio": f"{r.H1 / ms.H1:.4f}",
+                "H2_ratio": f"{r.H2 / ms.H2:.4f}",
+            }
+        )
+    return rows
 
 
 def stage_points(work: Path, out: Path) -> list[dict]:
@@ -180,6 +225,7 @@ def worst_rows(rows: list[dict]) -> list[dict]:
             "all_ok": all(r["status"] == "ok" for r in sel),
             "design_H1_mm": design["H1_mm"],
             "design_H2_mm": design["H2_mm"],
+            **worst_ratio(sel),
         }
     ms = out["modified-sine"]
     for r in out.values():
@@ -188,21 +234,27 @@ def worst_rows(rows: list[dict]) -> list[dict]:
     return list(out.values())
 
 
-def worst_points(rows: list[dict]) -> dict:
-    """curve -> (t_f_scale, rest level m) of its largest H1 on smoke (a point that reached the top first)."""
-    worst = {}
-    for name in dict.fromkeys(r["curve"] for r in rows):
-        sel = [r for r in rows if r["curve"] == name]
-        top = max(sel, key=lambda r: (r["status"] == "reached_top", float(r["H1_mm"])))
-        worst[name] = (float(top["t_f_scale"]), float(top["rest_level_mm"]) / 1e3)
-    return worst
+def worst_ratio(rows: list[dict]) -> dict:
+    """One curve's largest ratio to the modified sine over its ``rows`` (one per point), each with its point."""
+    out = {}
+    for key in ("H1", "H2"):
+        top = max(rows, key=lambda r: float(r[f"{key}_ratio"]))
+        out[f"worst_{key}_ratio"] = top[f"{key}_ratio"]
+        out[f"worst_{key}_ratio_at"] = f"tf{top['t_f_scale']}-{top['rest_level_mm']}mm"
+    return out
 
 
 def stage_worst(work: Path, out: Path, rows: list[dict]) -> None:
+    """The modified sine and the robust optimum on ``study`` at the design point and at the robust optimum's
+    points of largest H1 and H2 ratio on smoke (``worst_study.csv``, with the ratios on study)."""
     from sloshopt.study.envelope import OperatingPoint
 
-    cs = curves(work, out)
-    at = {OperatingPoint(*w) for name, w in worst_points(rows).items() if name != "point optimum"}
+    cs = {k: v for k, v in curves(work, out).items() if k != "point optimum"}
+    robust = [r for r in rows if r["curve"] == "robust optimum"]
+    at = {OperatingPoint(1.0, 0.025)}
+    for key in ("H1_ratio", "H2_ratio"):
+        top = max(robust, key=lambda r: float(r[key]))
+        at.add(OperatingPoint(float(top["t_f_scale"]), float(top["rest_level_mm"]) / 1e3))
     results = evaluate_at(
         [(n, c, p, "study") for n, c in cs.items() for p in sorted(at, key=lambda p: p.label)],
         work / "results" / "envelope-bench",
