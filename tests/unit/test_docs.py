@@ -362,8 +362,12 @@ def check_drive_tradeoff(header, rows, where):
 
 
 def check_damping(header, rows, where):
-    """The free decay per preset and step (``damping.csv``); rows named ``<preset> step / <ratio>``."""
-    by_run = {f"{r['mesh']} step / {r['step_ratio']}": r for r in _read_csv(RESULTS / "damping.csv")}
+    """The free decay per liquid, preset and step (``damping.csv``); rows named ``<preset> step / <ratio>``
+    (water) or ``<liquid>, <preset> step / <ratio>``."""
+    by_run = {
+        ("" if r["liquid"] == "water" else f"{r['liquid']}, ") + f"{r['mesh']} step / {r['step_ratio']}": r
+        for r in _read_csv(RESULTS / "damping.csv")
+    }
     columns = {
         "mean step (ms)": ("step_ms", 1.0),
         "frequency (Hz)": ("frequency_hz", 1.0),
@@ -402,8 +406,15 @@ def check_envelope(header, rows, where):
         "design H2 (mm)": ("design_H2_mm", 1.0),
         "design H1 vs modified sine": ("design_H1_vs_ms", 100.0),
         "design H2 vs modified sine": ("design_H2_vs_ms", 100.0),
+        "worst H1 ratio": ("worst_H1_ratio", 1.0),
+        "worst H2 ratio": ("worst_H2_ratio", 1.0),
     }
-    return _check_keyed(header, rows, by_curve, columns, where, "envelope/worst.csv", {"worst at": "worst_H1_at"})
+    texts = {
+        "worst at": "worst_H1_at",
+        "H1 ratio worst at": "worst_H1_ratio_at",
+        "H2 ratio worst at": "worst_H2_ratio_at",
+    }
+    return _check_keyed(header, rows, by_curve, columns, where, "envelope/worst.csv", texts)
 
 
 def check_speedup(header, rows, where):
@@ -506,7 +517,26 @@ def check_bottle_suite_runs(header, rows, where):
     )
 
 
+def check_section4(header, rows, where):
+    """Section IV's min, mean, max per reading and algorithm: ours (``section4.csv``) and as published."""
+    from sloshopt.optimize.paper import PAPER_RESULTS
+
+    ours = {(r["reading"], r["algorithm"]): r for r in _read_csv(RESULTS / "section4.csv")}
+    assert [_plain(h) for h in header] == ["reading", "algorithm", "min", "mean", "max"], where
+    for row in rows:
+        reading, algorithm = _plain(row[0]), _plain(row[1])
+        if reading == "as published":
+            values = PAPER_RESULTS[algorithm]
+        else:
+            assert (reading, algorithm) in ours, f"{where}: row {reading}, {algorithm} is not in section4.csv"
+            values = [float(ours[reading, algorithm][k]) for k in ("min", "mean", "max")]
+        for cell, value, name in zip(row[2:], values, header[2:]):
+            _agrees(cell, value, f"{where}, {reading} {algorithm}, {_plain(name)}")
+    return len(rows)
+
+
 CHECKERS = {
+    "section4": check_section4,
     "bottle_suite": check_bottle_suite,
     "bottle_suite_runs": check_bottle_suite_runs,
     "drive_tradeoff": check_drive_tradeoff,
@@ -555,3 +585,67 @@ def test_readme_result_table_is_the_default_study():
     assert optimum["id"] in opt["curve"]
     _agrees(row[3], 100 * (float(opt["H1_vs_modified_sine"]) - 1), "README, optimum, H1 vs standards.csv")
     _agrees(row[4], 100 * (float(opt["H2_vs_modified_sine"]) - 1), "README, optimum, H2 vs standards.csv")
+
+
+# --- numbers in the prose -------------------------------------------------------------------
+
+
+def _page(name: str) -> str:
+    return " ".join((ROOT / name).read_text(encoding="utf-8").split())  # line breaks as spaces
+
+
+def test_section4_wall_time_is_the_benchmark_s():
+    wall = {r["reading"]: float(r["wall_s"]) for r in _read_csv(RESULTS / "section4.csv")}
+    found = re.search(r"1000 runs of both take (\d+) s on 2 cores", _page("docs/method.md"))
+    assert found, "docs/method.md: the Section IV wall time sentence"
+    _agrees(found.group(1), wall["paper"], "docs/method.md, Section IV wall time")
+
+
+def test_early_stopping_saving_is_the_benchmark_s():
+    arms = {r["arm"]: r for r in _read_csv(RESULTS / "early_stop.csv")}
+    off, on = float(arms["off"]["interfoam_s"]), float(arms["on"]["interfoam_s"])
+    found = re.search(
+        r"(\d+) of the (\d+) runs of generations 1–8 stop early, and the loop's interFoam CPU time falls by "
+        r"(\d+) % \((\d+) s\)",
+        _page("docs/study.md"),
+    )
+    assert found, "docs/study.md: the early stopping saving sentence"
+    stopped, later, percent, seconds = found.groups()
+    assert int(stopped) == int(arms["on"]["stopped_runs"]) and int(later) == int(arms["on"]["cfd_runs"]) - 20
+    _agrees(percent, 100 * (off - on) / off, "docs/study.md, saving (%)")
+    _agrees(seconds, off - on, "docs/study.md, saving (s)")
+
+
+def test_earlier_optimum_of_the_benchmarks_is_its_file():
+    """method.md's benchmarks take the optimum without drive limits: its peak |A| and H1, H2 on study are its
+    curve file's and the rows that name it."""
+    from sloshopt.curves.curve import read_curve_csv
+
+    text = _page("docs/method.md")
+    found = re.search(r"\(g005-i011: ([\d.]+) / ([\d.]+) mm on `study` at its step, peak \|A\| ([\d.]+);", text)
+    assert found and "benchmarks/results/curves/nolimits-g005-i011.csv" in text
+    curve = read_curve_csv(RESULTS / "curves" / "nolimits-g005-i011.csv")
+    _agrees(found.group(3), float(abs(curve.A).max()), "docs/method.md, peak |A| of nolimits-g005-i011")
+    row = next(
+        r
+        for r in _read_csv(RESULTS / "amplitude_scaling.csv")
+        if r["curve"] == "nolimits-g005-i011" and r["mesh"] == "study" and float(r["scale"]) == 1.0
+    )
+    _agrees(found.group(1), float(row["H1_mm"]), "docs/method.md, H1 of nolimits-g005-i011")
+    _agrees(found.group(2), float(row["H2_mm"]), "docs/method.md, H2 of nolimits-g005-i011")
+
+
+def test_rows_name_the_curve_they_hold():
+    """A row named after a curve file holds that file's curve: the modal design rows' peak |A|."""
+    from sloshopt.curves.curve import read_curve_csv
+
+    for r in _read_csv(RESULTS / "modal_design.csv"):
+        path = RESULTS / "curves" / f"{r['curve']}.csv"
+        if path.exists():
+            _agrees(r["peak_A"], float(abs(read_curve_csv(path).A).max()), f"modal_design.csv, {r['curve']}")
+    labels = {
+        r["curve"]
+        for name in ("amplitude_scaling", "modal_design", "wall_level")
+        for r in _read_csv(RESULTS / f"{name}.csv")
+    } | {r["curve"] for r in _read_csv(RESULTS / "cfd_numerics.csv")}
+    assert "cfd_study_optimum" not in labels  # the file is the current optimum; those rows hold earlier ones
