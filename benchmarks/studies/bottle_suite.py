@@ -2,10 +2,12 @@
 
     .venv/bin/python benchmarks/studies/bottle_suite.py [--bottles default narrow tall_neck oval_flask]
         [--workdir DIR] [--out benchmarks/results/bottle_suite]
-        [--default-screened results/es-on --default-plain results/bench-plain] [--h1-margin M] [--report-only]
+        [--default-screened results/es-on --default-plain results/bench-plain] [--no-plain] [--h1-margin M]
+        [--report-only]
 
 For each bottle of the suite (``BOTTLES``: the built-in default, the narrow cylinder of the
-pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface):
+pendulum's 5.5 Hz, the tall neck, the oval flask given as a surface, and the default bottle filled with
+syrup):
 
 1. the default study (``config/config.yaml``: drive limits, 148 loop runs on ``smoke``,
    confirmation on ``study`` at two steps, the optimum rule ``min_H2_vs_best_standard`` with no
@@ -53,7 +55,10 @@ BOTTLES = {
     "narrow": {"profile": "cases/profiles/narrow.csv", "rest_level": 0.024},
     "tall_neck": {"profile": "cases/profiles/tall_neck.csv", "rest_level": 0.030},
     "oval_flask": {"surface": "cases/surfaces/oval_flask.stl", "rest_level": 0.025},
+    "syrup": {"liquid": "syrup"},
 }
+"""The suite's rows: the ``cfd.geometry`` of each bottle (None: the built-in default), and ``liquid``, the
+``cfd.liquid`` of a row that fills the default bottle with another liquid (``syrup``: 15 x water's viscosity)."""
 PLAIN = ["mode=plain", "population=16", "surrogate_seeds={count: 0}", "confirm={mesh: none}"]
 TABLE = [
     "curve",
@@ -111,12 +116,19 @@ VALUES = ("H1", "H2", "H1_as_run", "H2_as_run", "H1_u", "H2_u")  # a curve's val
 H2_BAR = 0.30  # the suite's bar: the optimum's H2 this far below the best standard curve's
 
 
+def geometry_and_liquid(bottle: str) -> tuple[dict, str | None]:
+    """The row's ``cfd.geometry`` items (empty: the default bottle) and its ``cfd.liquid`` (None: water)."""
+    g = dict(BOTTLES[bottle] or {})
+    return g, g.pop("liquid", None)
+
+
 def geometry_config(bottle: str) -> list[str]:
-    g = BOTTLES[bottle]
-    if g is None:
-        return []
-    inner = ", ".join(f"{k}: {v}" for k, v in g.items())
-    return [f"cfd={{mesh: smoke, geometry: {{{inner}}}}}"]
+    """The ``--config`` item of the row's bottle and liquid (none for the default bottle with water)."""
+    g, liquid = geometry_and_liquid(bottle)
+    items = ([f"geometry: {{{', '.join(f'{k}: {v}' for k, v in g.items())}}}"] if g else []) + (
+        [f"liquid: {liquid}"] if liquid else []
+    )
+    return [f"cfd={{mesh: smoke, {', '.join(items)}}}"] if items else []
 
 
 def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float | None:
@@ -135,11 +147,14 @@ def settings_for(bottle: str):
     from sloshopt.study.config import StudySettings
 
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    if BOTTLES[bottle] is not None:
+    g, liquid = geometry_and_liquid(bottle)
+    if g:
         config["cfd"] = {
             **config["cfd"],
-            "geometry": {k: (str(ROOT / v) if k in ("profile", "surface") else v) for k, v in BOTTLES[bottle].items()},
+            "geometry": {k: (str(ROOT / v) if k in ("profile", "surface") else v) for k, v in g.items()},
         }
+    if liquid:
+        config["cfd"] = {**config["cfd"], "liquid": liquid}
     return StudySettings.from_config(config)
 
 
@@ -234,24 +249,28 @@ def optimum_values(opt: dict) -> dict:
 
 
 def bottle_row(
-    bottle: str, screened: Path, plain: Path, walls: tuple, out: Path, cache: Path, lowered: tuple | None = None
+    bottle: str, screened: Path, plain: Path | None, walls: tuple, out: Path, cache: Path, lowered: tuple | None = None
 ) -> dict:
-    """The bottle's files and table in ``out/<bottle>``, and its row of ``bottle_suite.csv``; ``lowered``:
-    (margin, the finished lowered-margin study, its wall time in s or None) or None."""
+    """The bottle's files and table in ``out/<bottle>``, and its row of ``bottle_suite.csv``; ``plain``: the
+    finished plain study, or None (``--no-plain``: the row has no plain NSGA-II); ``lowered``: (margin, the
+    finished lowered-margin study, its wall time in s or None) or None."""
     from sloshopt.curves.curve import read_curve_csv
     from sloshopt.curves.standard import standard_curve
 
     settings = settings_for(bottle)
     dest = out / bottle
     opt = copy_study_files(screened, dest, "history-screened.csv")
-    shutil.copy2(plain / "history.csv", dest / "history-plain.csv")
+    if plain is not None:
+        shutil.copy2(plain / "history.csv", dest / "history-plain.csv")
     ms = next(r for r in read_csv(screened / "confirm" / "confirmed.csv") if r["slot"] == "modified-sine")
-    p_opt = json.loads((plain / "report" / "optimum.json").read_text())
+    p_opt = json.loads((plain / "report" / "optimum.json").read_text()) if plain is not None else None
     smoke = smoke_standard_values(screened)
     names = standard_candidates(smoke)
     curves = {n: standard_curve(n) for n in names}
-    curves["plain-optimum"] = read_curve_csv(plain / p_opt["curve_csv"])
+    if p_opt is not None:
+        curves["plain-optimum"] = read_curve_csv(plain / p_opt["curve_csv"])
     study = on_study_mesh(settings, curves, cache / bottle)
+    study.setdefault("plain-optimum", None)
     ms_v = {
         "H1": float(ms["H1_extrapolated"]),
         "H2": float(ms["H2_extrapolated"]),
@@ -268,8 +287,9 @@ def bottle_row(
         ("optimum " + opt["id"], "the study's optimum", optimum_values(opt)),
         (best, "best standard curve", ref_best),
         ("modified-sine", "the reference", ms_v),
-        ("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"]),
     ]
+    if p_opt is not None:
+        rows.append(("plain NSGA-II " + p_opt["id"], "plain NSGA-II, same budget and seed", study["plain-optimum"]))
     o = rows[0][2]
     missed = o["H2"] > (1.0 - H2_BAR) * ref_best["H2"] or o["H1"] > ref_best["H1"]
     pick = h2_first_pick(screened, smoke[best][0]) if missed else None
@@ -325,7 +345,7 @@ def bottle_row(
         "H2_vs_best_standard": pct(o, ref_best, "H2"),
         "H1_vs_best_standard": pct(o, ref_best, "H1"),
         "H1_vs_modified_sine": pct(o, ms_v, "H1"),
-        "plain_optimum": p_opt["id"],
+        "plain_optimum": p_opt["id"] if p_opt else "",
         "plain_H1_mm": f"{1e3 * study['plain-optimum']['H1']:.2f}" if study["plain-optimum"] else "",
         "plain_H2_mm": f"{1e3 * study['plain-optimum']['H2']:.2f}" if study["plain-optimum"] else "",
         "screened_wall_s": "" if walls[0] is None else f"{walls[0]:.0f}",
@@ -410,6 +430,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=RESULTS / "bottle_suite")
     ap.add_argument("--default-screened", type=Path, help="the default bottle's finished default study")
     ap.add_argument("--default-plain", type=Path, help="the default bottle's finished plain study")
+    ap.add_argument("--no-plain", action="store_true", help="no plain NSGA-II arm: the rows have no plain optimum")
     ap.add_argument("--h1-margin", type=float, help="also run the default study with optimum.H1_margin this low")
     ap.add_argument(
         "--report-only",
@@ -433,11 +454,13 @@ def main(argv=None) -> int:
         screened = args.workdir / "results" / f"suite-{bottle}-screened"
         plain = args.workdir / "results" / f"suite-{bottle}-plain"
         given = (args.default_screened, args.default_plain) if bottle == "default" else (None, None)
+        arms = list(zip(given, (screened, plain), ([], PLAIN)))[: 1 if args.no_plain else 2]
         walls = tuple(
             None if path is not None else run_study(args.workdir, study.name, extra + geometry_config(bottle), log)
-            for path, study, extra in zip(given, (screened, plain), ([], PLAIN))
-        )
+            for path, study, extra in arms
+        ) + ((None,) if args.no_plain else ())
         screened, plain = (args.workdir / g if g is not None else d for g, d in zip(given, (screened, plain)))
+        plain = None if args.no_plain else plain
         walls = tuple(
             w if w is not None else (float(old[k]) if old.get(k) else None)
             for w, k in zip(walls, ("screened_wall_s", "plain_wall_s"))
