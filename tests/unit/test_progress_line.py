@@ -56,3 +56,39 @@ def test_an_envelope_study_counts_its_cfd_runs_against_the_most_it_may_take():
     )
     assert "CFD runs 95/312 at most  interFoam 1956 s" in line
     assert "CFD runs" not in progress_line({**SUMMARY, "units": "m", "run_budget": 148, "solver_s": 10.0})
+
+
+def test_results_taken_from_the_store_are_counted_apart_from_the_cfd_runs(tmp_path):
+    """A stored result is no interFoam run: the generation counts it as stored (a single-point result and an
+    envelope's point alike), its verdicts.csv row keeps the store key, and the progress line says so."""
+    from sloshopt.evaluators.base import PointResult, Result, RunInfo, Status
+    from sloshopt.study.records import read_verdicts, verdict_header, verdict_row, write_csv
+    from sloshopt.study.steps import solver_cost
+
+    ran = Result(Status.OK, 0.02, 0.01, "m", info=RunInfo(steps={"log.interFoam": 15.0}, last_time_s=1.5))
+    stored = Result(Status.OK, 0.02, 0.01, "m", info=RunInfo(last_time_s=1.5, stored="ab" * 32))
+    envelope = Result(
+        Status.OK,
+        0.02,
+        0.01,
+        "m",
+        info=RunInfo(
+            steps={"log.interFoam": 20.0},
+            points=[
+                PointResult(1.0, None, "ok", 0.02, 0.01, stored=True),
+                PointResult(0.9, None, "ok", 0.02, 0.01),
+            ],
+        ),
+    )
+    results = [ran, stored, envelope]
+    header = verdict_header(results)
+    assert header[-1] == "stored" and verdict_header([ran]) == header[: header.index("stored")]
+    write_csv(tmp_path / "verdicts.csv", header, (verdict_row(str(i), r, header) for i, r in enumerate(results)))
+    back = read_verdicts(tmp_path / "verdicts.csv")
+    assert back[1].info.stored == "ab" * 32 and back[0].info.stored is None
+    assert [p.stored for p in back[2].info.points] == [True, False]
+    cost = solver_cost(back, t_c=1.5)
+    assert cost["cfd_runs"] == 2 and cost["stored_runs"] == 2 and cost["solver_s"] == 35.0
+    assert "stored_runs" not in solver_cost(back[:1], t_c=1.5)
+    line = progress_line({**SUMMARY, "units": "m", "solver_s": 35.0, "stored_runs": 2})
+    assert "interFoam 35 s  2 from the store (not run)" in line

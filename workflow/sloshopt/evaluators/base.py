@@ -63,7 +63,7 @@ class PointResult:
     the curve was dominated; ``H1``, ``H2`` its objectives (None when unknown); ``saved_s`` the solver
     seconds its early stop saved (s; None when nothing was saved); ``H1_ratio``, ``H2_ratio`` its H1, H2
     divided by the reference curve's at the same point (``aggregate: worst_ratio``; None otherwise or when
-    unknown).
+    unknown); ``stored`` whether it was taken from the store of results instead of a run (written only then).
     """
 
     t_f_scale: float
@@ -75,10 +75,11 @@ class PointResult:
     saved_s: float | None = None
     H1_ratio: float | None = None
     H2_ratio: float | None = None
+    stored: bool = False
 
     def as_dict(self) -> dict:
         """Plain data in the order written: the point (``bottle`` only when named), status, H1, H2, the ratios
-        and ``saved_s`` when given."""
+        and ``saved_s`` when given, ``stored`` when true."""
         return {
             "t_f_scale": self.t_f_scale,
             "rest_level": self.rest_level,
@@ -88,6 +89,7 @@ class PointResult:
             "H2": self.H2,
             **{k: getattr(self, k) for k in ("H1_ratio", "H2_ratio") if getattr(self, k) is not None},
             **({} if self.saved_s is None else {"saved_s": self.saved_s}),
+            **({"stored": True} if self.stored else {}),
         }
 
     @classmethod

@@ -208,7 +208,7 @@ def _summed(per_point: list[dict | None]) -> dict | None:
 
 def _point_result(p: OperatingPoint, r: Result, ref: tuple[float, float] | None = None) -> PointResult:
     """The record of point ``p``'s result ``r`` (its saved seconds to the ms, when a stop saved any; its
-    ratios to the reference's ``ref`` there, when given)."""
+    ratios to the reference's ``ref`` there, when given; whether it came from the store)."""
     return PointResult(
         p.t_f_scale,
         p.rest_level,
@@ -219,6 +219,7 @@ def _point_result(p: OperatingPoint, r: Result, ref: tuple[float, float] | None 
         saved_s=round(r.info.saved_s, 3) if r.info.saved_s else None,
         H1_ratio=None if ref is None else _num(r.H1 / ref[0]),
         H2_ratio=None if ref is None else _num(r.H2 / ref[1]),
+        stored=r.info.stored is not None,
     )
 
 

@@ -208,18 +208,23 @@ VERDICT_HEADER = ["id", "status", "H1", "H2", "units", "message", "solver_s", "s
 (t_c for a finished run; earlier for a stopped one); both empty for the surrogate.  ``points``:
 under an operating envelope, each point's status, H1 and H2 as JSON (``envelope.worst_case``).  Against a
 reference (``aggregate: worst_ratio``) one more column, ``aggregates``: both aggregates as JSON (the
-absolute worst case beside the worst ratio, ``RunInfo.aggregates``)."""
+absolute worst case beside the worst ratio, ``RunInfo.aggregates``).  When a result was taken from the store of
+results, the last column ``stored``: the key of its entry (``RunInfo.stored``)."""
 
 
 def verdict_header(results: list[Result]) -> list[str]:
-    """The columns of a verdicts.csv of ``results``: ``VERDICT_HEADER``, and ``aggregates`` when any result
-    has both aggregates."""
-    return VERDICT_HEADER + (["aggregates"] if any(r.info.aggregates for r in results) else [])
+    """The columns of a verdicts.csv of ``results``: ``VERDICT_HEADER``, ``aggregates`` when any result
+    has both aggregates, ``stored`` when any was taken from the store."""
+    return (
+        VERDICT_HEADER
+        + (["aggregates"] if any(r.info.aggregates for r in results) else [])
+        + (["stored"] if any(r.info.stored for r in results) else [])
+    )
 
 
-def verdict_row(ident, r: Result, with_aggregates: bool = False):
-    """The verdicts.csv row of ``r`` (``with_aggregates``: with the ``aggregates`` column, empty when ``r``
-    has none)."""
+def verdict_row(ident, r: Result, header: list[str] = VERDICT_HEADER):
+    """The verdicts.csv row of ``r`` with the columns of ``header`` (``verdict_header``: the optional
+    ``aggregates`` and ``stored`` empty when ``r`` has none)."""
     solver = (r.info.steps or {}).get("log.interFoam")
     solved_to = r.info.last_time_s
     points = r.info.points
@@ -234,13 +239,14 @@ def verdict_row(ident, r: Result, with_aggregates: bool = False):
         "" if solver is None else float_repr(solver),
         "" if solved_to is None else float_repr(solved_to),
         "" if not points else json.dumps([p.as_dict() for p in points], separators=(",", ":")),
-        *(aggregates if with_aggregates else []),
+        *(aggregates if "aggregates" in header else []),
+        *([r.info.stored or ""] if "stored" in header else []),
     ]
 
 
 def read_verdicts(path) -> list[Result]:
     """The rows of a verdicts.csv as Results (ids in ``info.id``; ``info.solver_s``, ``info.solved_to_s``
-    as floats and ``info.points``, ``info.aggregates`` when given)."""
+    as floats and ``info.points``, ``info.aggregates``, ``info.stored`` when given)."""
 
     def info(r) -> RunInfo:
         return RunInfo(
@@ -249,6 +255,7 @@ def read_verdicts(path) -> list[Result]:
             solved_to_s=float(r["solved_to_s"]) if r.get("solved_to_s") else None,
             points=[PointResult.from_dict(p) for p in json.loads(r["points"])] if r.get("points") else None,
             aggregates=json.loads(r["aggregates"]) if r.get("aggregates") else None,
+            stored=r.get("stored") or None,
         )
 
     with _reading(path), open(path, newline="") as fh:

@@ -35,7 +35,6 @@ from .evaluation import Evaluation
 from .records import (
     CURVE_COLUMNS,
     PREDICTION_HEADER,
-    VERDICT_HEADER,
     curve_rows,
     float_repr,
     individual_ids,
@@ -620,7 +619,7 @@ def gather_step(result_jsons, out_csv, log=None, reference_json=None) -> None:
 def _write_verdicts(out_csv, ids: list, results: list[Result]) -> None:
     """A verdicts.csv of ``results`` by id (the aggregates column when any result has both aggregates)."""
     header = verdict_header(results)
-    write_csv(out_csv, header, (verdict_row(i, r, len(header) > len(VERDICT_HEADER)) for i, r in zip(ids, results)))
+    write_csv(out_csv, header, (verdict_row(i, r, header) for i, r in zip(ids, results)))
 
 
 # -- survival ------------------------------------------------------------------------
@@ -763,7 +762,7 @@ def survive_step(
     record = {
         "generation": generation,
         "evaluations": c.evaluations,
-        **{k: int(v) if k in ("stopped_runs", "cfd_runs") else round(v, 3) for k, v in c.cost.items()},
+        **{k: int(v) if k in ("stopped_runs", "cfd_runs", "stored_runs") else round(v, 3) for k, v in c.cost.items()},
         "best_H1": float(Fs[measured, 0].min()) if measured.any() else None,
         "best_H2": float(Fs[measured, 1].min()) if measured.any() else None,
         "hypervolume": hypervolume(Fs, measured, c.ref),
@@ -793,10 +792,15 @@ def _best_absolute(F_abs: np.ndarray | None, idx, measured: np.ndarray) -> dict:
 def solver_cost(results: list[Result], t_c: float) -> dict:
     """This generation's CFD solver seconds, stopped runs, the solver seconds the stops saved
     (each stopped run's seconds scaled to the rest of its cycle: solver_s (t_c - t) / t at the
-    simulated time t it was stopped) and interFoam runs (one per operating point run); empty for the
+    simulated time t it was stopped), interFoam runs (one per operating point run; a result taken from the
+    store of results is no run) and, when any, ``stored_runs``, the results taken from the store; empty for the
     surrogate."""
     timed = [r for r in results if r.info.solver_s is not None]
-    if not timed:
+    stored = sum(
+        sum(p.stored for p in r.info.points) if r.info.points is not None else r.info.stored is not None
+        for r in results
+    )
+    if not timed and not stored:
         return {}
     saved = sum(
         sum(p.saved_s or 0.0 for p in r.info.points)
@@ -805,12 +809,16 @@ def solver_cost(results: list[Result], t_c: float) -> dict:
         for r in timed
         if r.status in BOUNDED and ((r.info.solved_to_s or 0) > 0 or r.info.points is not None)
     )
-    runs = sum(sum(p.status != "not run" for p in r.info.points) if r.info.points is not None else 1 for r in timed)
+    runs = sum(
+        sum(p.status != "not run" and not p.stored for p in r.info.points) if r.info.points is not None else 1
+        for r in timed
+    )
     return {
         "stopped_runs": sum(r.status in BOUNDED for r in results),
         "solver_s": sum(r.info.solver_s for r in timed),
         "solver_saved_s": saved,
         "cfd_runs": runs,
+        **({"stored_runs": stored} if stored else {}),
     }
 
 
@@ -851,6 +859,8 @@ def progress_line(summary: dict) -> str:
         line += f"  interFoam {summary['solver_s']:.0f} s"
         if summary.get("stopped_runs"):
             line += f" ({summary['stopped_runs']} stopped early, ~{summary['solver_saved_s']:.0f} s saved)"
+        if summary.get("stored_runs"):
+            line += f"  {summary['stored_runs']} from the store (not run)"
     if summary.get("model_rho_H1") is not None or summary.get("model_rho_H2") is not None:
         line += f"  model rho H1 {f(summary['model_rho_H1'], 0)} H2 {f(summary['model_rho_H2'], 0)}"
     return line
@@ -908,5 +918,6 @@ def finalize_step(
         "model_f1_Hz",
     ]
     keys += [k for k in ("best_abs_H1", "best_abs_H2") if any(k in h for h in history)]  # against a reference
+    keys += ["stored_runs"] if any("stored_runs" in h for h in history) else []  # results taken from the store
     write_csv(out_history_csv, keys, ([h.get(k) for k in keys] for h in history))
     write_log(log, f"Pareto set: {len(rows)} curves; written to {out_pareto_csv}", echo=True)
