@@ -48,11 +48,13 @@ drive:
   max_abs_J: 694.7
 # the optimum: the least (confirmed) H2 among the curves whose H1 is at most the best
 # standard curve's (the one of least H2 on smoke among the standard curves with H1 no
-# higher than the modified sine's, confirmed beside it), and among those, where any is,
-# H1 at least 25 % below the modified sine's (the paper's H1 margin), measured the same way
+# higher than the modified sine's, confirmed beside it), and among those H1 at least 25 %
+# below the modified sine's (the paper's H1 margin), measured the same way, when the least
+# H2 that keeps that margin is 30 % below the best standard curve's (or none within its H1 is)
 optimum:
   rule: min_H2_vs_best_standard
   H1_margin: 0.25
+  H2_margin: 0.3
 seed: 1
 sigma_c: 1.0
 sigma_m: 0.1

@@ -64,12 +64,22 @@ def test_the_rule_keeps_the_margin_where_it_can_then_the_best_standard_bound():
     assert choose_optimum(F, RULE, reference_H1=18.0, standard_H1=16.0) == 2  # none <= 13.5: least H2 of H1 <= 16
     assert choose_optimum(F, RULE, reference_H1=20.0, standard_H1=14.5) == 0  # both bounds: H1 <= 14.5
     assert choose_optimum(F, RULE, reference_H1=None, standard_H1=16.0) == 2  # no modified sine: no margin
+    # the margin is kept where its least H2 is a clear win: 30 % below the best standard curve's H2
+    assert choose_optimum(F, RULE, reference_H1=20.0, standard_H1=16.0, standard_H2=5.0) == 1  # 3.0 <= 3.5
+    assert choose_optimum(F, RULE, reference_H1=20.0, standard_H1=16.0, standard_H2=4.0) == 2  # 3.0 > 2.8 >= 2.0
+    assert choose_optimum(F, RULE, reference_H1=20.0, standard_H1=16.0, standard_H2=2.5) == 1  # none <= 1.75
+    assert choose_optimum(F, RULE, reference_H1=20.0, standard_H1=16.0, standard_H2=4.0, H2_margin=0.0) == 1
     with pytest.raises(OptimumError, match="best standard curve's H1 13.*least H1 = 14"):
         choose_optimum(F, RULE, reference_H1=20.0, standard_H1=13.0)
     with pytest.raises(OptimumError, match="needs the best standard curve's H1"):
         choose_optimum(F, RULE, reference_H1=20.0)
     rule = check_optimum_config({"rule": RULE})
     assert rule.needs_reference and rule.needs_best_standard and rule.bound(20.0) == 15.0
+    assert rule.h2_bar(4.0) == pytest.approx(2.8) and rule.h2_bar(None) == np.inf
+    assert check_optimum_config(rule.as_dict()) == rule and rule.as_dict()["H2_margin"] == 0.3
+    for bad in (1.0, -0.1, True, "0.3"):
+        with pytest.raises(OptimumError, match="'optimum.H2_margin'.*allowed: a fraction in"):
+            check_optimum_config({"rule": RULE, "H2_margin": bad})
     assert rule.screening_rule == check_optimum_config({"rule": "min_H2_with_H1_margin"})
 
 
@@ -105,7 +115,7 @@ def pick(tmp_path, confirmed, slot="standard", name="gutman-f3"):
 
 
 def test_confirmed_pick_meets_the_margin_when_a_curve_reaches_it(tmp_path):
-    table = confirmed_table(tmp_path, [(14.0, 3.5), (15.0, 3.0), (15.5, 2.0), (17.0, 1.0)])
+    table = confirmed_table(tmp_path, [(14.0, 3.5), (15.0, 3.0), (15.5, 2.0), (17.0, 1.0)], standard=(16.0, 5.0))
     opt = pick(tmp_path, table)
     assert (opt["slot"], opt["met"], opt["within_best_standard"], opt["H1_bound"]) == ("c01", True, True, 15.0)
     assert opt["best_standard"] == {
@@ -113,14 +123,26 @@ def test_confirmed_pick_meets_the_margin_when_a_curve_reaches_it(tmp_path):
         "id": "g000-i003",
         "row": "standard",
         "H1": 16.0,
-        "H2": 4.0,
+        "H2": 5.0,
         "loop_H1": 15.0,
         "loop_H2": 4.5,
     }
-    assert opt["bounds"] == {"H1_margin": 15.0, "best_standard": 16.0} and opt["reference_H1"] == 20.0
+    assert opt["bounds"] == {"H1_margin": 15.0, "best_standard": 16.0, "H2_margin": pytest.approx(3.5)}
+    assert opt["reference_H1"] == 20.0 and opt["H2_margin"] == 0.3
     assert opt["rule"] == RULE and opt["note"] == ""
     assert "best standard curve's (gutman-f3: 16 m)" in opt["description"] and "25% below" in opt["description"]
     assert json.loads((tmp_path / "o.json").read_text()) == opt
+
+
+def test_confirmed_pick_drops_the_margin_when_it_costs_the_clear_win_in_H2(tmp_path):
+    """gutman-f3 16 / 4: within the margin (H1 <= 15) the least H2 is 3.0, not 30 % below 4 (2.8); within
+    gutman-f3's H1, 15.5 / 2.0 is."""
+    table = confirmed_table(tmp_path, [(14.0, 3.5), (15.0, 3.0), (15.5, 2.0), (17.0, 1.0)])
+    opt = pick(tmp_path, table)
+    assert (opt["slot"], opt["met"], opt["within_best_standard"], opt["H1_bound"]) == ("c02", False, True, 16.0)
+    assert "H1 <= 16 m (gutman-f3's) is taken" in opt["note"]
+    assert "the least H2 that keeps the modified sine's margin (H1 <= 15 m), 3 m, is not 30% below" in opt["note"]
+    assert "30% below the best standard curve's (H2 <= 2.8 m)" in opt["description"]
 
 
 def test_confirmed_pick_within_the_best_standard_when_the_margin_is_out_of_reach(tmp_path):
@@ -240,9 +262,10 @@ def test_select_step_confirms_the_best_standard_curve_beside_the_modified_sine(t
     select_step(ConfirmSettings(mesh="study", count=4), rule, files, log=tmp_path / "select.log")
     pop = read_population(tmp_path / "c.npz")
     assert list(pop["ids"]) == slot_ids(4, standard=True) == ["c00", "c01", "c02", "c03", "modified-sine", "standard"]
-    # the rule's loop pick (least H2 with H1 <= 0.75 x 20 = 15: H1 15), the two curves beating gutman-f3
-    # (H1 16, 17) and the least-H2 end (H1 19), by H1; then the modified sine and gutman-f3 (No. 4)
-    sources = ["g008-i005", "g008-i006", "g008-i007", "g008-i009", "g000-i006", "g000-i003"]
+    # the two curves beating gutman-f3 (H1 16, 17), the rule's loop pick (within the margin, H1 <= 0.75 x 20
+    # = 15, the least H2 is 5: not 30 % below gutman-f3's 5; within its H1 18, H2 2 is) and the least-H2 end
+    # (H1 19), by H1; then the modified sine and gutman-f3 (No. 4)
+    sources = ["g008-i006", "g008-i007", "g008-i008", "g008-i009", "g000-i006", "g000-i003"]
     assert [str(p) for p in pop["parents"][:, 0]] == sources
     assert np.array_equal(pop["samples"][5], samples[names.index("gutman-f3")])
     assert pop["loop_F"][4:].tolist() == [[20.0, 8.0], [18.0, 5.0]]

@@ -166,12 +166,16 @@ def test_default_optimum_is_the_least_H2_within_the_best_standard_curve(study):
     assert opt["best_standard"]["name"] == name and opt["best_standard"]["id"] == best["id"]
     assert opt["best_standard"]["H1"] == pytest.approx(float(best["H1"]), rel=1e-12)
     margin = min(0.75 * float(ms["H1"]), float(best["H1"]))
-    for bound in (margin, float(best["H1"])):  # the margin where a curve has it, else the best standard's H1
-        within = [r for r in pareto if float(r["H1"]) <= bound]
-        if within:
-            break
-    want = min(within, key=lambda r: float(r["H2"])) if within else min(pareto, key=lambda r: float(r["H1"]))
-    assert opt["id"] == want["id"] and opt["met"] is (bound == margin and bool(within))
+    # per bound, the least H2 within it: the margin's pick when it is 30 % below the best standard's H2 (or
+    # no pick is), else the best standard's H1 bound's; with neither, the least H1
+    picks = [
+        (bound, min(within, key=lambda r: float(r["H2"])))
+        for bound in (margin, float(best["H1"]))
+        if (within := [r for r in pareto if float(r["H1"]) <= bound])
+    ]
+    clear = [(b, r) for b, r in picks if float(r["H2"]) <= 0.7 * float(best["H2"])]
+    bound, want = (clear or picks or [(None, min(pareto, key=lambda r: float(r["H1"])))])[0]
+    assert opt["id"] == want["id"] and opt["met"] is (bound == margin)
     assert (opt["note"] == "") is opt["met"]
     assert opt["note"] in (root / "report/logs/optimum.log").read_text()
     # the optimum's curve CSV is the Pareto curve itself

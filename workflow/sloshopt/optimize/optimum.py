@@ -24,9 +24,12 @@ Rules (``optimum.rule``), all on the objectives F = (H1, H2) of the Pareto set:
     (the modified sine itself when no other is lower in H2).  The least H2 among points
     whose H1 is at most that curve's, measured the same way as the points;
     among them, the ones that also keep the ``optimum.H1_margin`` below the
-    modified sine's H1 when any does.  When no point is within the best
-    standard curve's H1, the least H1 is taken and the optimum says so;
-    without a measured best standard curve the margin rule is applied.
+    modified sine's H1 when the least H2 of those is ``optimum.H2_margin``
+    (default 0.30) below the best standard curve's H2, or when no point within
+    its H1 is.  So the H1 margin is kept where it costs no clear win in H2.
+    When no point is within the best standard curve's H1, the least H1 is
+    taken and the optimum says so; without a measured best standard curve the
+    margin rule is applied.
 ``min_H2_with_H1_bound``
     The least H2 among points with H1 <= ``optimum.H1_bound`` (in the
     evaluator's units: rad for the surrogate, m for the CFD); needs the bound.
@@ -67,6 +70,7 @@ RULES = ("knee", "min_H2_with_H1_margin", "min_H2_vs_best_standard", "min_H2_wit
 MARGIN_RULE = "min_H2_with_H1_margin"
 STANDARD_RULE = "min_H2_vs_best_standard"
 DEFAULT_H1_MARGIN = 0.25
+DEFAULT_H2_MARGIN = 0.30
 
 
 class OptimumError(ValueError):
@@ -74,11 +78,14 @@ class OptimumError(ValueError):
 
 
 class OptimumRule(NamedTuple):
-    """A checked ``optimum`` section: the rule and its bound (evaluator's units) or margin (fraction)."""
+    """A checked ``optimum`` section: the rule and its bound (evaluator's units) or margins (fractions);
+    ``H2_margin``: of ``min_H2_vs_best_standard`` only (the H2 win below the best standard curve's that the H1
+    margin must leave)."""
 
     rule: str = "knee"
     H1_bound: float | None = None
     H1_margin: float = DEFAULT_H1_MARGIN
+    H2_margin: float = DEFAULT_H2_MARGIN
 
     def as_dict(self) -> dict:
         """The ``optimum`` section of this rule (``check_optimum_config`` gives the rule back)."""
@@ -86,6 +93,7 @@ class OptimumRule(NamedTuple):
             "rule": self.rule,
             "H1_margin": self.H1_margin,
             **({} if self.H1_bound is None else {"H1_bound": self.H1_bound}),
+            **({"H2_margin": self.H2_margin} if self.rule == STANDARD_RULE else {}),
         }
 
     @property
@@ -103,6 +111,13 @@ class OptimumRule(NamedTuple):
         """The rule as the loop's screening sees it: the best-standard rule screens as the margin rule (focus
         picks within the margin), so the loop does not depend on which of the two chooses the optimum."""
         return OptimumRule(MARGIN_RULE, None, self.H1_margin) if self.needs_best_standard else self
+
+    def h2_bar(self, standard_H2: float | None) -> float:
+        """The largest H2 that counts as a clear win over the best standard curve's ``standard_H2``:
+        (1 - ``H2_margin``) x it (infinite when it is not measured)."""
+        if standard_H2 is None or not np.isfinite(standard_H2):
+            return np.inf
+        return (1.0 - self.H2_margin) * float(standard_H2)
 
     def bound(self, reference_H1: float | None = None) -> float | None:
         """The largest H1 the rule admits: ``H1_bound``, or (1 - margin) x ``reference_H1``; None if none."""
@@ -132,7 +147,10 @@ def check_optimum_config(optimum: dict | OptimumRule) -> OptimumRule:
     margin = optimum.get("H1_margin", DEFAULT_H1_MARGIN)
     if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 < margin < 1:
         raise OptimumError(f"config field 'optimum.H1_margin': got {margin!r}, allowed: a fraction in (0, 1)")
-    return OptimumRule(rule, None if bound is None else float(bound), float(margin))
+    h2_margin = optimum.get("H2_margin", DEFAULT_H2_MARGIN)
+    if isinstance(h2_margin, bool) or not isinstance(h2_margin, (int, float)) or not 0 <= h2_margin < 1:
+        raise OptimumError(f"config field 'optimum.H2_margin': got {h2_margin!r}, allowed: a fraction in [0, 1)")
+    return OptimumRule(rule, None if bound is None else float(bound), float(margin), float(h2_margin))
 
 
 def _candidates(F: np.ndarray) -> np.ndarray:
@@ -177,23 +195,23 @@ def knee_index(F: np.ndarray) -> int:
 
 
 def standard_stages(margin_bound: float | None, standard_H1: float | None) -> list[tuple[str, float]]:
-    """The bounds ``min_H2_vs_best_standard`` tries in turn, as (name, largest H1 admitted): the best
-    standard curve's H1 with the modified sine's margin (``H1_margin``: the lesser of the two bounds), then
-    the best standard curve's H1 alone; none without ``standard_H1``."""
+    """The bounds ``min_H2_vs_best_standard`` weighs, as (name, largest H1 admitted): the best standard
+    curve's H1 with the modified sine's margin (``H1_margin``: the lesser of the two bounds), then the best
+    standard curve's H1 alone; none without ``standard_H1``."""
     if standard_H1 is None:
         return []
     both = [] if margin_bound is None else [("H1_margin", min(margin_bound, standard_H1))]
     return [*both, ("best_standard", standard_H1)]
 
 
-def _least_H2_within(F: np.ndarray, idx: np.ndarray, stages: list[tuple[str, float]]) -> tuple[int, str] | None:
-    """Row of F of the least H2 among ``idx`` with H1 within the first of ``stages`` any row meets, and the
-    stage's name; None if no row meets any."""
-    for name, bound in stages:
-        within = idx[F[idx, 0] <= bound]
-        if within.size:
-            return _least(F, within, 1), name
-    return None
+def _least_H2_within(
+    F: np.ndarray, idx: np.ndarray, stages: list[tuple[str, float]], h2_bar: float = np.inf
+) -> tuple[int, str] | None:
+    """Row of F of the least H2 among ``idx`` within the first of ``stages`` whose pick has H2 <= ``h2_bar``,
+    else (no stage's pick reaches it) within the first stage any row meets; and the stage's name.  None if
+    no row meets any stage."""
+    picks = [(_least(F, idx[F[idx, 0] <= bound], 1), name) for name, bound in stages if (F[idx, 0] <= bound).any()]
+    return next((p for p in picks if F[p[0], 1] <= h2_bar), picks[0] if picks else None)
 
 
 def choose_optimum(
@@ -204,6 +222,8 @@ def choose_optimum(
     H1_margin: float = DEFAULT_H1_MARGIN,
     reference_H1: float | None = None,
     standard_H1: float | None = None,
+    standard_H2: float | None = None,
+    H2_margin: float = DEFAULT_H2_MARGIN,
 ) -> int:
     """Index into F (n, 2) = (H1, H2) of the point the rule picks.
 
@@ -218,8 +238,11 @@ def choose_optimum(
     H1_margin, reference_H1 : float
         For ``min_H2_with_H1_margin`` and ``min_H2_vs_best_standard``: the fraction by which H1 must be below
         ``reference_H1``, the modified sine's H1 in the units of F.
-    standard_H1 : float, optional
-        For ``min_H2_vs_best_standard``: the best standard curve's H1 in the units of F.
+    standard_H1, standard_H2 : float, optional
+        For ``min_H2_vs_best_standard``: the best standard curve's H1 and H2 in the units of F (without
+        ``standard_H2`` the H1 margin is kept wherever a point has it).
+    H2_margin : float
+        For ``min_H2_vs_best_standard``: the fraction below ``standard_H2`` the H1 margin's pick must reach.
 
     Returns
     -------
@@ -228,7 +251,7 @@ def choose_optimum(
         cannot be applied.
     """
     F = np.asarray(F, float).reshape(-1, 2)
-    r = check_optimum_config({"rule": rule, "H1_bound": H1_bound, "H1_margin": H1_margin})
+    r = check_optimum_config({"rule": rule, "H1_bound": H1_bound, "H1_margin": H1_margin, "H2_margin": H2_margin})
     if r.rule == "knee":
         return knee_index(F)
     idx = _candidates(F)
@@ -239,7 +262,7 @@ def choose_optimum(
     if r.rule == "min_H2":
         return _least(F, idx, 1)
     if r.rule == STANDARD_RULE:
-        return _pick_vs_standard(F, idx, r.bound(reference_H1), standard_H1)
+        return _pick_vs_standard(F, idx, r.bound(reference_H1), standard_H1, r.h2_bar(standard_H2))
     bound = r.bound(reference_H1)
     if bound is None:
         raise OptimumError(f"optimum.rule = {MARGIN_RULE} needs the modified sine's H1, got {reference_H1!r}")
@@ -253,11 +276,12 @@ def choose_optimum(
     return _least(F, within, 1)
 
 
-def _pick_vs_standard(F: np.ndarray, idx: np.ndarray, margin_bound: float | None, standard_H1) -> int:
-    """``min_H2_vs_best_standard`` on the finite, non-dominated rows ``idx`` of F, or OptimumError."""
+def _pick_vs_standard(F: np.ndarray, idx: np.ndarray, margin_bound: float | None, standard_H1, h2_bar: float) -> int:
+    """``min_H2_vs_best_standard`` on the finite, non-dominated rows ``idx`` of F (``h2_bar``: the H2 the H1
+    margin's pick must reach), or OptimumError."""
     if standard_H1 is None or not np.isfinite(standard_H1):
         raise OptimumError(f"optimum.rule = {STANDARD_RULE} needs the best standard curve's H1, got {standard_H1!r}")
-    picked = _least_H2_within(F, idx, standard_stages(margin_bound, float(standard_H1)))
+    picked = _least_H2_within(F, idx, standard_stages(margin_bound, float(standard_H1)), h2_bar)
     if picked is None:
         raise OptimumError(
             f"optimum.rule = {STANDARD_RULE}: the best standard curve's H1 {standard_H1:.6g} is below every H1 "
@@ -321,7 +345,8 @@ STANDARD_DESCRIPTION = (
     "least H2 among the Pareto points with H1 at most the best standard curve's ({name}: {standard:.6g} {units})"
 )
 STANDARD_MARGIN = (
-    ", and among those, where any has it, H1 at least {margin:.0%} below the modified sine's "
+    ", and among those, where the least H2 of them is at least {h2_margin:.0%} below the best standard curve's "
+    "(H2 <= {bar:.6g} {units}) or no point is, H1 at least {margin:.0%} below the modified sine's "
     "({reference:.6g} {units}): H1 <= {bound:.6g} {units}"
 )
 
@@ -368,10 +393,15 @@ def _choose(F: np.ndarray, r: OptimumRule, ref: float | None, units: str, refere
 
 
 def _choose_vs_standard(
-    F: np.ndarray, r: OptimumRule, ref: float | None, units: str, standard: tuple[str, float] | None, reference_csv
+    F: np.ndarray,
+    r: OptimumRule,
+    ref: float | None,
+    units: str,
+    standard: tuple[str, float, float] | None,
+    reference_csv,
 ) -> Choice:
-    """The pick of F (n, 2) under ``min_H2_vs_best_standard``; ``standard``: the best standard curve's name and
-    H1 (None if not measured: the margin rule is taken, with the modified sine of ``reference_csv``).  Falls
+    """The pick of F (n, 2) under ``min_H2_vs_best_standard``; ``standard``: the best standard curve's name, H1
+    and H2 (None if not measured: the margin rule is taken, with the modified sine of ``reference_csv``).  Falls
     back to the least H1 when no point is within the best standard curve's H1; the note says which bound held."""
     if standard is None:
         choice = _choose(F, OptimumRule(MARGIN_RULE, None, r.H1_margin), ref, units, reference_csv)
@@ -379,9 +409,10 @@ def _choose_vs_standard(
             note="no measured best standard curve: the modified sine's margin alone"
             + (f"; {choice.note}" if choice.note else "")
         )
-    name, standard_H1 = standard
+    name, standard_H1, standard_H2 = standard
     margin_bound = r.bound(ref)
-    picked = _least_H2_within(F, _candidates(F), standard_stages(margin_bound, standard_H1))
+    bar = r.h2_bar(standard_H2)
+    picked = _least_H2_within(F, _candidates(F), standard_stages(margin_bound, standard_H1), bar)
     if picked is None:
         k = choose_optimum(F, "min_H1")
         note = (
@@ -392,27 +423,42 @@ def _choose_vs_standard(
     k, stage = picked
     if stage == "H1_margin":
         return Choice(k, True, "", min(margin_bound, standard_H1))
-    why = (
-        f"none of them keeps the modified sine's margin (H1 <= {margin_bound:.6g} {units}, "
-        f"{1 - r.H1_margin:.2f} x its {ref:.6g})"
-        if margin_bound is not None
-        else "no measured H1 of the modified sine, so no margin"
-    )
+    margin_pick = _least_H2_within(F, _candidates(F), standard_stages(margin_bound, standard_H1)[:1])
+    if margin_bound is None:
+        why = "no measured H1 of the modified sine, so no margin"
+    elif margin_pick is None or margin_pick[1] != "H1_margin":
+        why = (
+            f"none of them keeps the modified sine's margin (H1 <= {margin_bound:.6g} {units}, "
+            f"{1 - r.H1_margin:.2f} x its {ref:.6g})"
+        )
+    else:
+        why = (
+            f"the least H2 that keeps the modified sine's margin (H1 <= {margin_bound:.6g} {units}), "
+            f"{F[margin_pick[0], 1]:.6g} {units}, is not {r.H2_margin:.0%} below {name}'s {standard_H2:.6g} "
+            f"(H2 <= {bar:.6g} {units})"
+        )
     return Choice(
         k, False, f"the least H2 with H1 <= {standard_H1:.6g} {units} ({name}'s) is taken: {why}", standard_H1
     )
 
 
 def _description(r: OptimumRule, bound: float | None, units: str, ref: float | None, standard=None) -> str:
-    """The rule in plain words, with its values; ``standard``: the best standard curve's name and H1 (None if
-    not measured: the best-standard rule is then the margin rule)."""
+    """The rule in plain words, with its values; ``standard``: the best standard curve's name, H1 and H2 (None
+    if not measured: the best-standard rule is then the margin rule)."""
     if r.needs_best_standard and standard is not None:
-        name, standard_H1 = standard
+        name, standard_H1, standard_H2 = standard
         against = STANDARD_DESCRIPTION.format(name=name, standard=standard_H1, units=units)
         margin_bound = r.bound(ref)
         if margin_bound is None:
             return f"{against} (no measured H1 of the modified sine, so no margin)"
-        return against + STANDARD_MARGIN.format(margin=r.H1_margin, reference=ref, bound=margin_bound, units=units)
+        return against + STANDARD_MARGIN.format(
+            margin=r.H1_margin,
+            reference=ref,
+            bound=margin_bound,
+            units=units,
+            h2_margin=r.H2_margin,
+            bar=r.h2_bar(standard_H2),
+        )
     rule = MARGIN_RULE if r.needs_best_standard else r.rule
     return DESCRIPTIONS[rule].format(bound=bound or 0.0, units=units, margin=r.H1_margin, reference=ref or 0.0)
 
@@ -447,15 +493,20 @@ def _optimum_record(
 
 
 def _standard_record(best: BestStandard | None, values: tuple[float, float] | None, r: OptimumRule, ref) -> dict:
-    """What ``optimum.json`` says of the best standard curve (``best``, the ``values`` the rule read) and the
-    two bounds of ``min_H2_vs_best_standard``."""
+    """What ``optimum.json`` says of the best standard curve (``best``, the ``values`` the rule read), the
+    two H1 bounds of ``min_H2_vs_best_standard`` and the H2 the margin's pick must reach (``bounds.H2_margin``)."""
     entry = None
     if best is not None:
         H1, H2 = (float(v) if np.isfinite(v) else None for v in values) if values is not None else (None, None)
         entry = {"name": best.name, "id": best.id, "row": best.row, "H1": H1, "H2": H2}
         entry.update(loop_H1=best.loop_H1, loop_H2=best.loop_H2)
-    bounds = {"H1_margin": r.bound(ref), "best_standard": None if values is None else values[0]}
-    return {"best_standard": entry, "bounds": bounds}
+    bar = r.h2_bar(None if values is None else values[1])
+    bounds = {
+        "H1_margin": r.bound(ref),
+        "best_standard": None if values is None else values[0],
+        "H2_margin": float(bar) if np.isfinite(bar) else None,
+    }
+    return {"best_standard": entry, "bounds": bounds, "H2_margin": r.H2_margin}
 
 
 def optimum_step(
@@ -482,7 +533,7 @@ def optimum_step(
     r = check_optimum_config(optimum)
     ref = reference_H1(reference_csv, reference_id) if r.needs_reference and reference_csv else None
     values = reference_values(best_standard.table_csv, best_standard.row) if best_standard else None
-    standard = (best_standard.name, values[0]) if r.needs_best_standard and values is not None else None
+    standard = (best_standard.name, *values) if r.needs_best_standard and values is not None else None
     if r.needs_best_standard:
         choice = _choose_vs_standard(F, r, ref, units, standard, reference_csv)
     else:

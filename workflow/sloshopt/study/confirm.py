@@ -239,13 +239,22 @@ class SelectFiles:
     curves: str | Path
 
 
-def _loop_pick(F: np.ndarray, front: np.ndarray, rule: OptimumRule, ms_H1, standard_H1) -> int | None:
-    """Row of F the optimum ``rule`` picks on the loop's front (None if it cannot pick)."""
+def _loop_pick(F: np.ndarray, front: np.ndarray, rule: OptimumRule, ms_H1, standard) -> int | None:
+    """Row of F the optimum ``rule`` picks on the loop's front (``standard``: the best standard curve's loop
+    (H1, H2), or None); None if it cannot pick."""
     if not len(front):
         return None
+    H1, H2 = (None, None) if standard is None else standard
     try:
         k = choose_optimum(
-            F[front], rule.rule, rule.H1_bound, H1_margin=rule.H1_margin, reference_H1=ms_H1, standard_H1=standard_H1
+            F[front],
+            rule.rule,
+            rule.H1_bound,
+            H1_margin=rule.H1_margin,
+            reference_H1=ms_H1,
+            standard_H1=H1,
+            standard_H2=H2,
+            H2_margin=rule.H2_margin,
         )
     except ValueError:
         return None
@@ -259,7 +268,7 @@ def _pareto_rows(F, G, rank, count: int, rule: OptimumRule, ms_H1, standards: di
     front = non_dominated(F, constraint_violation(G) <= 0)
     best = best_standard_name(standards) if rule.needs_best_standard else None
     standard = (standards[best].H1, standards[best].H2) if best is not None else None
-    must = _loop_pick(F, front, rule, ms_H1, None if standard is None else standard[0])
+    must = _loop_pick(F, front, rule, ms_H1, standard)
     if rule.needs_best_standard:
         return winning_picks(F, G, rank, count, standard=standard, margin_bound=rule.bound(ms_H1), must=must)
     return spread_along_front(F, G, rank, count, must, rule.bound(ms_H1) if rule.needs_reference else None)
