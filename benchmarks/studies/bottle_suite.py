@@ -132,13 +132,13 @@ def geometry_config(bottle: str) -> list[str]:
 
 
 def run_study(workdir: Path, study: str, config: list[str], log: Path) -> float | None:
-    """Run (or resume) a study; its wall time, s (None when it had finished before)."""
-    done = (workdir / "results" / study / "report" / "optimum.json").exists()
+    """Run (or resume) a study; its wall time, s (None when it had finished before: it is taken as it is)."""
+    if (workdir / "results" / study / "report" / "optimum.json").exists():
+        return None
     cmd = snakemake_command(
         [f"study={study}", "render=false", "speedup={mesh: none}", *config], options=["--rerun-incomplete"]
     )
-    wall = run_logged(cmd, cwd=workdir, log=log)
-    return None if done else wall
+    return run_logged(cmd, cwd=workdir, log=log)
 
 
 def settings_for(bottle: str):
