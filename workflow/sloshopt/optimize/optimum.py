@@ -412,7 +412,8 @@ def _choose_vs_standard(
     name, standard_H1, standard_H2 = standard
     margin_bound = r.bound(ref)
     bar = r.h2_bar(standard_H2)
-    picked = _least_H2_within(F, _candidates(F), standard_stages(margin_bound, standard_H1), bar)
+    idx, stages = _candidates(F), standard_stages(margin_bound, standard_H1)
+    picked = _least_H2_within(F, idx, stages, bar)
     if picked is None:
         k = choose_optimum(F, "min_H1")
         note = (
@@ -423,7 +424,7 @@ def _choose_vs_standard(
     k, stage = picked
     if stage == "H1_margin":
         return Choice(k, True, "", min(margin_bound, standard_H1))
-    margin_pick = _least_H2_within(F, _candidates(F), standard_stages(margin_bound, standard_H1)[:1])
+    margin_pick = _least_H2_within(F, idx, stages[:1])
     if margin_bound is None:
         why = "no measured H1 of the modified sine, so no margin"
     elif margin_pick is None or margin_pick[1] != "H1_margin":
