@@ -237,15 +237,21 @@ def weight_space(drive: rs.DriveLimits) -> tuple[WeightSpace, np.ndarray]:
 
 
 def run_peer(peer: str, frequency: float, seed: int, o: PeerOptions, space: WeightSpace, ms: np.ndarray) -> rs.Truth:
-    """One peer study on the truth of pendulum frequency x ``frequency``: the standard curves (vertices of
-    ``space``, ``ms`` the modified sine's weights) and ``o.random_init`` random feasible curves, then batches
-    until fewer runs are left than a curve needs."""
+    """One peer study on the truth of pendulum frequency x ``frequency`` (``search``)."""
     torch.manual_seed(seed)
     truth = rs.Truth(rs.Pendulums.envelope(frequency, o.damping), space.curves(ms[None])[0], o.budget)
-    study = PeerStudy(space, truth, ms)
-    study.evaluate(np.eye(len(ms)))
+    search(PeerStudy(space, truth, ms), peer, o, seed)
+    return truth
+
+
+def search(study: PeerStudy, peer: str, o: PeerOptions, seed: int) -> None:
+    """The peer's search on ``study.truth``: the standard curves (vertices of the weight space, ``study.anchor``
+    the modified sine's weights) and ``o.random_init`` random feasible curves, then batches until fewer runs are
+    left than a curve needs."""
+    truth = study.truth
+    study.evaluate(np.eye(len(study.anchor)))
     if o.random_init:
-        study.evaluate(random_feasible(space, o.random_init, seed, study.anchor))
+        study.evaluate(random_feasible(study.space, o.random_init, seed, study.anchor))
     k, idle = 0, 0
     while truth.left >= len(truth.pendulums) and idle < 3:
         before, t0 = truth.runs, time.perf_counter()
@@ -253,7 +259,6 @@ def run_peer(peer: str, frequency: float, seed: int, o: PeerOptions, space: Weig
         print(f"  {peer} batch {k}: {truth.runs} runs ({time.perf_counter() - t0:.1f} s)", flush=True)
         idle = idle + 1 if truth.runs == before else 0  # a batch of known curves runs nothing
         k += 1
-    return truth
 
 
 def random_feasible(space: WeightSpace, count: int, seed: int, anchor: np.ndarray) -> np.ndarray:
