@@ -10,14 +10,15 @@ fastest point.  The peer is ``peer_search.py``'s, unchanged (a curve is a weight
 one GP per -log worst ratio, the acquisition's optimiser confined to the drive limits); only its truth is
 interFoam here instead of the tuned pendulums: the modified sine at the 9 points first, then each curve at
 all 9 points (no early stopping), ``--workers`` runs at a time, one core each.  Every run goes to the
-config's store of results (docs/cfd.md), so a stopped ``run`` started again takes the runs it has, proposes
-the same curves from them and goes on where it stopped.
+config's store of results (docs/cfd.md), so a stopped ``run`` started again takes from the store every run it
+had done instead of running it again.
 
-``run`` rewrites ``robust_search/peer_cfd_runs.csv`` (robust_search.py's metrics every 25 runs so far) and
-``robust_search/peer_cfd_curves.csv`` (each curve's ratios at every point) after every curve.  ``table``
-writes ``robust_search_cfd.csv`` and ``.png``: the peer and the committed robust study
-(``envelope/history.csv``: the least worst ratios after each generation; ``envelope/pareto.csv``: its front at
-the end) against the CFD runs, the modified sine's 9 included in both.
+``run`` rewrites ``robust_search/peer_cfd_curves.csv`` after every batch: each curve it ran, in order, with the
+run count when it was done, its worst ratios, its levels at every point (mm) and its weights.  ``table`` writes
+``robust_search_cfd.csv`` and ``.png``: at each generation's run count of the committed robust study, the
+study's least worst ratios (``envelope/history.csv``) beside the peer's (``robust_search.metrics`` of its
+curves), and at the study's last count the best-achievement curve and the hypervolume of both (the study's
+from its front, ``envelope/pareto.csv``); the modified sine's 9 runs count in both.
 """
 
 from __future__ import annotations
@@ -164,7 +165,7 @@ def cmd_run(args, o: ps.PeerOptions) -> None:
     )
 
 
-TABLE_COLUMNS = ["search", "runs", "curves", "min_r1", "min_r2", "achievement", "r1", "r2", "hv", "met"]
+TABLE_COLUMNS = ["search", "runs", "min_r1", "min_r2", "achievement", "r1", "r2", "hv", "met"]
 
 
 def peer_rows(path: Path, peer: str, counts) -> list[dict]:
@@ -182,7 +183,7 @@ def study_rows(reference_runs: int) -> list[dict]:
     its front (``pareto.csv``)."""
     history = ps.read_rows(STUDY / "history.csv")
     rows = [
-        {"search": "study", "runs": int(h["cfd_runs"]) + reference_runs, "curves": int(h["evaluations"])}
+        {"search": "study", "runs": int(h["cfd_runs"]) + reference_runs}
         | {"min_r1": float(h["best_H1"]), "min_r2": float(h["best_H2"])}
         for h in history
     ]
