@@ -462,9 +462,9 @@ def main(argv=None) -> int:
         screened, plain = (args.workdir / g if g is not None else d for g, d in zip(given, (screened, plain)))
         plain = None if args.no_plain else plain
         walls = tuple(
-            w if w is not None else (float(old[k]) if old.get(k) else None)
-            for w, k in zip(walls, ("screened_wall_s", "plain_wall_s"))
-        )
+            w if w is not None or not arm else (float(old[k]) if old.get(k) else None)
+            for w, k, arm in zip(walls, ("screened_wall_s", "plain_wall_s"), (True, not args.no_plain))
+        )  # a row without its plain arm keeps no plain wall time
         lowered = None
         if args.h1_margin is not None:
             low = args.workdir / "results" / f"suite-{bottle}-h1margin{args.h1_margin:g}"
