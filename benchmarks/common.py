@@ -27,6 +27,17 @@ if str(ROOT / "workflow") not in sys.path:
     sys.path.insert(0, str(ROOT / "workflow"))
 
 
+def study_settings(configfile: Path):
+    """``StudySettings`` of ``configfile`` over config/config.yaml, merged as Snakemake's ``--configfile`` does."""
+    import yaml
+    from sloshopt.study.config import StudySettings
+    from snakemake.utils import update_config
+
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    update_config(config, yaml.safe_load(configfile.read_text()) or {})
+    return StudySettings.from_config(config)
+
+
 def read_csv(path: Path) -> list[dict]:
     """The rows of a CSV file with a header, as dicts of strings."""
     with Path(path).open(newline="") as fh:

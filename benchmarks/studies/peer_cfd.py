@@ -32,42 +32,27 @@ from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
 import numpy as np
 import peer_search as ps
 import robust_search as rs
 import torch
-import yaml
+from common import RESULTS, ROOT, study_settings  # noqa: E402
 from sloshopt.curves.curve import Curve
 from sloshopt.evaluators.base import MEASURED
 from sloshopt.optimize.nsga import hypervolume
-from sloshopt.study.config import StudySettings
 from sloshopt.study.records import load_seeds
 
-ROOT = Path(__file__).resolve().parents[2]
-RESULTS = ROOT / "benchmarks" / "results"
 STUDY = RESULTS / "envelope"
 CURVE_COLUMNS = ["curve", "runs_at", "worst_H1_ratio", "worst_H2_ratio", "H1_mm", "H2_mm", "weights"]
 
 
-def study_settings(config: Path) -> StudySettings:
-    """The settings of ``config`` over the default config/config.yaml, merged as Snakemake's ``--configfile``."""
-
-    def merged(base: dict, over: dict) -> dict:
-        out = dict(base)
-        for k, v in over.items():
-            out[k] = merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-        return out
-
-    base = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    return StudySettings.from_config(merged(base, yaml.safe_load(config.read_text()) or {}))
-
-
 class FoamPoints:
-    """The study's operating points run in interFoam, in the shape of ``robust_search.Pendulums`` (``items``,
-    ``H``) so that ``robust_search.Truth`` counts and keeps the runs: one case per curve and point under
-    ``work``, ``workers`` at a time."""
+    """The operating points of ``settings`` (``StudySettings``) run in interFoam, in the shape of
+    ``robust_search.Pendulums`` (``items``, ``H``) so that ``robust_search.Truth`` counts and keeps the runs: one
+    case per curve and point under ``work``, ``workers`` at a time."""
 
-    def __init__(self, settings: StudySettings, work: Path, workers: int):
+    def __init__(self, settings, work: Path, workers: int):
         evaluation = settings.evaluation()
         evaluation = evaluation._replace(cfd=replace(evaluation.cfd, work_dir=str(work)))
         self.points = evaluation.envelope

@@ -26,17 +26,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/common.py
-from common import RESULTS, ROOT, write_rows  # noqa: E402
-
-
-def settings_for(configfile: Path):
-    import yaml
-    from sloshopt.study.config import StudySettings
-    from snakemake.utils import update_config
-
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    update_config(config, yaml.safe_load(configfile.read_text()))
-    return StudySettings.from_config(config)
+from common import RESULTS, ROOT, study_settings, write_rows  # noqa: E402
 
 
 def seed_curves(settings, work: Path) -> list[tuple[str, str, object, tuple]]:
@@ -80,7 +70,7 @@ def main(argv=None) -> int:
     ap.add_argument("--workdir", type=Path, default=None, help="cases and cached results (default: a temporary folder)")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args(argv)
-    settings = settings_for(args.configfile)
+    settings = study_settings(args.configfile)
     if not settings.envelope:
         raise SystemExit(f"{args.configfile}: no envelope, nothing robust to seed")
     work = args.workdir or Path(tempfile.mkdtemp(prefix="robust-seeds-"))
