@@ -14,12 +14,9 @@
 # The surrogate seeds come from a worst-ratio study of the dual pendulum tuned to each
 # point; each generation the model proposes too (screening.propose_generations: an
 # in-silico NSGA-II on its optimistic prediction) and picks 6 of the pool and proposals.
-# The optimum: the least worst H2 ratio among the curves whose worst H1 ratio is at most
-# 0.85, on the loop mesh (confirm it on the study mesh with benchmarks/studies/envelope.py).
-# Its run here found no curve within both 0.85 and an H2 ratio below 1: the curve to install
-# is the least worst H2 ratio never above the modified sine's H1 anywhere,
-# optimum: {rule: min_H2_with_H1_bound, H1_bound: 1.0} (docs/study.md, "What a robust curve
-# buys and costs"); the screening's focus picks follow the rule, so that is another study.
+# The optimum: the least worst H2 ratio among the front's curves never above the modified
+# sine's H1 at any point (worst H1 ratio <= 1), on the loop mesh; the screening's focus picks
+# follow it. Confirm it on the study mesh with benchmarks/studies/envelope.py.
 study: cfd-robust
 population: 24
 generations: 7
@@ -36,8 +33,8 @@ screening:
   propose_generations: 15
   propose_population: 32
 optimum:
-  rule: min_H2_with_H1_margin
-  H1_margin: 0.15
+  rule: min_H2_with_H1_bound
+  H1_bound: 1.0
 confirm:
   mesh: none
 speedup:

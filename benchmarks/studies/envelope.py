@@ -8,8 +8,8 @@ Stages (each resumable: the study is a Snakemake workflow, every other run is ca
 
 1. ``study``: the robust study, ``config/robust.yaml`` over the default study (t_f x 0.9-1.1 x rest level
    20-30 mm, worst ratio to the modified sine); its outputs are copied to ``--out``, its wall time and
-   interFoam runs to ``study_wall.json``; the robust optimum (``optimum.csv``, ``line_optimum.json``) is the
-   front's least worst H2 ratio with a worst H1 ratio of at most 1 (``line_optimum``).
+   interFoam runs to ``study_wall.json``; the robust optimum (``optimum.csv``, ``optimum.json``) is the study's
+   own: the front's least worst H2 ratio with a worst H1 ratio of at most 1.
 2. ``points``: the modified sine, the point-design optimum (``benchmarks/results/cfd_study_optimum.csv``)
    and the robust optimum at every point of t_f x {0.9, 1.0, 1.1} x rest level {20, 25, 30} mm on
    ``smoke`` (``points.csv``, ``envelope.png``, with each curve's ratio to the modified sine at every point):
@@ -116,21 +116,12 @@ def stage_study(work: Path, out: Path, log: Path) -> None:
     for name in ("history.csv", "pareto.csv", "reference.csv", "confirm/confirmed.csv", "report/optimum.json"):
         if (study / name).exists():
             shutil.copy2(study / name, out / Path(name).name)
-    line = line_optimum(study)
-    shutil.copy2(study / line["curve_csv"], out / "optimum.csv")
-    write_json(out / "line_optimum.json", line)
+    optimum = json.loads((study / "report" / "optimum.json").read_text())
+    shutil.copy2(study / optimum["curve_csv"], out / "optimum.csv")
     if (study / "confirm" / "confirmed.csv").exists():
         write_confirmed_points(study, out / "confirmed_points.csv")
     if not done:
         write_json(out / "study_wall.json", {"wall_s": round(wall), **cfd_runs(study)}, indent=None)
-
-
-def line_optimum(study: Path) -> dict:
-    """The curve to install on the line: of the study's front, the least worst H2 ratio among the curves whose
-    worst H1 ratio is at most 1 (never above the modified sine's H1 at any point), its pareto.csv row."""
-    rows = [r for r in read_csv(study / "pareto.csv") if float(r["H1"]) <= 1.0]
-    best = min(rows, key=lambda r: float(r["H2"]))
-    return {**best, "rule": "least worst H2 ratio among the front's curves with worst H1 ratio <= 1"}
 
 
 def cfd_runs(study: Path) -> dict:
