@@ -127,7 +127,7 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$MUNGE_SOCKET
+AuthInfo=socket=$MUNGE_SOCKET,cred_expire=30
 SlurmctldPort=6817
 SlurmdPort=6818
 StateSaveLocation=$DIR/spool/ctld

@@ -4,7 +4,7 @@ Slurm jobs (serial and 2-rank MPI), and a cancelled evaluation job (CFD or the
 surrogate's batch) that is retried or, after its last attempt, recorded as a
 ``failed`` verdict without stopping the study; and a node lost under a running
 evaluation (it sets the test node DOWN, killing every job on it, and waits out
-Slurm's two-minute requeue delay).
+Slurm's requeue delay, the test cluster's 30 s cred_expire).
 
 The cluster fixture is the one of tests/test_slurm_cluster.py (imported, so a
 running cluster is reused and left running; one it started is stopped).  Runs
