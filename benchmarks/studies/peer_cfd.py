@@ -155,11 +155,12 @@ TABLE_COLUMNS = ["search", "runs", "min_r1", "min_r2", "achievement", "r1", "r2"
 
 def peer_rows(path: Path, peer: str, counts) -> list[dict]:
     """``robust_search.metrics`` of the peer's curves (``peer_cfd_curves.csv``) at each run count of ``counts``
-    it reached."""
+    it reached and at its last run."""
     curves = ps.read_rows(path)
     F = np.array([[float(c["worst_H1_ratio"]), float(c["worst_H2_ratio"])] for c in curves])
     log = SimpleNamespace(runs_at=[int(c["runs_at"]) for c in curves], full=[True] * len(curves), F=lambda: F)
-    return [{"search": peer, "runs": n} | rs.metrics(log, n) for n in counts if n <= log.runs_at[-1]]
+    last = log.runs_at[-1]
+    return [{"search": peer, "runs": n} | rs.metrics(log, n) for n in [n for n in counts if n < last] + [last]]
 
 
 def study_rows(reference_runs: int) -> list[dict]:
